@@ -1,0 +1,1 @@
+"""cogmap: cognitive maps from multimodal predictive learning."""
