@@ -1,0 +1,58 @@
+"""Passing weights from one stage to the next (init_from), with errors that say what to do."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import torch
+from torch import nn
+
+from cogmap.errors import CogmapError
+from cogmap.io import save_torch
+
+FORMAT = "cogmap-model-1"
+
+
+def save_model(net: nn.Module, path: str | Path, stage: str) -> None:
+    save_torch(path, {"format": FORMAT, "stage": stage, "state_dict": net.state_dict()})
+
+
+def read_state_dict(path: str | Path, requires: str | None = None) -> tuple[dict, str | None]:
+    """The network weights in a model.pt (or a Lightning .ckpt of a stage) and the stage that
+    wrote them."""
+    path = Path(path)
+    if not path.is_file():
+        hint = f": run stage '{requires}' first, then pass its model.pt" if requires else ""
+        raise CogmapError(f"init_from={path} does not exist{hint}")
+    try:
+        obj = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as err:  # torch raises many kinds for a damaged file
+        raise CogmapError(f"init_from={path} is not a readable checkpoint "
+                          f"(truncated or corrupt?): {type(err).__name__}") from None
+    if isinstance(obj, dict) and obj.get("format") == FORMAT:
+        return obj["state_dict"], obj.get("stage")
+    if isinstance(obj, dict) and "state_dict" in obj:  # a Lightning checkpoint of a stage
+        state = {k[len("net."):]: v for k, v in obj["state_dict"].items() if k.startswith("net.")}
+        if state:
+            return state, None
+    raise CogmapError(f"init_from={path} holds no cogmap network weights")
+
+
+def load_into(net: nn.Module, path: str | Path, requires: str | None = None) -> str | None:
+    """Load init_from weights into `net`; refuse, naming the first mismatch, if they do not fit."""
+    state, stage = read_state_dict(path, requires)
+    own = net.state_dict()
+    missing = sorted(set(own) - set(state))
+    unexpected = sorted(set(state) - set(own))
+    if missing or unexpected:
+        name = (missing or unexpected)[0]
+        where = "missing from" if missing else "unknown to this model, found in"
+        raise CogmapError(f"init_from={path} does not fit the model: '{name}' is {where} the "
+                          f"checkpoint ({len(missing)} missing, {len(unexpected)} unexpected)")
+    for name, tensor in state.items():
+        if tuple(tensor.shape) != tuple(own[name].shape):
+            raise CogmapError(
+                f"init_from={path} does not fit the model: '{name}' is {tuple(tensor.shape)} "
+                f"in the checkpoint but {tuple(own[name].shape)} here (is model.* the same, "
+                f"e.g. model.hidden_size?)")
+    net.load_state_dict(state)
+    return stage

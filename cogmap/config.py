@@ -1,0 +1,55 @@
+"""Checking a composed config before any work starts: each bad value is refused with one line
+that names the key, the value and what is allowed."""
+from __future__ import annotations
+
+from numbers import Integral, Real
+
+from omegaconf import DictConfig, OmegaConf
+
+from cogmap.errors import CogmapError
+
+
+def _get(cfg: DictConfig, key: str):
+    return OmegaConf.select(cfg, key, throw_on_missing=False)
+
+
+def _number(cfg, key, lo=None, hi=None, integer=False, lo_open=False):
+    value = _get(cfg, key)
+    if value is None:
+        return
+    kind = "an integer" if integer else "a number"
+    ok_type = isinstance(value, Integral if integer else Real) and not isinstance(value, bool)
+    rng = ""
+    if lo is not None and hi is not None:
+        rng = f" in [{lo}, {hi}]"
+    elif lo is not None:
+        rng = f" > {lo}" if lo_open else f" >= {lo}"
+    if not ok_type:
+        raise CogmapError(f"{key}={value!r}: must be {kind}{rng}")
+    if (lo is not None and (value <= lo if lo_open else value < lo)) or (hi is not None and value > hi):
+        raise CogmapError(f"{key}={value}: must be {kind}{rng}")
+
+
+def validate(cfg: DictConfig) -> None:
+    stage, modality = cfg.stage.name, cfg.modality.name
+    allowed = list(cfg.stage.modalities)
+    if modality not in allowed:
+        raise CogmapError(f"modality={modality}: stage={stage} takes modality "
+                          f"{' or '.join(allowed)}")
+    _number(cfg, "seed", lo=0, integer=True)
+    _number(cfg, "stage.epochs", lo=0, integer=True)
+    _number(cfg, "stage.module.prob_mask", 0, 1)
+    _number(cfg, "stage.module.reference_prob_mask", 0, 1)
+    _number(cfg, "stage.module.lr", lo=0, lo_open=True)
+    _number(cfg, "stage.module.steps", lo=1, integer=True)
+    _number(cfg, "stage.module.corr_weight", lo=0)
+    _number(cfg, "data.batch_size", lo=1, integer=True)
+    _number(cfg, "data.n_train", lo=1, integer=True)
+    _number(cfg, "data.n_val", lo=2, integer=True)   # the probes need two halves
+    _number(cfg, "data.n_nav_train", lo=1, integer=True)
+    _number(cfg, "data.n_nav_val", lo=2, integer=True)
+    _number(cfg, "data.steps", lo=1, integer=True)
+    _number(cfg, "data.num_workers", lo=0, integer=True)
+    _number(cfg, "threads", lo=1, integer=True)
+    _number(cfg, "model.hidden_size", lo=1, integer=True)
+    _number(cfg, "model.feature_size", lo=1, integer=True)

@@ -1,0 +1,5 @@
+from cogmap.data.modules import (HearingDataModule, MapDataModule, NavigationDataModule,
+                                 SequenceDataModule, TouchDataModule, VisionDataModule)
+
+__all__ = ["VisionDataModule", "HearingDataModule", "TouchDataModule", "MapDataModule",
+           "NavigationDataModule", "SequenceDataModule"]

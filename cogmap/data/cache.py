@@ -1,0 +1,113 @@
+"""A cache of generated arrays under data/: keyed by what determines them, written atomically,
+verified on load.
+
+Each entry is a directory ``<name>-<key>/`` of ``.npy`` files and a ``manifest.json`` with every
+array's shape, dtype and CRC-32. A process builds an entry in a private temporary directory and
+renames it into place, so a reader never sees half an entry; a lock file serialises processes that
+ask for the same entry at once (a Hydra multirun), so it is generated once. An entry that fails
+verification (truncated, corrupted, edited) is reported, deleted and generated again.
+"""
+from __future__ import annotations
+
+import fcntl
+import hashlib
+import json
+import logging
+import os
+import shutil
+import tempfile
+import warnings
+import zlib
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+log = logging.getLogger(__name__)
+
+MANIFEST = "manifest.json"
+
+
+class CorruptCacheWarning(UserWarning):
+    """A cache entry failed verification and is being regenerated."""
+
+
+def cache_key(spec: dict) -> str:
+    """A short stable hash of everything that determines an entry."""
+    text = json.dumps(spec, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _crc(array: np.ndarray) -> int:
+    return zlib.crc32(memoryview(np.ascontiguousarray(array)).cast("B"))
+
+
+@contextmanager
+def _locked(path: Path):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "a+") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def _write(entry: Path, arrays: dict[str, np.ndarray], spec: dict) -> None:
+    tmp = Path(tempfile.mkdtemp(prefix=f".{entry.name}.", dir=entry.parent))
+    try:
+        manifest = {"spec": spec, "arrays": {}}
+        for name, array in arrays.items():
+            array = np.ascontiguousarray(array)
+            with open(tmp / f"{name}.npy", "wb") as handle:
+                np.save(handle, array)
+                handle.flush()
+                os.fsync(handle.fileno())
+            manifest["arrays"][name] = {
+                "shape": list(array.shape), "dtype": str(array.dtype), "crc32": _crc(array)}
+        (tmp / MANIFEST).write_text(json.dumps(manifest, indent=1, default=str))
+        os.rename(tmp, entry)  # atomic: the entry appears whole or not at all
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def _read(entry: Path) -> dict[str, np.ndarray]:
+    """Load and verify an entry; raise ValueError saying what is wrong."""
+    try:
+        manifest = json.loads((entry / MANIFEST).read_text())
+    except (OSError, json.JSONDecodeError) as err:
+        raise ValueError(f"unreadable manifest ({err})") from err
+    arrays = {}
+    for name, meta in manifest["arrays"].items():
+        try:
+            array = np.load(entry / f"{name}.npy", allow_pickle=False)
+        except (OSError, ValueError, EOFError) as err:
+            raise ValueError(f"{name}.npy unreadable ({err})") from err
+        if list(array.shape) != meta["shape"] or str(array.dtype) != meta["dtype"]:
+            raise ValueError(f"{name}.npy has shape {array.shape} {array.dtype}, "
+                             f"manifest says {meta['shape']} {meta['dtype']}")
+        if _crc(array) != meta["crc32"]:
+            raise ValueError(f"{name}.npy fails its checksum")
+        arrays[name] = array
+    return arrays
+
+
+def cached(cache_dir: str | Path, name: str, spec: dict,
+           generate: Callable[[], dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """The arrays of entry ``name`` for ``spec``: loaded if cached and intact, else generated."""
+    cache_dir = Path(cache_dir)
+    entry = cache_dir / f"{name}-{cache_key(spec)}"
+    with _locked(cache_dir / f".{entry.name}.lock"):
+        if entry.exists():
+            try:
+                return _read(entry)
+            except ValueError as err:
+                warnings.warn(f"dataset cache {entry} is corrupt: {err}; regenerating it",
+                              CorruptCacheWarning, stacklevel=2)
+                shutil.rmtree(entry)
+        log.info("generating %s", entry)
+        arrays = generate()
+        _write(entry, arrays, spec)
+        return arrays

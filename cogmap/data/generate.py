@@ -1,0 +1,69 @@
+"""Generating the datasets of the paper from the simulator: sensorimotor sequences of a random-
+destination walk (Sections 3.3, 4.3) and navigation pairs (Section 5.2)."""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from cogmap.sim import Room, random_destination_walk
+
+# Bump this when the generated data would change for the same config, so old caches are not reused.
+GENERATOR_VERSION = 1
+# Sequences rendered at once: bounds the float32 frames held before they are quantised.
+CHUNK = 50
+SPLITS = {"train": 0, "val": 1}
+
+
+def is_image(room: Room, modality: str) -> bool:
+    return len(room.observation_shape(modality)) == 3
+
+
+def to_storage(frames: np.ndarray, image: bool) -> np.ndarray:
+    """Images are stored as uint8 (a quarter of float32; the paper-scale map data set would be
+    5 GB as float32), low-dimensional senses as float32. Datasets convert back per item."""
+    if image:
+        return np.round(frames * 255.0).astype(np.uint8)
+    return frames.astype(np.float32)
+
+
+def from_storage(frames: np.ndarray) -> np.ndarray:
+    if frames.dtype == np.uint8:
+        return frames.astype(np.float32) / 255.0
+    return frames
+
+
+def rng_for(seed: int, modality: str, split: str) -> np.random.Generator:
+    """Independent streams per (seed, modality, split), the same in any process."""
+    code = [int(b) for b in modality.encode()]
+    return np.random.default_rng([seed, SPLITS[split], *code])
+
+
+def room_spec(room: Room) -> dict:
+    return {"version": GENERATOR_VERSION, "room": dataclasses.asdict(room)}
+
+
+def sequences(room: Room, modality: str, n: int, steps: int, rng: np.random.Generator,
+              start: str = "uniform") -> dict[str, np.ndarray]:
+    """n walks of `steps` steps and what `modality` senses along them.
+
+    Returns obs (n, steps+1, *shape), positions (n, steps+1, 2), motions (n, steps, 2)."""
+    positions, motions = random_destination_walk(room, rng, n, steps, start=start)
+    image = is_image(room, modality)
+    shape = room.observation_shape(modality)
+    obs = np.empty((n, steps + 1, *shape), np.uint8 if image else np.float32)
+    for lo in range(0, n, CHUNK):
+        chunk = positions[lo:lo + CHUNK].reshape(-1, 2)
+        frames = room.sense(modality, chunk).reshape(-1, steps + 1, *shape)
+        obs[lo:lo + CHUNK] = to_storage(frames, image)
+    return {"obs": obs, "positions": positions.astype(np.float32),
+            "motions": motions.astype(np.float32)}
+
+
+def navigation_pairs(room: Room, n: int, rng: np.random.Generator) -> dict[str, np.ndarray]:
+    """Start vision and goal map, their positions drawn independently (Section 5.2)."""
+    start = room.sample_positions(rng, n)
+    goal = room.sample_positions(rng, n)
+    return {"start_vision": to_storage(room.vision(start), True),
+            "goal_map": to_storage(room.external_map(goal), True),
+            "start": start.astype(np.float32), "goal": goal.astype(np.float32)}

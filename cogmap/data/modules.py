@@ -1,0 +1,119 @@
+"""One LightningDataModule per modality, each wrapping the simulator through the dataset cache.
+
+`modality=touch` (the config group) picks `TouchDataModule`; nothing else changes."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import lightning as L
+import numpy as np
+from torch.utils.data import DataLoader
+
+from cogmap.data import generate
+from cogmap.data.cache import cached
+from cogmap.data.datasets import ArrayDataset, EpochShuffle
+from cogmap.sim import Room
+
+
+class CogmapDataModule(L.LightningDataModule):
+    """Shared plumbing: sizes, cache location, loaders. Subclasses say what one split holds."""
+
+    name: str = ""
+
+    def __init__(self, room: Room, data_dir: str | Path = "data", n_train: int = 1000,
+                 n_val: int = 100, steps: int = 100, seed: int = 0, batch_size: int = 10,
+                 num_workers: int = 0):
+        super().__init__()
+        self.room, self.data_dir = room, Path(data_dir)
+        self.n = {"train": n_train, "val": n_val}
+        self.steps, self.seed = steps, seed
+        self.batch_size, self.num_workers = batch_size, num_workers
+        self.splits: dict[str, dict[str, np.ndarray]] = {}
+
+    # --- what a split holds -------------------------------------------------------------------
+    def spec(self, split: str) -> dict:
+        return {**generate.room_spec(self.room), "name": self.name, "split": split,
+                "n": self.n[split], "steps": self.steps, "seed": self.seed}
+
+    def generate(self, split: str) -> dict[str, np.ndarray]:
+        raise NotImplementedError
+
+    # --- Lightning hooks ----------------------------------------------------------------------
+    def load(self, split: str) -> dict[str, np.ndarray]:
+        """The arrays of a split (generated on first use, then from the cache)."""
+        if split not in self.splits:
+            self.splits[split] = cached(self.data_dir, f"{self.name}-{split}", self.spec(split),
+                                        lambda: self.generate(split))
+        return self.splits[split]
+
+    def prepare_data(self) -> None:
+        for split in self.n:
+            self.load(split)
+
+    def setup(self, stage: str | None = None) -> None:
+        for split in self.n:
+            self.load(split)
+
+    def train_dataloader(self) -> DataLoader:
+        data = ArrayDataset(self.load("train"))
+        return DataLoader(data, batch_size=self.batch_size, num_workers=self.num_workers,
+                          sampler=EpochShuffle(len(data), self.seed), drop_last=False,
+                          persistent_workers=self.num_workers > 0)
+
+    def val_dataloader(self) -> DataLoader:
+        return DataLoader(ArrayDataset(self.load("val")), batch_size=self.batch_size,
+                          num_workers=self.num_workers, shuffle=False)
+
+
+class SequenceDataModule(CogmapDataModule):
+    """Sensorimotor sequences of the random-destination walk (Section 3.3): each item holds
+    obs (steps+1, *shape), positions (steps+1, 2) and motions (steps, 2)."""
+
+    modality: str = ""
+    start: str = "uniform"
+
+    @property
+    def name(self) -> str:  # the cache entry's name
+        return self.modality
+
+    def spec(self, split: str) -> dict:
+        return {**super().spec(split), "modality": self.modality, "start": self.start}
+
+    def generate(self, split: str) -> dict[str, np.ndarray]:
+        rng = generate.rng_for(self.seed, self.modality, split)
+        return generate.sequences(self.room, self.modality, self.n[split], self.steps, rng,
+                                  start=self.start)
+
+
+class VisionDataModule(SequenceDataModule):
+    modality = "vision"
+
+
+class HearingDataModule(SequenceDataModule):
+    modality = "hearing"
+
+
+class TouchDataModule(SequenceDataModule):
+    modality = "touch"
+    start = "bump"  # "the robot is placed in one of the bump regions at the initial step"
+
+
+class MapDataModule(SequenceDataModule):
+    """The gray square's virtual walk on the external map (Section 4.3), plus the four
+    (vision, map) correspondence pairs of Section 4.2.1."""
+
+    modality = "map"
+
+    def correspondence(self) -> dict[str, np.ndarray]:
+        p = np.asarray(self.room.correspondence_positions, np.float32)
+        return {"positions": p, "vision": self.room.vision(p), "map": self.room.external_map(p)}
+
+
+class NavigationDataModule(CogmapDataModule):
+    """Pairs of a start vision and a goal map, drawn independently (Section 5.2)."""
+
+    name = "navigation"
+
+    def generate(self, split: str) -> dict[str, np.ndarray]:
+        rng = generate.rng_for(self.seed, self.name, split)
+        return generate.navigation_pairs(self.room, self.n[split], rng)

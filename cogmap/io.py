@@ -1,0 +1,31 @@
+"""Small atomic writers: a crash mid-write never leaves a half file where a finished one belongs."""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import torch
+
+
+def _replace(path: Path, write) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            write(handle)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_json(path: str | Path, obj) -> None:
+    _replace(Path(path), lambda h: h.write(json.dumps(obj, indent=2, sort_keys=True).encode()))
+
+
+def save_torch(path: str | Path, obj) -> None:
+    _replace(Path(path), lambda h: torch.save(obj, h))

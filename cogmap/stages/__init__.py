@@ -1,0 +1,5 @@
+from cogmap.stages.map import MapStage
+from cogmap.stages.navigate import NavigateStage
+from cogmap.stages.prediction import PredictionStage
+
+__all__ = ["PredictionStage", "MapStage", "NavigateStage"]

@@ -1,0 +1,84 @@
+"""What every training stage shares: which parts of the network train, which stay frozen, the
+optimizer, deterministic masks, and the hooks that log what a stage learnt."""
+from __future__ import annotations
+
+import lightning as L
+import torch
+from torch import nn
+
+from cogmap.errors import CogmapError
+
+
+def parts(net: nn.Module) -> dict[str, nn.Module]:
+    """The separately trainable parts of the network: lstm, encoders.<m>, decoders.<m>,
+    motion_generator, navigator."""
+    out = {}
+    for name, child in net.named_children():
+        if isinstance(child, nn.ModuleDict):
+            out.update({f"{name}.{key}": module for key, module in child.items()})
+        else:
+            out[name] = child
+    return out
+
+
+def reinitialise(module: nn.Module) -> None:
+    for sub in module.modules():
+        if sub is not module and hasattr(sub, "reset_parameters"):
+            sub.reset_parameters()
+    if hasattr(module, "reset_parameters"):
+        module.reset_parameters()
+
+
+class Stage(L.LightningModule):
+    """A stage trains the parts named in `trainable` and freezes every other part of `net`.
+
+    Frozen means frozen: no gradient, not given to the optimizer, and kept in eval mode so that
+    batch-norm running statistics do not move (Lightning puts the whole module in train mode at
+    every epoch; `train` below puts the frozen parts back)."""
+
+    def __init__(self, net: nn.Module, trainable: list[str], lr: float, reset: list[str] = (),
+                 seed: int = 0):
+        super().__init__()
+        self.net = net
+        self.lr = lr
+        self.seed = seed
+        available = parts(net)
+        for name in [*trainable, *reset]:
+            if name not in available:
+                raise CogmapError(f"stage.module.trainable: unknown part '{name}' "
+                                  f"(parts: {', '.join(available)})")
+        for name in reset:
+            reinitialise(available[name])
+        self.trainable = list(trainable)
+        self.frozen = [name for name in available if name not in self.trainable]
+        for name, module in available.items():
+            module.requires_grad_(name in self.trainable)
+        self.train()
+
+    def train(self, mode: bool = True):
+        super().train(mode)
+        available = parts(self.net)
+        for name in self.frozen:
+            available[name].eval()
+        return self
+
+    def trainable_parameters(self) -> list[nn.Parameter]:
+        return [p for p in self.parameters() if p.requires_grad]
+
+    def configure_optimizers(self):
+        return torch.optim.Adam(self.trainable_parameters(), lr=self.lr)
+
+    def mask_generator(self, step: int, split: str = "train") -> torch.Generator:
+        """Masks drawn from (seed, split, step) alone: a resumed run masks exactly as an
+        uninterrupted one, and held-out analysis always sees the same masks."""
+        offset = {"train": 0, "val": 1, "eval": 2}[split]
+        return torch.Generator().manual_seed(self.seed * 1_000_003 + offset * 100_003 + step)
+
+    def log_losses(self, split: str, losses: dict[str, torch.Tensor], batch_size: int) -> None:
+        for name, value in losses.items():
+            if not torch.isfinite(value):
+                raise FloatingPointError(
+                    f"non-finite {split}/{name} = {value.item()} at step {self.global_step} "
+                    f"(epoch {self.current_epoch}); the last good checkpoint is kept")
+            self.log(f"{split}/{name}", value, prog_bar=name == "loss", batch_size=batch_size,
+                     on_step=split == "train", on_epoch=True)

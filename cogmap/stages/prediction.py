@@ -1,0 +1,78 @@
+"""Predictive learning of a sensory modality (Sections 3.1, 3.3): the pretrain stage (vision,
+training the shared LSTM) and the extend stage (hearing or touch, LSTM frozen)."""
+from __future__ import annotations
+
+import numpy as np
+import torch
+from torch import nn
+
+from cogmap.analysis.probe import split_probe
+from cogmap.models import sample_keep_mask
+from cogmap.stages.base import Stage
+from cogmap.stages.images import log_comparison
+from cogmap.stages.losses import prediction_loss
+
+
+def predict_batch(net: nn.Module, modality: str, batch: dict, prob_mask: float,
+                  generator: torch.Generator) -> tuple[dict, torch.Tensor]:
+    """Masked prediction of x_{t+1} from x_t and m_t over a batch of sequences."""
+    obs, motions = batch["obs"], batch["motions"]
+    keep = sample_keep_mask(motions.shape[0], motions.shape[1], prob_mask,
+                            generator=generator).to(motions.device)
+    out = net.predict(modality, obs, motions, keep)
+    return out, prediction_loss(out["pred"], obs[:, 1:])
+
+
+@torch.no_grad()
+def held_out_states(net: nn.Module, modality: str, loader, prob_mask: float,
+                    generator: torch.Generator, device) -> dict[str, np.ndarray]:
+    """Internal states h_t on held-out sequences, masked as in training (Section 3.3: "the
+    input masking is applied not only during training but also during analysis"). h_t is the
+    state that predicts x_{t+1}, so it is paired with the position p_{t+1}."""
+    was_training = net.training
+    net.eval()
+    states, positions, losses = [], [], []
+    for batch in loader:
+        batch = {k: v.to(device) for k, v in batch.items()}
+        out, loss = predict_batch(net, modality, batch, prob_mask, generator)
+        states.append(out["h"].cpu().numpy())
+        positions.append(batch["positions"][:, 1:].cpu().numpy())
+        losses.append(loss.item() * len(batch["obs"]))
+    net.train(was_training)
+    h, p = np.concatenate(states), np.concatenate(positions)
+    return {"h": h, "positions": p, "pred_loss": float(np.sum(losses) / len(h))}
+
+
+class PredictionStage(Stage):
+    def __init__(self, net: nn.Module, modality: str, trainable: list[str], prob_mask: float,
+                 lr: float, reset: list[str] = (), seed: int = 0):
+        super().__init__(net, trainable, lr, reset, seed)
+        self.modality = modality
+        self.prob_mask = prob_mask
+
+    def training_step(self, batch, batch_idx):
+        out, loss = predict_batch(self.net, self.modality, batch, self.prob_mask,
+                                  self.mask_generator(self.global_step))
+        steps = batch["motions"].shape[1]
+        self.log_losses("train", {"loss": loss, "mse": loss / steps}, len(batch["obs"]))
+        return loss
+
+    def validation_step(self, batch, batch_idx):
+        out, loss = predict_batch(self.net, self.modality, batch, self.prob_mask,
+                                  self.mask_generator(batch_idx, "val"))
+        steps = batch["motions"].shape[1]
+        self.log_losses("val", {"loss": loss, "mse": loss / steps}, len(batch["obs"]))
+        if batch_idx == 0 and self.logger is not None:
+            log_comparison(self.logger, f"predictions/{self.modality}", batch["obs"][0, 1:],
+                           out["pred"][0], self.current_epoch)
+
+    def evaluate(self, datamodule) -> tuple[dict, dict]:
+        """Metrics on the held-out sequences, and the states behind them."""
+        states = held_out_states(self.net, self.modality, datamodule.val_dataloader(),
+                                 self.prob_mask, self.mask_generator(0, "eval"), self.device)
+        probe = split_probe(states["h"], states["positions"])
+        steps = states["h"].shape[1]
+        metrics = {"pred_loss": states["pred_loss"], "pred_mse": states["pred_loss"] / steps,
+                   "probe_r2": probe["r2"], "probe_error": probe["error"]}
+        return metrics, {f"{self.modality}_h": states["h"],
+                         f"{self.modality}_positions": states["positions"]}

@@ -1,0 +1,121 @@
+"""cogmap-train: run one stage (`cogmap-train stage=extend modality=touch init_from=...`).
+
+A stage directory ends up holding checkpoints/ (last and best, to resume), model.pt (the
+network for the next stage's init_from), metrics.json (written last: the stage is finished),
+states.npz (the held-out internal states the analyses use) and tb/ (TensorBoard)."""
+from __future__ import annotations
+
+import functools
+import json
+import logging
+import sys
+from pathlib import Path
+
+import hydra
+import lightning as L
+import numpy as np
+import torch
+from hydra.utils import instantiate
+from omegaconf import DictConfig, OmegaConf
+
+from cogmap.checkpoints import load_into, save_model
+from cogmap.config import validate
+from cogmap.errors import CogmapError
+from cogmap.io import write_json
+
+log = logging.getLogger("cogmap")
+CONFIG_PATH = str(Path(__file__).resolve().parent.parent / "conf")
+
+
+def datamodule(cfg: DictConfig, node: DictConfig, room):
+    # partial first: the Room object itself cannot be merged into a config
+    make = instantiate(node, _partial_=True)
+    return make(room=room, data_dir=cfg.paths.data_dir, steps=cfg.data.steps, seed=cfg.seed,
+                batch_size=cfg.data.batch_size, num_workers=cfg.data.num_workers)
+
+
+def run_stage(cfg: DictConfig) -> dict:
+    """Train one stage into cfg.paths.stage_dir, evaluate it, return its metrics. A finished
+    stage (metrics.json present) is not trained again; an interrupted one resumes from its
+    last checkpoint."""
+    validate(cfg)
+    name = cfg.stage.name
+    stage_dir = Path(cfg.paths.stage_dir)
+    done = stage_dir / "metrics.json"
+    if done.exists():
+        log.info("stage %s already finished in %s", name, stage_dir)
+        return json.loads(done.read_text())
+    if cfg.threads:
+        torch.set_num_threads(cfg.threads)
+    L.seed_everything(cfg.seed, workers=True, verbose=False)
+
+    room = instantiate(cfg.room)
+    data = datamodule(cfg, cfg.modality.datamodule, room)
+    net = instantiate(cfg.model.net)
+    if cfg.init_from:
+        load_into(net, cfg.init_from, cfg.stage.requires)
+    elif cfg.stage.requires:
+        raise CogmapError(f"stage={name} starts from the weights of stage "
+                          f"'{cfg.stage.requires}': run it first and set init_from=<its "
+                          f"model.pt>, or run cogmap-pipeline")
+    module = instantiate(cfg.stage.module, net=net, seed=cfg.seed)
+    logger = instantiate(cfg.logger)
+    callbacks = [instantiate(c) for c in cfg.callbacks.values() if c is not None]
+    trainer = instantiate(cfg.trainer, logger=logger, callbacks=callbacks,
+                          default_root_dir=str(stage_dir))
+    last = stage_dir / "checkpoints" / "last.ckpt"
+    resume = cfg.ckpt_path or (str(last) if last.exists() else None)
+    if resume:
+        log.info("resuming stage %s from %s", name, resume)
+    trainer.fit(module, datamodule=data, ckpt_path=resume)
+
+    save_model(net, stage_dir / "model.pt", name)
+    extra = {}
+    if "reference" in cfg.stage:
+        extra["reference"] = datamodule(cfg, cfg.stage.reference, room)
+    metrics, arrays = module.evaluate(data, **extra)
+    np.savez(stage_dir / "states.npz", **arrays)
+    if trainer.is_global_zero:
+        logger.log_metrics({f"final/{k}": v for k, v in metrics.items()}, trainer.global_step)
+        logger.log_hyperparams(flat_params(cfg), {f"final/{k}": v for k, v in metrics.items()})
+        logger.finalize("success")
+    write_json(done, metrics)
+    log.info("stage %s: %s", name, ", ".join(f"{k}={v:.4g}" for k, v in metrics.items()))
+    return metrics
+
+
+def flat_params(cfg: DictConfig) -> dict:
+    """The config as TensorBoard hyper-parameters (scalars and strings only)."""
+    out = {}
+
+    def walk(prefix, node):
+        if isinstance(node, dict):
+            for k, v in node.items():
+                walk(f"{prefix}{k}.", v)
+        else:
+            out[prefix[:-1]] = node if isinstance(node, (int, float, str, bool)) else str(node)
+
+    walk("", OmegaConf.to_container(cfg, resolve=True))
+    return {k: v for k, v in out.items() if "_target_" not in k}
+
+
+def report_errors(fn):
+    """A user's mistake ends in one line, not a traceback."""
+    @functools.wraps(fn)
+    def wrapped(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except (CogmapError, FloatingPointError) as err:
+            print(f"cogmap: error: {err}", file=sys.stderr)
+            sys.exit(2)
+    return wrapped
+
+
+@hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="config")
+@report_errors
+def main(cfg: DictConfig) -> dict:
+    return run_stage(cfg)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,4 @@
+# Figure 9: the shared LSTM not pretrained on vision; freshly initialised and trained with the map parts.
+name: random_lstm
+corr_weight: 1.0
+reset_lstm: true

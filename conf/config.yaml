@@ -1,0 +1,42 @@
+# Primary config of cogmap-train (one stage) and cogmap-pipeline (all stages in order).
+# The paper's numbers live in the groups below and in this file; an experiment overrides them.
+defaults:
+  - _self_
+  - room: paper
+  - model: cogmap
+  - modality: vision
+  - stage: pretrain
+  - ablation: none
+  - trainer: cpu
+  - logger: tensorboard
+  - callbacks: default
+  - paths: default
+  - hydra: default
+  - experiment: quick
+
+seed: 0
+# Weights from an earlier stage (a model.pt that stage wrote). Not the same as resuming:
+# resuming (ckpt_path, or a run directory that already holds checkpoints/last.ckpt) continues
+# the same stage with its optimizer and epoch counter.
+init_from: null
+ckpt_path: null
+# Threads for torch on this process (null: torch's default). Sweeps set it so that parallel jobs
+# do not oversubscribe the cores.
+threads: null
+
+# Epochs per stage: the paper's schedule (Sections 3.3, 4.3, 5.2).
+schedule:
+  pretrain: {epochs: 100}
+  extend: {epochs: 300}
+  map: {epochs: 100}
+  navigate: {epochs: 100}
+
+# Dataset sizes (Sections 3.3, 4.3, 5.2).
+data:
+  n_train: 1000       # sequences per modality
+  n_val: 100          # held-out sequences for analysis
+  steps: 100          # steps per sequence (101 frames)
+  n_nav_train: 1000   # navigation (start vision, goal map) pairs
+  n_nav_val: 100
+  batch_size: 10
+  num_workers: 0

@@ -1,0 +1,18 @@
+# @package _global_
+# Seconds per stage, for tests: tiny data, one epoch.
+schedule:
+  pretrain: {epochs: 1}
+  extend: {epochs: 1}
+  map: {epochs: 1}
+  navigate: {epochs: 1}
+data:
+  n_train: 4
+  n_val: 4
+  steps: 10
+  n_nav_train: 4
+  n_nav_val: 4
+  batch_size: 2
+trainer:
+  log_every_n_steps: 1
+callbacks:
+  progress_bar: null

@@ -1,0 +1,8 @@
+# Every run gets its own directory; microseconds keep two runs started in the same second apart.
+run:
+  dir: outputs/${hydra.job.name}/${now:%Y-%m-%d_%H-%M-%S.%f}
+sweep:
+  dir: outputs/multirun/${now:%Y-%m-%d_%H-%M-%S.%f}
+  subdir: ${hydra.job.num}_${hydra.job.override_dirname}
+job:
+  chdir: false

@@ -1,0 +1,5 @@
+_target_: lightning.pytorch.loggers.TensorBoardLogger
+save_dir: ${paths.stage_dir}
+name: tb
+version: ""
+default_hp_metric: false

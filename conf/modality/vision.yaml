@@ -1,0 +1,6 @@
+# Omnidirectional RGB vision, 16x64 (Section 3.2).
+name: vision
+datamodule:
+  _target_: cogmap.data.VisionDataModule
+  n_train: ${data.n_train}
+  n_val: ${data.n_val}

@@ -1,0 +1,15 @@
+# @package _global_
+# Section 3.3.1: hearing or touch with the pretrained LSTM frozen; only the new Enc/Dec train.
+defaults:
+  - override /modality: hearing
+stage:
+  name: extend
+  modalities: [hearing, touch]
+  requires: pretrain
+  epochs: ${schedule.extend.epochs}
+  module:
+    _target_: cogmap.stages.PredictionStage
+    modality: ${modality.name}
+    trainable: ["encoders.${modality.name}", "decoders.${modality.name}"]
+    prob_mask: 0.99
+    lr: 0.001

@@ -1,0 +1,22 @@
+# @package _global_
+# Section 4: external-map prediction with the motion generator and the correspondence loss.
+defaults:
+  - override /modality: map
+stage:
+  name: map
+  modalities: [map]
+  requires: pretrain
+  epochs: ${schedule.map.epochs}
+  module:
+    _target_: cogmap.stages.MapStage
+    trainable: [encoders.map, decoders.map, motion_generator]
+    prob_mask: 0.8                  # Section 4.3
+    lr: 0.001
+    corr_weight: ${ablation.corr_weight}
+    reset_lstm: ${ablation.reset_lstm}
+    reference_prob_mask: 0.99       # vision states for the cross-modal probe, masked as in pretraining
+  # Held-out vision sequences for the cross-modal probe (a vision-fitted probe read out on map states).
+  reference:
+    _target_: cogmap.data.VisionDataModule
+    n_train: ${data.n_train}
+    n_val: ${data.n_val}

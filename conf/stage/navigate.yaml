@@ -1,0 +1,14 @@
+# @package _global_
+# Section 5: navigation by internal simulation; only Gen^nav trains. Then the test in the room.
+defaults:
+  - override /modality: navigation
+stage:
+  name: navigate
+  modalities: [navigation]
+  requires: map
+  epochs: ${schedule.navigate.epochs}
+  module:
+    _target_: cogmap.stages.NavigateStage
+    trainable: [navigator]
+    steps: 30                       # T_nav (Section 5.2)
+    lr: 0.001

@@ -1,0 +1,10 @@
+_target_: lightning.Trainer
+accelerator: cpu
+devices: 1
+precision: 32-true
+max_epochs: ${stage.epochs}
+deterministic: true
+log_every_n_steps: 10
+check_val_every_n_epoch: 1
+num_sanity_val_steps: 0
+enable_model_summary: false
