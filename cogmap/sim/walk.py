@@ -1,0 +1,73 @@
+"""The random-destination walk that generates every sensorimotor sequence (Section 3.3).
+
+The robot starts somewhere, walks straight toward a random destination one unit per
+step, and gets a new destination when the current one is within one step. The new
+destination is redrawn until it is more than one step away, so every step has exactly
+`step_length`: the motion input carries direction only, never a shortened last step.
+The same walk moves the gray square on the external map (Section 4.3).
+
+Destinations lie inside the room, and every position is on the segment between the
+previous position and a destination, so the walk never leaves the room.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from cogmap.sim.room import Room
+
+
+def random_destination_walk(
+    room: Room,
+    rng: np.random.Generator,
+    n_sequences: int,
+    n_steps: int,
+    start="uniform",
+) -> tuple[np.ndarray, np.ndarray]:
+    """Walk n_sequences robots for n_steps steps.
+
+    start: 'uniform' (anywhere at least walk_margin from the walls), 'bump' (inside a
+    random bump's region, for touch sequences) or an (n_sequences, 2) array of
+    positions inside the room.
+
+    Returns positions (n_sequences, n_steps + 1, 2) and motions (n_sequences, n_steps, 2),
+    both float32, with motions[:, t] = positions[:, t + 1] - positions[:, t].
+    """
+    pos = _start_positions(room, rng, n_sequences, start)
+    step = room.step_length
+    trajectory = np.empty((n_sequences, n_steps + 1, 2), dtype=np.float64)
+    trajectory[:, 0] = pos
+    destination = room.sample_positions(rng, n_sequences).astype(np.float64)
+    for t in range(n_steps):
+        offset = destination - pos
+        dist = np.linalg.norm(offset, axis=1)
+        reached = dist <= step
+        # Redraw, only for the robots that need it, until every destination is out of reach.
+        while reached.any():
+            destination[reached] = room.sample_positions(rng, int(reached.sum()))
+            offset = destination - pos
+            dist = np.linalg.norm(offset, axis=1)
+            reached = dist <= step
+        pos = pos + step * offset / dist[:, None]
+        trajectory[:, t + 1] = pos
+
+    positions = trajectory.astype(np.float32)
+    # Differences of the stored float32 positions, so the identity above holds exactly.
+    motions = np.diff(positions, axis=1)
+    return positions, motions
+
+
+def _start_positions(room: Room, rng: np.random.Generator, n: int, start) -> np.ndarray:
+    if isinstance(start, str):
+        if start == "uniform":
+            return room.sample_positions(rng, n).astype(np.float64)
+        if start == "bump":
+            return room.sample_bump_starts(rng, n).astype(np.float64)
+        raise ValueError(f"start must be 'uniform', 'bump' or an (n, 2) array, got {start!r}")
+    start = np.asarray(start, dtype=np.float64)
+    if start.shape != (n, 2):
+        raise ValueError(f"start array must have shape ({n}, 2), got {start.shape}")
+    return start.copy()

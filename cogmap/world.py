@@ -1,0 +1,237 @@
+"""cogmap-world: pictures of the simulated world (Figure 2 (b)-(f), Figure 4(a), Figure 5 (a)/(b), Figure 6).
+
+    cogmap-world --out outputs/world
+
+Draws the room from above with its landmarks and an example walk, the robot's
+omnidirectional views at a few labelled places, the hearing and touch intensities
+as heatmaps over the room, the location color map, the external map and a
+virtual-walk sequence of external maps. The plotting helpers take a matplotlib Axes,
+so analyses can reuse them (e.g. `plot_room` under a trajectory).
+
+Figures are built with matplotlib.figure.Figure, which renders with Agg and needs no
+display or pyplot state.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle, Rectangle
+
+from cogmap.sim import Room, location_colors, random_destination_walk
+
+# Places whose views Figure 2(d) shows: centre, near each wall, near a corner.
+VIEW_POSITIONS = ((0.0, 0.0), (7.0, 0.0), (0.0, -7.0), (-7.0, 7.0), (4.0, 4.0))
+
+
+# --- reusable plotting helpers ---------------------------------------------------------
+
+
+def plot_room(ax: Axes, room: Room, sources: bool = False, bumps: bool = False) -> None:
+    """Top view of the room: walls, the landmark-colored wall stretches at the corners, and
+    optionally the audio sources and the floor bumps. Room coordinates, +y up."""
+    h = room.half_size
+    ax.add_patch(Rectangle((-h, -h), 2 * h, 2 * h, facecolor=room.floor_color, alpha=0.25, zorder=0))
+    ax.add_patch(Rectangle((-h, -h), 2 * h, 2 * h, fill=False, edgecolor="k", linewidth=2, zorder=0))
+    w = room.corner_width
+    for (cx, cy), color in zip(room.corners, room.corner_colors):
+        # The stretch of each wall within corner_width of the corner (as the camera sees it).
+        ax.plot([cx, cx - np.sign(cx) * w], [cy, cy], color=color, linewidth=6, solid_capstyle="butt")
+        ax.plot([cx, cx], [cy, cy - np.sign(cy) * w], color=color, linewidth=6, solid_capstyle="butt")
+    if bumps:
+        for i, (bx, by) in enumerate(room.bumps):
+            ax.add_patch(Circle((bx, by), room.bump_radius, facecolor="0.4", alpha=0.5, edgecolor="k"))
+            ax.annotate(str(i), (bx, by), ha="center", va="center", fontsize=5)
+    if sources:
+        for i, (sx, sy) in enumerate(room.sound_sources):
+            ax.plot(sx, sy, marker="*", markersize=14, color="m", markeredgecolor="k", clip_on=False)
+            ax.annotate(f"S{i}", (sx, sy), xytext=(-np.sign(sx) * 14, -np.sign(sy) * 10),
+                        textcoords="offset points", ha="center", va="center", fontsize=7, color="m")
+    margin = 0.08 * h
+    ax.set_xlim(-h - margin, h + margin)
+    ax.set_ylim(-h - margin, h + margin)
+    ax.set_aspect("equal")
+
+
+def plot_walk(ax: Axes, positions: np.ndarray, color="k", label: str | None = None) -> None:
+    """One trajectory (T, 2) as a line with its start (circle) and end (square) marked."""
+    ax.plot(positions[:, 0], positions[:, 1], "-", color=color, linewidth=0.8, label=label)
+    ax.plot(positions[:, 0], positions[:, 1], ".", color=color, markersize=2)
+    ax.plot(*positions[0], "o", color=color, markersize=6)
+    ax.plot(*positions[-1], "s", color=color, markersize=6)
+
+
+def show_image(ax: Axes, image: np.ndarray, title: str | None = None) -> None:
+    """A (3, H, W) sensor image, upscaled with nearest neighbour so pixels stay visible."""
+    ax.imshow(image.transpose(1, 2, 0), interpolation="nearest")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    if title:
+        ax.set_title(title, fontsize=8)
+
+
+def room_grid(room: Room, resolution: int = 101) -> tuple[np.ndarray, np.ndarray]:
+    """Positions on a regular grid over the room: (resolution**2, 2) and the plot extent."""
+    h = room.half_size
+    axis = np.linspace(-h, h, resolution)
+    gx, gy = np.meshgrid(axis, axis)  # row index grows with y
+    return np.stack([gx.ravel(), gy.ravel()], axis=1), np.array([-h, h, -h, h])
+
+
+def plot_heatmap(ax: Axes, room: Room, values: np.ndarray, resolution: int, title: str, vmax=None):
+    """Values on room_grid(room, resolution) as a heatmap over the room, +y up."""
+    _, extent = room_grid(room, resolution)
+    im = ax.imshow(values.reshape(resolution, resolution), origin="lower", extent=extent,
+                   cmap="viridis", vmin=0.0, vmax=vmax)
+    ax.set_title(title, fontsize=8)
+    ax.set_aspect("equal")
+    return im
+
+
+# --- the figures -----------------------------------------------------------------------
+
+
+def figure_room_and_walk(room: Room, rng: np.random.Generator) -> Figure:
+    """Figure 2 (b), (c): the room with its corner landmarks and an example walk; sources and bumps."""
+    fig = Figure(figsize=(10, 5))
+    ax_b, ax_c = fig.subplots(1, 2)
+    plot_room(ax_b, room)
+    positions, _ = random_destination_walk(room, rng, n_sequences=1, n_steps=100)
+    plot_walk(ax_b, positions[0], label="walk (100 steps)")
+    ax_b.legend(loc="center", fontsize=7)
+    ax_b.set_title("(b) room, corner landmarks, a random-destination walk", fontsize=9)
+    plot_room(ax_c, room, sources=True, bumps=True)
+    ax_c.set_title("(c) audio sources (stars) and floor bumps (discs)", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def figure_views(room: Room) -> Figure:
+    """Figure 2 (d): omnidirectional views at labelled places, and where those places are."""
+    pos = np.asarray(VIEW_POSITIONS)
+    views = room.vision(pos)
+    fig = Figure(figsize=(10, 1.4 * len(pos)))
+    grid = fig.add_gridspec(len(pos), 2, width_ratios=(4, 5.5))
+    ax_room = fig.add_subplot(grid[:, 0])
+    plot_room(ax_room, room)
+    for i, (x, y) in enumerate(pos):
+        ax_room.plot(x, y, "ko", markersize=4)
+        ax_room.annotate(f"P{i}", (x, y), xytext=(4, 4), textcoords="offset points", fontsize=8)
+        ax = fig.add_subplot(grid[i, 1])
+        show_image(ax, views[i], f"P{i} = ({x:g}, {y:g})")
+        # Columns are azimuths, counterclockwise from +x (east).
+        w = room.image_width
+        ax.set_xticks([-0.5, w / 4 - 0.5, w / 2 - 0.5, 3 * w / 4 - 0.5, w - 0.5])
+        ax.set_xticklabels(["E", "N", "W", "S", "E"], fontsize=7)
+    ax_room.set_title("(d) robot views at P0..P4", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def figure_hearing(room: Room, resolution: int = 101) -> Figure:
+    """Figure 2 (e): intensity of each audio source over the room."""
+    grid, _ = room_grid(room, resolution)
+    intensity = room.hearing(grid)
+    n = intensity.shape[1]
+    fig = Figure(figsize=(3.2 * n + 1, 3.4), layout="constrained")
+    axes = fig.subplots(1, n)
+    for i, ax in enumerate(axes):
+        im = plot_heatmap(ax, room, intensity[:, i], resolution, f"(e) source S{i} at {room.sound_sources[i]}", 1.0)
+        ax.plot(*room.sound_sources[i], "r*", markersize=12, clip_on=False)
+        ax.set_xlabel("x")
+        ax.set_ylabel("y")
+    fig.colorbar(im, ax=list(axes), shrink=0.8)
+    return fig
+
+
+def figure_touch(room: Room, resolution: int = 201) -> Figure:
+    """Figure 2 (f): bump heights over the room: one bump, and all sixteen together."""
+    grid, _ = room_grid(room, resolution)
+    intensity = room.touch(grid)
+    fig = Figure(figsize=(7.5, 3.4), layout="constrained")
+    ax_one, ax_all = fig.subplots(1, 2)
+    plot_heatmap(ax_one, room, intensity[:, 0], resolution, f"(f) bump 0 at {room.bumps[0]}", 1.0)
+    im = plot_heatmap(ax_all, room, intensity.max(axis=1), resolution, "(f) all 16 bumps (max)", 1.0)
+    fig.colorbar(im, ax=[ax_one, ax_all], shrink=0.8)
+    return fig
+
+
+def figure_location_colors(room: Room, resolution: int = 101) -> Figure:
+    """Figure 4 (a): the color of each location, used to color internal states."""
+    grid, extent = room_grid(room, resolution)
+    colors = location_colors(room, grid).reshape(resolution, resolution, 3)
+    fig = Figure(figsize=(3.5, 3.5))
+    ax = fig.subplots()
+    ax.imshow(colors, origin="lower", extent=extent)
+    ax.set_title("(4a) location color map", fontsize=9)
+    return fig
+
+
+def figure_external_maps(room: Room, rng: np.random.Generator, n_frames: int = 10) -> tuple[Figure, Figure]:
+    """Figure 5 (a): one external map; (b): the external maps along a virtual walk."""
+    fig_a = Figure(figsize=(3.5, 3.7))
+    show_image(fig_a.subplots(), room.external_map([(5.0, -5.0)])[0], "(5a) external map, square at (5, -5)")
+
+    positions, _ = random_destination_walk(room, rng, n_sequences=1, n_steps=n_frames - 1)
+    maps = room.external_map(positions[0])
+    n_cols = (n_frames + 1) // 2
+    fig_b = Figure(figsize=(2.2 * n_cols, 5.0))
+    for t, ax in enumerate(fig_b.subplots(2, n_cols).ravel()):
+        x, y = positions[0, t]
+        show_image(ax, maps[t], f"t={t} ({x:.1f}, {y:.1f})")
+    fig_b.suptitle("(5b) external map sequence of a virtual walk (one unit per step)", fontsize=9)
+    fig_b.tight_layout()
+    return fig_a, fig_b
+
+
+def figure_correspondence(room: Room) -> Figure:
+    """Figure 6: external map (top) and vision (bottom) at the four correspondence locations."""
+    pos = np.asarray(room.correspondence_positions)
+    maps, views = room.external_map(pos), room.vision(pos)
+    fig = Figure(figsize=(3.2 * len(pos), 4.2))
+    grid = fig.add_gridspec(2, len(pos), height_ratios=(4, 1.2))
+    for i, (x, y) in enumerate(pos):
+        show_image(fig.add_subplot(grid[0, i]), maps[i], f"p = ({x:g}, {y:g})")
+        show_image(fig.add_subplot(grid[1, i]), views[i])
+    fig.suptitle("(6) correspondence pairs: external map (top) and vision (bottom)", fontsize=9)
+    return fig
+
+
+def draw_world(room: Room, out_dir: Path, seed: int = 0) -> list[Path]:
+    """Save every figure as PNG under out_dir; returns the paths."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rng = np.random.default_rng(seed)
+    map_a, map_b = figure_external_maps(room, rng)
+    figures = {
+        "fig2bc_room.png": figure_room_and_walk(room, rng),
+        "fig2d_vision.png": figure_views(room),
+        "fig2e_hearing.png": figure_hearing(room),
+        "fig2f_touch.png": figure_touch(room),
+        "fig4a_location_colors.png": figure_location_colors(room),
+        "fig5a_external_map.png": map_a,
+        "fig5b_map_sequence.png": map_b,
+        "fig6_correspondence.png": figure_correspondence(room),
+    }
+    paths = []
+    for name, fig in figures.items():
+        path = out_dir / name
+        fig.savefig(path, dpi=120)
+        paths.append(path)
+    return paths
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=Path("outputs/world"), help="directory for the PNGs")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the example walks")
+    args = parser.parse_args(argv)
+    for path in draw_world(Room(), args.out, args.seed):
+        print(path)
+
+
+if __name__ == "__main__":
+    main()

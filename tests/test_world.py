@@ -1,0 +1,32 @@
+"""cogmap-world draws the simulated world's figures."""
+
+import numpy as np
+from matplotlib.image import imread
+
+from cogmap.world import main
+
+EXPECTED = [
+    "fig2bc_room.png",
+    "fig2d_vision.png",
+    "fig2e_hearing.png",
+    "fig2f_touch.png",
+    "fig4a_location_colors.png",
+    "fig5a_external_map.png",
+    "fig5b_map_sequence.png",
+    "fig6_correspondence.png",
+]
+
+
+def test_world_writes_nontrivial_pngs(tmp_path, capsys):
+    main(["--out", str(tmp_path / "world")])
+    printed = capsys.readouterr().out.split()
+    for name in EXPECTED:
+        path = tmp_path / "world" / name
+        assert str(path) in printed
+        assert path.stat().st_size > 3_000
+        image = imread(path)
+        assert image.shape[0] > 150 and image.shape[1] > 150
+        # Not a blank canvas: many distinct colors, much of the canvas not white.
+        rgb = image[..., :3].reshape(-1, 3)
+        assert len(np.unique(np.round(rgb * 255), axis=0)) > 20
+        assert np.mean(rgb.min(axis=1) < 0.9) > 0.05
