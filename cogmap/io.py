@@ -24,7 +24,7 @@ def _replace(path: Path, write) -> None:
 
 
 def write_json(path: str | Path, obj) -> None:
-    _replace(Path(path), lambda h: h.write(json.dumps(obj, indent=2, sort_keys=True).encode()))
+    _replace(Path(path), lambda h: h.write(json.dumps(obj, indent=2).encode()))
 
 
 def save_torch(path: str | Path, obj) -> None:

@@ -1,0 +1,36 @@
+"""Fixtures that compose the project's real configs (as lightning-hydra-template does), pointed
+at temporary directories."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from omegaconf import open_dict
+
+CONF = str(Path(__file__).resolve().parent.parent / "conf")
+
+
+@pytest.fixture(scope="session")
+def data_dir(tmp_path_factory) -> Path:
+    """One dataset cache for the whole session (smoke datasets are tiny)."""
+    return tmp_path_factory.mktemp("data")
+
+
+@pytest.fixture
+def make_cfg(tmp_path, data_dir):
+    """make_cfg(*overrides, stage_dir=None) -> a composed smoke config writing under tmp_path."""
+
+    def make(*overrides: str, stage_dir: Path | None = None):
+        GlobalHydra.instance().clear()
+        with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+            cfg = compose("config", overrides=["experiment=smoke", *overrides])
+        with open_dict(cfg):
+            cfg.paths.data_dir = str(data_dir)
+            cfg.paths.output_dir = str(tmp_path)
+            cfg.paths.stage_dir = str(stage_dir or tmp_path / "run")
+        return cfg
+
+    yield make
+    GlobalHydra.instance().clear()

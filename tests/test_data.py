@@ -1,0 +1,153 @@
+"""Dataset cache (hit, miss, corruption, concurrency) and a batch from every data module."""
+from __future__ import annotations
+
+import multiprocessing as mp
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from cogmap.data import (HearingDataModule, MapDataModule, NavigationDataModule,
+                         TouchDataModule, VisionDataModule)
+from cogmap.data.cache import CorruptCacheWarning, cached
+from cogmap.sim import Room
+
+ROOM = Room()
+
+
+def arrays(seed=0):
+    rng = np.random.default_rng(seed)
+    return {"a": rng.random((5, 3)).astype(np.float32), "b": np.arange(7, dtype=np.uint8)}
+
+
+class Counter:
+    def __init__(self):
+        self.calls = 0
+
+    def __call__(self):
+        self.calls += 1
+        return arrays()
+
+
+def test_cache_hit_and_miss(tmp_path):
+    gen = Counter()
+    first = cached(tmp_path, "x", {"k": 1}, gen)
+    second = cached(tmp_path, "x", {"k": 1}, gen)
+    assert gen.calls == 1
+    np.testing.assert_array_equal(first["a"], second["a"])
+    cached(tmp_path, "x", {"k": 2}, gen)  # a different spec is a different entry
+    assert gen.calls == 2
+    assert len([p for p in tmp_path.iterdir() if p.is_dir()]) == 2
+
+
+@pytest.mark.parametrize("damage", ["truncate", "flip", "manifest", "delete"])
+def test_corrupt_cache_is_regenerated(tmp_path, damage):
+    gen = Counter()
+    cached(tmp_path, "x", {"k": 1}, gen)
+    entry = next(p for p in tmp_path.iterdir() if p.is_dir())
+    target = entry / "a.npy"
+    if damage == "truncate":
+        target.write_bytes(target.read_bytes()[:-7])
+    elif damage == "flip":
+        raw = bytearray(target.read_bytes())
+        raw[-1] ^= 0xFF
+        target.write_bytes(bytes(raw))
+    elif damage == "manifest":
+        (entry / "manifest.json").write_text("{not json")
+    else:
+        target.unlink()
+    with pytest.warns(CorruptCacheWarning):
+        again = cached(tmp_path, "x", {"k": 1}, gen)
+    assert gen.calls == 2
+    np.testing.assert_array_equal(again["a"], arrays()["a"])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # now intact: no warning, no generation
+        cached(tmp_path, "x", {"k": 1}, gen)
+    assert gen.calls == 2
+
+
+def _ask(path: str, marker: str) -> float:
+    def generate():
+        with open(marker, "a") as f:
+            f.write("x")
+        return {"a": np.full((2000, 100), 3.0)}
+    return float(cached(path, "shared", {"k": 1}, generate)["a"].sum())
+
+
+def test_concurrent_processes_generate_once(tmp_path):
+    marker = tmp_path / "calls.txt"
+    with mp.get_context("spawn").Pool(3) as pool:
+        sums = pool.starmap(_ask, [(str(tmp_path / "cache"), str(marker))] * 3)
+    assert sums == [600000.0] * 3
+    assert marker.read_text() == "x"
+
+
+SHAPES = {VisionDataModule: (3, 16, 64), HearingDataModule: (4,), TouchDataModule: (16,),
+          MapDataModule: (3, 64, 64)}
+
+
+@pytest.mark.parametrize("cls", list(SHAPES))
+def test_sequence_batch(cls, tmp_path):
+    dm = cls(ROOM, data_dir=tmp_path, n_train=4, n_val=2, steps=6, seed=1, batch_size=3)
+    dm.prepare_data()
+    dm.setup("fit")
+    batch = next(iter(dm.train_dataloader()))
+    assert batch["obs"].shape == (3, 7, *SHAPES[cls])
+    assert batch["obs"].dtype == torch.float32
+    assert 0.0 <= batch["obs"].min() and batch["obs"].max() <= 1.0
+    assert batch["motions"].shape == (3, 6, 2) and batch["positions"].shape == (3, 7, 2)
+    np.testing.assert_allclose(batch["motions"].norm(dim=-1), 1.0, atol=1e-5)
+    torch.testing.assert_close(batch["positions"][:, 1:] - batch["positions"][:, :-1],
+                               batch["motions"], atol=1e-5, rtol=0)
+    # the observations are the room's senses at the stored positions
+    modality = {MapDataModule: "map"}.get(cls, cls.modality)
+    p = batch["positions"][0].numpy()
+    expected = ROOM.sense(modality, p)
+    tol = 1 / 255 if len(SHAPES[cls]) == 3 else 1e-6
+    np.testing.assert_allclose(batch["obs"][0].numpy(), expected, atol=tol + 1e-6)
+    assert len(next(iter(dm.val_dataloader()))["obs"]) == 2
+
+
+def test_touch_walks_start_on_a_bump(tmp_path):
+    dm = TouchDataModule(ROOM, data_dir=tmp_path, n_train=50, n_val=2, steps=3)
+    start = dm.load("train")["positions"][:, 0]
+    bumps = np.asarray(ROOM.bumps)
+    d = np.linalg.norm(start[:, None] - bumps[None], axis=-1).min(1)
+    assert (d < ROOM.bump_radius).all()
+    assert (dm.load("train")["obs"][:, 0].max(-1) > 0).all()  # so the robot feels where it is
+
+
+def test_navigation_pairs(tmp_path):
+    dm = NavigationDataModule(ROOM, data_dir=tmp_path, n_train=6, n_val=4, batch_size=4)
+    batch = next(iter(dm.train_dataloader()))
+    assert batch["start_vision"].shape == (4, 3, 16, 64)
+    assert batch["goal_map"].shape == (4, 3, 64, 64)
+    assert not torch.allclose(batch["start"], batch["goal"])
+    np.testing.assert_allclose(batch["goal_map"][0].numpy(),
+                               ROOM.external_map(batch["goal"][:1].numpy())[0], atol=1 / 255 + 1e-6)
+
+
+def test_correspondence_pairs(tmp_path):
+    pairs = MapDataModule(ROOM, data_dir=tmp_path).correspondence()
+    assert sorted(map(tuple, pairs["positions"].tolist())) == [(-5, -5), (-5, 5), (5, -5), (5, 5)]
+    assert pairs["vision"].shape == (4, 3, 16, 64) and pairs["map"].shape == (4, 3, 64, 64)
+
+
+def test_data_depends_on_seed_only(tmp_path):
+    a = VisionDataModule(ROOM, data_dir=tmp_path / "a", n_train=3, n_val=2, steps=5, seed=7)
+    b = VisionDataModule(ROOM, data_dir=tmp_path / "b", n_train=3, n_val=2, steps=5, seed=7)
+    c = VisionDataModule(ROOM, data_dir=tmp_path / "a", n_train=3, n_val=2, steps=5, seed=8)
+    np.testing.assert_array_equal(a.load("train")["obs"], b.load("train")["obs"])
+    assert not np.array_equal(a.load("train")["positions"], c.load("train")["positions"])
+    assert not np.array_equal(a.load("train")["positions"][:2], a.load("val")["positions"])
+
+
+def test_batches_do_not_depend_on_workers(tmp_path):
+    def batches(workers):
+        dm = HearingDataModule(ROOM, data_dir=tmp_path, n_train=8, n_val=2, steps=4, seed=3,
+                               batch_size=4, num_workers=workers)
+        return [b["obs"] for b in dm.train_dataloader()]
+    for x, y in zip(batches(0), batches(2)):
+        torch.testing.assert_close(x, y)

@@ -1,0 +1,147 @@
+"""Every stage on experiment=smoke: trains end to end through the real configs, writes its
+checkpoint and metrics, hands its weights to the next stage, and leaves frozen parts alone."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from hydra.utils import instantiate
+
+from cogmap.checkpoints import read_state_dict
+from cogmap.errors import CogmapError
+from cogmap.pipeline import run_pipeline
+from cogmap.train import run_stage
+
+STAGES = ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
+
+
+@pytest.fixture(scope="module")
+def pipeline_dir(tmp_path_factory, data_dir):
+    """One smoke pipeline for the module; tests read what it left."""
+    from hydra.core.global_hydra import GlobalHydra
+    from hydra import initialize_config_dir
+    from tests.conftest import CONF
+    run = tmp_path_factory.mktemp("pipeline")
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        run_pipeline(run, ["experiment=smoke", f"paths.data_dir={data_dir}",
+                           f"paths.output_dir={run}"])
+    GlobalHydra.instance().clear()
+    return run
+
+
+def weights(path: Path) -> dict[str, torch.Tensor]:
+    return read_state_dict(path)[0]
+
+
+def part(state: dict, prefix: str) -> dict:
+    return {k: v for k, v in state.items() if k.startswith(prefix + ".")}
+
+
+def assert_same(a: dict, b: dict):
+    assert a.keys() == b.keys() and a
+    for k in a:
+        assert torch.equal(a[k], b[k]), f"{k} changed"
+
+
+def assert_changed(a: dict, b: dict):
+    assert any(not torch.equal(a[k], b[k]) for k in a if a[k].is_floating_point())
+
+
+def test_every_stage_writes_its_outputs(pipeline_dir):
+    summary = json.loads((pipeline_dir / "summary.json").read_text())
+    assert list(summary) == STAGES
+    for key in STAGES:
+        d = pipeline_dir / key
+        assert (d / "model.pt").is_file() and (d / "checkpoints" / "last.ckpt").is_file()
+        metrics = json.loads((d / "metrics.json").read_text())
+        assert metrics == summary[key]
+        assert np.isfinite(metrics["probe_r2"]) and metrics["probe_error"] >= 0
+        assert any((d / "tb").rglob("events.out.tfevents.*"))
+    assert "cross_modal_error" in summary["map"]
+    assert {"error_mean", "error_std"} <= summary["navigate"].keys()
+
+
+def test_frozen_parts_are_bit_identical(pipeline_dir):
+    w = {k: weights(pipeline_dir / k / "model.pt") for k in STAGES}
+    # pretrain trained the LSTM and vision; extend trains only its own encoder and decoder
+    assert_same(part(w["pretrain"], "lstm"), part(w["extend_touch"], "lstm"))
+    assert_same(part(w["pretrain"], "encoders.vision"), part(w["map"], "encoders.vision"))
+    assert_changed(part(w["pretrain"], "encoders.hearing"), part(w["extend_hearing"], "encoders.hearing"))
+    assert_same(part(w["extend_hearing"], "encoders.hearing"), part(w["extend_touch"], "encoders.hearing"))
+    assert_changed(part(w["extend_hearing"], "decoders.touch"), part(w["extend_touch"], "decoders.touch"))
+    # map: only Enc/Dec^map and Gen^m; batch-norm statistics of frozen parts included
+    assert_same(part(w["extend_touch"], "lstm"), part(w["map"], "lstm"))
+    assert_same(part(w["extend_touch"], "decoders.vision"), part(w["map"], "decoders.vision"))
+    assert_changed(part(w["extend_touch"], "motion_generator"), part(w["map"], "motion_generator"))
+    # navigate: only Gen^nav
+    for name in ["lstm", "encoders.map", "encoders.vision", "motion_generator"]:
+        assert_same(part(w["map"], name), part(w["navigate"], name))
+    assert_changed(part(w["map"], "navigator"), part(w["navigate"], "navigator"))
+    bn = [k for k in part(w["pretrain"], "encoders.vision") if k.endswith("running_mean")]
+    assert bn  # the frozen vision encoder has batch norm, and its statistics did not move
+
+
+def test_navigation_test_moves_the_robot_inside_the_room(pipeline_dir):
+    states = np.load(pipeline_dir / "navigate" / "states.npz")
+    path = states["nav_path"]
+    assert path.shape[1] == 31  # start + T_nav = 30 steps
+    assert np.abs(path).max() <= 10.0  # the walls stop it
+    assert np.linalg.norm(np.diff(path, axis=1), axis=-1).max() > 0  # it moved
+    metrics = json.loads((pipeline_dir / "navigate" / "metrics.json").read_text())
+    err = np.linalg.norm(path[:, -1] - states["nav_goal"], axis=1)
+    assert metrics["error_mean"] == pytest.approx(err.mean(), rel=1e-5)
+
+
+def test_optimizer_gets_only_trainable_parameters(make_cfg):
+    cfg = make_cfg("stage=extend", "modality=touch")
+    net = instantiate(cfg.model.net)
+    module = instantiate(cfg.stage.module, net=net)
+    optimised = {id(p) for group in module.configure_optimizers().param_groups for p in group["params"]}
+    expected = {id(p) for p in [*net.encoders["touch"].parameters(), *net.decoders["touch"].parameters()]}
+    assert optimised == expected
+    module.train()
+    assert not net.lstm.training and not net.encoders["vision"].training
+    assert net.encoders["touch"].training
+
+
+def test_modality_swap_is_one_override(make_cfg):
+    assert make_cfg("stage=extend").modality.name == "hearing"
+    cfg = make_cfg("stage=extend", "modality=touch")
+    assert cfg.stage.module.modality == "touch"
+    assert cfg.modality.datamodule._target_.endswith("TouchDataModule")
+    assert make_cfg("stage=map").modality.name == "map"
+    assert make_cfg("stage=navigate").modality.name == "navigation"
+
+
+def test_random_lstm_ablation_trains_a_fresh_lstm(pipeline_dir, make_cfg, tmp_path):
+    cfg = make_cfg("stage=map", "ablation=random_lstm",
+                   f"init_from={pipeline_dir / 'extend_touch' / 'model.pt'}",
+                   stage_dir=tmp_path / "map_rl")
+    run_stage(cfg)
+    before = weights(pipeline_dir / "extend_touch" / "model.pt")
+    after = weights(tmp_path / "map_rl" / "model.pt")
+    assert_changed(part(before, "lstm"), part(after, "lstm"))
+    assert_same(part(before, "encoders.vision"), part(after, "encoders.vision"))
+
+
+def test_no_corr_ablation_has_no_correspondence_loss(make_cfg):
+    cfg = make_cfg("stage=map", "ablation=no_corr")
+    assert cfg.stage.module.corr_weight == 0.0
+
+
+def test_stage_without_its_prerequisite_says_what_to_run(make_cfg, tmp_path):
+    with pytest.raises(CogmapError, match="stage 'pretrain'"):
+        run_stage(make_cfg("stage=map"))
+    with pytest.raises(CogmapError, match="does not exist: run stage 'pretrain' first"):
+        run_stage(make_cfg("stage=extend", f"init_from={tmp_path / 'nope.pt'}"))
+
+
+def test_checkpoint_of_another_size_is_refused(pipeline_dir, make_cfg):
+    cfg = make_cfg("stage=extend", "model.hidden_size=64",
+                   f"init_from={pipeline_dir / 'pretrain' / 'model.pt'}")
+    with pytest.raises(CogmapError, match=r"does not fit the model: 'lstm.*hidden_size"):
+        run_stage(cfg)
