@@ -47,6 +47,10 @@ def run_stage(cfg: DictConfig) -> dict:
         return json.loads(done.read_text())
     if cfg.threads:
         torch.set_num_threads(cfg.threads)
+    # Real frames hold many exact zeros, and the gradients through them become subnormal
+    # floats, which x86 CPUs process up to ~20x slower: measured 6.6 s vs 0.4 s per pretrain
+    # batch. Flushing them to zero changes nothing visible in the losses.
+    torch.set_flush_denormal(True)
     L.seed_everything(cfg.seed, workers=True, verbose=False)
 
     room = instantiate(cfg.room)

@@ -56,6 +56,7 @@ def _locked(path: Path):
 
 def _write(entry: Path, arrays: dict[str, np.ndarray], spec: dict) -> None:
     tmp = Path(tempfile.mkdtemp(prefix=f".{entry.name}.", dir=entry.parent))
+    tmp.chmod(0o755)  # mkdtemp makes it private; the cache is shared
     try:
         manifest = {"spec": spec, "arrays": {}}
         for name, array in arrays.items():

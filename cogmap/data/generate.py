@@ -21,9 +21,12 @@ def is_image(room: Room, modality: str) -> bool:
 
 def to_storage(frames: np.ndarray, image: bool) -> np.ndarray:
     """Images are stored as uint8 (a quarter of float32; the paper-scale map data set would be
-    5 GB as float32), low-dimensional senses as float32. Datasets convert back per item."""
+    5 GB as float32), low-dimensional senses as float32. Datasets convert back per item.
+    Scales `frames` in place (they are fresh renders): cheaper than np.round on a copy."""
     if image:
-        return np.round(frames * 255.0).astype(np.uint8)
+        np.multiply(frames, 255.0, out=frames)
+        np.add(frames, 0.5, out=frames)  # round to nearest when the cast truncates
+        return frames.astype(np.uint8)
     return frames.astype(np.float32)
 
 

@@ -3,9 +3,11 @@ optimizer, deterministic masks, and the hooks that log what a stage learnt."""
 from __future__ import annotations
 
 import lightning as L
+import numpy as np
 import torch
 from torch import nn
 
+from cogmap.analysis.probe import split_probe
 from cogmap.errors import CogmapError
 
 
@@ -49,6 +51,7 @@ class Stage(L.LightningModule):
                                   f"(parts: {', '.join(available)})")
         for name in reset:
             reinitialise(available[name])
+        self.val_states: list[tuple[np.ndarray, np.ndarray]] = []
         self.trainable = list(trainable)
         self.frozen = [name for name in available if name not in self.trainable]
         for name, module in available.items():
@@ -82,3 +85,17 @@ class Stage(L.LightningModule):
                     f"(epoch {self.current_epoch}); the last good checkpoint is kept")
             self.log(f"{split}/{name}", value, prog_bar=name == "loss", batch_size=batch_size,
                      on_step=split == "train", on_epoch=True)
+
+    def collect_val_states(self, h: torch.Tensor, positions: torch.Tensor) -> None:
+        self.val_states.append((h.detach().cpu().numpy(), positions.detach().cpu().numpy()))
+
+    def on_validation_epoch_end(self) -> None:
+        """The position probe on this epoch's validation states, so TensorBoard shows the map
+        forming during training (the final figure is computed again at the end)."""
+        if len(self.val_states) and sum(len(h) for h, _ in self.val_states) >= 2:
+            h = np.concatenate([h for h, _ in self.val_states])
+            p = np.concatenate([p for _, p in self.val_states])
+            probe = split_probe(h, p)
+            self.log("val/probe_error", probe["error"])
+            self.log("val/probe_r2", probe["r2"])
+        self.val_states.clear()

@@ -60,6 +60,7 @@ class MapStage(Stage):
         out = self(batch, self.mask_generator(batch_idx, "val"))
         self.log_losses("val", {k: out[k] for k in ("loss", "pred_loss", "corr_loss")},
                         len(batch["obs"]))
+        self.collect_val_states(out["h"], batch["positions"][:, 1:])
         if batch_idx == 0 and self.logger is not None:
             log_comparison(self.logger, "predictions/map", batch["obs"][0, 1:], out["pred"][0],
                            self.current_epoch)

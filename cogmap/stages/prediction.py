@@ -62,6 +62,7 @@ class PredictionStage(Stage):
                                   self.mask_generator(batch_idx, "val"))
         steps = batch["motions"].shape[1]
         self.log_losses("val", {"loss": loss, "mse": loss / steps}, len(batch["obs"]))
+        self.collect_val_states(out["h"], batch["positions"][:, 1:])
         if batch_idx == 0 and self.logger is not None:
             log_comparison(self.logger, f"predictions/{self.modality}", batch["obs"][0, 1:],
                            out["pred"][0], self.current_epoch)

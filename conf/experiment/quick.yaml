@@ -2,7 +2,7 @@
 # The default: a schedule that reaches the stage targets in the least time on a 2-core CPU.
 # (Tuned by measurement; see README.)
 schedule:
-  pretrain: {epochs: 20}
-  extend: {epochs: 20}
-  map: {epochs: 10}
+  pretrain: {epochs: 5}
+  extend: {epochs: 10}
+  map: {epochs: 5}
   navigate: {epochs: 20}
