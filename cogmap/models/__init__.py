@@ -1,0 +1,23 @@
+"""Neural networks of the cognitive-map model (plain torch modules)."""
+from .cogmap_net import CogMap, build_cogmap
+from .conv import ConvDecoder, ConvEncoder
+from .layers import LoopPadConv2d, conv3x3
+from .mlp import MLPDecoder, MLPEncoder
+from .motion_generator import MotionGenerator
+from .navigation import NavigationModule
+from .shared_lstm import SharedLSTM, sample_keep_mask
+
+__all__ = [
+    "CogMap",
+    "build_cogmap",
+    "ConvEncoder",
+    "ConvDecoder",
+    "LoopPadConv2d",
+    "conv3x3",
+    "MLPEncoder",
+    "MLPDecoder",
+    "MotionGenerator",
+    "NavigationModule",
+    "SharedLSTM",
+    "sample_keep_mask",
+]

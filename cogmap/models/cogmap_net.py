@@ -1,0 +1,209 @@
+"""CogMap: the whole network of every stage, so one state dict carries over.
+
+Per modality s an encoder Enc^s and a decoder Dec^s around the shared LSTM,
+plus the motion generator Gen^m (map stage) and navigation module Gen^nav.
+Prediction (Eqs. 1-3), with t = 0 .. T-1 here:
+
+    f_t = Enc(x_t),  (h_t, c_t) = LSTM(Mask(f_t), m_t, h_{t-1}, c_{t-1}),  x̂_{t+1} = Dec(h_t).
+"""
+from collections.abc import Mapping
+
+import torch
+from torch import nn
+
+from .motion_generator import MotionGenerator
+from .navigation import NavigationModule
+from .shared_lstm import SharedLSTM, State
+
+
+class CogMap(nn.Module):
+    """Encoders and decoders are keyed by modality ('vision', 'hearing', 'touch', 'map').
+
+    BatchNorm caveat: in training mode `predict` runs the encoder on the kept
+    frames only, so the encoder's batch statistics are those of the kept frames;
+    `predict_naive` encodes every frame and zeroes the masked features after, so
+    its statistics include frames the LSTM never sees. In eval mode (running
+    statistics) the two are the same function. Training-mode BN also needs more
+    than one kept frame per batch, which step 0 guarantees for batch size > 1.
+    """
+
+    def __init__(
+        self,
+        lstm: SharedLSTM,
+        encoders: Mapping[str, nn.Module],
+        decoders: Mapping[str, nn.Module],
+        motion_generator: MotionGenerator,
+        navigator: NavigationModule,
+    ):
+        super().__init__()
+        self.lstm = lstm
+        # A plain dict copy: Hydra may hand over a DictConfig holding the modules.
+        self.encoders = nn.ModuleDict({str(k): v for k, v in encoders.items()})
+        self.decoders = nn.ModuleDict({str(k): v for k, v in decoders.items()})
+        self.motion_generator = motion_generator
+        self.navigator = navigator
+
+    # --- single frames -------------------------------------------------------
+
+    def encode(self, modality: str, x: torch.Tensor) -> torch.Tensor:
+        """Frames (N, *shape) -> features (N, F)."""
+        return self.encoders[modality](x)
+
+    def decode(self, modality: str, h: torch.Tensor) -> torch.Tensor:
+        """LSTM states (N, H) -> predicted frames (N, *shape)."""
+        return self.decoders[modality](h)
+
+    def state_of(self, modality: str, x: torch.Tensor) -> State:
+        """(h, c) = LSTM(Enc(x), 0): unmasked, zero motion, from zeros (Eq. 5)."""
+        return self.lstm.one_step_state(self.encode(modality, x))
+
+    # --- sequence prediction -------------------------------------------------
+
+    def masked_features(self, modality: str, frames: torch.Tensor, keep: torch.Tensor) -> torch.Tensor:
+        """Mask(Enc(x_t)) for frames (B, T, *shape), keep (B, T) -> (B, T, F).
+
+        Only the kept frames go through the encoder (with prob_mask 0.99 about
+        2 in 100); the hidden ones get zero features without being encoded.
+        """
+        encoded = self.encode(modality, frames[keep])
+        features = encoded.new_zeros(*keep.shape, encoded.shape[-1])
+        features[keep] = encoded
+        return features
+
+    def predict_from_features(
+        self, modality: str, features: torch.Tensor, motions: torch.Tensor, state: State | None = None
+    ) -> dict:
+        """Already masked features (B, T, F) and motions (B, T, M) -> predictions.
+
+        For callers that encode every frame themselves, e.g. the map stage,
+        whose motion generator needs all unmasked features anyway.
+        Returns dict(pred (B, T, *shape) of x_1 .. x_T, h (B, T, H),
+        features (B, T, F) as given, state (h_T, c_T)).
+        """
+        # The LSTM's inputs never depend on its outputs here: one fused call.
+        h, final_state = self.lstm(features, motions, state)
+        pred = self.decode(modality, h.flatten(0, 1))
+        return dict(pred=pred.unflatten(0, h.shape[:2]), h=h, features=features, state=final_state)
+
+    def predict(
+        self,
+        modality: str,
+        obs: torch.Tensor,
+        motions: torch.Tensor,
+        keep: torch.Tensor,
+        state: State | None = None,
+    ) -> dict:
+        """Predict obs[:, 1 : T + 1] from obs[:, :T], motions (B, T, M) and keep (B, T).
+
+        `obs` is (B, T + 1, *shape) (inputs and targets) or (B, T, *shape);
+        frames past T are never read. `motions` may carry gradient (Gen^m).
+        Returns dict(pred (B, T, *shape), h (B, T, H), features (B, T, F)
+        masked LSTM inputs, state (h_T, c_T)).
+        """
+        frames = self._input_frames(obs, motions, keep)
+        features = self.masked_features(modality, frames, keep)
+        return self.predict_from_features(modality, features, motions, state)
+
+    def predict_naive(
+        self,
+        modality: str,
+        obs: torch.Tensor,
+        motions: torch.Tensor,
+        keep: torch.Tensor,
+        state: State | None = None,
+    ) -> dict:
+        """`predict` written the obvious way: the reference it is tested against.
+
+        Encodes every frame and multiplies by the mask, then steps the LSTM one
+        step at a time (same weights). See the class docstring on BatchNorm.
+        """
+        frames = self._input_frames(obs, motions, keep)
+        batch, steps = keep.shape
+        encoded = self.encode(modality, frames.flatten(0, 1)).unflatten(0, (batch, steps))
+        features = encoded * keep.unsqueeze(-1).to(encoded.dtype)
+        hs = []
+        for t in range(steps):
+            h_t, state = self.lstm.step(features[:, t], motions[:, t], state)
+            hs.append(h_t)
+        h = torch.stack(hs, dim=1)
+        pred = self.decode(modality, h.flatten(0, 1)).unflatten(0, (batch, steps))
+        return dict(pred=pred, h=h, features=features, state=state)
+
+    @staticmethod
+    def _input_frames(obs: torch.Tensor, motions: torch.Tensor, keep: torch.Tensor) -> torch.Tensor:
+        batch, steps = keep.shape
+        if motions.shape[:2] != keep.shape or obs.shape[0] != batch or obs.shape[1] < steps:
+            raise ValueError(
+                f"obs {tuple(obs.shape)}, motions {tuple(motions.shape)} and keep {tuple(keep.shape)}"
+                " do not describe the same (B, T) sequences"
+            )
+        return obs[:, :steps]
+
+    # --- navigation ----------------------------------------------------------
+
+    def navigate(self, h_goal: torch.Tensor, start: State, steps: int) -> dict:
+        """Internal simulation of navigation (Sec. 5.1) for `steps` (T_nav) steps.
+
+        From start = (h, c) (e.g. state_of('vision', x_start)) Gen^nav picks
+        m_t = Gen^nav(h_goal - h_t) and the LSTM moves with it. No sensation
+        reaches the LSTM during the simulation, so its feature input is zero,
+        as for a masked step. Returns dict(h (B, steps, H) = h_1 .. h_T,
+        motions (B, steps, M) = m_0 .. m_{T-1}).
+        """
+        h, state = start[0], start
+        no_feature = h.new_zeros(h.shape[0], self.lstm.feature_size)
+        hs, motions = [], []
+        for _ in range(steps):
+            motion = self.navigator(h_goal, h)
+            h, state = self.lstm.step(no_feature, motion, state)
+            hs.append(h)
+            motions.append(motion)
+        return dict(h=torch.stack(hs, dim=1), motions=torch.stack(motions, dim=1))
+
+
+def build_cogmap(
+    feature_size: int = 64,
+    hidden_size: int = 128,
+    motion_size: int = 2,
+    fc_size: int = 64,
+    vision_shape: tuple[int, int, int] = (3, 16, 64),
+    vision_encoder_channels: tuple[int, ...] = (16, 32, 64),
+    vision_decoder_channels: tuple[int, ...] = (32, 16, 16, 3),
+    map_shape: tuple[int, int, int] = (3, 64, 64),
+    map_encoder_channels: tuple[int, ...] = (16, 32, 64, 64),
+    map_decoder_channels: tuple[int, ...] = (64, 32, 16, 16, 3),
+    hearing_size: int = 4,
+    touch_size: int = 16,
+) -> CogMap:
+    """The paper's network (Secs. 3.3, 4.3, 5.2) from plain sizes, for tests and scripts.
+
+    Runs build the same network from a Hydra config instead; this wires the
+    sizes that must agree: encoders end in `feature_size`, decoders start from
+    `hidden_size`, each image decoder starts from its encoder's last channels.
+    """
+    from .conv import ConvDecoder, ConvEncoder
+    from .mlp import MLPDecoder, MLPEncoder
+
+    encoder_fc = (fc_size, feature_size)
+    decoder_fc = (fc_size, fc_size)
+    encoders = dict(
+        vision=ConvEncoder(vision_shape, vision_encoder_channels, encoder_fc, loop=True),
+        hearing=MLPEncoder(hearing_size, (fc_size, fc_size, feature_size)),
+        touch=MLPEncoder(touch_size, (fc_size, fc_size, feature_size)),
+        map=ConvEncoder(map_shape, map_encoder_channels, encoder_fc, loop=False),
+    )
+    decoders = dict(
+        vision=ConvDecoder(vision_shape, decoder_fc, vision_decoder_channels, loop=True,
+                           in_size=hidden_size, start_channels=vision_encoder_channels[-1]),
+        hearing=MLPDecoder(hearing_size, decoder_fc, in_size=hidden_size),
+        touch=MLPDecoder(touch_size, decoder_fc, in_size=hidden_size),
+        map=ConvDecoder(map_shape, decoder_fc, map_decoder_channels, loop=False,
+                        in_size=hidden_size, start_channels=map_encoder_channels[-1]),
+    )
+    return CogMap(
+        lstm=SharedLSTM(feature_size, motion_size, hidden_size),
+        encoders=encoders,
+        decoders=decoders,
+        motion_generator=MotionGenerator(feature_size, hidden_size, motion_size),
+        navigator=NavigationModule(hidden_size, motion_size),
+    )

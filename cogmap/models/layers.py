@@ -1,0 +1,95 @@
+"""Building blocks shared by the encoders and decoders.
+
+The paper (Sec. 3.3) follows every convolution and fully connected layer with
+batch normalisation and ReLU, except the decoders' last layer (sigmoid).
+Convolutions on omnidirectional camera images use *loop padding*: the
+horizontal (azimuth) axis wraps around, the vertical axis is zero padded.
+"""
+from collections.abc import Iterable
+
+import torch
+from torch import nn
+
+
+def int_tuple(values: Iterable) -> tuple[int, ...]:
+    """Sizes as a tuple of ints, whether given as list, tuple or OmegaConf ListConfig."""
+    return tuple(int(v) for v in values)
+
+
+class _LoopPadWidth(torch.autograd.Function):
+    """Wrap `p` columns of each side of the width axis around to the other side.
+
+    A hand-written backward because autograd's one for the concatenation (and
+    for F.pad(mode='circular')) builds a zero-filled full-size gradient per
+    slice and adds them up: 2-3x slower than folding the pad columns back.
+    """
+
+    @staticmethod
+    def forward(ctx, x: torch.Tensor, p: int) -> torch.Tensor:
+        ctx.p = p
+        return torch.cat([x[..., -p:], x, x[..., :p]], dim=-1)
+
+    @staticmethod
+    @torch.autograd.function.once_differentiable
+    def backward(ctx, grad: torch.Tensor):
+        p = ctx.p
+        grad_x = grad[..., p:-p].clone()
+        grad_x[..., -p:] += grad[..., :p]  # the left pad was a copy of the right edge
+        grad_x[..., :p] += grad[..., -p:]  # and the right pad one of the left edge
+        return grad_x, None
+
+
+def loop_pad_width(x: torch.Tensor, p: int) -> torch.Tensor:
+    """(..., W) -> (..., W + 2p), the width axis padded circularly."""
+    return _LoopPadWidth.apply(x, p) if p else x
+
+
+class LoopPadConv2d(nn.Conv2d):
+    """A 'same' convolution whose width axis is circular and height axis zero padded.
+
+    Only the width is padded explicitly (one copy of the input, the minimum for
+    a wrap-around); the height padding is left to the convolution itself.
+    """
+
+    def __init__(self, in_channels: int, out_channels: int, kernel_size: int = 3, bias: bool = True):
+        if kernel_size % 2 != 1:
+            raise ValueError(f"'same' padding needs an odd kernel size, got {kernel_size}")
+        self.loop_pad = kernel_size // 2
+        super().__init__(in_channels, out_channels, kernel_size, padding=(self.loop_pad, 0), bias=bias)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return super().forward(loop_pad_width(x, self.loop_pad))
+
+
+def conv3x3(in_channels: int, out_channels: int, loop: bool, bias: bool = True) -> nn.Conv2d:
+    """3x3 stride-1 'same' convolution, loop padded on the width axis if `loop`."""
+    if loop:
+        return LoopPadConv2d(in_channels, out_channels, 3, bias=bias)
+    return nn.Conv2d(in_channels, out_channels, 3, padding=1, bias=bias)
+
+
+def conv_bn_relu(in_channels: int, out_channels: int, loop: bool) -> nn.Sequential:
+    # No conv bias: the BatchNorm right after subtracts the mean and has its own shift.
+    return nn.Sequential(
+        conv3x3(in_channels, out_channels, loop, bias=False),
+        nn.BatchNorm2d(out_channels),
+        nn.ReLU(inplace=True),
+    )
+
+
+def fc_bn_relu(in_size: int, out_size: int) -> nn.Sequential:
+    # No bias, for the same reason as in conv_bn_relu.
+    return nn.Sequential(
+        nn.Linear(in_size, out_size, bias=False),
+        nn.BatchNorm1d(out_size),
+        nn.ReLU(inplace=True),
+    )
+
+
+def fc_stack(in_size: int, sizes: Iterable[int]) -> nn.Sequential:
+    """Consecutive fc -> BN -> ReLU layers of the given output sizes."""
+    layers = []
+    for size in int_tuple(sizes):
+        layers.append(fc_bn_relu(in_size, size))
+        in_size = size
+    return nn.Sequential(*layers)

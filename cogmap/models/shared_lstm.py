@@ -1,0 +1,71 @@
+"""The LSTM shared by all modalities, and the masking of its feature inputs.
+
+Paper, Eq. 2: (h_t, c_t) = LSTM(Mask(f_t; prob_mask), m_t, h_{t-1}, c_{t-1}).
+Feature and motion enter one fused nn.LSTM as a concatenated vector, so the
+same weights serve whole-sequence prediction, step-by-step navigation, and the
+one-step states of the correspondence loss (Eq. 5).
+"""
+import torch
+from torch import nn
+
+State = tuple[torch.Tensor, torch.Tensor]  # (h, c), each (B, hidden_size)
+
+
+class SharedLSTM(nn.Module):
+    def __init__(self, feature_size: int = 64, motion_size: int = 2, hidden_size: int = 128):
+        super().__init__()
+        self.feature_size = int(feature_size)
+        self.motion_size = int(motion_size)
+        self.hidden_size = int(hidden_size)
+        self.lstm = nn.LSTM(self.feature_size + self.motion_size, self.hidden_size, batch_first=True)
+
+    def reset_parameters(self) -> None:
+        """Re-initialise the weights (the 'untrained LSTM' ablation of Sec. 4.3.1)."""
+        self.lstm.reset_parameters()
+
+    def forward(
+        self, features: torch.Tensor, motions: torch.Tensor, state: State | None = None
+    ) -> tuple[torch.Tensor, State]:
+        """features (B, T, F), motions (B, T, M) -> h (B, T, H), final (h_n, c_n).
+
+        `state` None starts from zeros.
+        """
+        # (motions may arrive as float64 from numpy data; the LSTM runs in the features' dtype)
+        inputs = torch.cat([features, motions.to(features.dtype)], dim=-1)
+        # nn.LSTM wants states with a leading (layers * directions) axis.
+        hx = None if state is None else (state[0].unsqueeze(0), state[1].unsqueeze(0))
+        h, (h_n, c_n) = self.lstm(inputs, hx)
+        return h, (h_n.squeeze(0), c_n.squeeze(0))
+
+    def step(
+        self, features: torch.Tensor, motions: torch.Tensor, state: State | None = None
+    ) -> tuple[torch.Tensor, State]:
+        """One step: features (B, F), motions (B, M) -> h (B, H), (h, c)."""
+        h, state = self(features.unsqueeze(1), motions.unsqueeze(1), state)
+        return h.squeeze(1), state
+
+    def one_step_state(self, features: torch.Tensor) -> State:
+        """(h, c) after one step from the zero state with zero motion (h_p of Eq. 5)."""
+        zero_motion = features.new_zeros(features.shape[0], self.motion_size)
+        return self.step(features, zero_motion)[1]
+
+
+def sample_keep_mask(
+    batch: int,
+    steps: int,
+    prob_mask: float,
+    generator: torch.Generator | None = None,
+    device: torch.device | str | None = None,
+) -> torch.Tensor:
+    """Which features reach the LSTM: bool (batch, steps), True = given.
+
+    Each step's whole feature vector is hidden with probability `prob_mask`,
+    except at step 0, which is always given so the LSTM knows where it starts
+    (Sec. 3.1).
+    """
+    if not 0.0 <= prob_mask <= 1.0:  # also rejects NaN
+        raise ValueError(f"prob_mask must be in [0, 1], got {prob_mask}")
+    # rand is in [0, 1): prob 0 keeps everything, prob 1 hides everything.
+    keep = torch.rand(batch, steps, generator=generator, device=device) >= prob_mask
+    keep[:, 0] = True
+    return keep

@@ -1,0 +1,334 @@
+"""Tests of the networks in cogmap.models (paper sizes, small batches)."""
+import math
+
+import pytest
+import torch
+from torch import nn
+
+from cogmap.models import (
+    CogMap,
+    ConvDecoder,
+    ConvEncoder,
+    MotionGenerator,
+    NavigationModule,
+    SharedLSTM,
+    build_cogmap,
+    conv3x3,
+    sample_keep_mask,
+)
+from cogmap.models.layers import loop_pad_width
+
+SHAPES = {"vision": (3, 16, 64), "hearing": (4,), "touch": (16,), "map": (3, 64, 64)}
+FEATURE, HIDDEN, MOTION = 64, 128, 2
+
+
+@pytest.fixture(scope="module", autouse=True)
+def one_thread():
+    """These tensors are tiny: a second thread only adds synchronisation, which
+    costs ~100x when the other core is busy (e.g. another job on a 2-core box)."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+@pytest.fixture(scope="module")
+def net() -> CogMap:
+    torch.manual_seed(0)
+    return build_cogmap()
+
+
+def randomise_batchnorm_statistics(module: nn.Module, generator: torch.Generator) -> None:
+    """So that eval mode is not the identity-like default (mean 0, var 1)."""
+    for m in module.modules():
+        if isinstance(m, nn.modules.batchnorm._BatchNorm):
+            m.running_mean.copy_(0.1 * torch.randn(m.num_features, generator=generator))
+            m.running_var.copy_(0.5 + torch.rand(m.num_features, generator=generator))
+
+
+# --- encoders and decoders ---------------------------------------------------
+
+
+@pytest.mark.parametrize("modality", SHAPES)
+def test_encoder_and_decoder_shapes_for_the_paper_sizes(net, modality):
+    x = torch.rand(5, *SHAPES[modality])
+    assert net.encode(modality, x).shape == (5, FEATURE)
+    y = net.decode(modality, torch.randn(5, HIDDEN))
+    assert y.shape == (5, *SHAPES[modality])
+    assert y.is_contiguous()
+    assert ((y > 0) & (y < 1)).all()
+
+
+@pytest.mark.parametrize("modality", SHAPES)
+@pytest.mark.parametrize("part", ["encoders", "decoders"])
+def test_batchnorm_and_relu_after_every_layer_but_the_decoders_last(net, modality, part):
+    leaves = [m for m in getattr(net, part)[modality].modules() if not list(m.children())]
+    layer_at = [i for i, m in enumerate(leaves) if isinstance(m, (nn.Conv2d, nn.Linear))]
+    layers = {  # the paper's layer counts (Secs. 3.3, 4.3): convs + fcs
+        "encoders": {"vision": 3 + 2, "map": 4 + 2, "hearing": 3, "touch": 3},
+        "decoders": {"vision": 3 + 4, "map": 3 + 5, "hearing": 3, "touch": 3},
+    }
+    assert len(layer_at) == layers[part][modality]
+    if part == "decoders":
+        *layer_at, last = layer_at
+        assert [type(m) for m in leaves[last:]] == [type(leaves[last]), nn.Sigmoid]
+    for i in layer_at:
+        layer, bn, relu = leaves[i : i + 3]
+        expected_bn = nn.BatchNorm2d if isinstance(layer, nn.Conv2d) else nn.BatchNorm1d
+        assert isinstance(bn, expected_bn) and isinstance(relu, nn.ReLU)
+        out_size = layer.out_channels if isinstance(layer, nn.Conv2d) else layer.out_features
+        assert bn.num_features == out_size
+
+
+def test_image_sizes_of_the_paper_networks(net):
+    assert isinstance(net.encoders["vision"].fcs[0][0], nn.Linear)
+    assert net.encoders["vision"].fcs[0][0].in_features == 64 * 2 * 8
+    assert net.encoders["map"].fcs[0][0].in_features == 64 * 4 * 4
+    assert net.decoders["vision"].start_shape == (64, 2, 8)
+    assert net.decoders["map"].start_shape == (64, 4, 4)
+    map_convs = [c for c in net.decoders["map"].modules() if isinstance(c, nn.Conv2d)]
+    assert [c.out_channels for c in map_convs] == [64, 32, 16, 16, 3]
+
+
+def test_bad_image_sizes_are_rejected():
+    with pytest.raises(ValueError):
+        ConvEncoder((3, 12, 64), channels=(16, 32, 64))
+    with pytest.raises(ValueError):
+        ConvDecoder((3, 16, 64), channels=(32, 16, 16, 4))
+
+
+# --- loop padding --------------------------------------------------------------
+
+
+def test_loop_padded_conv_commutes_with_width_shifts():
+    torch.manual_seed(1)
+    conv = conv3x3(4, 5, loop=True)
+    x = torch.randn(2, 4, 6, 8)
+    for k in (1, 3, -2):
+        torch.testing.assert_close(conv(x.roll(k, dims=-1)), conv(x).roll(k, dims=-1))
+
+
+def test_loop_padded_encoder_is_invariant_to_shifts_by_its_pooling_stride():
+    # Three 2x2 pools: a shift by 8 columns is a shift by 1 column at the end,
+    # which the fc layers see, so compare the conv part only.
+    torch.manual_seed(2)
+    enc = ConvEncoder().eval()
+    x = torch.rand(2, 3, 16, 64)
+    torch.testing.assert_close(enc.convs(x.roll(8, dims=-1)), enc.convs(x).roll(1, dims=-1))
+
+
+@pytest.mark.parametrize("loop", [True, False])
+def test_only_loop_padding_wraps_the_width_and_neither_wraps_the_height(loop):
+    torch.manual_seed(3)
+    conv = conv3x3(2, 3, loop=loop)
+    x = torch.randn(1, 2, 6, 8)
+    y = conv(x)
+    x_right = x.clone()
+    x_right[..., -1] += 1.0  # last column: the left edge sees it only through the wrap
+    left_edge_changed = not torch.equal(conv(x_right)[..., 0], y[..., 0])
+    assert left_edge_changed == loop
+    x_bottom = x.clone()
+    x_bottom[..., -1, :] += 1.0
+    assert torch.equal(conv(x_bottom)[..., 0, :], y[..., 0, :])
+    if not loop:
+        assert not torch.allclose(conv(x.roll(1, dims=-1)), y.roll(1, dims=-1))
+
+
+def test_loop_pad_gradient_is_right():
+    x = torch.randn(2, 3, 4, 5, dtype=torch.float64, requires_grad=True)
+    assert torch.autograd.gradcheck(lambda t: loop_pad_width(t, 1), (x,))
+    assert torch.autograd.gradcheck(lambda t: loop_pad_width(t, 2), (x,))
+    circular = torch.nn.functional.pad(x, (1, 1, 0, 0), mode="circular")
+    torch.testing.assert_close(loop_pad_width(x, 1), circular)
+
+
+# --- masking ---------------------------------------------------------------------
+
+
+def test_keep_mask_never_hides_step_0_and_hides_prob_mask_of_the_rest():
+    prob = 0.3
+    keep = sample_keep_mask(200, 101, prob, generator=torch.Generator().manual_seed(0))
+    assert keep.dtype == torch.bool and keep.shape == (200, 101)
+    assert keep[:, 0].all()
+    hidden = (~keep[:, 1:]).float().mean().item()
+    n = 200 * 100
+    assert abs(hidden - prob) < 5 * math.sqrt(prob * (1 - prob) / n)
+
+
+def test_keep_mask_extremes_and_bad_probabilities():
+    assert sample_keep_mask(4, 10, 0.0).all()
+    keep = sample_keep_mask(4, 10, 1.0)
+    assert keep[:, 0].all() and not keep[:, 1:].any()
+    for bad in (-0.1, 1.5, float("nan")):
+        with pytest.raises(ValueError):
+            sample_keep_mask(4, 10, bad)
+
+
+# --- motion generator and navigation ----------------------------------------------
+
+
+def test_motion_generator_is_causal_with_one_step_lookahead():
+    torch.manual_seed(4)
+    gen = MotionGenerator(FEATURE, HIDDEN, MOTION)
+    features = torch.randn(3, 7, FEATURE)  # f_1 .. f_{T+1}, T = 6
+    motions = gen(features)
+    assert motions.shape == (3, 6, MOTION)
+    for t in range(6):
+        later = features.clone()
+        later[:, t + 2 :] += 1.0  # f_{t+2} onwards (0-based index t+2)
+        torch.testing.assert_close(gen(later)[:, : t + 1], motions[:, : t + 1])
+        nxt = features.clone()
+        nxt[:, t + 1] += 1.0  # f_{t+1}: what m_t must explain
+        assert not torch.allclose(gen(nxt)[:, t], motions[:, t])
+    assert gen(100 * features).abs().max() <= 1.0
+
+
+def test_navigator_output_is_a_bounded_motion():
+    torch.manual_seed(5)
+    nav = NavigationModule(HIDDEN, MOTION)
+    h_goal, h = torch.randn(4, HIDDEN), torch.randn(4, HIDDEN)
+    m = nav(h_goal, h)
+    assert m.shape == (4, MOTION)
+    assert nav(100 * h_goal, h).abs().max() <= 1.0
+    assert torch.equal(nav(h, h), torch.tanh(nav.to_motion.bias).expand(4, MOTION))
+
+
+def test_navigate_steps_the_lstm_with_navigator_motions(net):
+    torch.manual_seed(6)
+    h0, c0 = torch.randn(2, HIDDEN), torch.randn(2, HIDDEN)
+    h_goal = torch.randn(2, HIDDEN)
+    out = net.navigate(h_goal, (h0, c0), steps=4)
+    assert out["h"].shape == (2, 4, HIDDEN) and out["motions"].shape == (2, 4, MOTION)
+    m0 = net.navigator(h_goal, h0)
+    h1, _ = net.lstm.step(torch.zeros(2, FEATURE), m0, (h0, c0))
+    torch.testing.assert_close(out["motions"][:, 0], m0)
+    torch.testing.assert_close(out["h"][:, 0], h1)
+
+
+# --- shared LSTM and prediction -------------------------------------------------
+
+
+def test_state_of_is_one_lstm_step_from_zeros_with_zero_motion(net):
+    net.eval()
+    x = torch.rand(4, *SHAPES["vision"])
+    h, c = net.state_of("vision", x)
+    # The LSTM equations by hand, gates in PyTorch's order (input, forget, cell, output).
+    lstm = net.lstm.lstm
+    inputs = torch.cat([net.encode("vision", x), torch.zeros(4, MOTION)], dim=1)
+    gates = inputs @ lstm.weight_ih_l0.T + lstm.bias_ih_l0 + lstm.bias_hh_l0  # h_0 = 0
+    i, f, g, o = gates.chunk(4, dim=1)
+    c_expected = torch.sigmoid(i) * torch.tanh(g)  # c_0 = 0
+    torch.testing.assert_close(c, c_expected)
+    torch.testing.assert_close(h, torch.sigmoid(o) * torch.tanh(c_expected))
+
+
+def test_lstm_forward_and_step_agree_and_reset_changes_weights():
+    torch.manual_seed(7)
+    lstm = SharedLSTM(FEATURE, MOTION, HIDDEN)
+    f, m = torch.randn(2, 5, FEATURE), torch.randn(2, 5, MOTION)
+    h, (h_n, c_n) = lstm(f, m)
+    state = None
+    for t in range(5):
+        h_t, state = lstm.step(f[:, t], m[:, t], state)
+        torch.testing.assert_close(h_t, h[:, t])
+    torch.testing.assert_close(state[0], h_n)
+    torch.testing.assert_close(state[1], c_n)
+    before = lstm.lstm.weight_hh_l0.clone()
+    lstm.reset_parameters()
+    assert not torch.equal(before, lstm.lstm.weight_hh_l0)
+
+
+def _sequences(modality, batch=3, steps=6, prob=0.5, seed=8):
+    g = torch.Generator().manual_seed(seed)
+    obs = torch.rand(batch, steps + 1, *SHAPES[modality], generator=g)
+    motions = (2 * torch.rand(batch, steps, MOTION, generator=g) - 1).requires_grad_()
+    keep = sample_keep_mask(batch, steps, prob, generator=g)
+    state = (torch.randn(batch, HIDDEN, generator=g), torch.randn(batch, HIDDEN, generator=g))
+    return obs, motions, keep, state
+
+
+def _loss_and_grads(net, out, obs, motions):
+    loss = ((out["pred"] - obs[:, 1:]) ** 2).mean() + out["h"].pow(2).mean()
+    params = [p for p in net.parameters()]
+    grads = torch.autograd.grad(loss, params + [motions], allow_unused=True)
+    return {name: g for (name, _), g in zip(list(net.named_parameters()) + [("motions", None)], grads)}
+
+
+@pytest.mark.parametrize("modality", SHAPES)
+@pytest.mark.parametrize("with_state", [False, True])
+def test_fast_predict_equals_naive_predict_in_eval_mode(net, modality, with_state):
+    randomise_batchnorm_statistics(net, torch.Generator().manual_seed(9))
+    net.eval()
+    obs, motions, keep, state = _sequences(modality)
+    state = state if with_state else None
+    fast = net.predict(modality, obs, motions, keep, state)
+    naive = net.predict_naive(modality, obs, motions, keep, state)
+    assert fast["pred"].shape == obs[:, 1:].shape
+    assert fast["h"].shape == (3, 6, HIDDEN)
+    for key in ("pred", "h", "features"):
+        torch.testing.assert_close(fast[key], naive[key])
+    assert (fast["features"][~keep] == 0).all()
+    torch.testing.assert_close(fast["state"], naive["state"])
+
+    fast_grads = _loss_and_grads(net, fast, obs, motions)
+    naive_grads = _loss_and_grads(net, naive, obs, motions)
+    assert fast_grads["motions"] is not None
+    for name, g in fast_grads.items():
+        if g is None:  # parameters of the other modalities
+            assert naive_grads[name] is None, name
+        else:
+            torch.testing.assert_close(g, naive_grads[name], msg=name)
+    assert fast_grads[f"encoders.{modality}.fcs.0.0.weight"].abs().sum() > 0
+
+
+def test_fast_predict_equals_naive_in_training_mode_when_nothing_is_masked(net):
+    # With every frame kept both encode the same batch, so BN statistics agree.
+    net.train()
+    obs, motions, _, _ = _sequences("vision")
+    keep = torch.ones(3, 6, dtype=torch.bool)
+    fast = net.predict("vision", obs, motions, keep)
+    naive = net.predict_naive("vision", obs, motions, keep)
+    torch.testing.assert_close(fast["pred"], naive["pred"])
+    torch.testing.assert_close(fast["h"], naive["h"])
+
+
+def test_predict_reads_only_the_first_T_frames_and_checks_shapes(net):
+    net.eval()
+    obs, motions, keep, _ = _sequences("hearing")
+    with_target = net.predict("hearing", obs, motions, keep)
+    inputs_only = net.predict("hearing", obs[:, :-1], motions, keep)
+    torch.testing.assert_close(with_target["pred"], inputs_only["pred"])
+    with pytest.raises(ValueError):
+        net.predict("hearing", obs[:, :-2], motions, keep)
+    with pytest.raises(ValueError):
+        net.predict("hearing", obs, motions[:, :-1], keep)
+
+
+# --- construction from a Hydra config ----------------------------------------------
+
+CONFIG = """
+_target_: cogmap.models.CogMap
+lstm: {_target_: cogmap.models.SharedLSTM, feature_size: 64, motion_size: 2, hidden_size: 128}
+encoders:
+  vision: {_target_: cogmap.models.ConvEncoder, in_shape: [3, 16, 64], channels: [16, 32, 64], fc: [64, 64], loop: true}
+  hearing: {_target_: cogmap.models.MLPEncoder, in_size: 4, hidden: [64, 64, 64]}
+  touch: {_target_: cogmap.models.MLPEncoder, in_size: 16, hidden: [64, 64, 64]}
+  map: {_target_: cogmap.models.ConvEncoder, in_shape: [3, 64, 64], channels: [16, 32, 64, 64], fc: [64, 64], loop: false}
+decoders:
+  vision: {_target_: cogmap.models.ConvDecoder, out_shape: [3, 16, 64], fc: [64, 64], channels: [32, 16, 16, 3], loop: true, in_size: 128, start_channels: 64}
+  hearing: {_target_: cogmap.models.MLPDecoder, out_size: 4, hidden: [64, 64], in_size: 128}
+  touch: {_target_: cogmap.models.MLPDecoder, out_size: 16, hidden: [64, 64], in_size: 128}
+  map: {_target_: cogmap.models.ConvDecoder, out_shape: [3, 64, 64], fc: [64, 64], channels: [64, 32, 16, 16, 3], loop: false, in_size: 128, start_channels: 64}
+motion_generator: {_target_: cogmap.models.MotionGenerator, feature_size: 64, hidden_size: 128, motion_size: 2}
+navigator: {_target_: cogmap.models.NavigationModule, hidden_size: 128, motion_size: 2}
+"""
+
+
+def test_hydra_config_builds_the_same_network_as_build_cogmap(net):
+    hydra_utils = pytest.importorskip("hydra.utils")
+    omegaconf = pytest.importorskip("omegaconf")
+    built = hydra_utils.instantiate(omegaconf.OmegaConf.create(CONFIG))
+    assert isinstance(built, CogMap)
+    expected = {k: v.shape for k, v in net.state_dict().items()}
+    assert {k: v.shape for k, v in built.state_dict().items()} == expected
+    built.load_state_dict(net.state_dict())
