@@ -1,0 +1,78 @@
+"""The config tree: every group composes, the paper's numbers are where the paper puts them,
+and bad values are refused with one line naming the key, the value and what is allowed."""
+from __future__ import annotations
+
+import dataclasses
+import subprocess
+import sys
+
+import pytest
+from hydra.utils import instantiate
+from omegaconf import open_dict
+
+from cogmap.config import validate
+from cogmap.errors import CogmapError
+from cogmap.sim import Room
+
+
+def test_room_config_is_the_paper_room(make_cfg):
+    room = instantiate(make_cfg().room)
+    assert dataclasses.asdict(room) == dataclasses.asdict(Room())
+
+
+def test_paper_schedule_and_sizes(make_cfg):
+    cfg = make_cfg("experiment=paper")
+    assert {k: v.epochs for k, v in cfg.schedule.items()} == {
+        "pretrain": 100, "extend": 300, "map": 100, "navigate": 100}
+    assert (cfg.data.n_train, cfg.data.n_val, cfg.data.steps, cfg.data.batch_size) == (1000, 100, 100, 10)
+    assert (cfg.data.n_nav_train, cfg.data.n_nav_val) == (1000, 100)
+    assert cfg.model.hidden_size == 128 and cfg.model.feature_size == 64
+    assert make_cfg("experiment=paper").stage.module.prob_mask == 0.99
+    assert make_cfg("experiment=paper", "stage=map").stage.module.prob_mask == 0.8
+    nav = make_cfg("experiment=paper", "stage=navigate").stage
+    assert nav.module.steps == 30 and nav.epochs == 100 and nav.module.lr == 0.001
+
+
+@pytest.mark.parametrize("overrides, message", [
+    (["stage.module.prob_mask=1.5"], "stage.module.prob_mask=1.5: must be a number in [0, 1]"),
+    (["stage.module.prob_mask=abc"], "stage.module.prob_mask='abc': must be a number in [0, 1]"),
+    (["schedule.pretrain.epochs=-1"], "stage.epochs=-1: must be an integer >= 0"),
+    (["data.batch_size=0"], "data.batch_size=0: must be an integer >= 1"),
+    (["stage=extend", "modality=vision"], "modality=vision: stage=extend takes modality hearing or touch"),
+    (["stage=map", "modality=touch"], "modality=touch: stage=map takes modality map"),
+    (["stage.module.lr=0"], "stage.module.lr=0: must be a number > 0"),
+])
+def test_bad_values_are_refused(make_cfg, overrides, message):
+    with pytest.raises(CogmapError) as err:
+        validate(make_cfg(*overrides))
+    assert str(err.value) == message
+
+
+def test_every_group_option_composes(make_cfg):
+    for stage in ["pretrain", "extend", "map", "navigate"]:
+        for ablation in ["none", "no_corr", "random_lstm"]:
+            validate(make_cfg(f"stage={stage}", f"ablation={ablation}"))
+    for experiment in ["paper", "quick", "smoke"]:
+        validate(make_cfg(f"experiment={experiment}"))
+
+
+def run_cli(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "cogmap.train", *args], capture_output=True,
+                          text=True, cwd=cwd, timeout=120)
+
+
+def test_cli_error_is_one_line(tmp_path):
+    result = run_cli("experiment=smoke", "stage.module.prob_mask=1.5",
+                     f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path)
+    assert result.returncode == 2
+    errors = [line for line in result.stderr.splitlines() if line.strip()]
+    assert errors == ["cogmap: error: stage.module.prob_mask=1.5: must be a number in [0, 1]"]
+    assert not (tmp_path / "data").exists()  # refused before any work
+
+
+def test_cli_unknown_group_option_is_short(tmp_path):
+    result = run_cli("experiment=smoke", "modality=smell", f"hydra.run.dir={tmp_path / 'run'}",
+                     cwd=tmp_path)
+    assert result.returncode != 0
+    assert "modality/smell" in result.stderr and "Traceback" not in result.stderr
+    assert len(result.stderr.splitlines()) < 15
