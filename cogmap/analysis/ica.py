@@ -1,0 +1,56 @@
+"""The ICA space of Figures 4, 8, 9 and 11: FastICA fitted on the vision states h_t^vision;
+the states of every other modality (hearing, touch, map, navigation) are projected into that
+same space, so a shared map shows as states of one place landing in one spot.
+
+The components are then ordered and signed so that the first follows x and the second y
+(chosen on the vision states, once, and applied to every modality). The paper inverts the
+first component's axis for the same reason: to compare the picture with the room's color map.
+A modality whose states use the space differently (e.g. a mirrored map) stays mirrored."""
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from sklearn.decomposition import FastICA
+from sklearn.exceptions import ConvergenceWarning
+
+from cogmap.analysis.dimensionality import best_axes, correlations
+from cogmap.analysis.probe import flat
+
+
+@dataclass
+class ICASpace:
+    ica: FastICA
+    order: list[int]    # component indices, the x-like and y-like ones first
+    signs: list[int]    # +1/-1 per reordered component
+    axes: dict          # best_axes() of the fitted (vision) states
+    converged: bool
+
+    def project(self, states: np.ndarray) -> np.ndarray:
+        """States (..., 128) -> oriented components (..., n_components)."""
+        states = np.asarray(states)
+        ics = self.ica.transform(flat(states))[:, self.order] * np.asarray(self.signs)
+        return ics.reshape(*states.shape[:-1], len(self.order))
+
+    def axis_correlations(self, states: np.ndarray, positions: np.ndarray) -> dict:
+        """Signed r of the first oriented component with x and the second with y: near +1 when
+        these states sit where the vision states of the same place do, near -1 when mirrored."""
+        r = correlations(self.project(states)[..., :2], positions)
+        return {"corr_x": float(r[0, 0]), "corr_y": float(r[1, 1])}
+
+
+def fit_ica(states: np.ndarray, positions: np.ndarray, n_components: int = 2,
+            seed: int = 0) -> ICASpace:
+    """FastICA on (…, 128) states, oriented by their positions (see module docstring)."""
+    ica = FastICA(n_components=n_components, whiten="unit-variance", max_iter=2000,
+                  random_state=seed)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ConvergenceWarning)
+        ics = ica.fit_transform(flat(states))
+    converged = not any(issubclass(w.category, ConvergenceWarning) for w in caught)
+    axes = best_axes(ics, flat(positions))
+    xy = [axes["x_component"], axes["y_component"]]
+    order = xy + [k for k in range(n_components) if k not in xy]
+    signs = axes["signs"] + [1] * (n_components - 2)
+    return ICASpace(ica, order, signs, axes, converged)

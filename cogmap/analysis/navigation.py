@@ -1,0 +1,42 @@
+"""Navigation by reading the map (Section 5.2.1): how close the robot ends to the goal after
+T_nav executed steps. The paper reports 2.2 ± 0.9 units in its 20 × 20 room."""
+from __future__ import annotations
+
+import numpy as np
+
+PAPER_ERROR_MEAN, PAPER_ERROR_STD = 2.2, 0.9
+WITHIN = (1, 2, 3)  # room units
+
+
+def navigation_stats(errors: np.ndarray) -> dict:
+    """Mean ± std (population std, as numpy's default), median and the share of trials that end
+    within 1, 2 and 3 units of the goal."""
+    e = np.asarray(errors, dtype=np.float64).ravel()
+    return {"n": int(e.size), "error_mean": float(e.mean()), "error_std": float(e.std()),
+            "error_median": float(np.median(e)),
+            **{f"within_{r}": float((e <= r).mean()) for r in WITHIN}}
+
+
+def error_histogram(errors: np.ndarray, bin_width: float = 0.5) -> dict:
+    """Counts of final errors in bins of bin_width units from 0: edges and counts."""
+    e = np.asarray(errors, dtype=np.float64).ravel()
+    top = max(bin_width, np.ceil(e.max() / bin_width) * bin_width) if e.size else bin_width
+    counts, edges = np.histogram(e, bins=np.arange(0.0, top + bin_width / 2, bin_width))
+    return {"edges": edges.tolist(), "counts": counts.tolist()}
+
+
+def approach(path: np.ndarray, goal: np.ndarray, h: np.ndarray | None = None,
+             h_start: np.ndarray | None = None, h_goal: np.ndarray | None = None) -> dict:
+    """Figure 11's two claims in numbers: the robot ends nearer the goal than it started (share of
+    trials, and mean final / start distance), and, given the internal states, so does h_t
+    (mean ‖h_T − h_goal‖ / ‖h_0 − h_goal‖)."""
+    start = np.linalg.norm(path[:, 0] - goal, axis=1)
+    final = np.linalg.norm(path[:, -1] - goal, axis=1)
+    out = {"start_distance_mean": float(start.mean()),
+           "share_closer_at_end": float((final < start).mean()),
+           "distance_ratio": float(final.mean() / max(start.mean(), 1e-12))}
+    if h is not None and h_start is not None and h_goal is not None:
+        d0 = np.linalg.norm(h_start - h_goal, axis=1)
+        dT = np.linalg.norm(h[:, -1] - h_goal, axis=1)
+        out["state_distance_ratio"] = float(dT.mean() / max(d0.mean(), 1e-12))
+    return out

@@ -1,0 +1,138 @@
+"""The analysis functions on synthetic states whose structure is known: positions embedded
+linearly in 128-D (a perfect cognitive map), shuffled, mirrored, or noise."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cogmap.analysis.claims import verdict
+from cogmap.analysis.dimensionality import best_axes, participation_ratio
+from cogmap.analysis.ica import fit_ica
+from cogmap.analysis.navigation import approach, error_histogram, navigation_stats
+from cogmap.analysis.probe import (cross_probe, error_by_steps_since_input, shuffled_probe,
+                                   split_probe, steps_since_input)
+
+HIDDEN = 128
+
+
+@pytest.fixture
+def walk():
+    """Positions (sequences, steps, 2) uniform in the 20 x 20 room."""
+    return np.random.default_rng(0).uniform(-10, 10, size=(80, 50, 2))
+
+
+def embed(positions, seed=1, noise=0.01):
+    """A 2-D sheet in 128-D: states = positions @ A + noise."""
+    rng = np.random.default_rng(seed)
+    a = rng.normal(size=(2, HIDDEN))
+    return positions @ a + noise * rng.normal(size=(*positions.shape[:-1], HIDDEN))
+
+
+def test_probe_recovers_a_linear_map(walk):
+    score = split_probe(embed(walk), walk)
+    assert score["r2"] > 0.999 and score["error"] < 0.05
+
+
+def test_shuffled_positions_give_r2_near_zero(walk):
+    score = shuffled_probe(embed(walk), walk)
+    # a probe on 2000 points and 128 features overfits a little: slightly below 0 on held-out
+    assert -0.15 < score["r2"] < 0.05
+    assert score["error"] > 5  # about the mean distance between random places in the room
+
+
+def test_cross_probe_reads_a_shared_map_and_not_a_mirrored_one(walk):
+    states = embed(walk)
+    assert cross_probe(states, walk, embed(walk), walk)["error"] < 0.1  # same embedding
+    mirrored = embed(walk * np.array([-1.0, 1.0]))                     # x flipped
+    assert cross_probe(states, walk, mirrored, walk)["error"] > 5
+
+
+def test_participation_ratio_of_a_flat_sheet_is_two(walk):
+    rotation, _ = np.linalg.qr(np.random.default_rng(2).normal(size=(HIDDEN, HIDDEN)))
+    sheet = np.concatenate([walk, np.zeros((*walk.shape[:-1], HIDDEN - 2))], -1) @ rotation
+    assert participation_ratio(sheet) == pytest.approx(2.0, abs=0.05)
+    noise = np.random.default_rng(3).normal(size=(4000, HIDDEN))
+    assert participation_ratio(noise) > 0.8 * HIDDEN
+
+
+def test_ica_of_embedded_positions_finds_x_and_y(walk):
+    states = embed(walk)
+    space = fit_ica(states, walk, n_components=2)
+    assert space.axes["corr_x"] > 0.9 and space.axes["corr_y"] > 0.9
+    # projected and oriented: IC 1 follows +x and IC 2 +y ...
+    same = space.axis_correlations(states, walk)
+    assert same["corr_x"] > 0.9 and same["corr_y"] > 0.9
+    # ... and a modality that maps the room mirrored lands mirrored in the same space
+    mirrored = space.axis_correlations(embed(walk * np.array([-1.0, 1.0])), walk)
+    assert mirrored["corr_x"] < -0.9 and mirrored["corr_y"] > 0.9
+
+
+def test_four_component_ica_still_finds_the_pair(walk):
+    # two more independent, non-spatial directions of variance beside the map
+    extra = np.random.default_rng(4).uniform(-1, 1, size=(*walk.shape[:-1], 2))
+    states = embed(walk) + embed(extra, seed=5)
+    space = fit_ica(states, walk, n_components=4)
+    assert space.project(states).shape == (*walk.shape[:-1], 4)
+    assert min(space.axes["corr_x"], space.axes["corr_y"]) > 0.9
+
+
+def test_best_axes_picks_component_and_sign():
+    p = np.random.default_rng(5).uniform(-1, 1, size=(500, 2))
+    components = np.stack([-p[:, 1], 3 * p[:, 0]], axis=1)  # IC0 = -y, IC1 = 3x
+    axes = best_axes(components, p)
+    assert (axes["x_component"], axes["y_component"]) == (1, 0)
+    assert axes["signs"] == [1, -1]
+    assert axes["corr_x"] == pytest.approx(1.0) and axes["corr_y"] == pytest.approx(1.0)
+
+
+def test_steps_since_input_on_a_hand_made_mask():
+    keep = np.array([[1, 0, 0, 1, 0],
+                     [1, 1, 0, 0, 0],
+                     [0, 0, 1, 0, 1]], dtype=bool)
+    np.testing.assert_array_equal(steps_since_input(keep), [[0, 1, 2, 0, 1],
+                                                            [0, 0, 1, 2, 3],
+                                                            [-1, -1, 0, 1, 0]])
+
+
+def test_error_by_steps_since_input_groups_and_grows():
+    rng = np.random.default_rng(6)
+    positions = rng.uniform(-10, 10, size=(40, 32, 2))
+    keep = np.zeros((40, 32), bool)
+    keep[:, 0] = True
+    keep[:, 16] = True
+    gaps = steps_since_input(keep)                   # 0..15, twice per sequence
+    # the state forgets: its noise grows with the steps since the last input
+    states = embed(positions) + 0.3 * gaps[..., None] * rng.normal(size=(40, 32, HIDDEN))
+    curve = error_by_steps_since_input(states, positions, keep)
+    assert curve["from_step"] == [0, 1, 2, 4, 8]
+    assert curve["to_step"] == [1, 2, 4, 8, 16]
+    assert curve["count"] == [40, 40, 80, 160, 320]  # the 20 test sequences, 2 inputs each
+    assert np.all(np.diff(curve["error"]) > 0)
+
+
+def test_navigation_stats_and_histogram():
+    errors = np.array([0.5, 1.5, 2.5, 3.5])
+    stats = navigation_stats(errors)
+    assert stats["error_mean"] == pytest.approx(2.0)
+    assert stats["error_std"] == pytest.approx(np.sqrt(1.25))
+    assert (stats["within_1"], stats["within_2"], stats["within_3"]) == (0.25, 0.5, 0.75)
+    hist = error_histogram(errors, bin_width=1.0)
+    assert hist["edges"] == [0.0, 1.0, 2.0, 3.0, 4.0] and hist["counts"] == [1, 1, 1, 1]
+
+
+def test_approach_measures_robot_and_state():
+    path = np.array([[[0.0, 0.0], [2.0, 0.0], [4.0, 0.0]],
+                     [[0.0, 0.0], [-1.0, 0.0], [-2.0, 0.0]]])  # one towards the goal, one away
+    goal = np.array([[4.0, 0.0], [2.0, 0.0]])
+    h_goal = np.zeros((2, 3))
+    out = approach(path, goal, h=np.ones((2, 2, 3)), h_start=4 * np.ones((2, 3)), h_goal=h_goal)
+    assert out["share_closer_at_end"] == 0.5
+    assert out["start_distance_mean"] == pytest.approx(3.0)
+    assert out["state_distance_ratio"] == pytest.approx(0.25)
+
+
+def test_verdict_needs_two_thirds_of_the_evaluated_seeds():
+    assert verdict([(True, ""), (True, ""), (False, "")], "yes", "no") == "yes"
+    assert verdict([(True, ""), (False, ""), (False, "")], "yes", "no") == "no"
+    assert verdict([(True, ""), (None, "")], "yes", "no") == "yes"
+    assert verdict([(None, ""), (None, "")], "yes", "no") == "not run"
