@@ -29,3 +29,7 @@ def write_json(path: str | Path, obj) -> None:
 
 def save_torch(path: str | Path, obj) -> None:
     _replace(Path(path), lambda h: torch.save(obj, h))
+
+
+def write_text(path: str | Path, text: str) -> None:
+    _replace(Path(path), lambda h: h.write(text.encode()))

@@ -1,0 +1,185 @@
+"""The paper's figures from a run's states: internal states in the ICA space (Figures 4, 8, 9),
+navigation (Figure 11), prediction examples, and the navigation error histogram.
+
+Every function returns a matplotlib Figure (Agg, no pyplot state); callers save it as PNG and
+log it to TensorBoard. The ICA projections are done by the caller (cogmap.analysis.ica), so a
+panel here is only points, their positions (for the location colors) and labels."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from cogmap.analysis.probe import flat
+from cogmap.sim import Room, location_colors
+from cogmap.world import plot_room, room_grid, show_image
+
+PANEL_SIZE = 3.4  # inches per panel
+
+
+@dataclass
+class StatePanel:
+    """One scatter of internal states: points (…, 2) in two components, colored by position."""
+    title: str
+    points: np.ndarray
+    positions: np.ndarray
+    xlabel: str = "IC 1 (x-like)"
+    ylabel: str = "IC 2 (y-like)"
+
+
+def plot_location_colors(ax: Axes, room: Room, resolution: int = 101) -> None:
+    """The color of every location (Figure 4 (a)): the key to the state scatters."""
+    grid, extent = room_grid(room, resolution)
+    ax.imshow(location_colors(room, grid).reshape(resolution, resolution, 3), origin="lower",
+              extent=extent)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+
+
+def plot_states(ax: Axes, room: Room, panel: StatePanel) -> None:
+    ax.scatter(*flat(panel.points).T, c=location_colors(room, flat(panel.positions)), s=2,
+               linewidths=0, rasterized=True)
+    ax.set_title(panel.title, fontsize=9)
+    ax.set_xlabel(panel.xlabel, fontsize=8)
+    ax.set_ylabel(panel.ylabel, fontsize=8)
+    ax.tick_params(labelsize=7)
+
+
+def figure_states(room: Room, panels: list[StatePanel], title: str,
+                  color_map: str | None = "(a) location color map", share: bool = True) -> Figure:
+    """Figures 4, 8 and 9: the location color map (titled color_map; None leaves it out), then
+    one scatter per panel. share: the panels are one space, so they get the same axis limits
+    (a modality squeezed into a corner of the vision space shows as such)."""
+    n = len(panels) + (color_map is not None)
+    fig = Figure(figsize=(PANEL_SIZE * n, PANEL_SIZE + 0.6), layout="constrained")
+    axes = list(np.atleast_1d(fig.subplots(1, n)))
+    if color_map is not None:
+        plot_location_colors(axes[0], room)
+        axes[0].set_title(color_map, fontsize=9)
+        axes = axes[1:]
+    for ax, panel in zip(axes, panels):
+        plot_states(ax, room, panel)
+    if share and len(axes) > 1:
+        for get, put in (("get_xlim", "set_xlim"), ("get_ylim", "set_ylim")):
+            limits = np.array([getattr(ax, get)() for ax in axes])
+            for ax in axes:
+                getattr(ax, put)(limits[:, 0].min(), limits[:, 1].max())
+    fig.suptitle(title, fontsize=10)
+    return fig
+
+
+def figure_navigation(room: Room, path: np.ndarray, goal: np.ndarray, h_ics: np.ndarray,
+                      start_ics: np.ndarray | None, goal_ics: np.ndarray | None,
+                      background: StatePanel | None = None, trials: int = 5) -> Figure:
+    """Figure 11: (a) the robot's executed paths (circle: start, square: end) towards the goals
+    (stars) in the room; (b) the internal states of the same trials in the ICA space, from the
+    start state through the 30 simulated steps, with the goal state (star) from the goal map."""
+    fig = Figure(figsize=(2 * PANEL_SIZE + 1, PANEL_SIZE + 0.6), layout="constrained")
+    ax_room, ax_ics = fig.subplots(1, 2)
+    plot_room(ax_room, room)
+    if background is not None:
+        ax_ics.scatter(*flat(background.points).T, s=1, linewidths=0, alpha=0.25,
+                       c=location_colors(room, flat(background.positions)), rasterized=True)
+    colors = [f"C{k}" for k in range(trials)]
+    for k, color in zip(range(min(trials, len(path))), colors):
+        ax_room.plot(*path[k].T, "-", color=color, linewidth=1)
+        ax_room.plot(*path[k, 0], "o", color=color, markersize=5)
+        ax_room.plot(*path[k, -1], "s", color=color, markersize=5)
+        ax_room.plot(*goal[k], "*", color=color, markersize=13, markeredgecolor="k")
+        trace = h_ics[k] if start_ics is None else np.vstack([start_ics[k], h_ics[k]])
+        ax_ics.plot(*trace.T, "-", color=color, linewidth=1)
+        ax_ics.plot(*trace[0], "o", color=color, markersize=5)
+        ax_ics.plot(*trace[-1], "s", color=color, markersize=5)
+        if goal_ics is not None:
+            ax_ics.plot(*goal_ics[k], "*", color=color, markersize=13, markeredgecolor="k")
+    ax_room.set_title("(a) robot paths in the room (star: goal)", fontsize=9)
+    ax_ics.set_title("(b) internal states in the vision ICA space"
+                     + ("" if goal_ics is not None else " (goal states unavailable)"), fontsize=9)
+    ax_ics.set_xlabel("IC 1 (x-like)", fontsize=8)
+    ax_ics.set_ylabel("IC 2 (y-like)", fontsize=8)
+    fig.suptitle("Figure 11: navigation by reading the map", fontsize=10)
+    return fig
+
+
+def figure_prediction_images(actual: np.ndarray, predicted: np.ndarray, title: str,
+                             frames: int = 6) -> Figure:
+    """Vision or map: actual and predicted frames x_{t+1} at evenly spaced t of the first
+    held-out sequence. Wide panoramas (vision) stack the steps as rows beside each other;
+    square maps lay them out as columns over two rows."""
+    steps = np.linspace(0, len(actual) - 1, frames).round().astype(int)
+    aspect = actual.shape[-1] / actual.shape[-2]
+    wide = aspect >= 2
+    size = (2 * 1.0 * aspect + 0.6, frames * 1.0 + 0.6) if wide else (frames * 1.3, 2 * 1.3 + 0.6)
+    fig = Figure(figsize=size, layout="constrained")
+    axes = fig.subplots(frames, 2) if wide else fig.subplots(2, frames).T
+    for k, t in enumerate(steps):
+        show_image(axes[k, 0], np.clip(actual[t], 0, 1), f"actual, t+1 = {t + 1}")
+        show_image(axes[k, 1], np.clip(predicted[t], 0, 1), f"predicted, t+1 = {t + 1}")
+    fig.suptitle(title, fontsize=10)
+    return fig
+
+
+def figure_prediction_signals(actual: np.ndarray, predicted: np.ndarray, title: str) -> Figure:
+    """Hearing or touch along the first held-out sequence: a few channels (hearing's 4 sources)
+    as lines, actual solid and predicted dashed; many (touch's 16 bumps) as time × channel
+    heatmaps, actual left and predicted right."""
+    t = np.arange(1, len(actual) + 1)
+    if actual.shape[1] <= 4:
+        fig = Figure(figsize=(7, 3.2), layout="constrained")
+        ax = fig.subplots()
+        for c in range(actual.shape[1]):
+            ax.plot(t, actual[:, c], "-", color=f"C{c}", label=f"channel {c} actual")
+            ax.plot(t, predicted[:, c], "--", color=f"C{c}", label=f"channel {c} predicted")
+        ax.set_xlabel("step t+1", fontsize=8)
+        ax.set_ylabel("intensity", fontsize=8)
+        ax.legend(fontsize=6, ncol=2)
+    else:
+        fig = Figure(figsize=(8, 1.5 + 0.12 * actual.shape[1]), layout="constrained")
+        axes = fig.subplots(1, 2, sharey=True)
+        for ax, values, name in zip(axes, (actual, predicted), ("actual", "predicted")):
+            im = ax.imshow(values.T, aspect="auto", interpolation="nearest", cmap="viridis",
+                           vmin=0.0, vmax=1.0, origin="lower",
+                           extent=(0.5, len(values) + 0.5, -0.5, values.shape[1] - 0.5))
+            ax.set_title(name, fontsize=9)
+            ax.set_xlabel("step t+1", fontsize=8)
+        axes[0].set_ylabel("channel", fontsize=8)
+        fig.colorbar(im, ax=list(axes), shrink=0.8)
+    fig.suptitle(title, fontsize=10)
+    return fig
+
+
+def figure_error_histogram(errors: np.ndarray, paper_mean: float, paper_std: float,
+                           bin_width: float = 0.5) -> Figure:
+    """Final distance to the goal over the held-out trials, with the paper's mean ± std."""
+    fig = Figure(figsize=(5, 3.4), layout="constrained")
+    ax = fig.subplots()
+    top = max(bin_width, float(np.max(errors)) + bin_width)
+    ax.hist(errors, bins=np.arange(0.0, top + bin_width, bin_width), color="C0", edgecolor="k")
+    ax.axvline(np.mean(errors), color="k", linestyle="-",
+               label=f"this run {np.mean(errors):.2f} ± {np.std(errors):.2f}")
+    ax.axvspan(paper_mean - paper_std, paper_mean + paper_std, color="C3", alpha=0.15)
+    ax.axvline(paper_mean, color="C3", linestyle="--", label=f"paper {paper_mean} ± {paper_std}")
+    ax.set_xlabel("final distance to goal (room units)")
+    ax.set_ylabel("trials")
+    ax.legend(fontsize=8)
+    ax.set_title("Navigation error after T_nav steps", fontsize=10)
+    return fig
+
+
+def figure_error_vs_steps(curves: dict[str, dict]) -> Figure:
+    """Position probe error against steps since the last unmasked input, one line per modality
+    (curves from error_by_steps_since_input): how long the states keep track without sensation."""
+    bins = sorted({(lo, hi) for c in curves.values() for lo, hi in zip(c["from_step"], c["to_step"])})
+    where = {b: k for k, b in enumerate(bins)}
+    fig = Figure(figsize=(6, 3.6), layout="constrained")
+    ax = fig.subplots()
+    for name, c in curves.items():
+        ax.plot([where[b] for b in zip(c["from_step"], c["to_step"])], c["error"], "o-", label=name)
+    ax.set_xticks(range(len(bins)), [str(lo) if hi == lo + 1 else f"{lo}–{hi - 1}" for lo, hi in bins])
+    ax.set_xlabel("steps since the last unmasked input")
+    ax.set_ylabel("probe error (room units)")
+    ax.legend(fontsize=8)
+    ax.set_title("Position read-out without sensation", fontsize=10)
+    return fig

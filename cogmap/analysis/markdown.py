@@ -1,0 +1,115 @@
+"""Markdown pieces of the report: tables of the measured numbers, laid out for reading."""
+from __future__ import annotations
+
+import numpy as np
+
+from cogmap.analysis.claims import get
+
+MODALITIES = ("vision", "hearing", "touch", "map")
+
+# (row label, path into a modality's measures)
+MODALITY_ROWS = [
+    ("probe R²", ("probe", "r2")),
+    ("probe error (units)", ("probe", "error")),
+    ("control: shuffled positions, R²", ("shuffled_probe", "r2")),
+    ("control: untrained network, R²", ("untrained", "probe", "r2")),
+    ("participation ratio of h_t", ("participation_ratio",)),
+    ("own 2-IC ICA, |r| with x", ("own_ica_axes", "corr_x")),
+    ("own 2-IC ICA, |r| with y", ("own_ica_axes", "corr_y")),
+    ("in vision ICA space, r with x", ("vision_ica_axes", "corr_x")),
+    ("in vision ICA space, r with y", ("vision_ica_axes", "corr_y")),
+    ("vision-fitted probe, R²", ("vision_probe", "r2")),
+    ("vision-fitted probe, error (units)", ("vision_probe", "error")),
+]
+
+# (row label, path into an analyse_run dict) for the sweep's aggregate table
+AGGREGATE_ROWS = [
+    *[(f"{m}: {label}", ("modalities", m, *keys)) for m in MODALITIES
+      for label, keys in MODALITY_ROWS
+      if not (m == "vision" and keys[0] in ("vision_ica_axes", "vision_probe"))
+      and not (m != "vision" and keys[0] == "untrained")],
+    ("navigation: mean error (units)", ("navigation", "error_mean")),
+    ("navigation: std of error", ("navigation", "error_std")),
+    ("navigation: share within 2 units", ("navigation", "within_2")),
+    ("navigation: h_T/h_0 distance to h_goal", ("navigation", "state_distance_ratio")),
+]
+
+
+def fmt(x) -> str:
+    return "—" if x is None else f"{x:.3f}" if abs(x) < 100 else f"{x:.3g}"
+
+
+def table(header: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c).replace("|", "\\|") for c in r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def modality_table(analysis: dict) -> str:
+    mods = analysis["modalities"]
+    header = ["", *(m if mods.get(m) is not None else f"{m} (not run)" for m in MODALITIES)]
+    rows = [[label, *(fmt(get(mods.get(m), *keys)) for m in MODALITIES)]
+            for label, keys in MODALITY_ROWS]
+    text = table(header, rows)
+    missing = get(mods, "vision", "untrained", "unavailable")
+    return text + (f"\n\nUntrained-network control unavailable: {missing}." if missing else "")
+
+
+def steps_table(analysis: dict) -> str:
+    curves = {m: get(analysis["modalities"], m, "error_by_steps_since_input") for m in MODALITIES}
+    curves = {m: c for m, c in curves.items() if c}
+    if not curves:
+        return "_not run_"
+    bins = sorted({(lo, hi) for c in curves.values() for lo, hi in zip(c["from_step"], c["to_step"])})
+    rows = []
+    for lo, hi in bins:
+        label = str(lo) if hi == lo + 1 else f"{lo}–{hi - 1}"
+        cells = []
+        for c in curves.values():
+            pairs = dict(zip(zip(c["from_step"], c["to_step"]), zip(c["error"], c["count"])))
+            cells.append(f"{pairs[(lo, hi)][0]:.2f} (n={pairs[(lo, hi)][1]})" if (lo, hi) in pairs else "—")
+        rows.append([label, *cells])
+    return table(["steps since input", *curves], rows)
+
+
+def navigation_lines(nav: dict | None) -> str:
+    if nav is None:
+        return "_not run_"
+    hist = ", ".join(f"[{a:g}, {b:g}): {c}" for a, b, c in
+                     zip(nav["histogram"]["edges"][:-1], nav["histogram"]["edges"][1:],
+                         nav["histogram"]["counts"]))
+    return "\n".join([
+        f"- final error: **{nav['error_mean']:.2f} ± {nav['error_std']:.2f}** units "
+        f"(median {nav['error_median']:.2f}, n = {nav['n']}); paper: 2.2 ± 0.9",
+        f"- within 1 / 2 / 3 units: {nav['within_1']:.0%} / {nav['within_2']:.0%} / {nav['within_3']:.0%}",
+        f"- mean start distance {nav['start_distance_mean']:.2f}; ends closer than it started in "
+        f"{nav['share_closer_at_end']:.0%} of trials",
+        f"- ‖h_T − h_goal‖ / ‖h_0 − h_goal‖ = {fmt(nav.get('state_distance_ratio'))}",
+        f"- histogram (units: trials): {hist}"])
+
+
+def aggregate_table(by_ablation: dict[str, list[dict]]) -> str:
+    """Rows of numbers, one column per ablation: mean ± std over its seeds (n seeds)."""
+    header = ["", *(f"{ab} (n={len(runs)})" for ab, runs in by_ablation.items())]
+    rows = []
+    for label, keys in AGGREGATE_ROWS:
+        cells = []
+        for runs in by_ablation.values():
+            values = [v for a in runs if (v := get(a, *keys)) is not None]
+            cells.append("—" if not values else
+                         f"{np.mean(values):.3f} ± {np.std(values):.3f}" + ("" if len(values) == len(runs)
+                                                                             else f" (n={len(values)})"))
+        rows.append([label, *cells])
+    return table(header, rows)
+
+
+def checks_table(rows: list[dict]) -> str:
+    return table(["claim", "paper", "this run", "criterion", "verdict"],
+                 [[r["name"], r["paper"], r["measured"], r["criterion"], f"**{r['status']}**"]
+                  for r in rows])
+
+
+def checklist(rows: list[dict]) -> str:
+    mark = {"met": "[x]", "not met": "[ ]", "not run": "[ ] (not run)"}
+    return "\n".join(f"- {mark[r['status']]} {r['name']} {r['criterion']}: {r['measured']} — "
+                     f"**{r['status']}**" for r in rows)

@@ -1,0 +1,109 @@
+"""Every number of the report for one run: per-modality probes with their controls, how
+two-dimensional the states are, cross-modal alignment, and navigation. Missing stages give
+None, so a partial run is measured as far as it got.
+
+The reference space of a modality is the vision states of the same network: pretrain's for
+vision, hearing and touch (the LSTM is frozen after pretraining), the map stage's own vision
+states for map (the same LSTM, except with ablation=random_lstm, where it was retrained)."""
+from __future__ import annotations
+
+import logging
+
+from cogmap.analysis import navigation
+from cogmap.analysis.dimensionality import participation_ratio
+from cogmap.analysis.ica import ICASpace, fit_ica
+from cogmap.analysis.network import navigation_endpoint_states, untrained_vision_states
+from cogmap.analysis.probe import (cross_probe, error_by_steps_since_input, shuffled_probe,
+                                   split_probe)
+from cogmap.analysis.rundir import MODALITY_STAGE, STAGES, Run
+
+MODALITIES = tuple(MODALITY_STAGE)
+log = logging.getLogger("cogmap")
+
+
+def reference_vision(run: Run, modality: str) -> dict | None:
+    """The vision states a modality is compared with (see module docstring)."""
+    if modality == "map":
+        states = run.states("map")
+        if states is not None and "vision_h" in states:
+            return {"h": states["vision_h"], "positions": states["vision_positions"]}
+    return run.modality("vision")
+
+
+def reference_space(run: Run, modality: str, n_components: int = 2) -> ICASpace | None:
+    ref = reference_vision(run, modality)
+    return None if ref is None else fit_ica(ref["h"], ref["positions"], n_components, run.seed)
+
+
+def measure_modality(run: Run, modality: str) -> dict | None:
+    s = run.modality(modality)
+    if s is None:
+        return None
+    h, pos = s["h"], s["positions"]
+    out = {"probe": split_probe(h, pos),
+           "shuffled_probe": shuffled_probe(h, pos, run.seed),
+           "participation_ratio": participation_ratio(h),
+           # its own ICA: is there a 2-D sheet at all, wherever it lies
+           "own_ica_axes": _axes(fit_ica(h, pos, 2, run.seed))}
+    if "keep" in s:
+        out["error_by_steps_since_input"] = error_by_steps_since_input(h, pos, s["keep"])
+    space = reference_space(run, modality)
+    if space is not None and modality != "vision":
+        # in the vision space, oriented on vision: does it lie where vision's states do
+        out["vision_ica_axes"] = space.axis_correlations(h, pos)
+        ref = reference_vision(run, modality)
+        out["vision_probe"] = cross_probe(ref["h"], ref["positions"], h, pos)
+    return out
+
+
+def _axes(space: ICASpace) -> dict:
+    return {"corr_x": space.axes["corr_x"], "corr_y": space.axes["corr_y"],
+            "converged": space.converged}
+
+
+def measure_untrained(run: Run) -> dict | None:
+    """The vision probe on a freshly initialised network: the score without learning."""
+    try:
+        states = untrained_vision_states(run)
+    except Exception as err:  # a control must not sink the report; say why it is missing
+        return {"unavailable": f"{type(err).__name__}: {err}"}
+    if states is None:
+        return {"unavailable": "no pretrain/config.yaml to rebuild the network from"}
+    return {"probe": split_probe(states["h"], states["positions"]),
+            "participation_ratio": participation_ratio(states["h"])}
+
+
+def measure_navigation(run: Run, endpoints: dict | None) -> dict | None:
+    s = run.states("navigate")
+    if s is None:
+        return None
+    e = endpoints or {}
+    return {**navigation.navigation_stats(s["nav_error"]),
+            "histogram": navigation.error_histogram(s["nav_error"]),
+            **navigation.approach(s["nav_path"], s["nav_goal"], s["nav_h"], e.get("h_start"),
+                                  e.get("h_goal"))}
+
+
+def nav_endpoints(run: Run) -> dict | None:
+    try:
+        return navigation_endpoint_states(run)
+    except Exception as err:  # Figure 11 (b) and one ratio go without goal states
+        log.warning("navigation start/goal states not computed: %s: %s", type(err).__name__, err)
+        return None
+
+
+def analyse_run(run: Run, endpoints: dict | None = None, controls: bool = True) -> dict:
+    """All numbers of one run, JSON-ready. endpoints: the navigation trials' start and goal
+    states (nav_endpoints(run)), without which the state-distance ratio is left out;
+    controls=False skips the untrained network."""
+    vision = measure_modality(run, "vision")
+    if vision is not None and controls:
+        vision["untrained"] = measure_untrained(run)
+    return {
+        "run": {"path": str(run.path), "name": run.name, "ablation": run.ablation, "seed": run.seed},
+        "stages": {s: ("done" if run.done(s) else "not run") for s in STAGES},
+        "metrics": {s: run.metrics(s) for s in STAGES},
+        "modalities": {"vision": vision,
+                       **{m: measure_modality(run, m) for m in MODALITIES if m != "vision"}},
+        "navigation": measure_navigation(run, endpoints),
+    }

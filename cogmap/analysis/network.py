@@ -1,0 +1,56 @@
+"""States a run did not save, computed by rebuilding its network from the stage's config:
+the untrained network's vision states (the probe control) and the start and goal states of the
+navigation trials (for Figure 11 (b)). Both are small CPU jobs: only the unmasked frames (about
+1 in 100) pass through an encoder."""
+from __future__ import annotations
+
+import numpy as np
+import torch
+from hydra.utils import instantiate
+
+from cogmap.analysis.rundir import Run
+from cogmap.checkpoints import load_into
+
+
+def _network(run: Run, stage: str, trained: bool) -> torch.nn.Module | None:
+    cfg = run.stage_config(stage)
+    if cfg is None:
+        return None
+    torch.manual_seed(run.seed)
+    net = instantiate(cfg.model.net)
+    if trained:
+        load_into(net, run.path / stage / "model.pt")
+    return net.eval()  # BatchNorm on running statistics, as in the stages' analyses
+
+
+@torch.no_grad()
+def untrained_vision_states(run: Run) -> dict[str, np.ndarray] | None:
+    """h and positions of a freshly initialised CogMap (the run's model.net config and seed) on
+    the run's held-out vision sequences, masked with the pretrain stage's prob_mask."""
+    from cogmap.stages.prediction import held_out_states  # the stages' own definition of h_t
+    from cogmap.train import datamodule
+
+    cfg = run.stage_config("pretrain")
+    net = _network(run, "pretrain", trained=False)
+    if net is None:
+        return None
+    data = datamodule(cfg, cfg.modality.datamodule, run.room)
+    generator = torch.Generator().manual_seed(run.seed)
+    states = held_out_states(net, "vision", data.val_dataloader(), cfg.stage.module.prob_mask,
+                             generator, "cpu")
+    return {"h": states["h"], "positions": states["positions"]}
+
+
+@torch.no_grad()
+def navigation_endpoint_states(run: Run) -> dict[str, np.ndarray] | None:
+    """h_start = LSTM(Enc^vision(x_start)) and h_goal = LSTM(Enc^map(x_goal)) of each held-out
+    trial, exactly as the navigate stage forms them (unmasked, zero motion, zero state)."""
+    states = run.states("navigate")
+    net = _network(run, "navigate", trained=True)
+    if states is None or net is None:
+        return None
+    room = run.room
+    start_vision = torch.as_tensor(room.vision(states["nav_path"][:, 0]))
+    goal_map = torch.as_tensor(room.external_map(states["nav_goal"]))
+    return {"h_start": net.state_of("vision", start_vision)[0].numpy(),
+            "h_goal": net.state_of("map", goal_map)[0].numpy()}

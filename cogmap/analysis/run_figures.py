@@ -1,0 +1,156 @@
+"""Which states go into which figure: builds the report's figures from the runs shown (one per
+ablation), with a caption each. A figure whose runs or stages are missing is left out and its
+caption says why, so a partial run still gets a report."""
+from __future__ import annotations
+
+from matplotlib.figure import Figure
+
+from cogmap.analysis import figures
+from cogmap.analysis.figures import StatePanel
+from cogmap.analysis.measures import reference_space, reference_vision
+from cogmap.analysis.navigation import PAPER_ERROR_MEAN, PAPER_ERROR_STD
+from cogmap.analysis.rundir import Run
+
+ORIENTED = ("ICs ordered and signed once, on the vision states, so that IC 1 follows x and IC 2 "
+            "follows y (the paper inverts its first IC's axis for the same purpose)")
+
+
+def panel(space, states: dict, title: str, pair=(0, 1)) -> StatePanel:
+    points = space.project(states["h"])[..., list(pair)]
+    return StatePanel(title, points, states["positions"],
+                      f"IC {pair[0] + 1}" + (" (x-like)" if pair[0] == 0 else ""),
+                      f"IC {pair[1] + 1}" + (" (y-like)" if pair[1] == 1 else ""))
+
+
+def figure4(run: Run) -> tuple[Figure | None, str]:
+    space = reference_space(run, "vision")
+    if space is None:
+        return None, "Figure 4: not run (no pretrain states)."
+    panels = [panel(space, s, f"({letter}) {m}") for letter, m in zip("bcd", ("vision", "hearing", "touch"))
+              if (s := run.modality(m)) is not None]
+    missing = [m for m in ("hearing", "touch") if run.modality(m) is None]
+    fig = figures.figure_states(run.room, panels, "Figure 4: internal states in the vision ICA space")
+    return fig, (f"Figure 4. (a) location color map; (b-d) held-out internal states h_t of vision, "
+                 f"hearing and touch (all steps, masked as in training), each point colored by "
+                 f"the robot's position, in the 2 components of FastICA fitted on the vision "
+                 f"states; hearing and touch are projected into that same space. {ORIENTED}."
+                 + (f" Not run: {', '.join(missing)}." if missing else "")
+                 + f" Run {run.name} (ablation {run.ablation}, seed {run.seed}).")
+
+
+def figure8(shown: dict[str, Run]) -> tuple[Figure | None, str]:
+    panels, room, used = [], None, []
+    full = shown.get("none")
+    if full is not None and full.modality("map") is not None:
+        ref = reference_vision(full, "map")
+        panels.append(panel(reference_space(full, "map"), ref, "vision, for comparison (Fig. 4 b)"))
+    for letter, ablation, label in (("a", "none", "with L_corr"), ("b", "no_corr", "without L_corr")):
+        run = shown.get(ablation)
+        states = run.modality("map") if run is not None else None
+        if states is None:
+            continue
+        panels.append(panel(reference_space(run, "map"), states, f"({letter}) map, {label}"))
+        room = run.room
+        used.append(f"({letter}) {run.name} seed {run.seed}")
+    if not used:
+        return None, "Figure 8: not run (no map stage of a none or no_corr run)."
+    fig = figures.figure_states(room, panels, "Figure 8: map states in the vision ICA space",
+                                color_map="location color map (Fig. 4 a)")
+    missing = [lbl for ab, lbl in (("none", "(a) with L_corr"), ("no_corr", "(b) without L_corr"))
+               if shown.get(ab) is None or shown[ab].modality("map") is None]
+    return fig, ("Figure 8. Internal states h_t^map of the external-map prediction, projected into "
+                 "the 2-IC space fitted on the same run's vision states, colored by the gray "
+                 f"square's position; each map panel in its own run's vision space. {ORIENTED}. "
+                 "First panel: the full model's vision states, for comparison (Figure 4 (b)). "
+                 + (f"Not run: {', '.join(missing)}. " if missing else "")
+                 + f"Runs: {'; '.join(used)}.")
+
+
+def figure9(run: Run | None) -> tuple[Figure | None, str]:
+    states = run.modality("map") if run is not None else None
+    if states is None:
+        return None, "Figure 9: not run (needs a run with ablation=random_lstm)."
+    space = reference_space(run, "map", n_components=4)
+    fig = figures.figure_states(run.room, [panel(space, states, "(a) IC 1 vs IC 2", (0, 1)),
+                                           panel(space, states, "(b) IC 3 vs IC 4", (2, 3))],
+                                "Figure 9: map states, LSTM not pretrained on vision",
+                                color_map="location color map (Fig. 4 a)", share=False)
+    return fig, ("Figure 9. Map states of the random_lstm run (shared LSTM re-initialised and "
+                 "trained with the map parts), in 4 components of FastICA fitted on that run's "
+                 "vision states (through its map-trained LSTM); ICs 1-2 oriented to x, y as "
+                 f"above, ICs 3-4 unordered. Run {run.name}, seed {run.seed}.")
+
+
+def figure11(run: Run | None, endpoints: dict | None, trials: int = 5) -> tuple[Figure | None, str]:
+    nav = run.states("navigate") if run is not None else None
+    space = reference_space(run, "map") if nav is not None else None
+    if nav is None or space is None:
+        return None, "Figure 11: not run (no navigate stage)."
+    ref = reference_vision(run, "map")
+    project = space.project
+    fig = figures.figure_navigation(
+        run.room, nav["nav_path"], nav["nav_goal"], project(nav["nav_h"]),
+        project(endpoints["h_start"]) if endpoints else None,
+        project(endpoints["h_goal"]) if endpoints else None,
+        StatePanel("vision", project(ref["h"]), ref["positions"]), trials)
+    return fig, (f"Figure 11. The first {trials} held-out trials. (a) The robot's path in the "
+                 "room executing the motions Gen^nav generated by internal simulation (circle: "
+                 "start, square: after 30 steps, star: goal). (b) The same trials' internal "
+                 "states h_0..h_30 in the vision 2-IC space (h_0 from the start vision), the "
+                 "goal state h_goal from the goal map (star); faint: the vision states colored "
+                 f"by location. Run {run.name}, seed {run.seed}."
+                 + ("" if endpoints else " Start and goal states could not be computed."))
+
+
+def prediction_figures(run: Run) -> dict[str, tuple[Figure | None, str]]:
+    out = {}
+    for m in ("vision", "hearing", "touch", "map"):
+        s = run.modality(m)
+        name = f"predictions_{m}"
+        if s is None or "actual" not in s:
+            why = "not run" if s is None else f"not saved (states.npz has no {m}_actual)"
+            out[name] = (None, f"Predictions of {m}: {why}.")
+            continue
+        title = f"{m}: actual vs predicted x_(t+1), first held-out sequence"
+        draw = figures.figure_prediction_images if s["actual"].ndim == 4 else figures.figure_prediction_signals
+        out[name] = (draw(s["actual"], s["predicted"], title),
+                     f"Prediction example, {m}: actual and predicted next inputs along the first "
+                     "held-out sequence (inputs masked as in training, so most predictions come "
+                     f"from the internal state alone). Run {run.name}.")
+    return out
+
+
+def navigation_histogram(run: Run | None) -> tuple[Figure | None, str]:
+    nav = run.states("navigate") if run is not None else None
+    if nav is None:
+        return None, "Navigation error histogram: not run."
+    return (figures.figure_error_histogram(nav["nav_error"], PAPER_ERROR_MEAN, PAPER_ERROR_STD),
+            f"Final distance to the goal of the {len(nav['nav_error'])} held-out navigation "
+            f"trials; shaded: the paper's {PAPER_ERROR_MEAN} ± {PAPER_ERROR_STD}. Run {run.name}.")
+
+
+def error_vs_steps(analysis: dict) -> tuple[Figure | None, str]:
+    curves = {m: a["error_by_steps_since_input"] for m, a in analysis["modalities"].items()
+              if a is not None and "error_by_steps_since_input" in a}
+    if not curves:
+        ran = any(a is not None for a in analysis["modalities"].values())
+        return None, ("Probe error vs steps since input: "
+                      + ("not saved (states.npz has no keep mask)." if ran else "not run."))
+    return (figures.figure_error_vs_steps(curves),
+            "Position probe error (fitted on half the held-out sequences, scored on the other "
+            "half) against the steps since the robot last received that modality's input.")
+
+
+def all_figures(shown: dict[str, Run], analyses: dict[str, dict],
+                endpoints: dict[str, dict | None]) -> dict[str, tuple[Figure | None, str]]:
+    """shown: one run per ablation; the full model's run speaks for Figures 4, 11 and the
+    examples (or, without one, the first run shown)."""
+    main = shown.get("none") or next(iter(shown.values()))
+    key = "none" if "none" in shown else next(iter(shown))
+    return {"fig4_ica_modalities": figure4(main),
+            "fig8_map_states": figure8(shown),
+            "fig9_random_lstm": figure9(shown.get("random_lstm")),
+            "fig11_navigation": figure11(main, endpoints.get(key)),
+            "navigation_error_histogram": navigation_histogram(main),
+            "probe_error_vs_steps": error_vs_steps(analyses[key]),
+            **prediction_figures(main)}

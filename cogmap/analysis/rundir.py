@@ -1,0 +1,129 @@
+"""Reading what a cogmap-pipeline run directory (or a multirun sweep of them) left behind.
+
+A run holds one directory per stage; a stage counts as done when its metrics.json and
+states.npz are there (metrics.json is written last, so a half-trained stage has none). Anything
+missing reads as None, so a partial run can still be reported."""
+from __future__ import annotations
+
+import json
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+from hydra.utils import instantiate
+from omegaconf import DictConfig, OmegaConf
+
+from cogmap.errors import CogmapError
+from cogmap.sim import Room
+
+STAGES = ("pretrain", "extend_hearing", "extend_touch", "map", "navigate")
+# The stage whose states.npz holds each modality's held-out states.
+MODALITY_STAGE = {"vision": "pretrain", "hearing": "extend_hearing", "touch": "extend_touch",
+                  "map": "map"}
+
+
+class Run:
+    def __init__(self, path: str | Path, name: str | None = None):
+        self.path = Path(path)
+        self.name = name or self.path.name  # a sweep names its jobs by their sub-path
+        self._states: dict[str, dict] = {}  # states.npz contents, loaded on first use
+
+    def __repr__(self) -> str:
+        return f"Run({str(self.path)!r})"
+
+    # --- the run's config --------------------------------------------------------------------
+    @cached_property
+    def config(self) -> DictConfig:
+        """The composed config: Hydra's copy, else (a run made by run_pipeline directly) the
+        first stage's resolved one."""
+        candidates = [self.path / ".hydra" / "config.yaml",
+                      *(self.path / s / "config.yaml" for s in STAGES)]
+        for path in candidates:
+            if path.is_file():
+                return OmegaConf.load(path)
+        return OmegaConf.create({})
+
+    @property
+    def ablation(self) -> str:
+        return str(OmegaConf.select(self.config, "ablation.name", default="none"))
+
+    @property
+    def seed(self) -> int:
+        return int(OmegaConf.select(self.config, "seed", default=0))
+
+    def stage_config(self, stage: str) -> DictConfig | None:
+        path = self.path / stage / "config.yaml"
+        return OmegaConf.load(path) if path.is_file() else None
+
+    @cached_property
+    def room(self) -> Room:
+        node = OmegaConf.select(self.config, "room")
+        return instantiate(node) if node is not None else Room()
+
+    # --- what each stage left ----------------------------------------------------------------
+    def done(self, stage: str) -> bool:
+        d = self.path / stage
+        return (d / "metrics.json").is_file() and (d / "states.npz").is_file()
+
+    def metrics(self, stage: str) -> dict | None:
+        return json.loads((self.path / stage / "metrics.json").read_text()) if self.done(stage) else None
+
+    def states(self, stage: str) -> dict[str, np.ndarray] | None:
+        if not self.done(stage):
+            return None
+        if stage not in self._states:
+            with np.load(self.path / stage / "states.npz") as data:
+                self._states[stage] = {k: data[k] for k in data.files}
+        return self._states[stage]
+
+    def modality(self, modality: str) -> dict[str, np.ndarray] | None:
+        """h, positions, keep, actual, predicted (and motions for map) of one modality, without
+        the prefix; None if its stage has not run."""
+        states = self.states(MODALITY_STAGE[modality])
+        if states is None:
+            return None
+        prefix = f"{modality}_"
+        return {k[len(prefix):]: v for k, v in states.items() if k.startswith(prefix)}
+
+
+# --- telling runs, sweeps and mistakes apart ---------------------------------------------------
+
+
+def is_run(path: Path) -> bool:
+    return (path / ".hydra" / "config.yaml").is_file() or (path / "summary.json").is_file() \
+        or any((path / s / "config.yaml").is_file() for s in STAGES)
+
+
+def is_sweep(path: Path) -> bool:
+    return (path / "multirun.yaml").is_file() or (not is_run(path) and bool(sweep_runs(path)))
+
+
+def sweep_runs(path: Path) -> list[Run]:
+    """The job directories of a multirun sweep, in job order. Hydra names them
+    <num>_<overrides>; an override value with a slash (paths.data_dir=/x/y) nests the job
+    directory deeper, so jobs are found by their .hydra/config.yaml at any depth."""
+    jobs = {p.parent.parent for p in path.glob("**/.hydra/config.yaml")} - {path}
+    jobs |= {d for d in path.iterdir() if d.is_dir() and is_run(d)}
+    jobs = {d for d in jobs if not any(parent in jobs for parent in d.parents)}  # no stage dirs
+    return [Run(d, str(d.relative_to(path))) for d in sorted(jobs, key=lambda d: _job_key(d, path))]
+
+
+def _job_key(d: Path, root: Path):
+    head = d.relative_to(root).parts[0].split("_", 1)[0]
+    return (int(head), str(d)) if head.isdigit() else (10 ** 9, str(d))
+
+
+def open_dir(path: str | Path) -> tuple[str, list[Run]]:
+    """("run", [run]) or ("sweep", runs); a CogmapError naming the problem otherwise."""
+    path = Path(path)
+    if not path.is_dir():
+        raise CogmapError(f"{path} does not exist or is not a directory")
+    if is_run(path):
+        return "run", [Run(path)]
+    if is_sweep(path):
+        runs = sweep_runs(path)
+        if not runs:
+            raise CogmapError(f"{path} is a sweep directory with no job directories yet")
+        return "sweep", runs
+    raise CogmapError(f"{path} is not a cogmap-pipeline run (no .hydra/config.yaml, summary.json "
+                      f"or stage directories) nor a multirun sweep (no multirun.yaml)")

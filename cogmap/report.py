@@ -1,0 +1,167 @@
+"""cogmap-report DIR: the reproduction report of a cogmap-pipeline run, or of a multirun sweep.
+
+    cogmap-report outputs/2026-01-01/12-00-00        # one run
+    cogmap-report multirun/2026-01-01/12-00-00       # a sweep: seeds aggregated, ablations side by side
+
+Writes DIR/report.md (figures in DIR/figures/), DIR/analysis.json (every number) and
+DIR/tb_report/ (TensorBoard: figures, scalars, the states as an embedding). Stages a run has not
+finished are reported as "not run"."""
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # before anything imports pyplot (TensorBoard's add_figure does)
+
+from cogmap.analysis import markdown as md  # noqa: E402
+from cogmap.analysis.claims import claims, targets  # noqa: E402
+from cogmap.analysis.measures import analyse_run, nav_endpoints  # noqa: E402
+from cogmap.analysis.rundir import STAGES, Run, open_dir  # noqa: E402
+from cogmap.analysis.run_figures import all_figures  # noqa: E402
+from cogmap.analysis.tensorboard import log_report  # noqa: E402
+from cogmap.errors import CogmapError  # noqa: E402
+from cogmap.io import write_json, write_text  # noqa: E402
+
+log = logging.getLogger("cogmap")
+FIGURE_DIR = "figures"
+TB_DIR = "tb_report"
+
+
+def shown_runs(runs: list[Run]) -> dict[str, Run]:
+    """One run per ablation, its lowest seed: the one whose figures the report shows."""
+    shown: dict[str, Run] = {}
+    for run in sorted(runs, key=lambda r: r.seed):
+        shown.setdefault(run.ablation, run)
+    return shown
+
+
+def seed_groups(runs: list[Run], analyses: list[dict]) -> dict[int, dict[str, dict]]:
+    groups: dict[int, dict[str, dict]] = defaultdict(dict)
+    for run, a in zip(runs, analyses):
+        groups[run.seed].setdefault(run.ablation, a)
+    return dict(sorted(groups.items()))
+
+
+def run_lines(runs: list[Run], analyses: list[dict]) -> str:
+    rows = [[r.name, r.ablation, r.seed,
+             *(("✓" if a["stages"][s] == "done" else "not run") for s in STAGES)]
+            for r, a in zip(runs, analyses)]
+    return md.table(["run", "ablation", "seed", *STAGES], rows)
+
+
+def render(out: Path, kind: str, runs: list[Run], analyses: list[dict], claim_rows: list[dict],
+           target_rows: list[dict], captions: dict[str, tuple[str | None, str]]) -> str:
+    shown = shown_runs(runs)
+    key = "none" if "none" in shown else next(iter(shown))
+    main = analyses[runs.index(shown[key])]
+    seeds = sorted({r.seed for r in runs})
+    parts = [
+        f"# cogmap reproduction report — {out.name}",
+        f"Noguchi et al. (2022), *Multi-modal shared module that enables the bottom-up formation of "
+        f"map representation and top-down map reading*, against this {kind} "
+        f"({len(runs)} run{'s' * (len(runs) > 1)}, seeds {', '.join(map(str, seeds))}).",
+        "Numbers: `analysis.json` beside this file. TensorBoard (figures, scalars, the internal "
+        f"states in the Projector): `tensorboard --logdir {out / TB_DIR}`.",
+        "## Runs", run_lines(runs, analyses),
+        "## The paper's claims beside this " + kind,
+        "Each verdict follows from the criterion stated in its row"
+        + (" and holds when it holds on at least 2/3 of the seeds where it could be evaluated."
+           if len(seeds) > 1 else ".")
+        + " *not run*: the run (or ablation) the check needs is missing.",
+        md.checks_table(claim_rows),
+        "## Stage targets (issue 3)",
+        "Targets of the default CPU experiment; in a sweep each must hold on at least 2 of 3 seeds.",
+        md.checklist(target_rows),
+    ]
+    if kind == "sweep":
+        by_ablation: dict[str, list[dict]] = defaultdict(list)
+        for run, a in zip(runs, analyses):
+            by_ablation[run.ablation].append(a)
+        parts += ["## Seeds aggregated (mean ± std over seeds)", md.aggregate_table(by_ablation)]
+    parts += [
+        f"## Numbers of {shown[key].name} (ablation {shown[key].ablation}, seed {shown[key].seed})",
+        "Position probes are linear, fitted on the first half of the held-out sequences and scored "
+        "on the other half. *own ICA*: FastICA (2 components) fitted on the modality's own states, "
+        "components chosen and signed for the best match with x and y. *vision ICA space*: the "
+        "modality's states projected into the ICA fitted on the vision states of the same network, "
+        "with vision's orientation (r near +1: lies where vision's states of the same place do; "
+        "near −1: mirrored). Participation ratio: (Σλ)²/Σλ² of the states' covariance eigenvalues "
+        "(2 for a flat sheet, 128 at most). The untrained-network control is computed for vision "
+        "only (a fresh network of the run's model config on the same held-out vision sequences).",
+        md.modality_table(main),
+        "### Probe error against steps since the last unmasked input",
+        md.steps_table(main),
+        "### Navigation", md.navigation_lines(main["navigation"]),
+        "## Figures",
+    ]
+    for name, (png, caption) in captions.items():
+        parts.append(f"![{name}]({png})\n\n{caption}" if png else f"- {caption}")
+    return "\n\n".join(parts) + "\n"
+
+
+def write_report(path: str | Path) -> Path:
+    """Write DIR/report.md, DIR/analysis.json, DIR/figures/*.png and DIR/tb_report/ for a run or
+    a sweep directory; returns the report.md path. Missing stages are reported as "not run";
+    a directory that is neither a run nor a sweep raises CogmapError."""
+    out = Path(path)
+    kind, runs = open_dir(out)
+    endpoints = [nav_endpoints(r) for r in runs]
+    analyses = [analyse_run(r, e) for r, e in zip(runs, endpoints)]
+    groups = seed_groups(runs, analyses)
+    claim_rows, target_rows = claims(groups), targets(groups)
+
+    shown = shown_runs(runs)
+    shown_analyses = {ab: analyses[runs.index(r)] for ab, r in shown.items()}
+    shown_endpoints = {ab: endpoints[runs.index(r)] for ab, r in shown.items()}
+    figures = all_figures(shown, shown_analyses, shown_endpoints)
+    (out / FIGURE_DIR).mkdir(exist_ok=True)
+    captions = {}
+    for name, (fig, caption) in figures.items():
+        png = None
+        if fig is not None:
+            png = f"{FIGURE_DIR}/{name}.png"
+            fig.savefig(out / png, dpi=110)
+        captions[name] = (png, caption)
+
+    write_json(out / "analysis.json", {
+        "kind": kind, "claims": claim_rows, "targets": target_rows,
+        "figures": {n: {"png": p, "caption": c} for n, (p, c) in captions.items()},
+        "runs": analyses})
+    report = out / "report.md"
+    write_text(report, render(out, kind, runs, analyses, claim_rows, target_rows, captions))
+
+    main = shown.get("none") or next(iter(shown.values()))
+    drawn = {n: f for n, (f, _) in figures.items() if f is not None}
+    if kind == "run":
+        log_report(out / TB_DIR, drawn, analyses[0], runs[0])
+    else:  # one TensorBoard run per job: seeds and ablations side by side in the scalars
+        for run, a in zip(runs, analyses):
+            job = f"{run.name.split('_', 1)[0]}_{run.ablation}_seed{run.seed}"
+            log_report(out / TB_DIR / job, drawn if run is main else {}, a,
+                       run if run in shown.values() else None)
+    return report
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="cogmap-report", description=__doc__.splitlines()[0])
+    parser.add_argument("dir", type=Path, help="a cogmap-pipeline run directory or a multirun sweep directory")
+    args = parser.parse_args(argv)
+    try:
+        report = write_report(args.dir)
+    except CogmapError as err:
+        print(f"cogmap-report: error: {err}", file=sys.stderr)
+        sys.exit(2)
+    print(report)
+    summary = json.loads((report.parent / "analysis.json").read_text())
+    for row in summary["claims"]:
+        print(f"  {row['status']:>15}  {row['name']}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,121 @@
+"""cogmap-report on a real smoke pipeline run: report.md, figures, analysis.json and
+TensorBoard; a partial run reports its missing stages as "not run"; a directory that is not a
+run is a one-line error with exit status 2. (Smoke states are noise, so only the plumbing and
+the layout are checked here, not the verdicts.)"""
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hydra import initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from matplotlib.image import imread
+
+from cogmap.pipeline import run_pipeline
+from cogmap.report import write_report
+from tests.conftest import CONF
+
+STAGES = ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
+FIGURES = ["fig4_ica_modalities", "fig8_map_states", "fig11_navigation",
+           "navigation_error_histogram", "probe_error_vs_steps", "predictions_vision",
+           "predictions_hearing", "predictions_touch", "predictions_map"]
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory, data_dir) -> Path:
+    run = tmp_path_factory.mktemp("run")
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        run_pipeline(run, ["experiment=smoke", f"paths.data_dir={data_dir}",
+                           f"paths.output_dir={run}"])
+    GlobalHydra.instance().clear()
+    return run
+
+
+@pytest.fixture(scope="module")
+def report(smoke_run) -> Path:
+    return write_report(smoke_run)
+
+
+def test_report_lays_the_paper_beside_every_stage(report, smoke_run):
+    assert report == smoke_run / "report.md"
+    text = report.read_text()
+    assert "2.2 ± 0.9" in text
+    for stage in STAGES:
+        assert stage in text
+    for verdict in ("reproduced", "not run"):  # Figure 8 (b), 9 need ablation runs
+        assert verdict in text
+    assert "Stage targets" in text and "tensorboard --logdir" in text
+
+
+def test_figures_are_real_images_linked_from_the_report(report, smoke_run):
+    text = report.read_text()
+    for name in FIGURES:
+        png = smoke_run / "figures" / f"{name}.png"
+        assert f"(figures/{name}.png)" in text
+        image = imread(png)
+        assert image.shape[0] > 200 and image.shape[1] > 200
+        assert image[..., :3].std() > 0.02, f"{name} looks blank"
+    for link in re.findall(r"\]\((figures/[^)]+)\)", text):
+        assert (smoke_run / link).is_file()
+
+
+def test_analysis_json_holds_the_numbers(report, smoke_run):
+    analysis = json.loads((smoke_run / "analysis.json").read_text())
+    run = analysis["runs"][0]
+    metrics = json.loads((smoke_run / "pretrain" / "metrics.json").read_text())
+    vision = run["modalities"]["vision"]
+    # the report's probe is the stage's probe, from the same saved states
+    assert vision["probe"]["r2"] == pytest.approx(metrics["probe_r2"], rel=1e-4, abs=1e-4)
+    for key in ("shuffled_probe", "participation_ratio", "own_ica_axes",
+                "error_by_steps_since_input", "untrained"):
+        assert vision[key] is not None, key
+    assert np.isfinite(vision["untrained"]["probe"]["r2"])
+    for m in ("hearing", "touch", "map"):
+        assert {"probe", "vision_probe", "vision_ica_axes"} <= run["modalities"][m].keys()
+    nav = json.loads((smoke_run / "navigate" / "metrics.json").read_text())
+    assert run["navigation"]["error_mean"] == pytest.approx(nav["error_mean"], rel=1e-5)
+    assert {"within_1", "within_2", "within_3", "histogram"} <= run["navigation"].keys()
+    statuses = {row["status"] for row in analysis["claims"] + analysis["targets"]}
+    assert statuses <= {"reproduced", "not reproduced", "not run", "met", "not met"}
+
+
+def test_tensorboard_gets_figures_scalars_and_the_embedding(report, smoke_run):
+    tb = smoke_run / "tb_report"
+    assert any(tb.glob("events.out.tfevents.*"))
+    assert (tb / "projector_config.pbtxt").is_file()  # add_embedding wrote its projector data
+
+
+@pytest.mark.parametrize("removed", [["navigate"], STAGES[1:]], ids=["no-navigate", "pretrain-only"])
+def test_a_partial_run_reports_not_run(smoke_run, tmp_path, removed):
+    partial = tmp_path / "partial"
+    shutil.copytree(smoke_run, partial, ignore=shutil.ignore_patterns("report.md", "figures",
+                                                                      "tb_report", "analysis.json"))
+    for stage in removed:
+        shutil.rmtree(partial / stage)
+    text = write_report(partial).read_text()
+    assert "Figure 11: not run" in text
+    analysis = json.loads((partial / "analysis.json").read_text())
+    assert analysis["runs"][0]["navigation"] is None
+    assert all(analysis["runs"][0]["stages"][s] == "not run" for s in removed)
+    nav_claim = next(r for r in analysis["claims"] if r["name"].startswith("navigation error"))
+    assert nav_claim["status"] == "not run"
+    assert (partial / "figures" / "fig4_ica_modalities.png").is_file()
+
+
+@pytest.mark.parametrize("make", [lambda tmp: tmp / "missing", lambda tmp: tmp],
+                         ids=["missing", "not-a-run"])
+def test_user_errors_are_one_line_and_exit_2(tmp_path, make):
+    target = make(tmp_path)
+    result = subprocess.run([sys.executable, "-m", "cogmap.report", str(target)],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("cogmap-report: error: ")
+    assert str(target) in lines[0]
