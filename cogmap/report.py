@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import shutil
 import sys
 from collections import defaultdict
 from pathlib import Path
@@ -23,7 +24,7 @@ from cogmap.analysis import markdown as md  # noqa: E402
 from cogmap.analysis.claims import claims, targets  # noqa: E402
 from cogmap.analysis.measures import analyse_run, nav_endpoints  # noqa: E402
 from cogmap.analysis.rundir import STAGES, Run, open_dir  # noqa: E402
-from cogmap.analysis.run_figures import all_figures  # noqa: E402
+from cogmap.analysis.run_figures import all_figures, lead  # noqa: E402
 from cogmap.analysis.tensorboard import log_report  # noqa: E402
 from cogmap.errors import CogmapError  # noqa: E402
 from cogmap.io import write_json, write_text  # noqa: E402
@@ -58,7 +59,7 @@ def run_lines(runs: list[Run], analyses: list[dict]) -> str:
 def render(out: Path, kind: str, runs: list[Run], analyses: list[dict], claim_rows: list[dict],
            target_rows: list[dict], captions: dict[str, tuple[str | None, str]]) -> str:
     shown = shown_runs(runs)
-    key = "none" if "none" in shown else next(iter(shown))
+    key = lead(shown)
     main = analyses[runs.index(shown[key])]
     seeds = sorted({r.seed for r in runs})
     parts = [
@@ -120,7 +121,11 @@ def write_report(path: str | Path) -> Path:
     shown_analyses = {ab: analyses[runs.index(r)] for ab, r in shown.items()}
     shown_endpoints = {ab: endpoints[runs.index(r)] for ab, r in shown.items()}
     figures = all_figures(shown, shown_analyses, shown_endpoints)
-    (out / FIGURE_DIR).mkdir(exist_ok=True)
+    # both folders are the report's own: rewritten whole, so no figure or event file of an
+    # earlier report (of a run that had fewer stages then) is left behind
+    for own in (FIGURE_DIR, TB_DIR):
+        shutil.rmtree(out / own, ignore_errors=True)
+    (out / FIGURE_DIR).mkdir()
     captions = {}
     for name, (fig, caption) in figures.items():
         png = None
@@ -134,17 +139,18 @@ def write_report(path: str | Path) -> Path:
         "figures": {n: {"png": p, "caption": c} for n, (p, c) in captions.items()},
         "runs": analyses})
     report = out / "report.md"
-    write_text(report, render(out, kind, runs, analyses, claim_rows, target_rows, captions))
+    text = render(out, kind, runs, analyses, claim_rows, target_rows, captions)
+    write_text(report, text)
 
-    main = shown.get("none") or next(iter(shown.values()))
+    main = shown[lead(shown)]
     drawn = {n: f for n, (f, _) in figures.items() if f is not None}
     if kind == "run":
-        log_report(out / TB_DIR, drawn, analyses[0], runs[0])
+        log_report(out / TB_DIR, drawn, analyses[0], runs[0], text)
     else:  # one TensorBoard run per job: seeds and ablations side by side in the scalars
         for run, a in zip(runs, analyses):
             job = f"{run.name.split('_', 1)[0]}_{run.ablation}_seed{run.seed}"
             log_report(out / TB_DIR / job, drawn if run is main else {}, a,
-                       run if run in shown.values() else None)
+                       run if run in shown.values() else None, text if run is main else None)
     return report
 
 

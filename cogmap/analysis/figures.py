@@ -104,10 +104,10 @@ def figure_navigation(room: Room, path: np.ndarray, goal: np.ndarray, h_ics: np.
 
 
 def figure_prediction_images(actual: np.ndarray, predicted: np.ndarray, title: str,
-                             frames: int = 6) -> Figure:
+                             given: np.ndarray | None = None, frames: int = 6) -> Figure:
     """Vision or map: actual and predicted frames x_{t+1} at evenly spaced t of the first
-    held-out sequence. Wide panoramas (vision) stack the steps as rows beside each other;
-    square maps lay them out as columns over two rows."""
+    held-out sequence; given (T,) marks the steps whose input x_t reached the LSTM. Wide
+    panoramas (vision) stack the steps as rows; square maps lay them out as columns."""
     steps = np.linspace(0, len(actual) - 1, frames).round().astype(int)
     aspect = actual.shape[-1] / actual.shape[-2]
     wide = aspect >= 2
@@ -115,24 +115,30 @@ def figure_prediction_images(actual: np.ndarray, predicted: np.ndarray, title: s
     fig = Figure(figsize=size, layout="constrained")
     axes = fig.subplots(frames, 2) if wide else fig.subplots(2, frames).T
     for k, t in enumerate(steps):
+        note = " (x_t given)" if given is not None and given[t] else ""
         show_image(axes[k, 0], np.clip(actual[t], 0, 1), f"actual, t+1 = {t + 1}")
-        show_image(axes[k, 1], np.clip(predicted[t], 0, 1), f"predicted, t+1 = {t + 1}")
+        show_image(axes[k, 1], np.clip(predicted[t], 0, 1), f"predicted, t+1 = {t + 1}{note}")
     fig.suptitle(title, fontsize=10)
     return fig
 
 
-def figure_prediction_signals(actual: np.ndarray, predicted: np.ndarray, title: str) -> Figure:
+def figure_prediction_signals(actual: np.ndarray, predicted: np.ndarray, title: str,
+                              given: np.ndarray | None = None) -> Figure:
     """Hearing or touch along the first held-out sequence: a few channels (hearing's 4 sources)
     as lines, actual solid and predicted dashed; many (touch's 16 bumps) as time × channel
-    heatmaps, actual left and predicted right."""
+    heatmaps, actual left and predicted right. given (T,): steps whose input x_t reached the
+    LSTM, marked by gray vertical lines at t+1."""
     t = np.arange(1, len(actual) + 1)
+    marks = t[np.asarray(given, bool)] if given is not None else []
     if actual.shape[1] <= 4:
         fig = Figure(figsize=(7, 3.2), layout="constrained")
         ax = fig.subplots()
         for c in range(actual.shape[1]):
             ax.plot(t, actual[:, c], "-", color=f"C{c}", label=f"channel {c} actual")
             ax.plot(t, predicted[:, c], "--", color=f"C{c}", label=f"channel {c} predicted")
-        ax.set_xlabel("step t+1", fontsize=8)
+        for m in marks:
+            ax.axvline(m, color="0.6", linewidth=0.8, zorder=0)
+        ax.set_xlabel("step t+1 (gray: x_t given)", fontsize=8)
         ax.set_ylabel("intensity", fontsize=8)
         ax.legend(fontsize=6, ncol=2)
     else:
@@ -142,8 +148,10 @@ def figure_prediction_signals(actual: np.ndarray, predicted: np.ndarray, title: 
             im = ax.imshow(values.T, aspect="auto", interpolation="nearest", cmap="viridis",
                            vmin=0.0, vmax=1.0, origin="lower",
                            extent=(0.5, len(values) + 0.5, -0.5, values.shape[1] - 0.5))
+            for m in marks:
+                ax.axvline(m, color="w", linewidth=0.8, linestyle=":")
             ax.set_title(name, fontsize=9)
-            ax.set_xlabel("step t+1", fontsize=8)
+            ax.set_xlabel("step t+1 (dotted: x_t given)", fontsize=8)
         axes[0].set_ylabel("channel", fontsize=8)
         fig.colorbar(im, ax=list(axes), shrink=0.8)
     fig.suptitle(title, fontsize=10)

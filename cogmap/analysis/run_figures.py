@@ -113,7 +113,8 @@ def prediction_figures(run: Run) -> dict[str, tuple[Figure | None, str]]:
             continue
         title = f"{m}: actual vs predicted x_(t+1), first held-out sequence"
         draw = figures.figure_prediction_images if s["actual"].ndim == 4 else figures.figure_prediction_signals
-        out[name] = (draw(s["actual"], s["predicted"], title),
+        given = s["keep"][0] if "keep" in s else None  # the example is the first sequence
+        out[name] = (draw(s["actual"], s["predicted"], title, given),
                      f"Prediction example, {m}: actual and predicted next inputs along the first "
                      "held-out sequence (inputs masked as in training, so most predictions come "
                      f"from the internal state alone). Run {run.name}.")
@@ -141,12 +142,16 @@ def error_vs_steps(analysis: dict) -> tuple[Figure | None, str]:
             "half) against the steps since the robot last received that modality's input.")
 
 
+def lead(shown: dict[str, Run]) -> str:
+    """The ablation whose run speaks for the full model: "none", else the first one shown."""
+    return "none" if "none" in shown else next(iter(shown))
+
+
 def all_figures(shown: dict[str, Run], analyses: dict[str, dict],
                 endpoints: dict[str, dict | None]) -> dict[str, tuple[Figure | None, str]]:
-    """shown: one run per ablation; the full model's run speaks for Figures 4, 11 and the
-    examples (or, without one, the first run shown)."""
-    main = shown.get("none") or next(iter(shown.values()))
-    key = "none" if "none" in shown else next(iter(shown))
+    """shown: one run per ablation; the lead run speaks for Figures 4, 11 and the examples."""
+    key = lead(shown)
+    main = shown[key]
     return {"fig4_ica_modalities": figure4(main),
             "fig8_map_states": figure8(shown),
             "fig9_random_lstm": figure9(shown.get("random_lstm")),

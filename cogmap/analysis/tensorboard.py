@@ -1,7 +1,7 @@
-"""The report in TensorBoard (`tensorboard --logdir DIR/tb_report`): the figures, every number
-as a scalar, the probe-error curve over steps since input, the navigation error histogram, and
-the internal states as an embedding (Projector tab) with their positions and modality, so the
-map can be explored in 3-D."""
+"""The report in TensorBoard (`tensorboard --logdir DIR/tb_report`): report.md as text, the
+figures, every number as a scalar, the probe-error curve over steps since input, the navigation
+error histogram, and the internal states as an embedding (Projector tab) with their positions
+and modality, so the map can be explored in 3-D."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -48,8 +48,10 @@ def embedding(run: Run, seed: int = 0) -> tuple[np.ndarray, list[list[str]]] | N
 
 
 def log_report(log_dir: Path, figures: dict[str, Figure], analysis: dict,
-               run: Run | None = None) -> None:
+               run: Run | None = None, text: str | None = None) -> None:
     with SummaryWriter(str(log_dir)) as writer:
+        if text:
+            writer.add_text("report", text, 0)
         for name, fig in figures.items():
             writer.add_figure(f"report/{name}", fig, global_step=0, close=False)
         for tag, value in scalars({k: analysis[k] for k in ("modalities", "navigation")
