@@ -16,7 +16,8 @@ from cogmap.models import (
     conv3x3,
     sample_keep_mask,
 )
-from cogmap.models.layers import loop_pad_width
+from cogmap.models.layers import loop_pad_width, upsample_conv3x3
+from cogmap.models.runtime import configure_runtime, release_memory, reuse_freed_memory
 
 SHAPES = {"vision": (3, 16, 64), "hearing": (4,), "touch": (16,), "map": (3, 64, 64)}
 FEATURE, HIDDEN, MOTION = 64, 128, 2
@@ -140,6 +141,120 @@ def test_loop_pad_gradient_is_right():
     assert torch.autograd.gradcheck(lambda t: loop_pad_width(t, 2), (x,))
     circular = torch.nn.functional.pad(x, (1, 1, 0, 0), mode="circular")
     torch.testing.assert_close(loop_pad_width(x, 1), circular)
+
+
+# --- the fast paths compute the plain function -------------------------------------
+
+
+def _plain_upsample_conv(x, conv):
+    return conv(nn.functional.interpolate(x, scale_factor=2, mode="nearest"))
+
+
+@pytest.mark.parametrize("loop", [True, False])
+@pytest.mark.parametrize("bias", [True, False])
+@pytest.mark.parametrize("channels_last", [True, False])
+def test_upsample_then_conv3x3_is_one_transposed_conv_of_the_low_res_map(loop, bias, channels_last):
+    torch.manual_seed(11)
+    conv = conv3x3(5, 4, loop=loop, bias=bias).double()
+    x = torch.randn(3, 5, 4, 6, dtype=torch.float64)
+    if channels_last:
+        x = x.contiguous(memory_format=torch.channels_last)
+    x.requires_grad_()
+    fast, plain = upsample_conv3x3(x, conv), _plain_upsample_conv(x, conv)
+    assert fast.shape == plain.shape == (3, 4, 8, 12)
+    torch.testing.assert_close(fast, plain, rtol=1e-12, atol=1e-12)
+    weights = [x, *conv.parameters()]
+    g = torch.randn_like(plain)
+    for a, b in zip(torch.autograd.grad(fast, weights, g), torch.autograd.grad(plain, weights, g)):
+        torch.testing.assert_close(a, b, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("modality", ["vision", "map"])  # loop padding and zero padding
+@pytest.mark.parametrize("train", [True, False])
+def test_decoder_phase_upsampling_equals_plain_upsampling_in_float32(net, modality, train):
+    decoder = net.decoders[modality]
+    randomise_batchnorm_statistics(decoder, torch.Generator().manual_seed(12))
+    decoder.train(train)
+    h = torch.randn(6, HIDDEN, generator=torch.Generator().manual_seed(13), requires_grad=True)
+    outputs, grads = [], []
+    for phase in (True, False):
+        decoder.phase_upsample = phase
+        y = decoder(h)
+        target = torch.rand(y.shape, generator=torch.Generator().manual_seed(14))
+        outputs.append(y)
+        grads.append(torch.autograd.grad((y - target).pow(2).sum(), [h, *decoder.parameters()]))
+    decoder.phase_upsample = True
+    decoder.eval()
+    assert outputs[0].is_contiguous()
+    torch.testing.assert_close(outputs[0], outputs[1])
+    names = ["h"] + [n for n, _ in decoder.named_parameters()]
+    for name, a, b in zip(names, *grads):
+        # float32 sums in another order: errors ~1e-6 of each gradient's scale (a sum over
+        # 4,096 pixels per image); element-wise relative error is meaningless for the near-zero
+        # entries that training-mode batch norm leaves.
+        torch.testing.assert_close(a, b, rtol=0, atol=1e-5 * float(b.abs().max()), msg=name)
+
+
+def _tied_frames(shape, n=4, seed=15):
+    """Images of flat 2x2-aligned and unaligned blocks: many equal values in every pooling window,
+    as real frames have, so ties in the max-pool are exercised."""
+    g = torch.Generator().manual_seed(seed)
+    c, h, w = shape
+    coarse = torch.rand(n, c, h // 4, w // 4, generator=g)
+    x = coarse.repeat_interleave(4, -2).repeat_interleave(4, -1)
+    return x.roll((1, 3), dims=(-2, -1))
+
+
+@pytest.mark.parametrize("modality", ["vision", "map"])
+@pytest.mark.parametrize("train", [True, False])
+def test_encoder_relu_after_pool_is_exactly_relu_before_pool(net, modality, train):
+    encoder = net.encoders[modality]
+    randomise_batchnorm_statistics(encoder, torch.Generator().manual_seed(16))
+    encoder.train(train)
+    for x in (_tied_frames(SHAPES[modality]), torch.rand(4, *SHAPES[modality])):
+        outputs, grads = [], []
+        for after in (True, False):
+            encoder.relu_after_pool = after
+            f = encoder(x)
+            outputs.append(f)
+            grads.append(torch.autograd.grad(f.pow(2).sum(), list(encoder.parameters())))
+        encoder.relu_after_pool = True
+        torch.testing.assert_close(outputs[0], outputs[1], rtol=0, atol=0)
+        for a, b in zip(*grads):
+            torch.testing.assert_close(a, b, rtol=0, atol=0)
+    encoder.eval()
+
+
+@pytest.mark.parametrize("modality", ["vision", "map"])
+def test_memory_format_does_not_change_the_function(net, modality):
+    net.eval()
+    x = torch.rand(3, *SHAPES[modality])
+    h = torch.randn(3, HIDDEN)
+    fast = net.encode(modality, x), net.decode(modality, h)
+    for part in (net.encoders[modality], net.decoders[modality]):
+        part.channels_last = False
+    try:
+        plain = net.encode(modality, x), net.decode(modality, h)
+    finally:
+        for part in (net.encoders[modality], net.decoders[modality]):
+            part.channels_last = True
+    for a, b in zip(fast, plain):
+        torch.testing.assert_close(a, b)
+        assert b.is_contiguous()
+
+
+def test_runtime_settings_apply_and_can_be_undone():
+    threads = torch.get_num_threads()
+    settings = configure_runtime(threads=1, reuse_memory=False)
+    assert settings["threads"] == 1 and settings["flush_denormal"] and not settings["reuse_memory"]
+    applied = reuse_freed_memory(True)  # False only off glibc
+    assert isinstance(applied, bool)
+    x = torch.ones(1 << 20)  # a 4 MB tensor through the tuned allocator
+    assert float(x.sum()) == 1 << 20
+    del x
+    reuse_freed_memory(False)
+    release_memory()
+    torch.set_num_threads(threads)
 
 
 # --- masking ---------------------------------------------------------------------

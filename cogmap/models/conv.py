@@ -5,17 +5,38 @@ networks (Sec. 4.3, Fig. 7) are the same with one more convolution and no loop
 padding: `ConvEncoder((3, 64, 64), channels=(16, 32, 64, 64), loop=False)` and
 `ConvDecoder((3, 64, 64), channels=(64, 32, 16, 16, 3), loop=False)`.
 
-`channels_last` only changes the memory layout inside the convolutions, not
-the function: on CPU (oneDNN) it makes these small-channel convolutions and
-the up-sampling 2-3x faster. Inputs and outputs stay ordinary contiguous
-(N, C, H, W) tensors.
+The modules are laid out as the paper draws the networks (conv -> BN -> ReLU,
+then pooling or up-sampling), so the state dict and the layer list read like
+the figures. The forward passes compute exactly that function, faster; each
+speed-up is a flag, so benchmarks and tests can run the plain version on the
+same weights (benchmarks/README.md has the measured effect of each):
+
+- `channels_last` only changes the memory layout inside the convolutions: on
+  CPU (oneDNN) it makes these small-channel convolutions 2-3x faster. Inputs
+  and outputs stay ordinary contiguous (N, C, H, W) tensors.
+- `relu_after_pool` (encoder): max(relu(a), relu(b)) == relu(max(a, b)), so
+  the ReLU runs after the 2x2 max-pool, on a quarter of the elements; the
+  gradients are the same too (the pool picks the same element either way, and
+  ReLU's gradient is zero wherever the pooled maximum is not positive).
+- `phase_upsample` (decoder): an up-sampling by 2 followed by a 3x3 convolution
+  is one stride-2 transposed convolution of the low-resolution map with sums of
+  the 3x3 taps (layers.upsample_conv3x3): 2.25x fewer multiply-adds, and the
+  up-sampled map is never built.
 """
 from collections.abc import Sequence
 
 import torch
 from torch import nn
 
-from .layers import conv3x3, conv_bn_relu, fc_bn_relu, fc_stack, int_tuple
+from .layers import (
+    conv3x3,
+    conv_bn_relu,
+    fc_bn_relu,
+    fc_stack,
+    int_tuple,
+    is_same_conv3x3,
+    upsample_conv3x3,
+)
 
 
 class ConvEncoder(nn.Module):
@@ -32,9 +53,11 @@ class ConvEncoder(nn.Module):
         fc: Sequence[int] = (64, 64),
         loop: bool = True,
         channels_last: bool = True,
+        relu_after_pool: bool = True,
     ):
         super().__init__()
         self.channels_last = channels_last
+        self.relu_after_pool = relu_after_pool
         in_channels, height, width = int_tuple(in_shape)
         channels, fc = int_tuple(channels), int_tuple(fc)
         halvings = 2 ** len(channels)
@@ -54,7 +77,13 @@ class ConvEncoder(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         if self.channels_last:
             x = x.contiguous(memory_format=torch.channels_last)
-        return self.fcs(self.convs(x).flatten(1))
+        if self.relu_after_pool:
+            blocks = list(self.convs)  # (conv, bn, relu), pool, (conv, bn, relu), pool, ...
+            for (conv, bn, relu), pool in zip(blocks[::2], blocks[1::2]):
+                x = relu(pool(bn(conv(x))))
+        else:
+            x = self.convs(x)
+        return self.fcs(x.flatten(1))
 
 
 class ConvDecoder(nn.Module):
@@ -75,9 +104,11 @@ class ConvDecoder(nn.Module):
         in_size: int = 128,
         start_channels: int = 64,
         channels_last: bool = True,
+        phase_upsample: bool = True,
     ):
         super().__init__()
         self.channels_last = channels_last
+        self.phase_upsample = phase_upsample
         out_channels, height, width = int_tuple(out_shape)
         channels, fc = int_tuple(channels), int_tuple(fc)
         if channels[-1] != out_channels:
@@ -108,4 +139,22 @@ class ConvDecoder(nn.Module):
         x = self.fcs(h).view(-1, *self.start_shape)
         if self.channels_last:
             x = x.contiguous(memory_format=torch.channels_last)
-        return self.convs(x).contiguous()
+        if not self.phase_upsample:
+            return self.convs(x).contiguous()
+        upsample = False
+        for block in self.convs:
+            for layer in block if isinstance(block, nn.Sequential) else (block,):
+                if isinstance(layer, nn.Upsample):
+                    upsample = True  # done by the next convolution
+                elif upsample:
+                    x, upsample = self._upsample_conv(x, layer), False
+                else:
+                    x = layer(x)
+        return x.contiguous()
+
+    @staticmethod
+    def _upsample_conv(x: torch.Tensor, conv: nn.Module) -> torch.Tensor:
+        if not is_same_conv3x3(conv):
+            raise TypeError(f"phase_upsample needs a 3x3 'same' convolution after each "
+                            f"up-sampling, found {conv}")
+        return upsample_conv3x3(x, conv)

@@ -8,6 +8,7 @@ horizontal (azimuth) axis wraps around, the vertical axis is zero padded.
 from collections.abc import Iterable
 
 import torch
+import torch.nn.functional as F
 from torch import nn
 
 
@@ -66,6 +67,52 @@ def conv3x3(in_channels: int, out_channels: int, loop: bool, bias: bool = True) 
     if loop:
         return LoopPadConv2d(in_channels, out_channels, 3, bias=bias)
     return nn.Conv2d(in_channels, out_channels, 3, padding=1, bias=bias)
+
+
+# Row k of this matrix says which taps of a 3x3 kernel make tap k of the 4x4 transposed kernel
+# (the same along both axes). Up-sampled by 2, output row 2i sees input rows i-1, i, i (kernel
+# taps 0, 1, 2) and row 2i+1 sees i, i, i+1: two 2-tap kernels, (w0, w1 + w2) and (w0 + w1, w2),
+# one per output phase, which a stride-2 transposed convolution applies as taps 3, 1 and 2, 0.
+_PHASE_TAPS = ((0.0, 0.0, 1.0), (0.0, 1.0, 1.0), (1.0, 1.0, 0.0), (1.0, 0.0, 0.0))
+_phase_taps: dict[tuple[torch.device, torch.dtype], torch.Tensor] = {}  # one copy per device
+
+
+def _taps(like: torch.Tensor) -> torch.Tensor:
+    key = (like.device, like.dtype)
+    if key not in _phase_taps:
+        _phase_taps[key] = torch.tensor(_PHASE_TAPS, dtype=like.dtype, device=like.device)
+    return _phase_taps[key]
+
+
+def upsample_conv3x3(x: torch.Tensor, conv: nn.Conv2d) -> torch.Tensor:
+    """conv(nearest x2 up-sampling of x), computed on x itself: the same function.
+
+    Each output phase (row and column parity) of a 3x3 convolution of the up-sampled map is
+    a 2x2 convolution of the low-resolution map (see _PHASE_TAPS); together they are one
+    stride-2 transposed convolution with a 4x4 kernel made of sums of the 3x3 taps. That is
+    16 instead of 36 multiply-adds per input pixel and channel pair (2.25x fewer), and the
+    up-sampled map (4x the input) is never built. `conv` is a 3x3 'same' convolution from
+    conv3x3: zero padded, or loop padded on the width (then the input is wrapped by one
+    column first, and the transposed convolution crops the wrapped part away again).
+    Gradients reach conv.weight through the kernel's sums, so training is unchanged.
+    """
+    taps = _taps(conv.weight)
+    # (out, in, 3, 3) -> the transposed convolution's (in, out, 4, 4)
+    kernel = torch.einsum("kp,lq,oipq->iokl", taps, taps, conv.weight)
+    if isinstance(conv, LoopPadConv2d):
+        x, padding = loop_pad_width(x, 1), (1, 3)
+    else:
+        padding = (1, 1)
+    return F.conv_transpose2d(x, kernel, conv.bias, stride=2, padding=padding)
+
+
+def is_same_conv3x3(conv: nn.Module) -> bool:
+    """Whether `conv` is a plain 3x3 stride-1 'same' convolution as conv3x3 builds them."""
+    if not isinstance(conv, nn.Conv2d) or type(conv) not in (nn.Conv2d, LoopPadConv2d):
+        return False
+    padding = (1, 0) if isinstance(conv, LoopPadConv2d) else (1, 1)
+    return (conv.kernel_size == (3, 3) and conv.stride == (1, 1) and conv.dilation == (1, 1)
+            and conv.groups == 1 and conv.padding == padding and conv.padding_mode == "zeros")
 
 
 def conv_bn_relu(in_channels: int, out_channels: int, loop: bool) -> nn.Sequential:
