@@ -16,6 +16,7 @@ import lightning as L
 import numpy as np
 import torch
 from hydra.utils import instantiate
+from lightning.pytorch.utilities.exceptions import SIGTERMException
 from omegaconf import DictConfig, OmegaConf
 
 from cogmap.checkpoints import load_into, save_model
@@ -70,8 +71,14 @@ def run_stage(cfg: DictConfig) -> dict:
     last = stage_dir / "checkpoints" / "last.ckpt"
     resume = cfg.ckpt_path or (str(last) if last.exists() else None)
     if resume:
+        check_resumable(resume)
         log.info("resuming stage %s from %s", name, resume)
+    stage_dir.mkdir(parents=True, exist_ok=True)
+    OmegaConf.save(cfg, stage_dir / "config.yaml", resolve=True)
     trainer.fit(module, datamodule=data, ckpt_path=resume)
+    if trainer.interrupted:
+        raise CogmapError(f"stage {name} was interrupted; run the same command on the same "
+                          f"run directory ({stage_dir}) to resume it")
 
     save_model(net, stage_dir / "model.pt", name)
     extra = {}
@@ -86,6 +93,17 @@ def run_stage(cfg: DictConfig) -> dict:
     write_json(done, metrics)
     log.info("stage %s: %s", name, ", ".join(f"{k}={v:.4g}" for k, v in metrics.items()))
     return metrics
+
+
+def check_resumable(path: str) -> None:
+    """A damaged checkpoint is reported, never half-used."""
+    if not Path(path).is_file():
+        raise CogmapError(f"ckpt_path={path} does not exist")
+    try:
+        torch.load(path, map_location="cpu", weights_only=False)
+    except Exception as err:  # a truncated zip, a pickle error, ...
+        raise CogmapError(f"checkpoint {path} is unreadable ({type(err).__name__}); delete it "
+                          f"to restart this stage from scratch") from None
 
 
 def flat_params(cfg: DictConfig) -> dict:
@@ -112,6 +130,10 @@ def report_errors(fn):
         except (CogmapError, FloatingPointError) as err:
             print(f"cogmap: error: {err}", file=sys.stderr)
             sys.exit(2)
+        except SIGTERMException:
+            print("cogmap: interrupted by SIGTERM; run the same command on the same run "
+                  "directory (hydra.run.dir=...) to resume", file=sys.stderr)
+            sys.exit(143)
     return wrapped
 
 

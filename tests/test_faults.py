@@ -1,0 +1,118 @@
+"""Runs survive interruption, refuse damaged inputs, and reproduce exactly for a seed."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import torch
+
+from cogmap.errors import CogmapError
+from cogmap.train import run_stage
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def train_cmd(run: Path, data: Path, *extra: str) -> list[str]:
+    return [sys.executable, "-m", "cogmap.train", "experiment=smoke", "threads=1",
+            "schedule.pretrain.epochs=25", "data.n_train=8", f"paths.data_dir={data}",
+            f"hydra.run.dir={run}", *extra]
+
+
+def env():
+    return {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONPATH": str(ROOT)}
+
+
+def test_sigkill_mid_stage_then_resume_matches_uninterrupted(tmp_path, data_dir):
+    killed, clean = tmp_path / "killed", tmp_path / "clean"
+    proc = subprocess.Popen(train_cmd(killed, data_dir), cwd=tmp_path, env=env(),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    last = killed / "checkpoints" / "last.ckpt"
+    deadline = time.time() + 120
+    while not last.exists() and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert last.exists() and not (killed / "metrics.json").exists(), "not killed mid-stage"
+    epoch_at_kill = torch.load(last, weights_only=False)["epoch"]
+    assert epoch_at_kill < 24
+
+    resumed = subprocess.run(train_cmd(killed, data_dir), cwd=tmp_path, env=env(),
+                             capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr[-2000:]
+    assert "resuming stage pretrain" in (killed / "train.log").read_text()
+    subprocess.run(train_cmd(clean, data_dir), cwd=tmp_path, env=env(), check=True,
+                   capture_output=True, timeout=300)
+    a = json.loads((killed / "metrics.json").read_text())
+    b = json.loads((clean / "metrics.json").read_text())
+    assert a == b
+    assert torch.load(last, weights_only=False)["epoch"] == 24
+
+
+def test_finished_stage_is_not_trained_again(make_cfg, tmp_path):
+    cfg = make_cfg(stage_dir=tmp_path / "s")
+    first = run_stage(cfg)
+    mtime = (tmp_path / "s" / "model.pt").stat().st_mtime_ns
+    assert run_stage(cfg) == first
+    assert (tmp_path / "s" / "model.pt").stat().st_mtime_ns == mtime
+
+
+def test_same_seed_same_metrics_other_seed_differs(make_cfg, tmp_path):
+    from cogmap.checkpoints import read_state_dict
+    for stage in ["pretrain", "extend"]:
+        init = [] if stage == "pretrain" else [f"init_from={tmp_path / 'pretrain0' / 'model.pt'}"]
+        a = run_stage(make_cfg(f"stage={stage}", *init, stage_dir=tmp_path / f"{stage}0"))
+        b = run_stage(make_cfg(f"stage={stage}", *init, stage_dir=tmp_path / f"{stage}1"))
+        assert a == b
+    c = run_stage(make_cfg("seed=1", stage_dir=tmp_path / "seed1"))
+    assert c != json.loads((tmp_path / "pretrain0" / "metrics.json").read_text())
+    w0 = read_state_dict(tmp_path / "pretrain0" / "model.pt")[0]
+    w1 = read_state_dict(tmp_path / "seed1" / "model.pt")[0]
+    assert not torch.equal(w0["lstm.lstm.weight_hh_l0"], w1["lstm.lstm.weight_hh_l0"])
+
+
+def test_non_finite_loss_stops_with_the_step_and_keeps_last_checkpoint(make_cfg, tmp_path,
+                                                                        monkeypatch):
+    import cogmap.stages.prediction as prediction
+    real = prediction.prediction_loss
+    calls = {"n": 0}
+
+    def poisoned(pred, target):
+        calls["n"] += 1
+        loss = real(pred, target)
+        return loss * float("nan") if calls["n"] > 6 else loss
+
+    monkeypatch.setattr(prediction, "prediction_loss", poisoned)
+    stage_dir = tmp_path / "nan"
+    with pytest.raises(FloatingPointError, match=r"non-finite (train|val)/loss = nan at step \d+"):
+        run_stage(make_cfg("schedule.pretrain.epochs=5", stage_dir=stage_dir))
+    assert (stage_dir / "checkpoints" / "last.ckpt").exists()
+    assert not (stage_dir / "metrics.json").exists()
+
+
+def test_corrupt_checkpoints_are_refused(make_cfg, tmp_path):
+    stage_dir = tmp_path / "p"
+    run_stage(make_cfg(stage_dir=stage_dir))
+    model = stage_dir / "model.pt"
+    model.write_bytes(model.read_bytes()[:1000])
+    with pytest.raises(CogmapError, match="not a readable checkpoint"):
+        run_stage(make_cfg("stage=extend", f"init_from={model}", stage_dir=tmp_path / "e"))
+    (stage_dir / "metrics.json").unlink()  # as if the stage had been interrupted
+    last = stage_dir / "checkpoints" / "last.ckpt"
+    last.write_bytes(last.read_bytes()[:-500])
+    with pytest.raises(CogmapError, match="last.ckpt is unreadable"):
+        run_stage(make_cfg(stage_dir=stage_dir))
+
+
+def test_two_runs_started_together_get_their_own_directories(tmp_path):
+    cmd = [sys.executable, "-m", "cogmap.train", "data.batch_size=0"]  # fails fast, after Hydra
+    procs = [subprocess.Popen(cmd, cwd=tmp_path, env=env(), stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL) for _ in range(2)]
+    assert [p.wait(timeout=120) for p in procs] == [2, 2]
+    runs = list((tmp_path / "outputs" / "train").iterdir())
+    assert len(runs) == 2
