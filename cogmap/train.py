@@ -28,10 +28,10 @@ log = logging.getLogger("cogmap")
 CONFIG_PATH = str(Path(__file__).resolve().parent.parent / "conf")
 
 
-def datamodule(cfg: DictConfig, node: DictConfig, room):
+def datamodule(cfg: DictConfig, node: DictConfig, room, steps: int):
     # partial first: the Room object itself cannot be merged into a config
     make = instantiate(node, _partial_=True)
-    return make(room=room, data_dir=cfg.paths.data_dir, steps=cfg.data.steps, seed=cfg.seed,
+    return make(room=room, data_dir=cfg.paths.data_dir, steps=steps, seed=cfg.seed,
                 batch_size=cfg.data.batch_size, num_workers=cfg.data.num_workers)
 
 
@@ -55,7 +55,7 @@ def run_stage(cfg: DictConfig) -> dict:
     L.seed_everything(cfg.seed, workers=True, verbose=False)
 
     room = instantiate(cfg.room)
-    data = datamodule(cfg, cfg.modality.datamodule, room)
+    data = datamodule(cfg, cfg.modality.datamodule, room, cfg.schedule[name].steps)
     net = instantiate(cfg.model.net)
     if cfg.init_from:
         load_into(net, cfg.init_from, cfg.stage.requires)
@@ -83,7 +83,7 @@ def run_stage(cfg: DictConfig) -> dict:
     save_model(net, stage_dir / "model.pt", name)
     extra = {}
     if "reference" in cfg.stage:
-        extra["reference"] = datamodule(cfg, cfg.stage.reference, room)
+        extra["reference"] = datamodule(cfg, cfg.stage.reference, room, cfg.data.steps)
     metrics, arrays = module.evaluate(data, **extra)
     np.savez(stage_dir / "states.npz", **arrays)
     if trainer.is_global_zero:

@@ -24,12 +24,13 @@ ckpt_path: null
 # do not oversubscribe the cores.
 threads: null
 
-# Epochs per stage: the paper's schedule (Sections 3.3, 4.3, 5.2).
+# Per stage: epochs, training sequences and their length. The paper's schedule (Sections 3.3,
+# 4.3, 5.2); experiments override it.
 schedule:
-  pretrain: {epochs: 100}
-  extend: {epochs: 300}
-  map: {epochs: 100}
-  navigate: {epochs: 100}
+  pretrain: {epochs: 100, n_train: "${data.n_train}", steps: "${data.steps}"}
+  extend: {epochs: 300, n_train: "${data.n_train}", steps: "${data.steps}"}
+  map: {epochs: 100, n_train: "${data.n_train}", steps: "${data.steps}"}
+  navigate: {epochs: 100, n_train: "${data.n_nav_train}", steps: "${data.steps}"}
 
 # Dataset sizes (Sections 3.3, 4.3, 5.2).
 data:

@@ -2,5 +2,5 @@
 name: map
 datamodule:
   _target_: cogmap.data.MapDataModule
-  n_train: ${data.n_train}
+  n_train: ${schedule.${stage.name}.n_train}
   n_val: ${data.n_val}
