@@ -1,0 +1,149 @@
+"""Scaling out with the same configs: DDP on two CPU processes (gloo) trains a smoke stage, the
+GPU, DDP and launcher configs compose as documented, and the networks assume no device."""
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from hydra.utils import instantiate
+
+from cogmap.checkpoints import read_state_dict
+from cogmap.models import build_cogmap
+from tests.conftest import CONF
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def _compose(*overrides: str, hydra: bool = False):
+    GlobalHydra.instance().clear()
+    try:
+        with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+            return compose("config", overrides=list(overrides), return_hydra_config=hydra)
+    finally:
+        GlobalHydra.instance().clear()
+
+
+# --- DDP ------------------------------------------------------------------------------------------
+
+
+def test_ddp_on_two_cpu_processes_trains_a_smoke_stage(tmp_path):
+    """`cogmap-train trainer=ddp` with 2 CPU processes: Lightning starts the second process by
+    running the same command again (into the same Hydra run directory), the processes meet over
+    gloo, each trains on its half of the sequences, and rank 0 writes the stage's outputs."""
+    run = tmp_path / "run"
+    exe = Path(sys.executable).with_name("cogmap-train")
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "cogmap.train"]
+    cmd += ["experiment=smoke", "stage=pretrain", "trainer=ddp", "trainer.accelerator=cpu",
+            "trainer.devices=2", "threads=1", f"paths.data_dir={tmp_path / 'data'}",
+            f"hydra.run.dir={run}"]
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "HYDRA_FULL_ERROR": "1"}
+    proc = subprocess.run(cmd, cwd=REPO, env=env, capture_output=True, text=True, timeout=180)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    assert "distributed_backend=gloo" in proc.stdout + proc.stderr
+
+    metrics = json.loads((run / "metrics.json").read_text())
+    assert math.isfinite(metrics["pred_loss"])
+    # smoke: 4 sequences in batches of 2 are 2 steps for one process, 1 for each of two
+    ckpt = torch.load(run / "checkpoints" / "last.ckpt", map_location="cpu", weights_only=False)
+    assert ckpt["global_step"] == 1
+
+    # It trained: the trainable parts left their initial weights, the rest kept them. The
+    # initial weights are rebuilt as cogmap-train builds them (seed, then the network).
+    import lightning as L
+
+    cfg = _compose("experiment=smoke", "stage=pretrain")
+    L.seed_everything(cfg.seed, workers=True, verbose=False)
+    initial = instantiate(cfg.model.net).state_dict()
+    trained, _ = read_state_dict(run / "model.pt")
+    trainable = ("lstm.", "encoders.vision.", "decoders.vision.")
+    changed = {k for k in initial if initial[k].is_floating_point()
+               and not torch.equal(initial[k], trained[k])}
+    assert changed and all(k.startswith(trainable) for k in changed)
+    assert any(k.startswith("lstm.") for k in changed)
+    assert torch.equal(initial["encoders.map.fcs.0.0.weight"], trained["encoders.map.fcs.0.0.weight"])
+
+
+def test_ddp_config_is_lightnings_ddp_strategy():
+    trainer = _compose("trainer=ddp", "trainer.accelerator=cpu", "trainer.devices=2").trainer
+    assert trainer.strategy == "ddp" and trainer.devices == 2 and trainer.num_nodes == 1
+    assert trainer.max_epochs == _compose().trainer.max_epochs  # everything else as trainer=cpu
+    made = instantiate(trainer, logger=False, enable_checkpointing=False,
+                       enable_progress_bar=False, max_epochs=1)
+    assert type(made.strategy).__name__ == "DDPStrategy"
+    assert made.num_devices == 2
+
+
+# --- GPU ------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("precision", ["32-true", "16-mixed", "bf16-mixed"])
+def test_gpu_config_selects_cuda_and_mixed_precision(precision):
+    trainer = _compose("trainer=gpu", f"trainer.precision={precision}").trainer
+    assert trainer.accelerator == "gpu" and trainer.devices == 1
+    assert trainer.precision == precision
+    assert trainer.deterministic is False  # cuBLAS is not deterministic without an env variable
+    assert trainer.max_epochs == _compose().trainer.max_epochs
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a CUDA GPU")
+def test_a_smoke_stage_trains_on_the_gpu_with_mixed_precision(make_cfg):
+    from cogmap.train import run_stage
+
+    metrics = run_stage(make_cfg("trainer=gpu", "trainer.precision=16-mixed"))
+    assert math.isfinite(metrics["pred_loss"])
+
+
+def test_networks_create_nothing_on_the_cpu_behind_the_callers_back():
+    """Every modality's encoder and decoder, the shared LSTM, Gen^m and Gen^nav run on the meta
+    device: a tensor made on the CPU inside a forward pass would fail there, as on a GPU."""
+    net = build_cogmap().to("meta").eval()
+    shapes = {"vision": (3, 16, 64), "hearing": (4,), "touch": (16,), "map": (3, 64, 64)}
+    for modality, shape in shapes.items():
+        f = net.encode(modality, torch.empty(2, *shape, device="meta"))
+        assert f.device.type == "meta" and f.shape == (2, 64)
+        y = net.decode(modality, torch.empty(2, 128, device="meta"))
+        assert y.device.type == "meta" and y.shape == (2, *shape)
+    features = torch.empty(2, 5, 64, device="meta")
+    h, (h_n, c_n) = net.lstm(features, net.motion_generator(torch.empty(2, 6, 64, device="meta")))
+    assert h.device.type == h_n.device.type == "meta"
+    out = net.navigate(torch.empty(2, 128, device="meta"), (h_n, c_n), steps=3)
+    assert out["motions"].device.type == "meta"
+
+
+# --- sweeps ---------------------------------------------------------------------------------------
+
+
+def test_joblib_launcher_runs_parallel_jobs_and_threads_is_a_job_setting():
+    cfg = _compose("hydra/launcher=joblib", "threads=1", hydra=True)
+    launcher = cfg.hydra.launcher
+    assert launcher._target_.endswith("JoblibLauncher")
+    assert launcher.n_jobs == -1 and launcher.backend == "loky"
+    assert cfg.threads == 1
+
+
+# The keys of hydra-submitit-launcher 1.2.0's SlurmQueueConf (the plugin is not installed here).
+SUBMITIT_SLURM_KEYS = {
+    "_target_", "submitit_folder", "timeout_min", "cpus_per_task", "gpus_per_node",
+    "tasks_per_node", "mem_gb", "nodes", "name", "stderr_to_stdout", "partition", "qos",
+    "comment", "constraint", "exclude", "gres", "cpus_per_gpu", "gpus_per_task", "mem_per_gpu",
+    "mem_per_cpu", "account", "signal_delay_s", "max_num_timeout", "additional_parameters",
+    "array_parallelism", "setup",
+}
+
+
+def test_submitit_slurm_launcher_config_fits_the_plugin_schema():
+    cfg = _compose("hydra/launcher=submitit_slurm", "threads=${hydra:launcher.cpus_per_task}",
+                   hydra=True)
+    launcher = cfg.hydra.launcher
+    assert set(launcher) <= SUBMITIT_SLURM_KEYS
+    assert launcher._target_ == ("hydra_plugins.hydra_submitit_launcher.submitit_launcher."
+                                 "SlurmLauncher")
+    assert launcher.tasks_per_node == 1 and launcher.max_num_timeout >= 1
