@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 from hydra.utils import instantiate
+from omegaconf import OmegaConf
 
 from cogmap.analysis.rundir import Run
 from cogmap.checkpoints import load_into
@@ -34,7 +35,9 @@ def untrained_vision_states(run: Run) -> dict[str, np.ndarray] | None:
     net = _network(run, "pretrain", trained=False)
     if net is None:
         return None
-    data = datamodule(cfg, cfg.modality.datamodule, run.room)
+    # the sequence length the stage trained and evaluated on (a schedule may shorten it)
+    steps = OmegaConf.select(cfg, "schedule.pretrain.steps", default=cfg.data.steps)
+    data = datamodule(cfg, cfg.modality.datamodule, run.room, steps)
     generator = torch.Generator().manual_seed(run.seed)
     states = held_out_states(net, "vision", data.val_dataloader(), cfg.stage.module.prob_mask,
                              generator, "cpu")
