@@ -145,8 +145,9 @@ def test_touch_is_zero_at_centre_and_felt_on_bumps():
 
 def test_touch_is_zero_beyond_the_radius_and_falls_inside():
     bump = np.asarray(ROOM.bumps[5])
-    radii = np.array([0.0, 0.3, 0.6, 0.9, 0.999, 1.0, 1.2])
-    felt = ROOM.touch(bump + radii[:, None] * np.array([[0.6, 0.8]]) * ROOM.bump_radius)[:, 5]
+    radii = np.array([0.0, 0.3, 0.6, 0.9, 0.999, 1.0001, 1.2])
+    # towards the room centre, so the wall never clips the probe points
+    felt = ROOM.touch(bump + radii[:, None] * np.array([[0.6, -0.8]]) * ROOM.bump_radius)[:, 5]
     assert felt[0] == pytest.approx(1.0)
     assert np.all(np.diff(felt[:5]) < 0)
     assert np.all(felt[5:] == 0.0)
@@ -279,7 +280,7 @@ def test_default_room_is_the_papers():
     assert ROOM.half_size == 10.0
     assert ROOM.corner_colors[:2] == ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0))  # red, blue at the top corners
     assert len(set(ROOM.sound_sources)) == 4
-    assert len(ROOM.bumps) == 16 and ROOM.bump_radius <= 1.0
+    assert len(ROOM.bumps) == 16 and ROOM.bump_radius <= 2.0  # "small": felt only near a bump
     assert len({ROOM.wall_color, ROOM.floor_color, ROOM.sky_color, *ROOM.corner_colors}) == 7
 
 

@@ -28,7 +28,7 @@ sound_decay: 10.0  # ours: intensity exp(-d / sound_decay), 0.06 across the diag
 
 # Touch (Section 3.2, Figure 2 (c)): 16 floor bumps
 bumps: [[9.0, 9.0], [7.0, 9.0], [9.0, 7.0], [7.0, 7.0], [-9.0, 9.0], [-7.0, 9.0], [-9.0, 7.0], [-7.0, 7.0], [-9.0, -9.0], [-7.0, -9.0], [-9.0, -7.0], [-7.0, -7.0], [9.0, -9.0], [7.0, -9.0], [9.0, -7.0], [7.0, -7.0]]
-bump_radius: 1.0  # ours: bumps 2 apart, so regions touch but never overlap
+bump_radius: 2.0  # ours: bumps are 2 apart, so neighbours overlap; at 1.0 touch learning stalled (README)
 
 # External map (Section 4.1): 64 x 64 RGB top view with the gray square
 map_size: 64
