@@ -12,7 +12,7 @@ from cogmap.models import sample_keep_mask
 from cogmap.stages.base import Stage
 from cogmap.stages.images import log_comparison
 from cogmap.stages.losses import prediction_loss
-from cogmap.stages.prediction import held_out_states
+from cogmap.stages.prediction import held_out_states, state_arrays
 
 
 class MapStage(Stage):
@@ -47,7 +47,7 @@ class MapStage(Stage):
         h_vision, _ = self.net.state_of("vision", self.corr_vision)
         l_pred = prediction_loss(pred, obs[:, 1:])
         l_corr = F.mse_loss(h_map, h_vision)
-        return {"pred": pred, "h": h, "motions": motions, "pred_loss": l_pred,
+        return {"pred": pred, "h": h, "motions": motions, "keep": keep, "pred_loss": l_pred,
                 "corr_loss": l_corr, "loss": l_pred + self.corr_weight * l_corr}
 
     def training_step(self, batch, batch_idx):
@@ -70,18 +70,22 @@ class MapStage(Stage):
         was_training = self.training
         self.eval()
         generator = self.mask_generator(0, "eval")
-        h, p, m, losses = [], [], [], []
+        h, p, m, keep, losses, example = [], [], [], [], [], None
         for batch in loader:
             batch = {k: v.to(self.device) for k, v in batch.items()}
             out = self(batch, generator)
             h.append(out["h"].cpu().numpy())
             m.append(out["motions"].cpu().numpy())
+            keep.append(out["keep"].cpu().numpy())
             p.append(batch["positions"][:, 1:].cpu().numpy())
             losses.append(out["pred_loss"].item() * len(batch["obs"]))
             corr = out["corr_loss"].item()
+            if example is None:
+                example = (batch["obs"][0, 1:].cpu().numpy(), out["pred"][0].cpu().numpy())
         self.train(was_training)
         h = np.concatenate(h)
         return {"h": h, "positions": np.concatenate(p), "motions": np.concatenate(m),
+                "keep": np.concatenate(keep), "actual": example[0], "predicted": example[1],
                 "pred_loss": float(np.sum(losses) / len(h)), "corr_loss": corr}
 
     def evaluate(self, datamodule, reference) -> tuple[dict, dict]:
@@ -99,6 +103,4 @@ class MapStage(Stage):
                    "probe_error": own["error"], "cross_modal_r2": cross["r2"],
                    "cross_modal_error": cross["error"],
                    "vision_probe_error": split_probe(vision["h"], vision["positions"])["error"]}
-        return metrics, {"map_h": states["h"], "map_positions": states["positions"],
-                         "map_motions": states["motions"], "vision_h": vision["h"],
-                         "vision_positions": vision["positions"]}
+        return metrics, {**state_arrays("map", states), **state_arrays("vision", vision)}

@@ -20,7 +20,7 @@ def predict_batch(net: nn.Module, modality: str, batch: dict, prob_mask: float,
     keep = sample_keep_mask(motions.shape[0], motions.shape[1], prob_mask,
                             generator=generator).to(motions.device)
     out = net.predict(modality, obs, motions, keep)
-    return out, prediction_loss(out["pred"], obs[:, 1:])
+    return {**out, "keep": keep}, prediction_loss(out["pred"], obs[:, 1:])
 
 
 @torch.no_grad()
@@ -28,19 +28,33 @@ def held_out_states(net: nn.Module, modality: str, loader, prob_mask: float,
                     generator: torch.Generator, device) -> dict[str, np.ndarray]:
     """Internal states h_t on held-out sequences, masked as in training (Section 3.3: "the
     input masking is applied not only during training but also during analysis"). h_t is the
-    state that predicts x_{t+1}, so it is paired with the position p_{t+1}."""
+    state that predicts x_{t+1}, so it is paired with the position p_{t+1}.
+
+    Returns h (N, T, H), positions (N, T, 2), keep (N, T) (which steps saw their input),
+    actual and predicted (T, *shape) of the first sequence, and the mean prediction loss."""
     was_training = net.training
     net.eval()
-    states, positions, losses = [], [], []
+    states, positions, keeps, losses, example = [], [], [], [], None
     for batch in loader:
         batch = {k: v.to(device) for k, v in batch.items()}
         out, loss = predict_batch(net, modality, batch, prob_mask, generator)
         states.append(out["h"].cpu().numpy())
+        keeps.append(out["keep"].cpu().numpy())
         positions.append(batch["positions"][:, 1:].cpu().numpy())
         losses.append(loss.item() * len(batch["obs"]))
+        if example is None:
+            example = (batch["obs"][0, 1:].cpu().numpy(), out["pred"][0].cpu().numpy())
     net.train(was_training)
-    h, p = np.concatenate(states), np.concatenate(positions)
-    return {"h": h, "positions": p, "pred_loss": float(np.sum(losses) / len(h))}
+    h = np.concatenate(states)
+    return {"h": h, "positions": np.concatenate(positions), "keep": np.concatenate(keeps),
+            "actual": example[0], "predicted": example[1],
+            "pred_loss": float(np.sum(losses) / len(h))}
+
+
+def state_arrays(modality: str, states: dict) -> dict[str, np.ndarray]:
+    """What states.npz keeps of held-out states, under the modality's prefix."""
+    return {f"{modality}_{k}": v for k, v in states.items()
+            if k in ("h", "positions", "keep", "actual", "predicted", "motions")}
 
 
 class PredictionStage(Stage):
@@ -75,5 +89,4 @@ class PredictionStage(Stage):
         steps = states["h"].shape[1]
         metrics = {"pred_loss": states["pred_loss"], "pred_mse": states["pred_loss"] / steps,
                    "probe_r2": probe["r2"], "probe_error": probe["error"]}
-        return metrics, {f"{self.modality}_h": states["h"],
-                         f"{self.modality}_positions": states["positions"]}
+        return metrics, state_arrays(self.modality, states)
