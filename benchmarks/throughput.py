@@ -60,7 +60,8 @@ STAGES = {
 }
 
 # Flags of the convolutional encoders/decoders, with their fast values (cogmap/models/conv.py).
-CONV_FLAGS = {"channels_last": True, "relu_after_pool": True, "phase_upsample": True}
+CONV_FLAGS = {"channels_last": True, "relu_after_pool": True, "compact_pool": True,
+              "phase_upsample": True}
 
 
 # --- memory ---------------------------------------------------------------------------------------
@@ -286,8 +287,8 @@ def lever_rows(key: str, args, overrides: list[str]) -> list[dict]:
     for flag in CONV_FLAGS:
         variants[f"{flag} off"] = variant(flag, **{flag: False})
     # The networks as they were before issue 5's conv levers (channels-last was there already).
-    variants["phase_upsample + relu_after_pool off"] = variant(
-        "before", phase_upsample=False, relu_after_pool=False)
+    variants["phase_upsample + relu_after_pool + compact_pool off"] = variant(
+        "before", phase_upsample=False, relu_after_pool=False, compact_pool=False)
     on = variants["all levers on"]
     variants["flush_denormal off"] = Toggled(on, lambda: torch.set_flush_denormal(False),
                                              lambda: torch.set_flush_denormal(True))

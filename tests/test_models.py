@@ -16,7 +16,7 @@ from cogmap.models import (
     conv3x3,
     sample_keep_mask,
 )
-from cogmap.models.layers import loop_pad_width, upsample_conv3x3
+from cogmap.models.layers import loop_pad_width, max_pool2x2, upsample_conv3x3
 from cogmap.models.runtime import configure_runtime, release_memory, reuse_freed_memory
 
 SHAPES = {"vision": (3, 16, 64), "hearing": (4,), "touch": (16,), "map": (3, 64, 64)}
@@ -205,20 +205,41 @@ def _tied_frames(shape, n=4, seed=15):
     return x.roll((1, 3), dims=(-2, -1))
 
 
+@pytest.mark.parametrize("channels_last", [True, False])
+def test_compact_max_pool_is_torchs_max_pool_exactly(channels_last):
+    x = _tied_frames((3, 8, 12), n=2).mul(4).round()  # ties in most windows
+    x = x + 0.1 * torch.randn(x.shape, generator=torch.Generator().manual_seed(17)) * (x > 2)
+    if channels_last:
+        x = x.contiguous(memory_format=torch.channels_last)
+    a, b = x.clone().requires_grad_(), x.clone().requires_grad_()
+    ya, yb = max_pool2x2(a), nn.functional.max_pool2d(b, 2)
+    assert torch.equal(ya, yb)
+    g = torch.randn(ya.shape, generator=torch.Generator().manual_seed(18))
+    ya.backward(g)
+    yb.backward(g)
+    assert torch.equal(a.grad, b.grad)
+    assert a.grad.is_contiguous(memory_format=torch.channels_last) == channels_last
+    with torch.no_grad():  # no autograd: torch's pool as it is
+        assert torch.equal(max_pool2x2(x), yb)
+    with pytest.raises(ValueError):
+        max_pool2x2(torch.rand(1, 1, 3, 4, requires_grad=True))
+
+
 @pytest.mark.parametrize("modality", ["vision", "map"])
 @pytest.mark.parametrize("train", [True, False])
-def test_encoder_relu_after_pool_is_exactly_relu_before_pool(net, modality, train):
+@pytest.mark.parametrize("flag", ["relu_after_pool", "compact_pool"])
+def test_encoder_pooling_levers_compute_exactly_the_plain_function(net, modality, train, flag):
     encoder = net.encoders[modality]
     randomise_batchnorm_statistics(encoder, torch.Generator().manual_seed(16))
     encoder.train(train)
     for x in (_tied_frames(SHAPES[modality]), torch.rand(4, *SHAPES[modality])):
         outputs, grads = [], []
-        for after in (True, False):
-            encoder.relu_after_pool = after
+        for on in (True, False):
+            setattr(encoder, flag, on)
             f = encoder(x)
             outputs.append(f)
             grads.append(torch.autograd.grad(f.pow(2).sum(), list(encoder.parameters())))
-        encoder.relu_after_pool = True
+        setattr(encoder, flag, True)
         torch.testing.assert_close(outputs[0], outputs[1], rtol=0, atol=0)
         for a, b in zip(*grads):
             torch.testing.assert_close(a, b, rtol=0, atol=0)

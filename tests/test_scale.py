@@ -121,6 +121,8 @@ def test_networks_create_nothing_on_the_cpu_behind_the_callers_back():
 # --- sweeps ---------------------------------------------------------------------------------------
 
 
+# Hydra merges a launcher yaml with the plugin's schema of the same name, and says so once.
+@pytest.mark.filterwarnings("ignore:(?s).*validated against ConfigStore schema")
 def test_joblib_launcher_runs_parallel_jobs_and_threads_is_a_job_setting():
     cfg = _compose("hydra/launcher=joblib", "threads=1", hydra=True)
     launcher = cfg.hydra.launcher

@@ -18,6 +18,9 @@ same weights (benchmarks/README.md has the measured effect of each):
   the ReLU runs after the 2x2 max-pool, on a quarter of the elements; the
   gradients are the same too (the pool picks the same element either way, and
   ReLU's gradient is zero wherever the pooled maximum is not positive).
+- `compact_pool` (encoder): the 2x2 max-pool keeps 2-bit positions of its maxima instead of
+  int64 indices and its input (layers.max_pool2x2): the same gradients, ~0.6 GB less memory
+  held between forward and backward in the map stage.
 - `phase_upsample` (decoder): an up-sampling by 2 followed by a 3x3 convolution
   is one stride-2 transposed convolution of the low-resolution map with sums of
   the 3x3 taps (layers.upsample_conv3x3): 2.25x fewer multiply-adds, and the
@@ -35,6 +38,7 @@ from .layers import (
     fc_stack,
     int_tuple,
     is_same_conv3x3,
+    max_pool2x2,
     upsample_conv3x3,
 )
 
@@ -54,10 +58,12 @@ class ConvEncoder(nn.Module):
         loop: bool = True,
         channels_last: bool = True,
         relu_after_pool: bool = True,
+        compact_pool: bool = True,
     ):
         super().__init__()
         self.channels_last = channels_last
         self.relu_after_pool = relu_after_pool
+        self.compact_pool = compact_pool
         in_channels, height, width = int_tuple(in_shape)
         channels, fc = int_tuple(channels), int_tuple(fc)
         halvings = 2 ** len(channels)
@@ -77,12 +83,11 @@ class ConvEncoder(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         if self.channels_last:
             x = x.contiguous(memory_format=torch.channels_last)
-        if self.relu_after_pool:
-            blocks = list(self.convs)  # (conv, bn, relu), pool, (conv, bn, relu), pool, ...
-            for (conv, bn, relu), pool in zip(blocks[::2], blocks[1::2]):
-                x = relu(pool(bn(conv(x))))
-        else:
-            x = self.convs(x)
+        blocks = list(self.convs)  # (conv, bn, relu), pool, (conv, bn, relu), pool, ...
+        for (conv, bn, relu), pool in zip(blocks[::2], blocks[1::2]):
+            if self.compact_pool:
+                pool = max_pool2x2
+            x = relu(pool(bn(conv(x)))) if self.relu_after_pool else pool(relu(bn(conv(x))))
         return self.fcs(x.flatten(1))
 
 

@@ -115,6 +115,56 @@ def is_same_conv3x3(conv: nn.Module) -> bool:
             and conv.groups == 1 and conv.padding == padding and conv.padding_mode == "zeros")
 
 
+class _MaxPool2x2(torch.autograd.Function):
+    """2x2 stride-2 max-pool that remembers where each maximum came from in 2 bits, not 64.
+
+    The forward is torch's own (so every maximum, ties and NaNs included, is the one torch
+    picks); its int64 indices (twice the size of the output) become a uint8 offset (dy, dx)
+    inside the window. The input is not kept either: torch's max-pool backward keeps its input
+    alive (for its shape only), which in an encoder is the batch-norm output, a full-resolution
+    tensor that nothing else needs. For the map encoder on 1,014 frames that is ~0.6 GB less
+    held from forward to backward. The backward writes each gradient where torch's would.
+    """
+
+    @staticmethod
+    def forward(ctx, x: torch.Tensor) -> torch.Tensor:
+        out, indices = F.max_pool2d(x, 2, return_indices=True)
+        width = x.shape[-1]
+        # flat index (2i + dy) * W + (2j + dx) -> 2 dy + dx
+        ctx.save_for_backward((indices // width % 2 * 2 + indices % 2).to(torch.uint8))
+        ctx.input_shape, ctx.channels_last = x.shape, _is_channels_last(x)
+        return out
+
+    @staticmethod
+    @torch.autograd.function.once_differentiable
+    def backward(ctx, grad: torch.Tensor):
+        (offsets,) = ctx.saved_tensors
+        n, c, h, w = ctx.input_shape
+        fmt = torch.channels_last if ctx.channels_last else torch.contiguous_format
+        grad_x = torch.empty(ctx.input_shape, dtype=grad.dtype, device=grad.device,
+                             memory_format=fmt)
+        windows = grad_x.view(n, c, h // 2, 2, w // 2, 2)
+        zero = grad.new_zeros(())
+        for dy in (0, 1):  # every element of grad_x is written by exactly one of the four
+            for dx in (0, 1):
+                torch.where(offsets == 2 * dy + dx, grad, zero, out=windows[:, :, :, dy, :, dx])
+        return grad_x
+
+
+def _is_channels_last(x: torch.Tensor) -> bool:
+    return x.dim() == 4 and not x.is_contiguous() and x.is_contiguous(
+        memory_format=torch.channels_last)
+
+
+def max_pool2x2(x: torch.Tensor) -> torch.Tensor:
+    """F.max_pool2d(x, 2) on (N, C, H, W) with even H and W, holding less for its backward."""
+    if not torch.is_grad_enabled() or not x.requires_grad:
+        return F.max_pool2d(x, 2)
+    if x.dim() != 4 or x.shape[-1] % 2 or x.shape[-2] % 2:
+        raise ValueError(f"max_pool2x2 needs (N, C, H, W) with even H and W, got {tuple(x.shape)}")
+    return _MaxPool2x2.apply(x)
+
+
 def conv_bn_relu(in_channels: int, out_channels: int, loop: bool) -> nn.Sequential:
     # No conv bias: the BatchNorm right after subtracts the mean and has its own shift.
     return nn.Sequential(
