@@ -107,8 +107,10 @@ def approaches_goal(a: dict | None) -> Outcome:
         return None, "not run"
     ratio = n.get("state_distance_ratio")
     ok = n["share_closer_at_end"] >= CLOSER_SHARE and (ratio is None or ratio <= STATE_RATIO_MAX)
+    goal = get(n, "goal_state_readout", "error")
     return ok, (f"ends closer than it started in {n['share_closer_at_end']:.0%} of trials; "
-                f"‖h_T − h_goal‖/‖h_0 − h_goal‖ = {f(ratio)}")
+                f"‖h_T − h_goal‖/‖h_0 − h_goal‖ = {f(ratio)}"
+                + (f"; goal read from h_goal by the vision probe: error {f(goal)}" if goal is not None else ""))
 
 
 def at_most(a: dict | None, limit: float, *keys) -> Outcome:

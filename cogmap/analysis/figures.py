@@ -111,13 +111,13 @@ def figure_prediction_images(actual: np.ndarray, predicted: np.ndarray, title: s
     steps = np.linspace(0, len(actual) - 1, frames).round().astype(int)
     aspect = actual.shape[-1] / actual.shape[-2]
     wide = aspect >= 2
-    size = (2 * 1.0 * aspect + 0.6, frames * 1.0 + 0.6) if wide else (frames * 1.3, 2 * 1.3 + 0.6)
+    size = (2 * 1.0 * aspect + 0.6, frames * 1.0 + 0.6) if wide else (frames * 1.6, 2 * 1.6 + 0.9)
     fig = Figure(figsize=size, layout="constrained")
     axes = fig.subplots(frames, 2) if wide else fig.subplots(2, frames).T
     for k, t in enumerate(steps):
-        note = " (x_t given)" if given is not None and given[t] else ""
-        show_image(axes[k, 0], np.clip(actual[t], 0, 1), f"actual, t+1 = {t + 1}")
-        show_image(axes[k, 1], np.clip(predicted[t], 0, 1), f"predicted, t+1 = {t + 1}{note}")
+        note = "\n(x_t given)" if given is not None and given[t] else ""
+        show_image(axes[k, 0], np.clip(actual[t], 0, 1), f"actual, t+1 = {t + 1}{note}")
+        show_image(axes[k, 1], np.clip(predicted[t], 0, 1), "predicted")
     fig.suptitle(title, fontsize=10)
     return fig
 

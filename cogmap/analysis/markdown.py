@@ -32,6 +32,7 @@ AGGREGATE_ROWS = [
     ("navigation: std of error", ("navigation", "error_std")),
     ("navigation: share within 2 units", ("navigation", "within_2")),
     ("navigation: h_T/h_0 distance to h_goal", ("navigation", "state_distance_ratio")),
+    ("navigation: goal read from h_goal, error", ("navigation", "goal_state_readout", "error")),
 ]
 
 
@@ -85,6 +86,10 @@ def navigation_lines(nav: dict | None) -> str:
         f"- mean start distance {nav['start_distance_mean']:.2f}; ends closer than it started in "
         f"{nav['share_closer_at_end']:.0%} of trials",
         f"- ‖h_T − h_goal‖ / ‖h_0 − h_goal‖ = {fmt(nav.get('state_distance_ratio'))}",
+        "- vision-fitted probe on the start states h_start: error "
+        f"{fmt(get(nav, 'start_state_readout', 'error'))} (R² {fmt(get(nav, 'start_state_readout', 'r2'))}); "
+        f"on the goal states h_goal (from the goal map): error {fmt(get(nav, 'goal_state_readout', 'error'))} "
+        f"(R² {fmt(get(nav, 'goal_state_readout', 'r2'))})",
         f"- histogram (units: trials): {hist}"])
 
 

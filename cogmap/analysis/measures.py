@@ -13,8 +13,8 @@ from cogmap.analysis import navigation
 from cogmap.analysis.dimensionality import participation_ratio
 from cogmap.analysis.ica import ICASpace, fit_ica
 from cogmap.analysis.network import navigation_endpoint_states, untrained_vision_states
-from cogmap.analysis.probe import (cross_probe, error_by_steps_since_input, shuffled_probe,
-                                   split_probe)
+from cogmap.analysis.probe import (cross_probe, error_by_steps_since_input, fit_probe, halves,
+                                   score_probe, shuffled_probe, split_probe)
 from cogmap.analysis.rundir import MODALITY_STAGE, STAGES, Run
 
 MODALITIES = tuple(MODALITY_STAGE)
@@ -78,10 +78,19 @@ def measure_navigation(run: Run, endpoints: dict | None) -> dict | None:
     if s is None:
         return None
     e = endpoints or {}
-    return {**navigation.navigation_stats(s["nav_error"]),
-            "histogram": navigation.error_histogram(s["nav_error"]),
-            **navigation.approach(s["nav_path"], s["nav_goal"], s["nav_h"], e.get("h_start"),
-                                  e.get("h_goal"))}
+    out = {**navigation.navigation_stats(s["nav_error"]),
+           "histogram": navigation.error_histogram(s["nav_error"]),
+           **navigation.approach(s["nav_path"], s["nav_goal"], s["nav_h"], e.get("h_start"),
+                                 e.get("h_goal"))}
+    ref = reference_vision(run, "map")
+    if endpoints and ref is not None:
+        # Where the vision probe puts the states navigation starts from and steers to: a goal
+        # state that does not encode its goal cannot lead the robot there.
+        fit, _ = halves(len(ref["h"]))  # the half cross_probe fits on
+        probe = fit_probe(ref["h"][fit], ref["positions"][fit])
+        out["start_state_readout"] = score_probe(probe, e["h_start"], s["nav_path"][:, 0])
+        out["goal_state_readout"] = score_probe(probe, e["h_goal"], s["nav_goal"])
+    return out
 
 
 def nav_endpoints(run: Run) -> dict | None:
