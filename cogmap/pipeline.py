@@ -17,6 +17,7 @@ from rich.console import Console
 from rich.table import Table
 
 from cogmap.io import write_json
+from cogmap.report import write_report
 from cogmap.train import CONFIG_PATH, report_errors, run_stage
 
 log = logging.getLogger("cogmap")
@@ -58,6 +59,7 @@ def run_pipeline(run_dir: Path, overrides: list[str]) -> dict:
         previous = run_dir / key / "model.pt"
         write_json(run_dir / "summary.json", summary)
     Console(width=140).print(summary_table(summary))
+    log.info("report: %s", write_report(run_dir))
     return summary
 
 
