@@ -1,8 +1,9 @@
 # @package _global_
-# The default: a schedule that reaches the stage targets in the least time on a 2-core CPU.
-# (Tuned by measurement; see README.)
+# The default: the paper's data and architecture on a schedule that fits a 2-core CPU in about
+# a quarter of an hour (measured: README). The map stage learns from 25-step walks: a map step
+# costs ~10x a vision step, and with 20 % of its inputs given it rarely integrates over more.
 schedule:
   pretrain: {epochs: 5}
-  extend: {epochs: 10}
-  map: {epochs: 5}
+  extend: {epochs: 100}
+  map: {epochs: 10, steps: 25}
   navigate: {epochs: 20}
