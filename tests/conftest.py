@@ -6,6 +6,8 @@ from pathlib import Path
 
 import pytest
 from hydra import compose, initialize_config_dir
+
+from cogmap.pipeline import run_pipeline
 from hydra.core.global_hydra import GlobalHydra
 from omegaconf import open_dict
 
@@ -34,3 +36,16 @@ def make_cfg(tmp_path, data_dir):
 
     yield make
     GlobalHydra.instance().clear()
+
+
+@pytest.fixture(scope="session")
+def smoke_pipeline(tmp_path_factory, data_dir) -> Path:
+    """One smoke pipeline run (all five stages and the report) for the whole session. Tests only
+    read it; a test that needs to change it copies it first."""
+    run = tmp_path_factory.mktemp("pipeline")
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        run_pipeline(run, ["experiment=smoke", f"paths.data_dir={data_dir}",
+                           f"paths.output_dir={run}"])
+    GlobalHydra.instance().clear()
+    return run

@@ -13,13 +13,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hydra import initialize_config_dir
-from hydra.core.global_hydra import GlobalHydra
 from matplotlib.image import imread
 
-from cogmap.pipeline import run_pipeline
 from cogmap.report import write_report
-from tests.conftest import CONF
 
 STAGES = ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
 FIGURES = ["fig4_ica_modalities", "fig8_map_states", "fig11_navigation",
@@ -28,14 +24,8 @@ FIGURES = ["fig4_ica_modalities", "fig8_map_states", "fig11_navigation",
 
 
 @pytest.fixture(scope="module")
-def smoke_run(tmp_path_factory, data_dir) -> Path:
-    run = tmp_path_factory.mktemp("run")
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-        run_pipeline(run, ["experiment=smoke", f"paths.data_dir={data_dir}",
-                           f"paths.output_dir={run}"])
-    GlobalHydra.instance().clear()
-    return run
+def smoke_run(smoke_pipeline) -> Path:
+    return smoke_pipeline
 
 
 @pytest.fixture(scope="module")

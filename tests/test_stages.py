@@ -12,25 +12,14 @@ from hydra.utils import instantiate
 
 from cogmap.checkpoints import read_state_dict
 from cogmap.errors import CogmapError
-from cogmap.pipeline import run_pipeline
 from cogmap.train import run_stage
 
 STAGES = ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
 
 
 @pytest.fixture(scope="module")
-def pipeline_dir(tmp_path_factory, data_dir):
-    """One smoke pipeline for the module; tests read what it left."""
-    from hydra.core.global_hydra import GlobalHydra
-    from hydra import initialize_config_dir
-    from tests.conftest import CONF
-    run = tmp_path_factory.mktemp("pipeline")
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-        run_pipeline(run, ["experiment=smoke", f"paths.data_dir={data_dir}",
-                           f"paths.output_dir={run}"])
-    GlobalHydra.instance().clear()
-    return run
+def pipeline_dir(smoke_pipeline):
+    return smoke_pipeline
 
 
 def weights(path: Path) -> dict[str, torch.Tensor]:
