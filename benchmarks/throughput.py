@@ -15,12 +15,19 @@ of several steps is reported as frames per second, a frame being one time step o
 
 The naive reference (pretrain) is the same network written the obvious way: the shared LSTM
 stepped one step at a time in Python, the encoder run on every frame (masked ones are zeroed
-after), plain up-sampling then 3x3 convolution, ReLU before pooling, NCHW memory. It is timed in
-the same process on the same batch, and its loss is checked against the fast path's (eval mode:
-the same function, see CogMap's docstring on batch-norm statistics in training mode).
+after), plain up-sampling then 3x3 convolution, ReLU before a plain max-pool, NCHW memory. It
+is timed in the same process on the same batch, and its loss is checked against the fast path's
+(eval mode: the same function; see CogMap's docstring on batch-norm statistics in training).
+
+The process is set up as cogmap.models.runtime.configure_runtime does it: flush-to-zero, huge
+pages for torch's large buffers (--no-huge-pages: not), glibc's malloc as it is (--reuse-memory:
+freed memory kept for reuse). --levers times each network-level speed-up switched off alone
+against all on, round-robin in one process; --compile times torch.compile of the encoders and
+decoders against eager, first (compiling) step included.
 
 Peak memory is the resident-set high-water mark of each stage alone (reset between stages
-through /proc/self/clear_refs on Linux; elsewhere it is the process's peak so far).
+through /proc/self/clear_refs on Linux; elsewhere it is the process's peak so far), the process
+itself (torch, Lightning, Hydra: ~0.45 GB) included; the naive reference has its own.
 
 Output (stdout): one JSON object per stage on its own line, then a readable table. The
 speed-up of the pretrain stage over the naive reference is `frames_per_s / naive_frames_per_s`

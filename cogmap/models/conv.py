@@ -18,9 +18,9 @@ same weights (benchmarks/README.md has the measured effect of each):
   the ReLU runs after the 2x2 max-pool, on a quarter of the elements; the
   gradients are the same too (the pool picks the same element either way, and
   ReLU's gradient is zero wherever the pooled maximum is not positive).
-- `compact_pool` (encoder): the 2x2 max-pool keeps 2-bit positions of its maxima instead of
-  int64 indices and its input (layers.max_pool2x2): the same gradients, ~0.6 GB less memory
-  held between forward and backward in the map stage.
+- `compact_pool` (encoder): the 2x2 max-pool keeps int16 window offsets of its maxima instead
+  of int64 indices and its (full-resolution) input (layers.max_pool2x2): the same gradients,
+  ~0.5 GB less memory held between forward and backward in the map stage.
 - `phase_upsample` (decoder): an up-sampling by 2 followed by a 3x3 convolution
   is one stride-2 transposed convolution of the low-resolution map with sums of
   the 3x3 taps (layers.upsample_conv3x3): 2.25x fewer multiply-adds, and the

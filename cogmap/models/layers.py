@@ -116,51 +116,62 @@ def is_same_conv3x3(conv: nn.Module) -> bool:
 
 
 class _MaxPool2x2(torch.autograd.Function):
-    """2x2 stride-2 max-pool that remembers where each maximum came from in 2 bits, not 64.
+    """2x2 stride-2 max-pool that keeps less for its backward than torch's.
 
-    The forward is torch's own (so every maximum, ties and NaNs included, is the one torch
-    picks); its int64 indices (twice the size of the output) become a uint8 offset (dy, dx)
-    inside the window. The input is not kept either: torch's max-pool backward keeps its input
-    alive (for its shape only), which in an encoder is the batch-norm output, a full-resolution
-    tensor that nothing else needs. For the map encoder on 1,014 frames that is ~0.6 GB less
-    held from forward to backward. The backward writes each gradient where torch's would.
+    torch's max-pool keeps its int64 indices and its input (the input for its shape only); in an
+    encoder the input is the batch-norm output, a full-resolution tensor that nothing else
+    needs. Here the forward is torch's own (the same maxima, ties and NaNs included) and keeps
+    only where in its 2x2 window each maximum is, as int16 (index - top-left index of the
+    window: 0, 1, W or W + 1); the backward rebuilds the indices and runs torch's own backward
+    kernel. For the map encoder on 1,014 frames that is ~0.5 GB less held from forward to
+    backward, for one cheap pass over the indices each way.
     """
 
     @staticmethod
     def forward(ctx, x: torch.Tensor) -> torch.Tensor:
         out, indices = F.max_pool2d(x, 2, return_indices=True)
-        width = x.shape[-1]
-        # flat index (2i + dy) * W + (2j + dx) -> 2 dy + dx
-        ctx.save_for_backward((indices // width % 2 * 2 + indices % 2).to(torch.uint8))
-        ctx.input_shape, ctx.channels_last = x.shape, _is_channels_last(x)
+        corner = _window_corners(x)
+        offsets = torch.empty_like(indices, dtype=torch.int16)
+        torch.sub(indices, corner, out=offsets)
+        ctx.save_for_backward(offsets)
+        ctx.input_shape, ctx.input_format = x.shape, _memory_format(x)
         return out
 
     @staticmethod
     @torch.autograd.function.once_differentiable
     def backward(ctx, grad: torch.Tensor):
         (offsets,) = ctx.saved_tensors
-        n, c, h, w = ctx.input_shape
-        fmt = torch.channels_last if ctx.channels_last else torch.contiguous_format
-        grad_x = torch.empty(ctx.input_shape, dtype=grad.dtype, device=grad.device,
-                             memory_format=fmt)
-        windows = grad_x.view(n, c, h // 2, 2, w // 2, 2)
-        zero = grad.new_zeros(())
-        for dy in (0, 1):  # every element of grad_x is written by exactly one of the four
-            for dx in (0, 1):
-                torch.where(offsets == 2 * dy + dx, grad, zero, out=windows[:, :, :, dy, :, dx])
-        return grad_x
+        indices = torch.empty_like(offsets, dtype=torch.int64)
+        torch.add(offsets, _window_corners_of(ctx.input_shape, offsets.device), out=indices)
+        # torch's kernel reads only the shape and memory format of its input: an untouched one.
+        like = torch.empty(ctx.input_shape, dtype=grad.dtype, device=grad.device,
+                           memory_format=ctx.input_format)
+        return torch.ops.aten.max_pool2d_with_indices_backward(
+            grad, like, [2, 2], [2, 2], [0, 0], [1, 1], False, indices)
 
 
-def _is_channels_last(x: torch.Tensor) -> bool:
-    return x.dim() == 4 and not x.is_contiguous() and x.is_contiguous(
+def _window_corners_of(shape, device) -> torch.Tensor:
+    """(H/2, W/2) flat index of each 2x2 window's top-left pixel, as max_pool2d counts them."""
+    height, width = shape[-2], shape[-1]
+    rows = torch.arange(0, height, 2, device=device).mul_(width)
+    return rows[:, None] + torch.arange(0, width, 2, device=device)
+
+
+def _window_corners(x: torch.Tensor) -> torch.Tensor:
+    return _window_corners_of(x.shape, x.device)
+
+
+def _memory_format(x: torch.Tensor) -> torch.memory_format:
+    channels_last = x.dim() == 4 and not x.is_contiguous() and x.is_contiguous(
         memory_format=torch.channels_last)
+    return torch.channels_last if channels_last else torch.contiguous_format
 
 
 def max_pool2x2(x: torch.Tensor) -> torch.Tensor:
     """F.max_pool2d(x, 2) on (N, C, H, W) with even H and W, holding less for its backward."""
     if not torch.is_grad_enabled() or not x.requires_grad:
         return F.max_pool2d(x, 2)
-    if x.dim() != 4 or x.shape[-1] % 2 or x.shape[-2] % 2:
+    if x.dim() != 4 or x.shape[-1] % 2 or x.shape[-2] % 2 or x.shape[-1] >= 2**15 - 1:
         raise ValueError(f"max_pool2x2 needs (N, C, H, W) with even H and W, got {tuple(x.shape)}")
     return _MaxPool2x2.apply(x)
 
