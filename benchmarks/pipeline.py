@@ -14,7 +14,8 @@ generation is timed too). Rows:
 - one per stage: from the end of the row before to the moment the stage wrote its metrics.json,
   so everything the stage does (its config, loading or generating data, training, evaluating,
   writing its outputs);
-- finish: the rest (the summary table, interpreter exit);
+- report: the reproduction report the pipeline ends with (report.md, figures, analysis.json);
+- exit: the rest (interpreter exit);
 - total: the subprocess's wall time, with the subprocess's peak resident memory.
 
 Output: one JSON object per stage on its own line, then one for the total, then a table.
@@ -61,6 +62,12 @@ def stage_times(run_dir: Path, started: float) -> list[dict]:
         end = done.stat().st_mtime
         rows.append({"stage": key, "wall_s": round(end - previous, 1)})
         previous = end
+    # cogmap-pipeline ends with the reproduction report (cogmap.report.write_report)
+    written = [f.stat().st_mtime for f in run_dir.rglob("*") if f.is_file()
+               and f.relative_to(run_dir).parts[0] not in (*STAGES, ".hydra")
+               and f.name != "summary.json" and not f.name.endswith(".log")]
+    if written and len(rows) > len(STAGES):
+        rows.append({"stage": "report", "wall_s": round(max(written) - previous, 1)})
     return rows
 
 
@@ -100,7 +107,7 @@ def main(argv=None) -> list[dict]:
         rows = stage_times(run_dir, started)
         done = sum(r["stage"] in STAGES for r in rows)
         accounted = sum(r["wall_s"] for r in rows)
-        rows.append({"stage": "finish", "wall_s": round(max(total - accounted, 0.0), 1)})
+        rows.append({"stage": "exit", "wall_s": round(max(total - accounted, 0.0), 1)})
         peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
         for row in rows:
             print(json.dumps({**row, "experiment": args.experiment}), flush=True)
