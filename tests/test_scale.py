@@ -37,7 +37,7 @@ def _compose(*overrides: str, hydra: bool = False):
 def test_ddp_on_two_cpu_processes_trains_a_smoke_stage(tmp_path):
     """`cogmap-train trainer=ddp` with 2 CPU processes: Lightning starts the second process by
     running the same command again (into the same Hydra run directory), the processes meet over
-    gloo, each trains on its half of the sequences, and rank 0 writes the stage's outputs."""
+    gloo, each trains on its half of the sequences, and the stage's outputs are written."""
     run = tmp_path / "run"
     exe = Path(sys.executable).with_name("cogmap-train")
     cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "cogmap.train"]
