@@ -3,10 +3,27 @@ that names the key, the value and what is allowed."""
 from __future__ import annotations
 
 from numbers import Integral, Real
+from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
 from cogmap.errors import CogmapError
+
+
+GROUPS = ("stage", "modality", "ablation", "experiment", "trainer", "room", "model", "logger",
+          "callbacks", "paths")
+
+
+def check_group_choices(argv: list[str], conf_dir: str | Path) -> None:
+    """Refuse `modality=smell` in one line before Hydra composes anything (Hydra's own message
+    for an unknown option is a paragraph)."""
+    for arg in argv:
+        key, sep, value = arg.lstrip("+~").partition("=")
+        if not sep or key not in GROUPS or "," in value or value in ("null", ""):
+            continue  # not a group choice, or a sweep list that Hydra expands itself
+        options = sorted(p.stem for p in (Path(conf_dir) / key).glob("*.yaml"))
+        if value not in options:
+            raise CogmapError(f"{key}={value}: unknown {key}; choose one of {', '.join(options)}")
 
 
 def _get(cfg: DictConfig, key: str):

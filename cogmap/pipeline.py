@@ -18,7 +18,7 @@ from rich.table import Table
 
 from cogmap.io import write_json
 from cogmap.report import write_report
-from cogmap.train import CONFIG_PATH, report_errors, run_stage
+from cogmap.train import CONFIG_PATH, checked_group_choices, report_errors, run_stage
 
 log = logging.getLogger("cogmap")
 
@@ -63,6 +63,7 @@ def run_pipeline(run_dir: Path, overrides: list[str]) -> dict:
     return summary
 
 
+@checked_group_choices
 @hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="config")
 @report_errors
 def main(cfg: DictConfig) -> dict:

@@ -20,7 +20,7 @@ from lightning.pytorch.utilities.exceptions import SIGTERMException
 from omegaconf import DictConfig, OmegaConf
 
 from cogmap.checkpoints import load_into, save_model
-from cogmap.config import validate
+from cogmap.config import check_group_choices, validate
 from cogmap.errors import CogmapError
 from cogmap.io import write_json
 
@@ -137,6 +137,20 @@ def report_errors(fn):
     return wrapped
 
 
+def checked_group_choices(hydra_main):
+    """Console entry point: unknown config-group options are refused in one line first."""
+    @functools.wraps(hydra_main)
+    def entry():
+        try:
+            check_group_choices(sys.argv[1:], CONFIG_PATH)
+        except CogmapError as err:
+            print(f"cogmap: error: {err}", file=sys.stderr)
+            sys.exit(2)
+        return hydra_main()
+    return entry
+
+
+@checked_group_choices
 @hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name="config")
 @report_errors
 def main(cfg: DictConfig) -> dict:

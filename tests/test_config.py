@@ -70,9 +70,14 @@ def test_cli_error_is_one_line(tmp_path):
     assert not (tmp_path / "data").exists()  # refused before any work
 
 
-def test_cli_unknown_group_option_is_short(tmp_path):
-    result = run_cli("experiment=smoke", "modality=smell", f"hydra.run.dir={tmp_path / 'run'}",
-                     cwd=tmp_path)
-    assert result.returncode != 0
-    assert "modality/smell" in result.stderr and "Traceback" not in result.stderr
-    assert len(result.stderr.splitlines()) < 15
+@pytest.mark.parametrize("arg, message", [
+    ("modality=smell", "modality=smell: unknown modality; choose one of hearing, map, navigation, touch, vision"),
+    ("stage=fly", "stage=fly: unknown stage; choose one of extend, map, navigate, pretrain"),
+    ("ablation=nope", "ablation=nope: unknown ablation; choose one of no_corr, none, random_lstm"),
+])
+def test_cli_unknown_group_option_is_one_line(tmp_path, arg, message):
+    result = subprocess.run([sys.executable, "-c", "import sys; from cogmap.train import main; "
+                             f"sys.argv = ['cogmap-train', '{arg}']; main()"],
+                            capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert result.returncode == 2
+    assert result.stderr.strip().splitlines() == [f"cogmap: error: {message}"]

@@ -64,11 +64,13 @@ def test_finished_stage_is_not_trained_again(make_cfg, tmp_path):
 
 def test_same_seed_same_metrics_other_seed_differs(make_cfg, tmp_path):
     from cogmap.checkpoints import read_state_dict
-    for stage in ["pretrain", "extend"]:
-        init = [] if stage == "pretrain" else [f"init_from={tmp_path / 'pretrain0' / 'model.pt'}"]
+    previous = None
+    for stage in ["pretrain", "extend", "map", "navigate"]:
+        init = [f"init_from={tmp_path / previous / 'model.pt'}"] if previous else []
         a = run_stage(make_cfg(f"stage={stage}", *init, stage_dir=tmp_path / f"{stage}0"))
         b = run_stage(make_cfg(f"stage={stage}", *init, stage_dir=tmp_path / f"{stage}1"))
-        assert a == b
+        assert a == b, stage
+        previous = f"{stage}0"
     c = run_stage(make_cfg("seed=1", stage_dir=tmp_path / "seed1"))
     assert c != json.loads((tmp_path / "pretrain0" / "metrics.json").read_text())
     w0 = read_state_dict(tmp_path / "pretrain0" / "model.pt")[0]
