@@ -41,8 +41,9 @@ class MapStage(Stage):
         # Gen^m sees every frame unmasked, f_1..f_{T+1}; its motions replace the robot's.
         motions = self.net.motion_generator(f_seq)
         keep = sample_keep_mask(B, T, self.prob_mask, generator=generator).to(obs.device)
-        h, _ = self.net.lstm(f_seq[:, :T] * keep[..., None].to(f.dtype), motions)
-        pred = self.net.decode("map", h.flatten(0, 1)).view(B, T, *obs.shape[2:])
+        out = self.net.predict_from_features("map", f_seq[:, :T] * keep[..., None].to(f.dtype),
+                                             motions)
+        h, pred = out["h"], out["pred"]
         h_map, _ = self.net.lstm.one_step_state(f_corr)
         h_vision, _ = self.net.state_of("vision", self.corr_vision)
         l_pred = prediction_loss(pred, obs[:, 1:])
