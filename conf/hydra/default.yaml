@@ -6,3 +6,9 @@ sweep:
   subdir: ${hydra.job.num}_${hydra.job.override_dirname}
 job:
   chdir: false
+  config:
+    override_dirname:   # job directory names: what the sweep varies, not where data lives
+      exclude_keys: [paths.data_dir, threads]
+callbacks:
+  sweep_report:   # a multirun of cogmap-pipeline ends with DIR/report.md over all its jobs
+    _target_: cogmap.sweep.SweepReport

@@ -1,0 +1,40 @@
+"""A multirun of cogmap-pipeline: one directory per job, and the sweep's report at its end."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_multirun_gives_each_job_a_directory_and_ends_with_the_sweep_report(tmp_path, data_dir):
+    sweep = tmp_path / "sweep"
+    result = subprocess.run(
+        [sys.executable, "-c", "from cogmap.pipeline import main; main()", "-m",
+         "experiment=smoke", "seed=0,1", "threads=1", f"paths.data_dir={data_dir}",
+         f"hydra.sweep.dir={sweep}"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=600,
+        env={**os.environ, "OMP_NUM_THREADS": "1", "PYTHONPATH": str(ROOT)})
+    assert result.returncode == 0, result.stderr[-3000:]
+    jobs = sorted(p.name for p in sweep.iterdir() if (p / "summary.json").exists())
+    assert jobs == ["0_experiment=smoke,seed=0", "1_experiment=smoke,seed=1"]
+    report = (sweep / "report.md").read_text()
+    assert "2 runs, seeds 0, 1" in report and "2.2 ± 0.9" in report
+    for job in jobs:
+        assert f"| {job} |" in report
+    assert (sweep / "analysis.json").is_file()
+
+
+def test_ablation_experiment_is_one_multirun_over_three_seeds(make_cfg):
+    from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("config", overrides=["experiment=ablations"], return_hydra_config=True)
+    assert str(cfg.hydra.mode) == "RunMode.MULTIRUN"
+    assert dict(cfg.hydra.sweeper.params) == {"ablation": "none,no_corr,random_lstm",
+                                              "seed": "0,1,2"}
+    assert cfg.hydra.launcher._target_.endswith("JoblibLauncher") and cfg.threads == 1
+    assert cfg.schedule.map.epochs == 10  # the quick schedule
