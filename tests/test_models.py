@@ -264,10 +264,12 @@ def test_memory_format_does_not_change_the_function(net, modality):
         assert b.is_contiguous()
 
 
-def test_runtime_settings_apply_and_can_be_undone():
+def test_runtime_settings_apply_and_can_be_undone(monkeypatch):
     threads = torch.get_num_threads()
+    monkeypatch.setenv("THP_MEM_ALLOC_ENABLE", "1")  # and restored afterwards, as it was
     settings = configure_runtime(threads=1, reuse_memory=False)
     assert settings["threads"] == 1 and settings["flush_denormal"] and not settings["reuse_memory"]
+    assert settings["huge_pages"]
     applied = reuse_freed_memory(True)  # False only off glibc
     assert isinstance(applied, bool)
     x = torch.ones(1 << 20)  # a 4 MB tensor through the tuned allocator
