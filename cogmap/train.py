@@ -52,6 +52,7 @@ def run_stage(cfg: DictConfig) -> dict:
     # floats, which x86 CPUs process up to ~20x slower: measured 6.6 s vs 0.4 s per pretrain
     # batch. Flushing them to zero changes nothing visible in the losses.
     torch.set_flush_denormal(True)
+    # (cogmap/__init__.py also asks torch for huge pages: 2.2x on the map stage.)
     L.seed_everything(cfg.seed, workers=True, verbose=False)
 
     room = instantiate(cfg.room)

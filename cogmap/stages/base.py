@@ -87,7 +87,9 @@ class Stage(L.LightningModule):
                      on_step=split == "train", on_epoch=True)
 
     def collect_val_states(self, h: torch.Tensor, positions: torch.Tensor) -> None:
-        self.val_states.append((h.detach().cpu().numpy(), positions.detach().cpu().numpy()))
+        # float(): under mixed precision h may be bf16/fp16, which numpy cannot hold
+        self.val_states.append((h.detach().float().cpu().numpy(),
+                                positions.detach().float().cpu().numpy()))
 
     def on_validation_epoch_end(self) -> None:
         """The position probe on this epoch's validation states, so TensorBoard shows the map
