@@ -11,6 +11,7 @@
   glibc serves each with a fresh mmap and unmaps it on free, so every step faults in every page
   of every such tensor anew. In 4 kB pages the faults cost ~8x the arithmetic of an element-wise
   op (measured: 0.11 s vs 0.013 s to write 266 MB); in 2 MB pages 0.02 s. Memory use is the same.
+  (cogmap/__init__.py sets it too, so any process that imports cogmap first gets it.)
 - Optionally (reuse_memory=True), freed memory kept for reuse instead of handed back to the
   kernel (glibc only: mmap and trimming off). As fast or faster than huge pages, but the heap
   fragments: the map step's peak resident memory grew from 2.4 to 3.5 GB (benchmarks/README.md).
