@@ -81,16 +81,17 @@ def run_stage(cfg: DictConfig) -> dict:
         raise CogmapError(f"stage {name} was interrupted; run the same command on the same "
                           f"run directory ({stage_dir}) to resume it")
 
+    if not trainer.is_global_zero:  # under DDP, one process saves and evaluates
+        return {}
     save_model(net, stage_dir / "model.pt", name)
     extra = {}
     if "reference" in cfg.stage:
         extra["reference"] = datamodule(cfg, cfg.stage.reference, room, cfg.data.steps)
     metrics, arrays = module.evaluate(data, **extra)
     np.savez(stage_dir / "states.npz", **arrays)
-    if trainer.is_global_zero:
-        logger.log_metrics({f"final/{k}": v for k, v in metrics.items()}, trainer.global_step)
-        logger.log_hyperparams(flat_params(cfg), {f"final/{k}": v for k, v in metrics.items()})
-        logger.finalize("success")
+    logger.log_metrics({f"final/{k}": v for k, v in metrics.items()}, trainer.global_step)
+    logger.log_hyperparams(flat_params(cfg), {f"final/{k}": v for k, v in metrics.items()})
+    logger.finalize("success")
     write_json(done, metrics)
     log.info("stage %s: %s", name, ", ".join(f"{k}={v:.4g}" for k, v in metrics.items()))
     return metrics
