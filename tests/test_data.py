@@ -135,6 +135,15 @@ def test_correspondence_pairs(tmp_path):
     assert pairs["vision"].shape == (4, 3, 16, 64) and pairs["map"].shape == (4, 3, 64, 64)
 
 
+def test_alignment_grid_covers_the_walkable_room(tmp_path):
+    grid = MapDataModule(ROOM, data_dir=tmp_path).alignment_grid(4)
+    reach = ROOM.half_size - ROOM.walk_margin
+    assert grid["positions"].shape == (16, 2)
+    assert grid["positions"].min() == -reach and grid["positions"].max() == reach
+    np.testing.assert_array_equal(grid["map"][5], ROOM.external_map(grid["positions"][5:6])[0])
+    assert grid["vision"].shape == (16, 3, 16, 64)
+
+
 def test_data_depends_on_seed_only(tmp_path):
     a = VisionDataModule(ROOM, data_dir=tmp_path / "a", n_train=3, n_val=2, steps=5, seed=7)
     b = VisionDataModule(ROOM, data_dir=tmp_path / "b", n_train=3, n_val=2, steps=5, seed=7)

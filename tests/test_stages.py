@@ -50,7 +50,7 @@ def test_every_stage_writes_its_outputs(pipeline_dir):
         assert metrics == summary[key]
         assert np.isfinite(metrics["probe_r2"]) and metrics["probe_error"] >= 0
         assert any((d / "tb").rglob("events.out.tfevents.*"))
-    assert "cross_modal_error" in summary["map"]
+    assert {"cross_modal_error", "goal_error", "motion_r2"} <= summary["map"].keys()
     assert {"error_mean", "error_std"} <= summary["navigate"].keys()
 
 
@@ -134,3 +134,12 @@ def test_checkpoint_of_another_size_is_refused(pipeline_dir, make_cfg):
                    f"init_from={pipeline_dir / 'pretrain' / 'model.pt'}")
     with pytest.raises(CogmapError, match=r"does not fit the model: 'lstm.*hidden_size"):
         run_stage(cfg)
+
+
+def test_motion_r2_finds_motions_in_any_axes():
+    from cogmap.stages.map import motion_r2
+    rng = np.random.default_rng(0)
+    actual = rng.normal(size=(500, 2))
+    rotated = actual @ np.array([[0.0, -0.5], [0.5, 0.0]]) + 0.1   # turned, shrunk, offset
+    assert motion_r2(rotated, actual) > 0.999
+    assert motion_r2(rng.normal(size=(500, 2)), actual) < 0.05

@@ -108,6 +108,15 @@ class MapDataModule(SequenceDataModule):
         p = np.asarray(self.room.correspondence_positions, np.float32)
         return {"positions": p, "vision": self.room.vision(p), "map": self.room.external_map(p)}
 
+    def alignment_grid(self, n: int) -> dict[str, np.ndarray]:
+        """Vision and map frames on an n x n grid of positions (within the walk's margin): the
+        one-step states of the two, read by one probe, show whether a map frame means the place
+        that the robot's vision means (what navigation reads its goal from)."""
+        reach = self.room.half_size - self.room.walk_margin
+        g = np.linspace(-reach, reach, n, dtype=np.float32)
+        p = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
+        return {"positions": p, "vision": self.room.vision(p), "map": self.room.external_map(p)}
+
 
 class NavigationDataModule(CogmapDataModule):
     """Pairs of a start vision and a goal map, drawn independently (Section 5.2)."""

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import torch
+from sklearn.linear_model import LinearRegression
 import torch.nn.functional as F
 from torch import nn
 
-from cogmap.analysis.probe import cross_probe, split_probe
+from cogmap.analysis.probe import cross_probe, flat, split_probe
 from cogmap.models import sample_keep_mask
 from cogmap.stages.base import Stage
 from cogmap.stages.images import log_comparison
@@ -18,17 +19,23 @@ from cogmap.stages.prediction import held_out_states, state_arrays
 class MapStage(Stage):
     def __init__(self, net: nn.Module, trainable: list[str], prob_mask: float, lr: float,
                  corr_weight: float = 1.0, reset_lstm: bool = False,
-                 reference_prob_mask: float = 0.99, seed: int = 0):
+                 reference_prob_mask: float = 0.99, alignment_grid: int = 20, seed: int = 0):
         trainable = [*trainable, "lstm"] if reset_lstm else list(trainable)
         super().__init__(net, trainable, lr, reset=["lstm"] if reset_lstm else [], seed=seed)
         self.prob_mask = prob_mask
         self.corr_weight = corr_weight
         self.reference_prob_mask = reference_prob_mask
+        self.alignment_grid = alignment_grid
+        self.val_motions: list[tuple[np.ndarray, np.ndarray]] = []
 
     def setup(self, stage: str) -> None:
         pairs = self.trainer.datamodule.correspondence()
         self.register_buffer("corr_vision", torch.as_tensor(pairs["vision"]), persistent=False)
         self.register_buffer("corr_map", torch.as_tensor(pairs["map"]), persistent=False)
+        grid = self.trainer.datamodule.alignment_grid(self.alignment_grid)
+        self.grid_positions = grid["positions"]
+        self.register_buffer("grid_vision", torch.as_tensor(grid["vision"]), persistent=False)
+        self.register_buffer("grid_map", torch.as_tensor(grid["map"]), persistent=False)
 
     def forward(self, batch: dict, generator: torch.Generator) -> dict:
         obs = batch["obs"]                                     # (B, T+1, 3, 64, 64)
@@ -62,21 +69,46 @@ class MapStage(Stage):
         self.log_losses("val", {k: out[k] for k in ("loss", "pred_loss", "corr_loss")},
                         len(batch["obs"]))
         self.collect_val_states(out["h"], batch["positions"][:, 1:])
+        self.val_motions.append((out["motions"].detach().float().cpu().numpy(),
+                                 batch["motions"].detach().float().cpu().numpy()))
         if batch_idx == 0 and self.logger is not None:
             log_comparison(self.logger, "predictions/map", batch["obs"][0, 1:], out["pred"][0],
                            self.current_epoch)
+
+    def on_validation_epoch_end(self) -> None:
+        """Besides the probe: are Gen^m's motions the walk's (up to a linear change of axes), and
+        does a one-step map state mean the place its vision means? Both have to come before
+        map states can line up with vision states along whole walks."""
+        super().on_validation_epoch_end()
+        if self.val_motions:
+            generated = np.concatenate([g for g, _ in self.val_motions]).reshape(-1, 2)
+            actual = np.concatenate([a for _, a in self.val_motions]).reshape(-1, 2)
+            self.log("val/motion_r2", motion_r2(generated, actual))
+            self.val_motions.clear()
+        self.log("val/goal_error", self.goal_alignment()["goal_error"])
+
+    @torch.no_grad()
+    def goal_alignment(self) -> dict[str, float]:
+        """One-step states h = LSTM(Enc(x_p), 0) of vision and map on a grid of places p: a probe
+        fitted on the vision states, read out on the map states (the goal states of navigation)."""
+        h_vision = self.net.state_of("vision", self.grid_vision)[0].float().cpu().numpy()
+        h_map = self.net.state_of("map", self.grid_map)[0].float().cpu().numpy()
+        probe = LinearRegression().fit(h_vision, self.grid_positions)
+        error = np.linalg.norm(probe.predict(h_map) - self.grid_positions, axis=1)
+        return {"goal_error": float(error.mean())}
 
     @torch.no_grad()
     def map_states(self, loader) -> dict[str, np.ndarray]:
         was_training = self.training
         self.eval()
         generator = self.mask_generator(0, "eval")
-        h, p, m, keep, losses, example = [], [], [], [], [], None
+        h, p, m, am, keep, losses, example = [], [], [], [], [], [], None
         for batch in loader:
             batch = {k: v.to(self.device) for k, v in batch.items()}
             out = self(batch, generator)
             h.append(out["h"].cpu().numpy())
             m.append(out["motions"].cpu().numpy())
+            am.append(batch["motions"].cpu().numpy())
             keep.append(out["keep"].cpu().numpy())
             p.append(batch["positions"][:, 1:].cpu().numpy())
             losses.append(out["pred_loss"].item() * len(batch["obs"]))
@@ -86,6 +118,7 @@ class MapStage(Stage):
         self.train(was_training)
         h = np.concatenate(h)
         return {"h": h, "positions": np.concatenate(p), "motions": np.concatenate(m),
+                "actual_motions": np.concatenate(am),
                 "keep": np.concatenate(keep), "actual": example[0], "predicted": example[1],
                 "pred_loss": float(np.sum(losses) / len(h)), "corr_loss": corr}
 
@@ -99,9 +132,17 @@ class MapStage(Stage):
         own, cross = (split_probe(states["h"], states["positions"]),
                       cross_probe(vision["h"], vision["positions"], states["h"], states["positions"]))
         steps = states["h"].shape[1]
-        metrics = {"pred_loss": states["pred_loss"], "pred_mse": states["pred_loss"] / steps,
+        metrics = {**self.goal_alignment(), "motion_r2": motion_r2(flat(states["motions"]),
+                                                                  flat(states["actual_motions"])),
+                   "pred_loss": states["pred_loss"], "pred_mse": states["pred_loss"] / steps,
                    "corr_loss": states["corr_loss"], "probe_r2": own["r2"],
                    "probe_error": own["error"], "cross_modal_r2": cross["r2"],
                    "cross_modal_error": cross["error"],
                    "vision_probe_error": split_probe(vision["h"], vision["positions"])["error"]}
         return metrics, {**state_arrays("map", states), **state_arrays("vision", vision)}
+
+
+def motion_r2(generated: np.ndarray, actual: np.ndarray) -> float:
+    """R² of the walk's motions (N, 2) linearly read from Gen^m's (N, 2): 1 when Gen^m has found
+    the displacement in any axes of its own, 0 when its motions say nothing of the walk's."""
+    return float(LinearRegression().fit(generated, actual).score(generated, actual))

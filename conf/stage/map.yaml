@@ -15,6 +15,7 @@ stage:
     corr_weight: ${ablation.corr_weight}
     reset_lstm: ${ablation.reset_lstm}
     reference_prob_mask: 0.99       # vision states for the cross-modal probe, masked as in pretraining
+    alignment_grid: 20              # ours: 20 x 20 places at which one-step map and vision states are compared (> 128 + 1, the probe's parameters per axis)
   # Held-out vision sequences for the cross-modal probe (a vision-fitted probe read out on map states).
   reference:
     _target_: cogmap.data.VisionDataModule
