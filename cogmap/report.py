@@ -21,7 +21,7 @@ import matplotlib
 matplotlib.use("Agg")  # before anything imports pyplot (TensorBoard's add_figure does)
 
 from cogmap.analysis import markdown as md  # noqa: E402
-from cogmap.analysis.claims import claims, targets  # noqa: E402
+from cogmap.analysis.claims import claims, get, targets  # noqa: E402
 from cogmap.analysis.measures import analyse_run, nav_endpoints  # noqa: E402
 from cogmap.analysis.rundir import STAGES, Run, open_dir  # noqa: E402
 from cogmap.analysis.run_figures import all_figures, lead  # noqa: E402
@@ -98,6 +98,7 @@ def render(out: Path, kind: str, runs: list[Run], analyses: list[dict], claim_ro
         md.modality_table(main),
         "### Probe error against steps since the last unmasked input",
         md.steps_table(main),
+        "### How the map was learnt", md.map_learning_lines(get(main, "metrics", "map")),
         "### Navigation", md.navigation_lines(main["navigation"]),
         "## Figures",
     ]

@@ -24,13 +24,13 @@ ckpt_path: null
 # do not oversubscribe the cores.
 threads: null
 
-# Per stage: epochs, training sequences and their length. The paper's schedule (Sections 3.3,
-# 4.3, 5.2); experiments override it.
+# Per stage: epochs, training sequences, their length and Adam's learning rate. The paper's
+# schedule (Sections 3.3, 4.3, 5.2: lr 0.001 throughout); experiments override it.
 schedule:
-  pretrain: {epochs: 100, n_train: "${data.n_train}", steps: "${data.steps}"}
-  extend: {epochs: 300, n_train: "${data.n_train}", steps: "${data.steps}"}
-  map: {epochs: 100, n_train: "${data.n_train}", steps: "${data.steps}"}
-  navigate: {epochs: 100, n_train: "${data.n_nav_train}", steps: "${data.steps}"}
+  pretrain: {epochs: 100, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.001}
+  extend: {epochs: 300, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.001}
+  map: {epochs: 100, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.001}
+  navigate: {epochs: 100, n_train: "${data.n_nav_train}", steps: "${data.steps}", lr: 0.001}
 
 # Dataset sizes (Sections 3.3, 4.3, 5.2).
 data:

@@ -110,6 +110,20 @@ def test_sequence_batch(cls, tmp_path):
     assert len(next(iter(dm.val_dataloader()))["obs"]) == 2
 
 
+def test_rendered_frames_are_the_stored_ones_unrounded(tmp_path):
+    """render_frames stores the walks only; items are the same walks and frames, without the
+    uint8 rounding, and nothing frame-sized is kept."""
+    kw = dict(n_train=4, n_val=2, steps=6, seed=3, batch_size=4)
+    stored = MapDataModule(ROOM, data_dir=tmp_path / "s", **kw)
+    rendered = MapDataModule(ROOM, data_dir=tmp_path / "r", render_frames=True, **kw)
+    assert "obs" not in rendered.load("train")
+    a, b = next(iter(stored.train_dataloader())), next(iter(rendered.train_dataloader()))
+    torch.testing.assert_close(a["positions"], b["positions"], rtol=0, atol=0)
+    torch.testing.assert_close(a["obs"], b["obs"], rtol=0, atol=0.5 / 255 + 1e-6)
+    np.testing.assert_array_equal(b["obs"][1].numpy(),
+                                  ROOM.external_map(b["positions"][1].numpy()))
+
+
 def test_touch_walks_start_on_a_bump(tmp_path):
     dm = TouchDataModule(ROOM, data_dir=tmp_path, n_train=50, n_val=2, steps=3)
     start = dm.load("train")["positions"][:, 0]

@@ -50,7 +50,8 @@ def test_every_stage_writes_its_outputs(pipeline_dir):
         assert metrics == summary[key]
         assert np.isfinite(metrics["probe_r2"]) and metrics["probe_error"] >= 0
         assert any((d / "tb").rglob("events.out.tfevents.*"))
-    assert {"cross_modal_error", "goal_error", "motion_r2"} <= summary["map"].keys()
+    assert {"cross_modal_error", "goal_error", "motion_r2",
+            "motion_position_r2"} <= summary["map"].keys()
     assert {"error_mean", "error_std"} <= summary["navigate"].keys()
 
 
@@ -143,3 +144,13 @@ def test_motion_r2_finds_motions_in_any_axes():
     rotated = actual @ np.array([[0.0, -0.5], [0.5, 0.0]]) + 0.1   # turned, shrunk, offset
     assert motion_r2(rotated, actual) > 0.999
     assert motion_r2(rng.normal(size=(500, 2)), actual) < 0.05
+
+
+def test_motion_position_r2_tells_a_place_code_from_a_motion():
+    from cogmap.stages.map import motion_position_r2
+    rng = np.random.default_rng(1)
+    places = rng.uniform(-9, 9, size=(800, 2))
+    code = np.tanh(places / 9) ** 3                    # motions that say where, not how
+    displacement = rng.normal(size=(800, 2))           # motions independent of the place
+    assert motion_position_r2(code, places) > 0.95
+    assert motion_position_r2(displacement, places) < 0.05

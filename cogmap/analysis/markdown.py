@@ -93,6 +93,23 @@ def navigation_lines(nav: dict | None) -> str:
         f"- histogram (units: trials): {hist}"])
 
 
+def map_learning_lines(metrics: dict | None) -> str:
+    """The map stage's own diagnostics: whether Gen^m found motions, and whether a one-step
+    map state means the place its vision means (what navigation's goal is read from)."""
+    if not metrics or "motion_r2" not in metrics:
+        return "Not available (the map stage has not run, or ran before these were measured)."
+    return "\n".join([
+        f"- Gen^m's motions read linearly as the walk's displacements: R² {fmt(metrics['motion_r2'])} "
+        "(1: it found the motion, in any axes of its own).",
+        f"- Gen^m's motions read (cubic) from where the square goes next: R² "
+        f"{fmt(metrics.get('motion_position_r2'))} (high: the 2-D motion channel carries the next "
+        "place instead of a motion, a shortcut around path integration).",
+        f"- One-step map states h = LSTM(Enc^map(x_p), 0) on a grid of places, read by a probe "
+        f"fitted on the one-step vision states of the same places: mean error "
+        f"{fmt(metrics['goal_error'])} units (what navigation's goals rest on).",
+    ])
+
+
 def aggregate_table(by_ablation: dict[str, list[dict]]) -> str:
     """Rows of numbers, one column per ablation: mean ± std over its seeds (n seeds)."""
     header = ["", *(f"{ab} (n={len(runs)})" for ab, runs in by_ablation.items())]

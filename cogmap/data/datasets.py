@@ -1,6 +1,8 @@
 """Torch datasets over cached arrays, and a shuffling sampler that depends only on (seed, epoch)."""
 from __future__ import annotations
 
+from typing import Callable
+
 import numpy as np
 import torch
 from torch.utils.data import Dataset, Sampler
@@ -24,6 +26,22 @@ class ArrayDataset(Dataset):
 
     def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
         return {k: torch.from_numpy(from_storage(v[i])) for k, v in self.arrays.items()}
+
+
+class RenderedDataset(ArrayDataset):
+    """An ArrayDataset whose `obs` are drawn per item from its `positions` by `sense` (positions
+    (N, 2) -> frames (N, *shape) float32): the paper-scale map data set would hold 1.2 GB as
+    uint8, while drawing a sequence's 101 maps takes under a millisecond."""
+
+    def __init__(self, arrays: dict[str, np.ndarray], sense: Callable[[np.ndarray], np.ndarray]):
+        super().__init__(arrays)
+        self.sense = sense
+
+    def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
+        item = super().__getitem__(i)
+        item["obs"] = torch.from_numpy(np.ascontiguousarray(self.sense(self.arrays["positions"][i]),
+                                                            dtype=np.float32))
+        return item
 
 
 class EpochShuffle(Sampler[int]):

@@ -51,7 +51,8 @@ def sequences(room: Room, modality: str, n: int, steps: int, rng: np.random.Gene
     """n walks of `steps` steps and what `modality` senses along them.
 
     Returns obs (n, steps+1, *shape), positions (n, steps+1, 2), motions (n, steps, 2)."""
-    positions, motions = random_destination_walk(room, rng, n, steps, start=start)
+    walk = walks(room, n, steps, rng, start)
+    positions = walk["positions"]
     image = is_image(room, modality)
     shape = room.observation_shape(modality)
     obs = np.empty((n, steps + 1, *shape), np.uint8 if image else np.float32)
@@ -59,8 +60,15 @@ def sequences(room: Room, modality: str, n: int, steps: int, rng: np.random.Gene
         chunk = positions[lo:lo + CHUNK].reshape(-1, 2)
         frames = room.sense(modality, chunk).reshape(-1, steps + 1, *shape)
         obs[lo:lo + CHUNK] = to_storage(frames, image)
-    return {"obs": obs, "positions": positions.astype(np.float32),
-            "motions": motions.astype(np.float32)}
+    return {"obs": obs, **walk}
+
+
+def walks(room: Room, n: int, steps: int, rng: np.random.Generator,
+          start: str = "uniform") -> dict[str, np.ndarray]:
+    """The walks alone: positions (n, steps+1, 2), motions (n, steps, 2), float32. Frames that
+    are cheap to draw (the external map) are rendered from these per item instead of stored."""
+    positions, motions = random_destination_walk(room, rng, n, steps, start=start)
+    return {"positions": positions.astype(np.float32), "motions": motions.astype(np.float32)}
 
 
 def navigation_pairs(room: Room, n: int, rng: np.random.Generator) -> dict[str, np.ndarray]:

@@ -3,6 +3,7 @@
 `modality=touch` (the config group) picks `TouchDataModule`; nothing else changes."""
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
 import lightning as L
@@ -11,7 +12,7 @@ from torch.utils.data import DataLoader
 
 from cogmap.data import generate
 from cogmap.data.cache import cached
-from cogmap.data.datasets import ArrayDataset, EpochShuffle
+from cogmap.data.datasets import ArrayDataset, EpochShuffle, RenderedDataset
 from cogmap.sim import Room
 
 
@@ -54,14 +55,17 @@ class CogmapDataModule(L.LightningDataModule):
         for split in self.n:
             self.load(split)
 
+    def dataset(self, split: str) -> ArrayDataset:
+        return ArrayDataset(self.load(split))
+
     def train_dataloader(self) -> DataLoader:
-        data = ArrayDataset(self.load("train"))
+        data = self.dataset("train")
         return DataLoader(data, batch_size=self.batch_size, num_workers=self.num_workers,
                           sampler=EpochShuffle(len(data), self.seed), drop_last=False,
                           persistent_workers=self.num_workers > 0)
 
     def val_dataloader(self) -> DataLoader:
-        return DataLoader(ArrayDataset(self.load("val")), batch_size=self.batch_size,
+        return DataLoader(self.dataset("val"), batch_size=self.batch_size,
                           num_workers=self.num_workers, shuffle=False)
 
 
@@ -72,17 +76,32 @@ class SequenceDataModule(CogmapDataModule):
     modality: str = ""
     start: str = "uniform"
 
+    def __init__(self, room: Room, *args, render_frames: bool = False, **kwargs):
+        """render_frames: store only the walks and draw each item's frames when it is read
+        (the same walks, so the same data up to the uint8 rounding of stored frames)."""
+        super().__init__(room, *args, **kwargs)
+        self.render_frames = render_frames
+
     @property
     def name(self) -> str:  # the cache entry's name
         return self.modality
 
     def spec(self, split: str) -> dict:
-        return {**super().spec(split), "modality": self.modality, "start": self.start}
+        return {**super().spec(split), "modality": self.modality, "start": self.start,
+                "render_frames": self.render_frames}
 
     def generate(self, split: str) -> dict[str, np.ndarray]:
         rng = generate.rng_for(self.seed, self.modality, split)
+        if self.render_frames:
+            return generate.walks(self.room, self.n[split], self.steps, rng, start=self.start)
         return generate.sequences(self.room, self.modality, self.n[split], self.steps, rng,
                                   start=self.start)
+
+    def dataset(self, split: str) -> ArrayDataset:
+        if self.render_frames:
+            # A partial of the room, not a bound method: workers get the room, not the data.
+            return RenderedDataset(self.load(split), sense=partial(self.room.sense, self.modality))
+        return super().dataset(split)
 
 
 class VisionDataModule(SequenceDataModule):

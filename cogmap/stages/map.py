@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 from sklearn.linear_model import LinearRegression
+from sklearn.preprocessing import PolynomialFeatures
 import torch.nn.functional as F
 from torch import nn
 
@@ -132,8 +133,10 @@ class MapStage(Stage):
         own, cross = (split_probe(states["h"], states["positions"]),
                       cross_probe(vision["h"], vision["positions"], states["h"], states["positions"]))
         steps = states["h"].shape[1]
-        metrics = {**self.goal_alignment(), "motion_r2": motion_r2(flat(states["motions"]),
-                                                                  flat(states["actual_motions"])),
+        generated = flat(states["motions"])
+        metrics = {**self.goal_alignment(),
+                   "motion_r2": motion_r2(generated, flat(states["actual_motions"])),
+                   "motion_position_r2": motion_position_r2(generated, flat(states["positions"])),
                    "pred_loss": states["pred_loss"], "pred_mse": states["pred_loss"] / steps,
                    "corr_loss": states["corr_loss"], "probe_r2": own["r2"],
                    "probe_error": own["error"], "cross_modal_r2": cross["r2"],
@@ -146,3 +149,12 @@ def motion_r2(generated: np.ndarray, actual: np.ndarray) -> float:
     """R² of the walk's motions (N, 2) linearly read from Gen^m's (N, 2): 1 when Gen^m has found
     the displacement in any axes of its own, 0 when its motions say nothing of the walk's."""
     return float(LinearRegression().fit(generated, actual).score(generated, actual))
+
+
+def motion_position_r2(generated: np.ndarray, next_positions: np.ndarray) -> float:
+    """R² of Gen^m's motions (N, 2) from where the square goes next (N, 2), through a cubic.
+    Near 0 for real displacements (they do not depend on where the walk is); high when Gen^m
+    takes the shortcut of sending the next square's place through the 2-D motion channel
+    instead of a motion (the square has 2 degrees of freedom, so that is possible)."""
+    features = PolynomialFeatures(3).fit_transform(next_positions)
+    return float(LinearRegression().fit(features, generated).score(features, generated))

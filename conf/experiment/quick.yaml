@@ -4,6 +4,8 @@
 # costs ~10x a vision step, and with 20 % of its inputs given it rarely integrates over more.
 schedule:
   pretrain: {epochs: 5}
-  extend: {epochs: 100}
+  # lr 0.003 (paper: 0.001) for the new encoders and decoders: touch probe error 2.83 -> 1.55 in
+  # 100 epochs (150 epochs at 0.003: 1.55 again; hearing 0.76 -> 0.79). Measured: README.
+  extend: {epochs: 100, lr: 0.003}
   map: {epochs: 10, steps: 25}
   navigate: {epochs: 20}

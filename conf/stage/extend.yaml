@@ -12,4 +12,4 @@ stage:
     modality: ${modality.name}
     trainable: ["encoders.${modality.name}", "decoders.${modality.name}"]
     prob_mask: 0.99
-    lr: 0.001
+    lr: ${schedule.extend.lr}

@@ -11,7 +11,7 @@ stage:
     _target_: cogmap.stages.MapStage
     trainable: [encoders.map, decoders.map, motion_generator]
     prob_mask: 0.8                  # Section 4.3
-    lr: 0.001
+    lr: ${schedule.map.lr}
     corr_weight: ${ablation.corr_weight}
     reset_lstm: ${ablation.reset_lstm}
     reference_prob_mask: 0.99       # vision states for the cross-modal probe, masked as in pretraining

@@ -11,4 +11,4 @@ stage:
     _target_: cogmap.stages.NavigateStage
     trainable: [navigator]
     steps: 30                       # T_nav (Section 5.2)
-    lr: 0.001
+    lr: ${schedule.navigate.lr}

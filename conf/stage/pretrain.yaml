@@ -8,4 +8,4 @@ module:
   modality: ${modality.name}
   trainable: [lstm, "encoders.${modality.name}", "decoders.${modality.name}"]
   prob_mask: 0.99             # Section 3.3
-  lr: 0.001                   # Adam (Section 3.3)
+  lr: ${schedule.pretrain.lr}
