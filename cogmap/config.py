@@ -2,12 +2,28 @@
 that names the key, the value and what is allowed."""
 from __future__ import annotations
 
+import hashlib
 from numbers import Integral, Real
 from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
 from cogmap.errors import CogmapError
+
+# Job directories of a sweep are named after the overrides that the sweep varies; with many
+# overrides that name passes the file system's 255 bytes. Long names keep their start and get a
+# hash of the whole, so they stay readable and distinct.
+DIRNAME_MAX = 120
+
+
+def short_dirname(name: str) -> str:
+    if len(name) <= DIRNAME_MAX:
+        return name
+    return f"{name[:DIRNAME_MAX - 9]}-{hashlib.sha1(name.encode()).hexdigest()[:8]}"
+
+
+if not OmegaConf.has_resolver("cogmap_dirname"):
+    OmegaConf.register_new_resolver("cogmap_dirname", short_dirname)
 
 
 GROUPS = ("stage", "modality", "ablation", "experiment", "trainer", "room", "model", "logger",

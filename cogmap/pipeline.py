@@ -18,6 +18,7 @@ from rich.table import Table
 
 from cogmap.io import write_json
 from cogmap.report import write_report
+from cogmap.shared_stages import run_shared
 from cogmap.train import CONFIG_PATH, checked_group_choices, report_errors, run_stage
 
 log = logging.getLogger("cogmap")
@@ -30,13 +31,14 @@ SHOWN = ["probe_r2", "probe_error", "pred_mse", "cross_modal_error", "error_mean
 
 
 def stage_config(overrides: list[str], stage: str, modality: str, stage_dir: Path,
-                 init_from: Path | None) -> DictConfig:
+                 init_from: Path | None, share_stages_dir: str | None = None) -> DictConfig:
     mine = [o for o in overrides if not o.split("=")[0].lstrip("+~") in ("stage", "modality",
                                                                          "init_from", "ckpt_path")]
     cfg = compose("config", overrides=[*mine, f"stage={stage}", f"modality={modality}"])
     with open_dict(cfg):
         cfg.paths.stage_dir = str(stage_dir)
         cfg.init_from = str(init_from) if init_from else None
+        cfg.share_stages_dir = share_stages_dir
     return cfg
 
 
@@ -50,12 +52,12 @@ def summary_table(summary: dict) -> Table:
     return table
 
 
-def run_pipeline(run_dir: Path, overrides: list[str]) -> dict:
+def run_pipeline(run_dir: Path, overrides: list[str], share_stages_dir: str | None = None) -> dict:
     summary, previous = {}, None
     for key, stage, modality in STEPS:
         log.info("== %s ==", key)
-        cfg = stage_config(overrides, stage, modality, run_dir / key, previous)
-        summary[key] = run_stage(cfg)
+        cfg = stage_config(overrides, stage, modality, run_dir / key, previous, share_stages_dir)
+        summary[key] = run_shared(cfg, run_stage)
         previous = run_dir / key / "model.pt"
         write_json(run_dir / "summary.json", summary)
     Console(width=140).print(summary_table(summary))
@@ -68,7 +70,10 @@ def run_pipeline(run_dir: Path, overrides: list[str]) -> dict:
 @report_errors
 def main(cfg: DictConfig) -> dict:
     hc = HydraConfig.get()
-    return run_pipeline(Path(hc.runtime.output_dir), list(hc.overrides.task))
+    # Resolved here, in the job, so that every stage's config gets the same absolute path.
+    share = cfg.get("share_stages_dir")
+    return run_pipeline(Path(hc.runtime.output_dir), list(hc.overrides.task),
+                        str(Path(share).resolve()) if share else None)
 
 
 if __name__ == "__main__":

@@ -23,6 +23,10 @@ ckpt_path: null
 # Threads for torch on this process (null: torch's default). Sweeps set it so that parallel jobs
 # do not oversubscribe the cores.
 threads: null
+# Where cogmap-pipeline publishes finished stages for other runs with the identical stage (same
+# config, seed and starting weights) to copy instead of training again; null: no sharing.
+# experiment=ablations shares the pretrain and extend stages across the three ablations of a seed.
+share_stages_dir: null
 
 # Per stage: epochs, training sequences, their length and Adam's learning rate. The paper's
 # schedule (Sections 3.3, 4.3, 5.2: lr 0.001 throughout); experiments override it.

@@ -81,3 +81,11 @@ def test_cli_unknown_group_option_is_one_line(tmp_path, arg, message):
                             capture_output=True, text=True, cwd=tmp_path, timeout=120)
     assert result.returncode == 2
     assert result.stderr.strip().splitlines() == [f"cogmap: error: {message}"]
+
+
+def test_long_sweep_job_names_are_shortened_but_distinct():
+    from cogmap.config import DIRNAME_MAX, short_dirname
+    assert short_dirname("ablation=none,seed=0") == "ablation=none,seed=0"
+    a, b = "x=1," * 60 + "seed=0", "x=1," * 60 + "seed=1"
+    assert len(short_dirname(a)) == DIRNAME_MAX and short_dirname(a) != short_dirname(b)
+    assert short_dirname(a).startswith("x=1,x=1")

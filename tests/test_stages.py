@@ -50,8 +50,10 @@ def test_every_stage_writes_its_outputs(pipeline_dir):
         assert metrics == summary[key]
         assert np.isfinite(metrics["probe_r2"]) and metrics["probe_error"] >= 0
         assert any((d / "tb").rglob("events.out.tfevents.*"))
-    assert {"cross_modal_error", "goal_error", "motion_r2",
-            "motion_position_r2"} <= summary["map"].keys()
+    assert {"cross_modal_error", "goal_error", "motion_r2", "motion_position_r2",
+            *(f"masked_mse_{s}_motion" for s in ("gen", "zero", "walk"))} <= summary["map"].keys()
+    masked = [summary["map"][f"masked_mse_{s}_motion"] for s in ("gen", "zero", "walk")]
+    assert all(np.isfinite(masked)) and min(masked) > 0 and len(set(masked)) == 3
     assert {"error_mean", "error_std"} <= summary["navigate"].keys()
 
 

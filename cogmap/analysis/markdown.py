@@ -40,6 +40,11 @@ def fmt(x) -> str:
     return "—" if x is None else f"{x:.3f}" if abs(x) < 100 else f"{x:.3g}"
 
 
+def sig(x) -> str:
+    """Three significant digits, for small numbers such as per-pixel errors."""
+    return "—" if x is None else f"{x:.3g}"
+
+
 def table(header: list[str], rows: list[list[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(str(c).replace("|", "\\|") for c in r) + " |" for r in rows]
@@ -102,8 +107,15 @@ def map_learning_lines(metrics: dict | None) -> str:
         f"- Gen^m's motions read linearly as the walk's displacements: R² {fmt(metrics['motion_r2'])} "
         "(1: it found the motion, in any axes of its own).",
         f"- Gen^m's motions read (cubic) from where the square goes next: R² "
-        f"{fmt(metrics.get('motion_position_r2'))} (high: the 2-D motion channel carries the next "
-        "place instead of a motion, a shortcut around path integration).",
+        f"{fmt(metrics.get('motion_position_r2'))} (an untrained Gen^m scores high too: its "
+        "output is a function of the next frame).",
+        f"- Per-frame MSE of predictions after masked inputs, the LSTM driven by Gen^m's motions "
+        f"{sig(metrics.get('masked_mse_gen_motion'))}, by no motion "
+        f"{sig(metrics.get('masked_mse_zero_motion'))}, by the walk's own displacements "
+        f"{sig(metrics.get('masked_mse_walk_motion'))}. Gen^m's below none: its motions carry "
+        "information; the walk's below none: the map states path-integrate real displacements as "
+        "vision's do. Gen^m's below none while the walk's are above it: the motion channel "
+        "carries something other than displacement (a shortcut around path integration).",
         f"- One-step map states h = LSTM(Enc^map(x_p), 0) on a grid of places, read by a probe "
         f"fitted on the one-step vision states of the same places: mean error "
         f"{fmt(metrics['goal_error'])} units (what navigation's goals rest on).",

@@ -44,7 +44,8 @@ def _crc(array: np.ndarray) -> int:
 
 
 @contextmanager
-def _locked(path: Path):
+def locked(path: Path):
+    """An exclusive lock on `path` (created if missing) across processes, for the with-block."""
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "a+") as handle:
         fcntl.flock(handle, fcntl.LOCK_EX)
@@ -100,7 +101,7 @@ def cached(cache_dir: str | Path, name: str, spec: dict,
     """The arrays of entry ``name`` for ``spec``: loaded if cached and intact, else generated."""
     cache_dir = Path(cache_dir)
     entry = cache_dir / f"{name}-{cache_key(spec)}"
-    with _locked(cache_dir / f".{entry.name}.lock"):
+    with locked(cache_dir / f".{entry.name}.lock"):
         if entry.exists():
             try:
                 return _read(entry)

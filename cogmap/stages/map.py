@@ -38,7 +38,9 @@ class MapStage(Stage):
         self.register_buffer("grid_vision", torch.as_tensor(grid["vision"]), persistent=False)
         self.register_buffer("grid_map", torch.as_tensor(grid["map"]), persistent=False)
 
-    def forward(self, batch: dict, generator: torch.Generator) -> dict:
+    def forward(self, batch: dict, generator: torch.Generator, motion_source: str = "gen") -> dict:
+        """motion_source: 'gen' (the method: Gen^m's motions), or for analysis 'zero' (no
+        motion) and 'walk' (the walk's own displacements) in their place."""
         obs = batch["obs"]                                     # (B, T+1, 3, 64, 64)
         B, T = obs.shape[0], obs.shape[1] - 1
         # One encoder call for the walk's frames and the four correspondence maps, so that
@@ -49,8 +51,10 @@ class MapStage(Stage):
         # Gen^m sees every frame unmasked, f_1..f_{T+1}; its motions replace the robot's.
         motions = self.net.motion_generator(f_seq)
         keep = sample_keep_mask(B, T, self.prob_mask, generator=generator).to(obs.device)
+        driving = {"gen": motions, "zero": torch.zeros_like(motions),
+                   "walk": batch["motions"].to(motions.dtype)}[motion_source]
         out = self.net.predict_from_features("map", f_seq[:, :T] * keep[..., None].to(f.dtype),
-                                             motions)
+                                             driving)
         h, pred = out["h"], out["pred"]
         h_map, _ = self.net.lstm.one_step_state(f_corr)
         h_vision, _ = self.net.state_of("vision", self.corr_vision)
@@ -99,6 +103,27 @@ class MapStage(Stage):
         return {"goal_error": float(error.mean())}
 
     @torch.no_grad()
+    def masked_step_errors(self, loader) -> dict[str, float]:
+        """Per-frame MSE of the predictions after masked inputs, the LSTM driven by Gen^m's
+        motions, by none, and by the walk's own displacements (same masks). Gen^m's below none:
+        its motions carry information. The walk's below none: the map states path-integrate real
+        displacements the way vision states do (so Gen^m could learn them)."""
+        was_training = self.training
+        self.eval()
+        errors = {}
+        for source in ("gen", "zero", "walk"):
+            generator, total, count = self.mask_generator(0, "eval"), 0.0, 0
+            for batch in loader:
+                batch = {k: v.to(self.device) for k, v in batch.items()}
+                out = self(batch, generator, motion_source=source)
+                err = (out["pred"].float() - batch["obs"][:, 1:]).pow(2).flatten(2).mean(-1)
+                total += err[~out["keep"]].sum().item()
+                count += int((~out["keep"]).sum())
+            errors[f"masked_mse_{source}_motion"] = total / max(count, 1)
+        self.train(was_training)
+        return errors
+
+    @torch.no_grad()
     def map_states(self, loader) -> dict[str, np.ndarray]:
         was_training = self.training
         self.eval()
@@ -137,6 +162,7 @@ class MapStage(Stage):
         metrics = {**self.goal_alignment(),
                    "motion_r2": motion_r2(generated, flat(states["actual_motions"])),
                    "motion_position_r2": motion_position_r2(generated, flat(states["positions"])),
+                   **self.masked_step_errors(datamodule.val_dataloader()),
                    "pred_loss": states["pred_loss"], "pred_mse": states["pred_loss"] / steps,
                    "corr_loss": states["corr_loss"], "probe_r2": own["r2"],
                    "probe_error": own["error"], "cross_modal_r2": cross["r2"],
@@ -153,8 +179,8 @@ def motion_r2(generated: np.ndarray, actual: np.ndarray) -> float:
 
 def motion_position_r2(generated: np.ndarray, next_positions: np.ndarray) -> float:
     """R² of Gen^m's motions (N, 2) from where the square goes next (N, 2), through a cubic.
-    Near 0 for real displacements (they do not depend on where the walk is); high when Gen^m
-    takes the shortcut of sending the next square's place through the 2-D motion channel
-    instead of a motion (the square has 2 degrees of freedom, so that is possible)."""
+    Near 0 for real displacements (they do not depend on where the walk is). High at
+    initialisation too (Gen^m's output is a function of the next frame), so it shows that the
+    motions stayed a code of place, not that the prediction uses them: masked_step_errors does."""
     features = PolynomialFeatures(3).fit_transform(next_positions)
     return float(LinearRegression().fit(features, generated).score(features, generated))

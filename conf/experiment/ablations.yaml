@@ -8,6 +8,9 @@ defaults:
   - override /hydra/launcher: joblib
   - _self_
 threads: 1
+# The ablations differ only in the map stage: each seed's pretrain and extend stages are trained
+# once and copied to the other two ablations (the job's directory's parent is the sweep's).
+share_stages_dir: ${hydra:runtime.output_dir}/../shared_stages
 hydra:
   mode: MULTIRUN
   launcher:

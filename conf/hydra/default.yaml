@@ -3,12 +3,12 @@ run:
   dir: outputs/${hydra.job.name}/${now:%Y-%m-%d_%H-%M-%S.%f}
 sweep:
   dir: outputs/multirun/${now:%Y-%m-%d_%H-%M-%S.%f}
-  subdir: ${hydra.job.num}_${hydra.job.override_dirname}
+  subdir: ${hydra.job.num}_${cogmap_dirname:${hydra.job.override_dirname}}   # long names shortened (cogmap/config.py)
 job:
   chdir: false
   config:
     override_dirname:   # job directory names: what the sweep varies, not where data lives
-      exclude_keys: [paths.data_dir, threads]
+      exclude_keys: [paths.data_dir, threads, share_stages_dir]
 callbacks:
   sweep_report:   # a multirun of cogmap-pipeline ends with DIR/report.md over all its jobs
     _target_: cogmap.sweep.SweepReport

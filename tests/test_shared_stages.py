@@ -1,0 +1,52 @@
+"""Stages shared across the runs of a sweep: trained once, copied to the runs that would train
+them identically, and exactly what those runs would have computed."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from hydra import initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+
+from cogmap.pipeline import run_pipeline
+from cogmap.shared_stages import stage_key
+
+CONF = str(Path(__file__).resolve().parent.parent / "conf")
+
+SHARED = ["pretrain", "extend_hearing", "extend_touch"]
+
+
+def pipeline(run: Path, data_dir: Path, share: Path, *overrides: str) -> dict:
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        summary = run_pipeline(run, ["experiment=smoke", f"paths.data_dir={data_dir}",
+                                     f"paths.output_dir={run}", *overrides], str(share))
+    GlobalHydra.instance().clear()
+    return summary
+
+
+def test_ablations_share_the_stages_before_map(tmp_path, data_dir, smoke_pipeline):
+    share = tmp_path / "shared"
+    full = pipeline(tmp_path / "none", data_dir, share)
+    ablated = pipeline(tmp_path / "no_corr", data_dir, share, "ablation=no_corr")
+    published = sorted(p.name.split("-")[0] for p in share.iterdir() if not p.name.startswith("."))
+    # every stage is published once; the two maps (and so the navigations) differ
+    assert published == sorted(["pretrain", "extend", "extend", "map", "map", "navigate",
+                                "navigate"])
+    for key in SHARED:
+        assert (tmp_path / "no_corr" / key / "shared_from.txt").is_file()
+        assert not (tmp_path / "none" / key / "shared_from.txt").exists()
+        assert ablated[key] == full[key]
+        # and it is what a run without sharing computes
+        assert full[key] == json.loads((smoke_pipeline / key / "metrics.json").read_text())
+    assert not (tmp_path / "no_corr" / "map" / "shared_from.txt").exists()
+    assert ablated["map"] != full["map"]
+
+
+def test_stage_key_follows_what_changes_the_stage(make_cfg, tmp_path):
+    base = make_cfg("stage=map")
+    assert stage_key(base) == stage_key(make_cfg("stage=map", stage_dir=tmp_path / "elsewhere"))
+    assert stage_key(base) != stage_key(make_cfg("stage=map", "ablation=no_corr"))
+    assert stage_key(base) != stage_key(make_cfg("stage=map", "seed=1"))
+    assert stage_key(make_cfg("stage=pretrain")) == stage_key(
+        make_cfg("stage=pretrain", "ablation=no_corr"))
