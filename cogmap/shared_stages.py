@@ -11,7 +11,6 @@ A lock per key makes a second job wait for the first instead of training the sta
 from __future__ import annotations
 
 import hashlib
-import json
 import logging
 import shutil
 from pathlib import Path
@@ -19,7 +18,7 @@ from typing import Callable
 
 from omegaconf import DictConfig, OmegaConf
 
-from cogmap.data.cache import locked
+from cogmap.data.cache import cache_key, locked
 
 log = logging.getLogger("cogmap")
 
@@ -31,10 +30,9 @@ def stage_key(cfg: DictConfig) -> str:
     spec = {k: OmegaConf.to_container(cfg[k], resolve=True) if isinstance(cfg[k], DictConfig)
             else cfg[k] for k in KEYED}
     spec["schedule"] = OmegaConf.to_container(cfg.schedule[cfg.stage.name], resolve=True)
-    digest = hashlib.sha256(json.dumps(spec, sort_keys=True, default=str).encode())
     if cfg.init_from:
-        digest.update(Path(cfg.init_from).read_bytes())
-    return f"{cfg.stage.name}-{digest.hexdigest()[:16]}"
+        spec["init_from_sha256"] = hashlib.sha256(Path(cfg.init_from).read_bytes()).hexdigest()
+    return f"{cfg.stage.name}-{cache_key(spec)}"
 
 
 def run_shared(cfg: DictConfig, run: Callable[[DictConfig], dict]) -> dict:

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import torch
+import torch.nn.functional as F
 from sklearn.linear_model import LinearRegression
 from sklearn.preprocessing import PolynomialFeatures
-import torch.nn.functional as F
 from torch import nn
 
 from cogmap.analysis.probe import cross_probe, flat, split_probe
@@ -51,8 +51,12 @@ class MapStage(Stage):
         # Gen^m sees every frame unmasked, f_1..f_{T+1}; its motions replace the robot's.
         motions = self.net.motion_generator(f_seq)
         keep = sample_keep_mask(B, T, self.prob_mask, generator=generator).to(obs.device)
-        driving = {"gen": motions, "zero": torch.zeros_like(motions),
-                   "walk": batch["motions"].to(motions.dtype)}[motion_source]
+        if motion_source == "gen":
+            driving = motions
+        elif motion_source == "zero":
+            driving = torch.zeros_like(motions)
+        else:  # "walk"
+            driving = batch["motions"].to(motions.dtype)
         out = self.net.predict_from_features("map", f_seq[:, :T] * keep[..., None].to(f.dtype),
                                              driving)
         h, pred = out["h"], out["pred"]
