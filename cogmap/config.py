@@ -63,6 +63,12 @@ def _number(cfg, key, lo=None, hi=None, integer=False, lo_open=False):
         raise CogmapError(f"{key}={value}: must be {kind}{rng}")
 
 
+def _choice(cfg, key, choices):
+    value = _get(cfg, key)
+    if value is not None and value not in choices:
+        raise CogmapError(f"{key}={value}: must be one of {', '.join(choices)}")
+
+
 def validate(cfg: DictConfig) -> None:
     stage, modality = cfg.stage.name, cfg.modality.name
     allowed = list(cfg.stage.modalities)
@@ -76,6 +82,8 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "stage.module.lr", lo=0, lo_open=True)
     _number(cfg, "stage.module.steps", lo=1, integer=True)
     _number(cfg, "stage.module.corr_weight", lo=0)
+    _number(cfg, "stage.module.corr_grid", lo=2, integer=True)
+    _choice(cfg, "stage.module.motion_source", ("gen", "zero", "walk"))
     _number(cfg, f"schedule.{stage}.n_train", lo=1, integer=True)
     _number(cfg, f"schedule.{stage}.steps", lo=1, integer=True)
     _number(cfg, "data.batch_size", lo=1, integer=True)

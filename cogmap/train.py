@@ -15,6 +15,7 @@ import hydra
 import lightning as L
 import numpy as np
 import torch
+from hydra.errors import InstantiationException
 from hydra.utils import instantiate
 from lightning.pytorch.utilities.exceptions import SIGTERMException
 from omegaconf import DictConfig, OmegaConf
@@ -131,6 +132,12 @@ def report_errors(fn):
             return fn(*args, **kwargs)
         except (CogmapError, FloatingPointError) as err:
             print(f"cogmap: error: {err}", file=sys.stderr)
+            sys.exit(2)
+        except InstantiationException as err:
+            # Hydra wraps what a stage's constructor raises; a CogmapError inside is the user's
+            if not isinstance(err.__cause__, CogmapError):
+                raise
+            print(f"cogmap: error: {err.__cause__}", file=sys.stderr)
             sys.exit(2)
         except SIGTERMException:
             print("cogmap: interrupted by SIGTERM; run the same command on the same run "

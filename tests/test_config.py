@@ -70,6 +70,24 @@ def test_cli_error_is_one_line(tmp_path):
     assert not (tmp_path / "data").exists()  # refused before any work
 
 
+def test_cli_refuses_an_unknown_map_motion_source_in_one_line(tmp_path):
+    result = run_cli("experiment=smoke", "stage=map", "stage.module.motion_source=robot",
+                     f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path)
+    assert result.returncode == 2
+    assert [line for line in result.stderr.splitlines() if line.strip()] == [
+        "cogmap: error: stage.module.motion_source=robot: must be one of gen, zero, walk"]
+
+
+def test_cli_error_raised_inside_a_stage_constructor_is_one_line(tmp_path):
+    # Hydra wraps what a constructor raises; the user still gets the one line
+    result = run_cli("experiment=smoke", "stage.module.trainable=[lstm,wings]",
+                     f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path)
+    assert result.returncode == 2
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith(
+        "cogmap: error: stage.module.trainable: unknown part 'wings'")
+
+
 @pytest.mark.parametrize("arg, message", [
     ("modality=smell", "modality=smell: unknown modality; choose one of hearing, map, navigation, touch, vision"),
     ("stage=fly", "stage=fly: unknown stage; choose one of extend, map, navigate, pretrain"),

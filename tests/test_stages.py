@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -12,7 +13,7 @@ from hydra.utils import instantiate
 
 from cogmap.checkpoints import read_state_dict
 from cogmap.errors import CogmapError
-from cogmap.train import run_stage
+from cogmap.train import datamodule, run_stage
 
 STAGES = ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
 
@@ -50,10 +51,11 @@ def test_every_stage_writes_its_outputs(pipeline_dir):
         assert metrics == summary[key]
         assert np.isfinite(metrics["probe_r2"]) and metrics["probe_error"] >= 0
         assert any((d / "tb").rglob("events.out.tfevents.*"))
-    assert {"cross_modal_error", "goal_error", "motion_r2", "motion_position_r2",
+    assert {"cross_modal_error", "goal_error", "motion_r2", "motion_position_r2", "motion_gradient_r2",
             *(f"masked_mse_{s}_motion" for s in ("gen", "zero", "walk"))} <= summary["map"].keys()
     masked = [summary["map"][f"masked_mse_{s}_motion"] for s in ("gen", "zero", "walk")]
     assert all(np.isfinite(masked)) and min(masked) > 0 and len(set(masked)) == 3
+    assert 0.0 <= summary["map"]["motion_gradient_r2"] <= 1.0
     assert {"error_mean", "error_std"} <= summary["navigate"].keys()
 
 
@@ -118,6 +120,39 @@ def test_random_lstm_ablation_trains_a_fresh_lstm(pipeline_dir, make_cfg, tmp_pa
     after = weights(tmp_path / "map_rl" / "model.pt")
     assert_changed(part(before, "lstm"), part(after, "lstm"))
     assert_same(part(before, "encoders.vision"), part(after, "encoders.vision"))
+
+
+def test_map_driven_by_the_walk_leaves_gen_m_untrained(pipeline_dir, make_cfg, tmp_path):
+    """stage.module.motion_source=walk (a diagnostic): the walk's displacements drive the LSTM,
+    so Gen^m gets no gradient, while Enc/Dec^map still learn."""
+    cfg = make_cfg("stage=map", "stage.module.motion_source=walk",
+                   f"init_from={pipeline_dir / 'extend_touch' / 'model.pt'}",
+                   stage_dir=tmp_path / "map_walk")
+    run_stage(cfg)
+    before = weights(pipeline_dir / "extend_touch" / "model.pt")
+    after = weights(tmp_path / "map_walk" / "model.pt")
+    assert_same(part(before, "motion_generator"), part(after, "motion_generator"))
+    assert_changed(part(before, "encoders.map"), part(after, "encoders.map"))
+
+
+def test_map_unit_motions_and_grid_correspondence(pipeline_dir, make_cfg, tmp_path):
+    cfg = make_cfg("stage=map", "stage.module.unit_motion=true", "stage.module.corr_grid=3",
+                   f"init_from={pipeline_dir / 'extend_touch' / 'model.pt'}",
+                   stage_dir=tmp_path / "map_unit")
+    module = instantiate(cfg.stage.module, net=instantiate(cfg.model.net))
+    data = datamodule(cfg, cfg.modality.datamodule, instantiate(cfg.room), cfg.schedule.map.steps)
+    module._trainer = SimpleNamespace(datamodule=data)   # setup() reads only the data module
+    module.setup("fit")
+    assert module.corr_map.shape[0] == module.corr_vision.shape[0] == 9
+    run_stage(cfg)
+    motions = np.load(tmp_path / "map_unit" / "states.npz")["map_motions"]
+    np.testing.assert_allclose(np.linalg.norm(motions, axis=-1), 1.0, atol=1e-5)
+
+
+def test_map_stage_refuses_an_unknown_motion_source(make_cfg):
+    cfg = make_cfg("stage=map", "stage.module.motion_source=robot")
+    with pytest.raises(Exception, match="motion_source must be one of"):   # used directly too
+        instantiate(cfg.stage.module, net=instantiate(cfg.model.net))
 
 
 def test_no_corr_ablation_has_no_correspondence_loss(make_cfg):

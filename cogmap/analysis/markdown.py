@@ -116,6 +116,9 @@ def map_learning_lines(metrics: dict | None) -> str:
         "information; the walk's below none: the map states path-integrate real displacements as "
         "vision's do. Gen^m's below none while the walk's are above it: the motion channel "
         "carries something other than displacement (a shortcut around path integration).",
+        f"- The direction in which the prediction loss pushes Gen^m's motions, read linearly from "
+        f"the walk's displacement: R² {fmt(metrics.get('motion_gradient_r2'))} (near 0: no "
+        "learning signal towards the displacement at the motions Gen^m makes).",
         f"- One-step map states h = LSTM(Enc^map(x_p), 0) on a grid of places, read by a probe "
         f"fitted on the one-step vision states of the same places: mean error "
         f"{fmt(metrics['goal_error'])} units (what navigation's goals rest on).",

@@ -10,50 +10,71 @@ from sklearn.preprocessing import PolynomialFeatures
 from torch import nn
 
 from cogmap.analysis.probe import cross_probe, flat, split_probe
+from cogmap.errors import CogmapError
 from cogmap.models import sample_keep_mask
 from cogmap.stages.base import Stage
 from cogmap.stages.images import log_comparison
 from cogmap.stages.losses import prediction_loss
 from cogmap.stages.prediction import held_out_states, state_arrays
 
+MOTION_SOURCES = ("gen", "zero", "walk")
+
 
 class MapStage(Stage):
     def __init__(self, net: nn.Module, trainable: list[str], prob_mask: float, lr: float,
                  corr_weight: float = 1.0, reset_lstm: bool = False,
-                 reference_prob_mask: float = 0.99, alignment_grid: int = 20, seed: int = 0):
+                 reference_prob_mask: float = 0.99, alignment_grid: int = 20, seed: int = 0,
+                 motion_source: str = "gen", unit_motion: bool = False,
+                 corr_grid: int | None = None):
+        """motion_source, unit_motion and corr_grid are diagnostics, not the paper's method:
+        'walk' drives the LSTM with the walk's own displacements instead of Gen^m's; unit_motion
+        scales Gen^m's motions to unit length (as the robot's are); corr_grid n puts L_corr on an
+        n x n grid of places instead of the paper's 4 pairs."""
+        if motion_source not in MOTION_SOURCES:
+            raise CogmapError(f"stage.module.motion_source must be one of {MOTION_SOURCES}, "
+                              f"got '{motion_source}'")
         trainable = [*trainable, "lstm"] if reset_lstm else list(trainable)
         super().__init__(net, trainable, lr, reset=["lstm"] if reset_lstm else [], seed=seed)
         self.prob_mask = prob_mask
         self.corr_weight = corr_weight
         self.reference_prob_mask = reference_prob_mask
         self.alignment_grid = alignment_grid
+        self.motion_source = motion_source
+        self.unit_motion = unit_motion
+        self.corr_grid = corr_grid
         self.val_motions: list[tuple[np.ndarray, np.ndarray]] = []
 
     def setup(self, stage: str) -> None:
-        pairs = self.trainer.datamodule.correspondence()
+        datamodule = self.trainer.datamodule
+        pairs = (datamodule.correspondence() if self.corr_grid is None
+                 else datamodule.alignment_grid(self.corr_grid))
         self.register_buffer("corr_vision", torch.as_tensor(pairs["vision"]), persistent=False)
         self.register_buffer("corr_map", torch.as_tensor(pairs["map"]), persistent=False)
-        grid = self.trainer.datamodule.alignment_grid(self.alignment_grid)
+        grid = datamodule.alignment_grid(self.alignment_grid)
         self.grid_positions = grid["positions"]
         self.register_buffer("grid_vision", torch.as_tensor(grid["vision"]), persistent=False)
         self.register_buffer("grid_map", torch.as_tensor(grid["map"]), persistent=False)
 
-    def forward(self, batch: dict, generator: torch.Generator, motion_source: str = "gen") -> dict:
-        """motion_source: 'gen' (the method: Gen^m's motions), or for analysis 'zero' (no
-        motion) and 'walk' (the walk's own displacements) in their place."""
+    def forward(self, batch: dict, generator: torch.Generator, motion_source: str | None = None,
+                motions: torch.Tensor | None = None) -> dict:
+        """motion_source (default: the stage's): 'gen' (the method: Gen^m's motions), or for
+        analysis 'zero' (no motion) and 'walk' (the walk's own displacements) in their place.
+        `motions`, if given, replaces Gen^m's (to take gradients with respect to them)."""
         obs = batch["obs"]                                     # (B, T+1, 3, 64, 64)
         B, T = obs.shape[0], obs.shape[1] - 1
-        # One encoder call for the walk's frames and the four correspondence maps, so that
-        # batch normalisation treats them alike (separately, four nearly identical maps would be
+        # One encoder call for the walk's frames and the correspondence maps, so that batch
+        # normalisation treats them alike (separately, four nearly identical maps would be
         # normalised against each other only).
         f = self.net.encode("map", torch.cat([obs.flatten(0, 1), self.corr_map]))
         f_seq, f_corr = f[:B * (T + 1)].view(B, T + 1, -1), f[B * (T + 1):]
         # Gen^m sees every frame unmasked, f_1..f_{T+1}; its motions replace the robot's.
-        motions = self.net.motion_generator(f_seq)
+        if motions is None:
+            motions = self.generate_motions(f_seq)
         keep = sample_keep_mask(B, T, self.prob_mask, generator=generator).to(obs.device)
-        if motion_source == "gen":
+        source = motion_source or self.motion_source
+        if source == "gen":
             driving = motions
-        elif motion_source == "zero":
+        elif source == "zero":
             driving = torch.zeros_like(motions)
         else:  # "walk"
             driving = batch["motions"].to(motions.dtype)
@@ -66,6 +87,12 @@ class MapStage(Stage):
         l_corr = F.mse_loss(h_map, h_vision)
         return {"pred": pred, "h": h, "motions": motions, "keep": keep, "pred_loss": l_pred,
                 "corr_loss": l_corr, "loss": l_pred + self.corr_weight * l_corr}
+
+    def generate_motions(self, f_seq: torch.Tensor) -> torch.Tensor:
+        motions = self.net.motion_generator(f_seq)
+        if self.unit_motion:
+            motions = motions / motions.norm(dim=-1, keepdim=True).clamp_min(1e-6)
+        return motions
 
     def training_step(self, batch, batch_idx):
         out = self(batch, self.mask_generator(self.global_step))
@@ -127,6 +154,28 @@ class MapStage(Stage):
         self.train(was_training)
         return errors
 
+    def motion_gradient_r2(self, loader) -> float:
+        """R² of -dL_pred/dm_t, the direction the prediction loss pushes Gen^m's motions, read
+        linearly from the walk's displacement d_t (steps t >= 2, eval mode). Near 0: the loss
+        gives Gen^m no signal towards the displacement, so it cannot learn it; the map states
+        then do not path-integrate the way the frozen LSTM integrates motion."""
+        was_training = self.training
+        self.eval()
+        generator, pushes, displacements = self.mask_generator(0, "eval"), [], []
+        for batch in loader:
+            batch = {k: v.to(self.device) for k, v in batch.items()}
+            with torch.no_grad():
+                f = self.net.encode("map", batch["obs"].flatten(0, 1))
+                gen = self.generate_motions(f.view(*batch["obs"].shape[:2], -1))
+            motions = gen.detach().requires_grad_(True)
+            with torch.enable_grad():
+                out = self(batch, generator, motion_source="gen", motions=motions)
+                (grad,) = torch.autograd.grad(out["pred_loss"], motions)
+            pushes.append(-flat(grad[:, 1:].float().cpu().numpy()))
+            displacements.append(flat(batch["motions"][:, 1:].float().cpu().numpy()))
+        self.train(was_training)
+        return motion_r2(np.concatenate(displacements), np.concatenate(pushes))
+
     @torch.no_grad()
     def map_states(self, loader) -> dict[str, np.ndarray]:
         was_training = self.training
@@ -167,6 +216,7 @@ class MapStage(Stage):
                    "motion_r2": motion_r2(generated, flat(states["actual_motions"])),
                    "motion_position_r2": motion_position_r2(generated, flat(states["positions"])),
                    **self.masked_step_errors(datamodule.val_dataloader()),
+                   "motion_gradient_r2": self.motion_gradient_r2(datamodule.val_dataloader()),
                    "pred_loss": states["pred_loss"], "pred_mse": states["pred_loss"] / steps,
                    "corr_loss": states["corr_loss"], "probe_r2": own["r2"],
                    "probe_error": own["error"], "cross_modal_r2": cross["r2"],
