@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import torch
 
 from cogmap.analysis.claims import verdict
 from cogmap.analysis.dimensionality import best_axes, participation_ratio
@@ -136,3 +137,45 @@ def test_verdict_needs_two_thirds_of_the_evaluated_seeds():
     assert verdict([(True, ""), (False, ""), (False, "")], "yes", "no") == "no"
     assert verdict([(True, ""), (None, "")], "yes", "no") == "yes"
     assert verdict([(None, ""), (None, "")], "yes", "no") == "not run"
+
+
+class ToyLSTM(torch.nn.Module):
+    """The shared LSTM's call signature around a 2-D place x: a given feature (its first two
+    numbers the place of x_t) sets x, then x <- keep * x + m_t; h_t embeds x linearly."""
+
+    def __init__(self, keep: float):
+        super().__init__()
+        self.keep = keep
+        self.embed = torch.randn(2, HIDDEN, generator=torch.Generator().manual_seed(0))
+
+    def forward(self, features, motions, state=None):
+        x = torch.zeros(len(motions), 2) if state is None else state[0] @ torch.linalg.pinv(self.embed)
+        hs = []
+        for t in range(motions.shape[1]):
+            given = features[:, t].abs().sum(-1, keepdim=True) > 0
+            x = torch.where(given, features[:, t, :2], self.keep * x) + motions[:, t]
+            hs.append(x @ self.embed)
+        h = torch.stack(hs, 1)
+        return h, (h[:, -1], torch.zeros_like(h[:, -1]))
+
+
+@pytest.mark.parametrize("keep, low, high", [(1.0, 0.95, 1.05), (0.3, 0.0, 0.05)])
+def test_state_memory_tells_path_integration_from_forgetting(keep, low, high):
+    from cogmap.analysis.memory import state_memory
+    rng = np.random.default_rng(0)
+    B, T = 60, 24
+    angles = rng.uniform(0, 2 * np.pi, size=(B, T))
+    motions = np.stack([np.cos(angles), np.sin(angles)], -1)
+    places = rng.uniform(-9, 9, size=(B, 1, 2)) + np.concatenate(
+        [np.zeros((B, 1, 2)), np.cumsum(motions, 1)], 1)          # (B, T + 1, 2): x_1 .. x_{T+1}
+    features = torch.zeros(B, T, 64)
+    features[:, :, :2] = torch.as_tensor(places[:, :T], dtype=torch.float32)
+    memory = state_memory(ToyLSTM(keep), features, torch.as_tensor(motions, dtype=torch.float32),
+                          places[:, 1:], start=12, steps=8)
+    assert low <= memory <= high
+
+
+def test_state_memory_needs_two_walks_and_two_steps():
+    from cogmap.analysis.memory import state_memory
+    f, m = torch.zeros(1, 5, 64), torch.zeros(1, 5, 2)
+    assert state_memory(ToyLSTM(1.0), f, m, np.zeros((1, 5, 2))) is None

@@ -45,6 +45,7 @@ def test_report_lays_the_paper_beside_every_stage(report, smoke_run):
     map_metrics = json.loads((smoke_run / "map" / "metrics.json").read_text())
     assert f"as the walk's displacements: R² {map_metrics['motion_r2']:.3f}" in text
     assert f"from the walk's displacement: R² {map_metrics['motion_gradient_r2']:.3f}" in text
+    assert f"map states {map_metrics['state_memory']:.3f}, vision states" in text
 
 
 def test_figures_are_real_images_linked_from_the_report(report, smoke_run):

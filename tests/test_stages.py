@@ -56,6 +56,9 @@ def test_every_stage_writes_its_outputs(pipeline_dir):
     masked = [summary["map"][f"masked_mse_{s}_motion"] for s in ("gen", "zero", "walk")]
     assert all(np.isfinite(masked)) and min(masked) > 0 and len(set(masked)) == 3
     assert 0.0 <= summary["map"]["motion_gradient_r2"] <= 1.0
+    for key in ["pretrain", "extend_hearing", "extend_touch", "map"]:
+        assert np.isfinite(summary[key]["state_memory"])
+    assert np.isfinite(summary["map"]["vision_state_memory"])
     assert {"error_mean", "error_std"} <= summary["navigate"].keys()
 
 

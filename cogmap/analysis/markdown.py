@@ -119,6 +119,10 @@ def map_learning_lines(metrics: dict | None) -> str:
         f"- The direction in which the prediction loss pushes Gen^m's motions, read linearly from "
         f"the walk's displacement: R² {fmt(metrics.get('motion_gradient_r2'))} (near 0: no "
         "learning signal towards the displacement at the motions Gen^m makes).",
+        f"- Swap test (two walks' states exchanged, then 8 masked steps): the offset in place that "
+        f"survives, map states {fmt(metrics.get('state_memory'))}, vision states "
+        f"{fmt(metrics.get('vision_state_memory'))} (1: the state keeps its place and moves with "
+        "the motion, path integration; 0: it forgets where it was).",
         f"- One-step map states h = LSTM(Enc^map(x_p), 0) on a grid of places, read by a probe "
         f"fitted on the one-step vision states of the same places: mean error "
         f"{fmt(metrics['goal_error'])} units (what navigation's goals rest on).",

@@ -15,7 +15,7 @@ from cogmap.models import sample_keep_mask
 from cogmap.stages.base import Stage
 from cogmap.stages.images import log_comparison
 from cogmap.stages.losses import prediction_loss
-from cogmap.stages.prediction import held_out_states, state_arrays
+from cogmap.stages.prediction import held_out_states, state_arrays, walk_memory
 
 MOTION_SOURCES = ("gen", "zero", "walk")
 
@@ -176,6 +176,18 @@ class MapStage(Stage):
         self.train(was_training)
         return motion_r2(np.concatenate(displacements), np.concatenate(pushes))
 
+    def memories(self, datamodule, reference) -> dict[str, float]:
+        """The swap test on map walks driven by Gen^m's motions, and on vision walks driven by
+        the robot's: near 1, a state keeps its place over masked steps (path integration)."""
+        was_training = self.training
+        self.eval()
+        found = {"state_memory": walk_memory(self.net, "map", datamodule.val_dataloader(),
+                                             self.device, motions_from=self.generate_motions),
+                 "vision_state_memory": walk_memory(self.net, "vision", reference.val_dataloader(),
+                                                    self.device)}
+        self.train(was_training)
+        return {k: v for k, v in found.items() if v is not None}
+
     @torch.no_grad()
     def map_states(self, loader) -> dict[str, np.ndarray]:
         was_training = self.training
@@ -217,6 +229,7 @@ class MapStage(Stage):
                    "motion_position_r2": motion_position_r2(generated, flat(states["positions"])),
                    **self.masked_step_errors(datamodule.val_dataloader()),
                    "motion_gradient_r2": self.motion_gradient_r2(datamodule.val_dataloader()),
+                   **self.memories(datamodule, reference),
                    "pred_loss": states["pred_loss"], "pred_mse": states["pred_loss"] / steps,
                    "corr_loss": states["corr_loss"], "probe_r2": own["r2"],
                    "probe_error": own["error"], "cross_modal_r2": cross["r2"],

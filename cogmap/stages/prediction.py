@@ -6,6 +6,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from cogmap.analysis.memory import state_memory
 from cogmap.analysis.probe import split_probe
 from cogmap.models import sample_keep_mask
 from cogmap.stages.base import Stage
@@ -51,6 +52,24 @@ def held_out_states(net: nn.Module, modality: str, loader, prob_mask: float,
             "pred_loss": float(np.sum(losses) / len(h))}
 
 
+@torch.no_grad()
+def walk_memory(net: nn.Module, modality: str, loader, device, motions_from=None) -> float | None:
+    """The swap test (cogmap.analysis.memory) on held-out walks: does a state keep an offset
+    in place over masked steps? Features are the encoded frames x_1 .. x_T; the motions are the
+    walk's, or motions_from(features of x_1 .. x_{T+1}) (the map stage's Gen^m)."""
+    features, motions, positions = [], [], []
+    for batch in loader:
+        batch = {k: v.to(device) for k, v in batch.items()}
+        obs = batch["obs"]
+        f = net.encode(modality, obs.flatten(0, 1)).view(*obs.shape[:2], -1)
+        T = obs.shape[1] - 1
+        motions.append(batch["motions"] if motions_from is None else motions_from(f))
+        features.append(f[:, :T])
+        positions.append(batch["positions"][:, 1:].float().cpu().numpy())
+    return state_memory(net.lstm, torch.cat(features), torch.cat(motions).to(features[0].dtype),
+                        np.concatenate(positions))
+
+
 def state_arrays(modality: str, states: dict) -> dict[str, np.ndarray]:
     """What states.npz keeps of held-out states, under the modality's prefix."""
     return {f"{modality}_{k}": v for k, v in states.items()
@@ -89,4 +108,10 @@ class PredictionStage(Stage):
         steps = states["h"].shape[1]
         metrics = {"pred_loss": states["pred_loss"], "pred_mse": states["pred_loss"] / steps,
                    "probe_r2": probe["r2"], "probe_error": probe["error"]}
+        was_training = self.training
+        self.eval()
+        memory = walk_memory(self.net, self.modality, datamodule.val_dataloader(), self.device)
+        self.train(was_training)
+        if memory is not None:
+            metrics["state_memory"] = memory
         return metrics, state_arrays(self.modality, states)
