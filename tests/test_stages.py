@@ -178,7 +178,7 @@ def test_checkpoint_of_another_size_is_refused(pipeline_dir, make_cfg):
 
 
 def test_motion_r2_finds_motions_in_any_axes():
-    from cogmap.stages.map import motion_r2
+    from cogmap.stages.map_diagnostics import motion_r2
     rng = np.random.default_rng(0)
     actual = rng.normal(size=(500, 2))
     rotated = actual @ np.array([[0.0, -0.5], [0.5, 0.0]]) + 0.1   # turned, shrunk, offset
@@ -187,7 +187,7 @@ def test_motion_r2_finds_motions_in_any_axes():
 
 
 def test_motion_position_r2_tells_a_place_code_from_a_motion():
-    from cogmap.stages.map import motion_position_r2
+    from cogmap.stages.map_diagnostics import motion_position_r2
     rng = np.random.default_rng(1)
     places = rng.uniform(-9, 9, size=(800, 2))
     code = np.tanh(places / 9) ** 3                    # motions that say where, not how
