@@ -114,13 +114,17 @@ def test_modality_swap_is_one_override(make_cfg):
     assert make_cfg("stage=navigate").modality.name == "navigation"
 
 
+def train_map_variant(pipeline_dir, make_cfg, out_dir, *overrides):
+    """A smoke map stage from the smoke pipeline's touch weights -> (weights before, after)."""
+    run_stage(make_cfg("stage=map", *overrides,
+                       f"init_from={pipeline_dir / 'extend_touch' / 'model.pt'}",
+                       stage_dir=out_dir))
+    return weights(pipeline_dir / "extend_touch" / "model.pt"), weights(out_dir / "model.pt")
+
+
 def test_random_lstm_ablation_trains_a_fresh_lstm(pipeline_dir, make_cfg, tmp_path):
-    cfg = make_cfg("stage=map", "ablation=random_lstm",
-                   f"init_from={pipeline_dir / 'extend_touch' / 'model.pt'}",
-                   stage_dir=tmp_path / "map_rl")
-    run_stage(cfg)
-    before = weights(pipeline_dir / "extend_touch" / "model.pt")
-    after = weights(tmp_path / "map_rl" / "model.pt")
+    before, after = train_map_variant(pipeline_dir, make_cfg, tmp_path / "map_rl",
+                                      "ablation=random_lstm")
     assert_changed(part(before, "lstm"), part(after, "lstm"))
     assert_same(part(before, "encoders.vision"), part(after, "encoders.vision"))
 
@@ -128,26 +132,21 @@ def test_random_lstm_ablation_trains_a_fresh_lstm(pipeline_dir, make_cfg, tmp_pa
 def test_map_driven_by_the_walk_leaves_gen_m_untrained(pipeline_dir, make_cfg, tmp_path):
     """stage.module.motion_source=walk (a diagnostic): the walk's displacements drive the LSTM,
     so Gen^m gets no gradient, while Enc/Dec^map still learn."""
-    cfg = make_cfg("stage=map", "stage.module.motion_source=walk",
-                   f"init_from={pipeline_dir / 'extend_touch' / 'model.pt'}",
-                   stage_dir=tmp_path / "map_walk")
-    run_stage(cfg)
-    before = weights(pipeline_dir / "extend_touch" / "model.pt")
-    after = weights(tmp_path / "map_walk" / "model.pt")
+    before, after = train_map_variant(pipeline_dir, make_cfg, tmp_path / "map_walk",
+                                      "stage.module.motion_source=walk")
     assert_same(part(before, "motion_generator"), part(after, "motion_generator"))
     assert_changed(part(before, "encoders.map"), part(after, "encoders.map"))
 
 
 def test_map_unit_motions_and_grid_correspondence(pipeline_dir, make_cfg, tmp_path):
-    cfg = make_cfg("stage=map", "stage.module.unit_motion=true", "stage.module.corr_grid=3",
-                   f"init_from={pipeline_dir / 'extend_touch' / 'model.pt'}",
-                   stage_dir=tmp_path / "map_unit")
+    overrides = ["stage.module.unit_motion=true", "stage.module.corr_grid=3"]
+    cfg = make_cfg("stage=map", *overrides)
     module = instantiate(cfg.stage.module, net=instantiate(cfg.model.net))
     data = datamodule(cfg, cfg.modality.datamodule, instantiate(cfg.room), cfg.schedule.map.steps)
     module._trainer = SimpleNamespace(datamodule=data)   # setup() reads only the data module
     module.setup("fit")
     assert module.corr_map.shape[0] == module.corr_vision.shape[0] == 9
-    run_stage(cfg)
+    train_map_variant(pipeline_dir, make_cfg, tmp_path / "map_unit", *overrides)
     motions = np.load(tmp_path / "map_unit" / "states.npz")["map_motions"]
     np.testing.assert_allclose(np.linalg.norm(motions, axis=-1), 1.0, atol=1e-5)
 

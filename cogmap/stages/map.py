@@ -55,10 +55,11 @@ class MapStage(MapDiagnostics, Stage):
         self.register_buffer("grid_map", torch.as_tensor(grid["map"]), persistent=False)
 
     def forward(self, batch: dict, generator: torch.Generator, motion_source: str | None = None,
-                motions: torch.Tensor | None = None) -> dict:
+                motions_leaf: bool = False) -> dict:
         """motion_source (default: the stage's): 'gen' (the method: Gen^m's motions), or for
         analysis 'zero' (no motion) and 'walk' (the walk's own displacements) in their place.
-        `motions`, if given, replaces Gen^m's (to take gradients with respect to them)."""
+        motions_leaf: Gen^m's motions are cut from Gen^m and returned as a leaf that requires
+        grad, to take the loss's gradient with respect to them."""
         obs = batch["obs"]                                     # (B, T+1, 3, 64, 64)
         B, T = obs.shape[0], obs.shape[1] - 1
         # One encoder call for the walk's frames and the correspondence maps, so that batch
@@ -67,8 +68,9 @@ class MapStage(MapDiagnostics, Stage):
         f = self.net.encode("map", torch.cat([obs.flatten(0, 1), self.corr_map]))
         f_seq, f_corr = f[:B * (T + 1)].view(B, T + 1, -1), f[B * (T + 1):]
         # Gen^m sees every frame unmasked, f_1..f_{T+1}; its motions replace the robot's.
-        if motions is None:
-            motions = self.generate_motions(f_seq)
+        motions = self.generate_motions(f_seq)
+        if motions_leaf:
+            motions = motions.detach().requires_grad_(True)
         keep = sample_keep_mask(B, T, self.prob_mask, generator=generator).to(obs.device)
         source = motion_source or self.motion_source
         if source == "gen":

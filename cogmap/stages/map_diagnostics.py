@@ -55,13 +55,9 @@ class MapDiagnostics:
         generator, pushes, displacements = self.mask_generator(0, "eval"), [], []
         for batch in loader:
             batch = {k: v.to(self.device) for k, v in batch.items()}
-            with torch.no_grad():
-                f = self.net.encode("map", batch["obs"].flatten(0, 1))
-                gen = self.generate_motions(f.view(*batch["obs"].shape[:2], -1))
-            motions = gen.detach().requires_grad_(True)
             with torch.enable_grad():
-                out = self(batch, generator, motion_source="gen", motions=motions)
-                (grad,) = torch.autograd.grad(out["pred_loss"], motions)
+                out = self(batch, generator, motion_source="gen", motions_leaf=True)
+                (grad,) = torch.autograd.grad(out["pred_loss"], out["motions"])
             pushes.append(-flat(grad[:, 1:].float().cpu().numpy()))
             displacements.append(flat(batch["motions"][:, 1:].float().cpu().numpy()))
         self.train(was_training)
