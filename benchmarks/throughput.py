@@ -29,9 +29,11 @@ Peak memory is the resident-set high-water mark of each stage alone (reset betwe
 through /proc/self/clear_refs on Linux; elsewhere it is the process's peak so far), the process
 itself (torch, Lightning, Hydra: ~0.45 GB) included; the naive reference has its own.
 
-Output (stdout): one JSON object per stage on its own line, then a readable table. The
-speed-up of the pretrain stage over the naive reference is `frames_per_s / naive_frames_per_s`
-(also in the table). Other processes on the machine slow every figure: compare figures of one
+Output (stdout): one JSON object per stage on its own line (with `matmul_gflops`, the machine's
+speed at the start: benchmarks/machine.py), then a readable table. The
+speed-up of the pretrain stage over the naive reference, `speedup_vs_naive`, is the ratio of the
+two step times measured round-robin (fast, naive, fast, ...) in that run, not of `frames_per_s`
+(timed on its own before) to `naive_frames_per_s`. Other processes on the machine slow every figure: compare figures of one
 run, and see benchmarks/README.md for figures measured alone.
 """
 from __future__ import annotations
@@ -56,6 +58,7 @@ sys.path.insert(0, str(REPO))
 
 from cogmap.models import ConvDecoder, ConvEncoder  # noqa: E402
 from cogmap.models.runtime import configure_runtime, release_memory  # noqa: E402
+from machine import matmul_gflops  # noqa: E402  (benchmarks/machine.py, beside this script)
 
 # key: (stage, modality) as cogmap-pipeline runs them
 STAGES = {
@@ -218,20 +221,26 @@ def measure_stage(key: str, args, overrides: list[str]) -> dict:
         reset_peak_rss()
         result.update(naive_reference(module, batch, frames, args))
         result["naive_peak_rss_mb"] = round(peak_rss_mb(), 1)
+        module.train()
     result["threads"] = torch.get_num_threads()
     return result
 
 
 def naive_reference(module, batch: dict, frames: int, args) -> dict:
-    """Time the naive pretrain step on the same module (then restore it), and compare losses."""
+    """Time the naive pretrain step against the fast one, round-robin (so that load from other
+    processes slows both alike and the ratio stays honest on a shared machine), each on its own
+    copy of the module; then compare their losses for the same weights."""
     import copy
 
+    fast = copy.deepcopy(module)
     naive = copy.deepcopy(module)
     set_conv_flags(naive.net, **{k: not v for k, v in CONV_FLAGS.items()})
     with quiet():
-        times = time_steps(make_step(naive, batch, naive_loss), max(1, args.warmup // 2),
-                           max(3, args.repeats // 2))
-    naive_s = statistics.median(times)
+        medians = interleaved({"fast": make_step(fast, batch), "naive":
+                               make_step(naive, batch, naive_loss)},
+                              max(1, args.warmup // 2), max(3, args.repeats // 2))
+    naive_s, fast_s = medians["naive"], medians["fast"]
+    del fast
     # Same weights, same batch, same mask, eval mode: the two losses must agree.
     module.eval()
     naive.load_state_dict(module.state_dict())
@@ -241,6 +250,8 @@ def naive_reference(module, batch: dict, frames: int, args) -> dict:
         loss_naive = float(naive_loss(naive, batch))
     module.train()
     return {"naive_frames_per_s": round(frames / naive_s, 1), "naive_step_s": round(naive_s, 4),
+            "fast_step_s_beside_naive": round(fast_s, 4),
+            "speedup_vs_naive": round(naive_s / fast_s, 2),
             "eval_loss": loss_fast, "naive_eval_loss": loss_naive,
             "loss_rel_diff": abs(loss_fast - loss_naive) / max(abs(loss_naive), 1e-12)}
 
@@ -379,7 +390,9 @@ def main(argv=None) -> list[dict]:
     unknown = [k for k in keys if k not in STAGES]
     if unknown:
         raise SystemExit(f"unknown stage(s) {unknown}; choose from {list(STAGES)}")
-    print(f"# torch {torch.__version__}, {runtime}, cpus {os.cpu_count()}", file=sys.stderr)
+    yardstick = matmul_gflops()
+    print(f"# torch {torch.__version__}, {runtime}, cpus {os.cpu_count()}, "
+          f"matmul {yardstick} GFLOP/s (benchmarks/machine.py)", file=sys.stderr)
     t0 = time.perf_counter()
     rows = []
     for key in keys:
@@ -390,6 +403,7 @@ def main(argv=None) -> list[dict]:
         else:
             new = [measure_stage(key, args, args.override)]
         for row in new:
+            row["matmul_gflops"] = yardstick
             print(json.dumps(row), flush=True)
         rows += new
     if args.levers or args.compile:
@@ -398,9 +412,6 @@ def main(argv=None) -> list[dict]:
     else:
         columns = ["stage", "frames_per_s", "step_s", "epoch_s", "peak_rss_mb"]
         if any("naive_frames_per_s" in r for r in rows):
-            for r in rows:
-                if "naive_frames_per_s" in r:
-                    r["speedup_vs_naive"] = round(r["frames_per_s"] / r["naive_frames_per_s"], 2)
             columns += ["naive_frames_per_s", "speedup_vs_naive"]
     print(table(rows, columns))
     print(f"# {time.perf_counter() - t0:.1f} s", file=sys.stderr)

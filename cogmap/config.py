@@ -84,8 +84,8 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "stage.module.corr_weight", lo=0)
     _number(cfg, "stage.module.corr_grid", lo=2, integer=True)
     _choice(cfg, "stage.module.motion_source", ("gen", "zero", "walk"))
-    _number(cfg, f"schedule.{stage}.n_train", lo=1, integer=True)
-    _number(cfg, f"schedule.{stage}.steps", lo=1, integer=True)
+    _number(cfg, f"schedule.{cfg.stage.schedule_key}.n_train", lo=1, integer=True)
+    _number(cfg, f"schedule.{cfg.stage.schedule_key}.steps", lo=1, integer=True)
     _number(cfg, "data.batch_size", lo=1, integer=True)
     _number(cfg, "data.n_train", lo=1, integer=True)
     _number(cfg, "data.n_val", lo=2, integer=True)   # the probes need two halves

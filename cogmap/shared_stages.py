@@ -29,7 +29,7 @@ KEYED = ("seed", "threads", "room", "model", "modality", "stage", "data", "train
 def stage_key(cfg: DictConfig) -> str:
     spec = {k: OmegaConf.to_container(cfg[k], resolve=True) if isinstance(cfg[k], DictConfig)
             else cfg[k] for k in KEYED}
-    spec["schedule"] = OmegaConf.to_container(cfg.schedule[cfg.stage.name], resolve=True)
+    spec["schedule"] = OmegaConf.to_container(cfg.schedule[cfg.stage.schedule_key], resolve=True)
     if cfg.init_from:
         spec["init_from_sha256"] = hashlib.sha256(Path(cfg.init_from).read_bytes()).hexdigest()
     return f"{cfg.stage.name}-{cache_key(spec)}"

@@ -57,7 +57,7 @@ def run_stage(cfg: DictConfig) -> dict:
     L.seed_everything(cfg.seed, workers=True, verbose=False)
 
     room = instantiate(cfg.room)
-    data = datamodule(cfg, cfg.modality.datamodule, room, cfg.schedule[name].steps)
+    data = datamodule(cfg, cfg.modality.datamodule, room, cfg.schedule[cfg.stage.schedule_key].steps)
     net = instantiate(cfg.model.net)
     if cfg.init_from:
         load_into(net, cfg.init_from, cfg.stage.requires)

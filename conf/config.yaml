@@ -28,11 +28,13 @@ threads: null
 # experiment=ablations shares the pretrain and extend stages across the three ablations of a seed.
 share_stages_dir: null
 
-# Per stage: epochs, training sequences, their length and Adam's learning rate. The paper's
-# schedule (Sections 3.3, 4.3, 5.2: lr 0.001 throughout); experiments override it.
+# Per pipeline stage (the keys of summary.json): epochs, training sequences, their length and
+# Adam's learning rate. The paper's schedule (Sections 3.3, 4.3, 5.2: lr 0.001 throughout);
+# experiments override it. A stage config names its entry (stage.schedule_key).
 schedule:
   pretrain: {epochs: 100, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.001}
-  extend: {epochs: 300, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.001}
+  extend_hearing: {epochs: 300, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.001}
+  extend_touch: {epochs: 300, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.001}
   map: {epochs: 100, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.001}
   navigate: {epochs: 100, n_train: "${data.n_nav_train}", steps: "${data.steps}", lr: 0.001}
 

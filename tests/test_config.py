@@ -23,7 +23,7 @@ def test_room_config_is_the_paper_room(make_cfg):
 def test_paper_schedule_and_sizes(make_cfg):
     cfg = make_cfg("experiment=paper")
     assert {k: v.epochs for k, v in cfg.schedule.items()} == {
-        "pretrain": 100, "extend": 300, "map": 100, "navigate": 100}
+        "pretrain": 100, "extend_hearing": 300, "extend_touch": 300, "map": 100, "navigate": 100}
     assert (cfg.data.n_train, cfg.data.n_val, cfg.data.steps, cfg.data.batch_size) == (1000, 100, 100, 10)
     assert (cfg.data.n_nav_train, cfg.data.n_nav_val) == (1000, 100)
     assert cfg.model.hidden_size == 128 and cfg.model.feature_size == 64
@@ -31,6 +31,17 @@ def test_paper_schedule_and_sizes(make_cfg):
     assert make_cfg("experiment=paper", "stage=map").stage.module.prob_mask == 0.8
     nav = make_cfg("experiment=paper", "stage=navigate").stage
     assert nav.module.steps == 30 and nav.epochs == 100 and nav.module.lr == 0.001
+
+
+def test_extend_takes_its_modalitys_schedule(make_cfg):
+    """Hearing and touch are separate pipeline stages with their own schedules (quick: hearing
+    is learnt in a few epochs, touch needs ~100); an override of one leaves the other alone."""
+    hearing = make_cfg("experiment=quick", "stage=extend", "modality=hearing")
+    touch = make_cfg("experiment=quick", "stage=extend", "modality=touch",
+                     "schedule.extend_touch.lr=0.01")
+    assert (hearing.stage.epochs, hearing.stage.module.lr) == (10, 0.003)
+    assert (touch.stage.epochs, touch.stage.module.lr) == (100, 0.01)
+    assert touch.modality.datamodule.n_train == touch.schedule.extend_touch.n_train == 1000
 
 
 @pytest.mark.parametrize("overrides, message", [

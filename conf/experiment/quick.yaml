@@ -5,7 +5,9 @@
 schedule:
   pretrain: {epochs: 5}
   # lr 0.003 (paper: 0.001) for the new encoders and decoders: touch probe error 2.83 -> 1.55 in
-  # 100 epochs (150 epochs at 0.003: 1.55 again; hearing 0.76 -> 0.79). Measured: README.
-  extend: {epochs: 100, lr: 0.003}
+  # 100 epochs (150 epochs at 0.003: 1.55 again). Hearing is learnt in a few epochs (probe 0.85
+  # after 1, 0.64 after 10, no better after 100), touch needs about 90. Measured: README.
+  extend_hearing: {epochs: 10, lr: 0.003}
+  extend_touch: {epochs: 100, lr: 0.003}
   map: {epochs: 10, steps: 25}
   navigate: {epochs: 20}

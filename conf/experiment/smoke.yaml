@@ -2,7 +2,8 @@
 # Seconds per stage, for tests: tiny data, one epoch.
 schedule:
   pretrain: {epochs: 1}
-  extend: {epochs: 1}
+  extend_hearing: {epochs: 1}
+  extend_touch: {epochs: 1}
   map: {epochs: 1}
   navigate: {epochs: 1}
 data:

@@ -2,5 +2,5 @@
 name: hearing
 datamodule:
   _target_: cogmap.data.HearingDataModule
-  n_train: ${schedule.${stage.name}.n_train}
+  n_train: ${schedule.${stage.schedule_key}.n_train}
   n_val: ${data.n_val}

@@ -2,5 +2,5 @@
 name: touch
 datamodule:
   _target_: cogmap.data.TouchDataModule
-  n_train: ${schedule.${stage.name}.n_train}
+  n_train: ${schedule.${stage.schedule_key}.n_train}
   n_val: ${data.n_val}

@@ -2,5 +2,5 @@
 name: vision
 datamodule:
   _target_: cogmap.data.VisionDataModule
-  n_train: ${schedule.${stage.name}.n_train}
+  n_train: ${schedule.${stage.schedule_key}.n_train}
   n_val: ${data.n_val}

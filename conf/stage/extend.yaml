@@ -6,10 +6,11 @@ stage:
   name: extend
   modalities: [hearing, touch]
   requires: pretrain
-  epochs: ${schedule.extend.epochs}
+  schedule_key: extend_${modality.name}   # hearing and touch each have their own schedule
+  epochs: ${schedule.${stage.schedule_key}.epochs}
   module:
     _target_: cogmap.stages.PredictionStage
     modality: ${modality.name}
     trainable: ["encoders.${modality.name}", "decoders.${modality.name}"]
     prob_mask: 0.99
-    lr: ${schedule.extend.lr}
+    lr: ${schedule.${stage.schedule_key}.lr}

@@ -6,12 +6,13 @@ stage:
   name: map
   modalities: [map]
   requires: pretrain
-  epochs: ${schedule.map.epochs}
+  schedule_key: map
+  epochs: ${schedule.${stage.schedule_key}.epochs}
   module:
     _target_: cogmap.stages.MapStage
     trainable: [encoders.map, decoders.map, motion_generator]
     prob_mask: 0.8                  # Section 4.3
-    lr: ${schedule.map.lr}
+    lr: ${schedule.${stage.schedule_key}.lr}
     corr_weight: ${ablation.corr_weight}
     reset_lstm: ${ablation.reset_lstm}
     reference_prob_mask: 0.99       # vision states for the cross-modal probe, masked as in pretraining

@@ -6,9 +6,10 @@ stage:
   name: navigate
   modalities: [navigation]
   requires: map
-  epochs: ${schedule.navigate.epochs}
+  schedule_key: navigate
+  epochs: ${schedule.${stage.schedule_key}.epochs}
   module:
     _target_: cogmap.stages.NavigateStage
     trainable: [navigator]
     steps: 30                       # T_nav (Section 5.2)
-    lr: ${schedule.navigate.lr}
+    lr: ${schedule.${stage.schedule_key}.lr}

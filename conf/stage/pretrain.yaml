@@ -2,10 +2,11 @@
 name: pretrain
 modalities: [vision]          # modalities this stage can take
 requires: null                # the stage whose weights it starts from (init_from)
-epochs: ${schedule.pretrain.epochs}
+schedule_key: pretrain        # its entry in `schedule` (epochs, n_train, steps, lr)
+epochs: ${schedule.${stage.schedule_key}.epochs}
 module:
   _target_: cogmap.stages.PredictionStage
   modality: ${modality.name}
   trainable: [lstm, "encoders.${modality.name}", "decoders.${modality.name}"]
   prob_mask: 0.99             # Section 3.3
-  lr: ${schedule.pretrain.lr}
+  lr: ${schedule.${stage.schedule_key}.lr}
