@@ -17,7 +17,7 @@ generation is timed too). Rows:
 - report: the reproduction report the pipeline ends with (report.md, figures, analysis.json);
 - exit: the rest (interpreter exit);
 - total: the subprocess's wall time, with the subprocess's peak resident memory and the
-  machine's speed measured just before (`matmul_gflops`, benchmarks/machine.py).
+  machine's speed measured just before (`matmul_gflops`, `lstm_step_ms`: benchmarks/machine.py).
 
 Output: one JSON object per stage on its own line, then one for the total, then a table.
 Others' processes on the machine slow every figure: say so when reporting one.
@@ -38,7 +38,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / "benchmarks"))
 
-from machine import matmul_gflops  # noqa: E402
+from machine import yardsticks  # noqa: E402
 STAGES = ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
 
 
@@ -100,8 +100,8 @@ def main(argv=None) -> list[dict]:
     run_dir = tmp / "run"
     args.data_dir = str(tmp / "data") if args.fresh_data else None
     cmd = pipeline_command(run_dir, args)
-    yardstick = matmul_gflops(args.threads)
-    print("# " + " ".join(cmd) + f"  (matmul {yardstick} GFLOP/s)", file=sys.stderr)
+    yardstick = yardsticks(args.threads)
+    print("# " + " ".join(cmd) + f"  (machine: {yardstick})", file=sys.stderr)
     log = open(args.log, "w") if args.log else subprocess.DEVNULL
     started = time.time()
     t0 = time.perf_counter()
@@ -118,7 +118,7 @@ def main(argv=None) -> list[dict]:
             print(json.dumps({**row, "experiment": args.experiment}), flush=True)
         summary = {"stage": "total", "wall_s": round(total, 1), "experiment": args.experiment,
                    "peak_rss_mb": round(peak, 1), "returncode": proc.returncode,
-                   "stages_done": done, "matmul_gflops": yardstick}
+                   "stages_done": done, **yardstick}
         print(json.dumps(summary), flush=True)
         print(table(rows + [summary]))
         if proc.returncode:

@@ -29,8 +29,8 @@ Peak memory is the resident-set high-water mark of each stage alone (reset betwe
 through /proc/self/clear_refs on Linux; elsewhere it is the process's peak so far), the process
 itself (torch, Lightning, Hydra: ~0.45 GB) included; the naive reference has its own.
 
-Output (stdout): one JSON object per stage on its own line (with `matmul_gflops`, the machine's
-speed at the start: benchmarks/machine.py), then a readable table. The
+Output (stdout): one JSON object per stage on its own line (with `matmul_gflops` and `lstm_step_ms`,
+the machine's speed at the start: benchmarks/machine.py), then a readable table. The
 speed-up of the pretrain stage over the naive reference, `speedup_vs_naive`, is the ratio of the
 two step times measured round-robin (fast, naive, fast, ...) in that run, not of `frames_per_s`
 (timed on its own before) to `naive_frames_per_s`. Other processes on the machine slow every figure: compare figures of one
@@ -58,7 +58,7 @@ sys.path.insert(0, str(REPO))
 
 from cogmap.models import ConvDecoder, ConvEncoder  # noqa: E402
 from cogmap.models.runtime import configure_runtime, release_memory  # noqa: E402
-from machine import matmul_gflops  # noqa: E402  (benchmarks/machine.py, beside this script)
+from machine import yardsticks  # noqa: E402  (benchmarks/machine.py, beside this script)
 
 # key: (stage, modality) as cogmap-pipeline runs them
 STAGES = {
@@ -390,9 +390,9 @@ def main(argv=None) -> list[dict]:
     unknown = [k for k in keys if k not in STAGES]
     if unknown:
         raise SystemExit(f"unknown stage(s) {unknown}; choose from {list(STAGES)}")
-    yardstick = matmul_gflops()
+    yardstick = yardsticks()
     print(f"# torch {torch.__version__}, {runtime}, cpus {os.cpu_count()}, "
-          f"matmul {yardstick} GFLOP/s (benchmarks/machine.py)", file=sys.stderr)
+          f"machine {yardstick} (benchmarks/machine.py)", file=sys.stderr)
     t0 = time.perf_counter()
     rows = []
     for key in keys:
@@ -403,7 +403,7 @@ def main(argv=None) -> list[dict]:
         else:
             new = [measure_stage(key, args, args.override)]
         for row in new:
-            row["matmul_gflops"] = yardstick
+            row.update(yardstick)
             print(json.dumps(row), flush=True)
         rows += new
     if args.levers or args.compile:
