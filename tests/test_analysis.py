@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import torch
 
+from cogmap.analysis.alignment import sheet_alignment
 from cogmap.analysis.claims import verdict
 from cogmap.analysis.dimensionality import best_axes, participation_ratio
 from cogmap.analysis.ica import fit_ica
@@ -46,6 +47,25 @@ def test_cross_probe_reads_a_shared_map_and_not_a_mirrored_one(walk):
     assert cross_probe(states, walk, embed(walk), walk)["error"] < 0.1  # same embedding
     mirrored = embed(walk * np.array([-1.0, 1.0]))                     # x flipped
     assert cross_probe(states, walk, mirrored, walk)["error"] > 5
+
+
+def test_sheet_alignment_tells_a_distorted_sheet_from_one_beside_vision_and_from_none(walk):
+    vision = embed(walk)
+    other = np.random.default_rng(4).uniform(-10, 10, size=walk.shape)   # other walks
+    same = sheet_alignment(vision, walk, embed(other), other)
+    assert same["vision_readout_affine_r2"] > 0.99 and same["off_sheet_ratio"] < 1.5
+    # shrunk and shifted along vision's own sheet: the vision probe misreads it, an affine
+    # refit undoes it, and the states stay on the sheet
+    shrunk = sheet_alignment(vision, walk, embed(0.7 * other + 1.0), other)
+    assert shrunk["vision_readout_affine_r2"] > 0.99 and shrunk["off_sheet_ratio"] < 1.5
+    # a parallel sheet beside vision's: place still read (the offset is a constant), far off
+    offset = 3.0 * np.random.default_rng(5).normal(size=HIDDEN)
+    beside = sheet_alignment(vision, walk, embed(other) + offset, other)
+    assert beside["vision_readout_affine_r2"] > 0.99 and beside["off_sheet_ratio"] > 5
+    # states that do not follow place: nothing for the vision probe to read
+    scrambled = sheet_alignment(vision, walk, embed(other), np.random.default_rng(6).permutation(
+        other.reshape(-1, 2)).reshape(other.shape))
+    assert scrambled["vision_readout_affine_r2"] < 0.05
 
 
 def test_participation_ratio_of_a_flat_sheet_is_two(walk):

@@ -59,6 +59,9 @@ def test_every_stage_writes_its_outputs(pipeline_dir):
     for key in ["pretrain", "extend_hearing", "extend_touch", "map"]:
         assert np.isfinite(summary[key]["state_memory"])
     assert np.isfinite(summary["map"]["vision_state_memory"])
+    assert summary["map"]["off_sheet_ratio"] > 0
+    assert np.isfinite([summary["map"][k] for k in ("vision_readout_affine_r2",
+                                                     "vision_readout_affine_error")]).all()
     assert {"error_mean", "error_std"} <= summary["navigate"].keys()
 
 

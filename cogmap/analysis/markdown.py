@@ -126,6 +126,12 @@ def map_learning_lines(metrics: dict | None) -> str:
         f"- One-step map states h = LSTM(Enc^map(x_p), 0) on a grid of places, read by a probe "
         f"fitted on the one-step vision states of the same places: mean error "
         f"{fmt(metrics['goal_error'])} units (what navigation's goals rest on).",
+        f"- The vision probe's read-out of the map states, refitted affinely to the true "
+        f"positions: R² {fmt(metrics.get('vision_readout_affine_r2'))}, error "
+        f"{fmt(metrics.get('vision_readout_affine_error'))} units (near 1: the map states hold "
+        "place where vision's do, only distorted; near 0: the vision probe sees no place in "
+        f"them). Distance to the nearest vision state: {fmt(metrics.get('off_sheet_ratio'))} x "
+        "the vision states' own spacing (1: on vision's sheet; much more: beside it).",
     ])
 
 

@@ -7,6 +7,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from cogmap.analysis.alignment import sheet_alignment
 from cogmap.analysis.probe import cross_probe, flat, split_probe
 from cogmap.errors import CogmapError
 from cogmap.models import sample_keep_mask
@@ -170,5 +171,7 @@ class MapStage(MapDiagnostics, Stage):
                    "corr_loss": states["corr_loss"], "probe_r2": own["r2"],
                    "probe_error": own["error"], "cross_modal_r2": cross["r2"],
                    "cross_modal_error": cross["error"],
+                   **sheet_alignment(vision["h"], vision["positions"], states["h"],
+                                     states["positions"]),
                    "vision_probe_error": split_probe(vision["h"], vision["positions"])["error"]}
         return metrics, {**state_arrays("map", states), **state_arrays("vision", vision)}
