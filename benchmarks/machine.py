@@ -14,47 +14,50 @@ figure measured at another yardstick is not comparable; a ratio measured in the 
 """
 from __future__ import annotations
 
+import contextlib
 import statistics
 import time
 
 import torch
 
 
-def matmul_gflops(threads: int | None = None, size: int = 2048, repeats: int = 8) -> float:
-    """Best-of-`repeats` GFLOP/s of a size x size float32 matrix product on `threads` threads
-    (default: torch's current setting), restored afterwards."""
+@contextlib.contextmanager
+def torch_threads(threads: int | None):
+    """Run the block on `threads` threads (None: torch's current setting), restored after."""
     before = torch.get_num_threads()
     if threads:
         torch.set_num_threads(threads)
     try:
-        a, b = torch.randn(size, size), torch.randn(size, size)
-        a @ b  # warm-up: thread pool, caches
-        best = float("inf")
-        for _ in range(repeats):
-            t = time.perf_counter()
-            a @ b
-            best = min(best, time.perf_counter() - t)
+        yield
     finally:
         torch.set_num_threads(before)
+
+
+def step_times(step, warmup: int, repeats: int) -> list[float]:
+    for _ in range(warmup):
+        step()
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        step()
+        times.append(time.perf_counter() - t)
+    return times
+
+
+def matmul_gflops(threads: int | None = None, size: int = 2048, repeats: int = 8) -> float:
+    """Best-of-`repeats` GFLOP/s of a size x size float32 matrix product."""
+    a, b = torch.randn(size, size), torch.randn(size, size)
+    with torch_threads(threads):
+        best = min(step_times(lambda: a @ b, 1, repeats))
     return round(2 * size ** 3 / best / 1e9, 1)
 
 
 def lstm_step_ms(threads: int | None = None, repeats: int = 20) -> float:
     """Median milliseconds of one forward + backward of an nn.LSTM(66, 128) over (10, 100, 66)."""
-    before = torch.get_num_threads()
-    if threads:
-        torch.set_num_threads(threads)
-    try:
-        lstm = torch.nn.LSTM(66, 128, batch_first=True)
-        x = torch.randn(10, 100, 66, requires_grad=True)
-        times = []
-        for i in range(repeats + 3):  # 3 warm-up steps
-            t = time.perf_counter()
-            lstm(x)[0].square().mean().backward()
-            if i >= 3:
-                times.append(time.perf_counter() - t)
-    finally:
-        torch.set_num_threads(before)
+    lstm = torch.nn.LSTM(66, 128, batch_first=True)
+    x = torch.randn(10, 100, 66, requires_grad=True)
+    with torch_threads(threads):
+        times = step_times(lambda: lstm(x)[0].square().mean().backward(), 3, repeats)
     return round(1e3 * statistics.median(times), 2)
 
 

@@ -29,12 +29,13 @@ Peak memory is the resident-set high-water mark of each stage alone (reset betwe
 through /proc/self/clear_refs on Linux; elsewhere it is the process's peak so far), the process
 itself (torch, Lightning, Hydra: ~0.45 GB) included; the naive reference has its own.
 
-Output (stdout): one JSON object per stage on its own line (with `matmul_gflops` and `lstm_step_ms`,
-the machine's speed at the start: benchmarks/machine.py), then a readable table. The
-speed-up of the pretrain stage over the naive reference, `speedup_vs_naive`, is the ratio of the
-two step times measured round-robin (fast, naive, fast, ...) in that run, not of `frames_per_s`
-(timed on its own before) to `naive_frames_per_s`. Other processes on the machine slow every figure: compare figures of one
-run, and see benchmarks/README.md for figures measured alone.
+Output (stdout): one JSON object per stage on its own line (with `matmul_gflops` and
+`lstm_step_ms`, the machine's speed at the start: benchmarks/machine.py), then a readable table.
+The speed-up of the pretrain stage over the naive reference, `speedup_vs_naive`, is the ratio of
+the two step times measured round-robin (fast, naive, fast, ...) in that run, not of
+`frames_per_s` (timed on its own before) to `naive_frames_per_s`. Other processes on the machine
+slow every figure: compare figures of one run, and see benchmarks/README.md for figures measured
+alone.
 """
 from __future__ import annotations
 
@@ -58,7 +59,7 @@ sys.path.insert(0, str(REPO))
 
 from cogmap.models import ConvDecoder, ConvEncoder  # noqa: E402
 from cogmap.models.runtime import configure_runtime, release_memory  # noqa: E402
-from machine import yardsticks  # noqa: E402  (benchmarks/machine.py, beside this script)
+from machine import step_times, yardsticks  # noqa: E402  (benchmarks/machine.py, beside this script)
 
 # key: (stage, modality) as cogmap-pipeline runs them
 STAGES = {
@@ -186,17 +187,6 @@ def make_step(module, batch: dict, loss_fn=fast_loss):
     return step
 
 
-def time_steps(step, warmup: int, repeats: int) -> list[float]:
-    for _ in range(warmup):
-        step()
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        step()
-        times.append(time.perf_counter() - t)
-    return times
-
-
 @contextlib.contextmanager
 def quiet():
     """Lightning warns that self.log has no trainer: the benchmark calls training_step bare."""
@@ -210,7 +200,7 @@ def measure_stage(key: str, args, overrides: list[str]) -> dict:
     module, batch, frames = build_stage(key, args, overrides)
     module.train()
     with quiet():
-        times = time_steps(make_step(module, batch), args.warmup, args.repeats)
+        times = step_times(make_step(module, batch), args.warmup, args.repeats)
     step_s = statistics.median(times)
     result = {"stage": key, "frames_per_s": round(frames / step_s, 1),
               "step_s": round(step_s, 4), "frames_per_step": frames,
@@ -221,7 +211,6 @@ def measure_stage(key: str, args, overrides: list[str]) -> dict:
         reset_peak_rss()
         result.update(naive_reference(module, batch, frames, args))
         result["naive_peak_rss_mb"] = round(peak_rss_mb(), 1)
-        module.train()
     result["threads"] = torch.get_num_threads()
     return result
 
