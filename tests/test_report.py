@@ -47,6 +47,8 @@ def test_report_lays_the_paper_beside_every_stage(report, smoke_run):
     assert f"from the walk's displacement: R² {map_metrics['motion_gradient_r2']:.3f}" in text
     assert f"map states {map_metrics['state_memory']:.3f}, vision states" in text
     assert f"positions: R² {map_metrics['vision_readout_affine_r2']:.3f}, error" in text
+    assert (f"vision probe error {map_metrics['vision_at_map_mask_cross_error']:.3f} units"
+            in text)
 
 
 def test_figures_are_real_images_linked_from_the_report(report, smoke_run):

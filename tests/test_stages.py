@@ -60,6 +60,7 @@ def test_every_stage_writes_its_outputs(pipeline_dir):
         assert np.isfinite(summary[key]["state_memory"])
     assert np.isfinite(summary["map"]["vision_state_memory"])
     assert summary["map"]["off_sheet_ratio"] > 0
+    assert summary["map"]["vision_at_map_mask_off_sheet_ratio"] > 0
     assert np.isfinite([summary["map"][k] for k in ("vision_readout_affine_r2",
                                                      "vision_readout_affine_error")]).all()
     assert {"error_mean", "error_std"} <= summary["navigate"].keys()
@@ -158,6 +159,26 @@ def test_map_stage_refuses_an_unknown_motion_source(make_cfg):
     cfg = make_cfg("stage=map", "stage.module.motion_source=robot")
     with pytest.raises(Exception, match="motion_source must be one of"):   # used directly too
         instantiate(cfg.stage.module, net=instantiate(cfg.model.net))
+
+
+def test_navigation_with_the_vision_goal(pipeline_dir, make_cfg, tmp_path):
+    """stage.module.goal_source=vision (a diagnostic): the goal state is the one-step state of
+    the robot's own vision at the goal, not of the map; only Gen^nav trains."""
+    cfg = make_cfg("stage=navigate", "stage.module.goal_source=vision",
+                   f"init_from={pipeline_dir / 'map' / 'model.pt'}", stage_dir=tmp_path / "nav")
+    run_stage(cfg)
+    before, after = weights(pipeline_dir / "map" / "model.pt"), weights(tmp_path / "nav" / "model.pt")
+    assert_changed(part(before, "navigator"), part(after, "navigator"))
+    assert_same(part(before, "encoders.map"), part(after, "encoders.map"))
+    module = instantiate(cfg.stage.module, net=instantiate(cfg.model.net))
+    room = instantiate(cfg.room)
+    module._trainer = SimpleNamespace(datamodule=SimpleNamespace(room=room))
+    goal = torch.tensor([[5.0, -5.0], [-2.0, 3.0]])
+    x = module.goal_input({"goal": goal, "goal_map": torch.zeros(2, 3, 64, 64)})
+    np.testing.assert_allclose(x.numpy(), room.vision(goal.numpy()))
+    with pytest.raises(Exception, match="goal_source must be one of"):
+        instantiate(make_cfg("stage=navigate", "stage.module.goal_source=touch").stage.module,
+                    net=instantiate(cfg.model.net))
 
 
 def test_no_corr_ablation_has_no_correspondence_loss(make_cfg):

@@ -132,6 +132,10 @@ def map_learning_lines(metrics: dict | None) -> str:
         "place where vision's do, only distorted; near 0: the vision probe sees no place in "
         f"them). Distance to the nearest vision state: {fmt(metrics.get('off_sheet_ratio'))} x "
         "the vision states' own spacing (1: on vision's sheet; much more: beside it).",
+        f"- The same for vision's own states at the map's mask rate (the floor for the map's "
+        f"figures): vision probe error {fmt(metrics.get('vision_at_map_mask_cross_error'))} "
+        f"units, read-out R² {fmt(metrics.get('vision_at_map_mask_readout_r2'))}, distance "
+        f"{fmt(metrics.get('vision_at_map_mask_off_sheet_ratio'))} x.",
     ])
 
 

@@ -173,5 +173,18 @@ class MapStage(MapDiagnostics, Stage):
                    "cross_modal_error": cross["error"],
                    **sheet_alignment(vision["h"], vision["positions"], states["h"],
                                      states["positions"]),
+                   **self.same_mask_baseline(vision, reference),
                    "vision_probe_error": split_probe(vision["h"], vision["positions"])["error"]}
         return metrics, {**state_arrays("map", states), **state_arrays("vision", vision)}
+
+    def same_mask_baseline(self, vision: dict, reference) -> dict[str, float]:
+        """The cross-modal figures of vision itself at the map's mask rate: the floor that the
+        map's can be held to. States that saw their input a step ago sit off the sheet of states
+        trained at 0.99 masking, so even vision, read at 0.8, is not read perfectly."""
+        same = held_out_states(self.net, "vision", reference.val_dataloader(), self.prob_mask,
+                               self.mask_generator(2, "eval"), self.device)
+        cross = cross_probe(vision["h"], vision["positions"], same["h"], same["positions"])
+        sheet = sheet_alignment(vision["h"], vision["positions"], same["h"], same["positions"])
+        return {"vision_at_map_mask_cross_error": cross["error"],
+                "vision_at_map_mask_readout_r2": sheet["vision_readout_affine_r2"],
+                "vision_at_map_mask_off_sheet_ratio": sheet["off_sheet_ratio"]}

@@ -8,32 +8,50 @@ import torch
 from torch import nn
 
 from cogmap.analysis.probe import split_probe
+from cogmap.errors import CogmapError
 from cogmap.stages.base import Stage
 from cogmap.stages.losses import state_loss
 
 
+GOAL_SOURCES = ("map", "vision")
+
+
 class NavigateStage(Stage):
     def __init__(self, net: nn.Module, trainable: list[str], steps: int, lr: float,
-                 seed: int = 0):
+                 seed: int = 0, goal_source: str = "map"):
+        """goal_source 'vision' is a diagnostic, not the paper's method: the goal state comes
+        from the robot's own vision at the goal instead of the map, which takes the map stage
+        out of the picture (does navigation work when the goal state is on vision's sheet?)."""
+        if goal_source not in GOAL_SOURCES:
+            raise CogmapError(f"stage.module.goal_source must be one of {GOAL_SOURCES}, "
+                              f"got '{goal_source}'")
         super().__init__(net, trainable, lr, seed=seed)
         self.steps = steps
+        self.goal_source = goal_source
 
-    def forward(self, start_vision: torch.Tensor, goal_map: torch.Tensor) -> dict:
+    def goal_input(self, batch: dict) -> torch.Tensor:
+        if self.goal_source == "map":
+            return batch["goal_map"]
+        room = self.trainer.datamodule.room
+        goal = room.vision(batch["goal"].cpu().numpy())
+        return torch.as_tensor(goal, device=batch["goal"].device)
+
+    def forward(self, start_vision: torch.Tensor, goal_input: torch.Tensor) -> dict:
         """Internal simulation (Eqs. 6, 7 and Figure 10): vision only at step 0, then the
         LSTM runs on masked (zero) features and the generated motions."""
         with torch.no_grad():  # start and goal states come from frozen parts
             start = self.net.state_of("vision", start_vision)
-            goal, _ = self.net.state_of("map", goal_map)
+            goal, _ = self.net.state_of(self.goal_source, goal_input)
         out = self.net.navigate(goal, start, self.steps)
         return {**out, "goal_h": goal, "loss": state_loss(out["h"], goal)}
 
     def training_step(self, batch, batch_idx):
-        out = self(batch["start_vision"], batch["goal_map"])
+        out = self(batch["start_vision"], self.goal_input(batch))
         self.log_losses("train", {"loss": out["loss"]}, len(batch["start"]))
         return out["loss"]
 
     def validation_step(self, batch, batch_idx):
-        out = self(batch["start_vision"], batch["goal_map"])
+        out = self(batch["start_vision"], self.goal_input(batch))
         self.log_losses("val", {"loss": out["loss"]}, len(batch["start"]))
 
     @torch.no_grad()
@@ -46,7 +64,7 @@ class NavigateStage(Stage):
         h, motions, starts, goals, losses = [], [], [], [], []
         for batch in datamodule.val_dataloader():
             batch = {k: v.to(self.device) for k, v in batch.items()}
-            out = self(batch["start_vision"], batch["goal_map"])
+            out = self(batch["start_vision"], self.goal_input(batch))
             h.append(out["h"].cpu().numpy())
             motions.append(out["motions"].cpu().numpy())
             starts.append(batch["start"].cpu().numpy())

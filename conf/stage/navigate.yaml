@@ -13,3 +13,6 @@ stage:
     trainable: [navigator]
     steps: 30                       # T_nav (Section 5.2)
     lr: ${schedule.${stage.schedule_key}.lr}
+    # Diagnostic, not the paper's method: vision takes the goal state from the robot's own
+    # vision at the goal instead of the map (navigation with the map stage out of the picture).
+    goal_source: map
