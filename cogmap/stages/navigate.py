@@ -30,6 +30,8 @@ class NavigateStage(Stage):
         self.goal_source = goal_source
 
     def goal_input(self, batch: dict) -> torch.Tensor:
+        """What the goal state is computed from: the batch's goal map, or the robot's vision
+        rendered at the goal (a few frames per batch: cheaper than storing them)."""
         if self.goal_source == "map":
             return batch["goal_map"]
         room = self.trainer.datamodule.room
