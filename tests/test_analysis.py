@@ -11,8 +11,9 @@ from cogmap.analysis.claims import verdict
 from cogmap.analysis.dimensionality import best_axes, participation_ratio
 from cogmap.analysis.ica import fit_ica
 from cogmap.analysis.navigation import approach, error_histogram, navigation_stats
-from cogmap.analysis.probe import (cross_probe, error_by_steps_since_input, shuffled_probe,
-                                   split_probe, steps_since_input)
+from cogmap.analysis.probe import (cross_probe, error_by_steps_since_input, fit_probe,
+                                   shuffled_probe, split_probe, steps_since_input)
+from cogmap.analysis.steering import probe_steering
 
 HIDDEN = 128
 
@@ -150,6 +151,21 @@ def test_approach_measures_robot_and_state():
     assert out["share_closer_at_end"] == 0.5
     assert out["start_distance_mean"] == pytest.approx(3.0)
     assert out["state_distance_ratio"] == pytest.approx(0.25)
+
+
+def test_probe_steering_moves_straight_towards_the_goal_as_the_probe_reads_it():
+    """States that embed place linearly: the steered Gen^nav's motion is tanh(gain x (goal -
+    place)), whatever the embedding, and it has nothing to train."""
+    rng = np.random.default_rng(0)
+    embed = rng.normal(size=(2, 16))
+    places = rng.uniform(-8, 8, size=(200, 2))
+    probe = fit_probe(places @ embed, places)
+    navigator = probe_steering(probe.coef_, gain=0.5)
+    here, goal = places[:5], places[5:10]
+    as_state = lambda p: torch.as_tensor(p @ embed, dtype=torch.float32)
+    motion = navigator(as_state(goal), as_state(here)).detach().numpy()
+    np.testing.assert_allclose(motion, np.tanh(0.5 * (goal - here)), atol=1e-4)
+    assert not any(p.requires_grad for p in navigator.parameters())
 
 
 def test_verdict_needs_two_thirds_of_the_evaluated_seeds():

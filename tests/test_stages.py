@@ -64,6 +64,9 @@ def test_every_stage_writes_its_outputs(pipeline_dir):
     assert np.isfinite([summary["map"][k] for k in ("vision_readout_affine_r2",
                                                      "vision_readout_affine_error")]).all()
     assert {"error_mean", "error_std"} <= summary["navigate"].keys()
+    steered = [summary["navigate"][k] for k in ("steered_nav_loss", "steered_error_mean",
+                                                 "steered_error_std")]
+    assert np.isfinite(steered).all() and steered[0] > 0
 
 
 def test_frozen_parts_are_bit_identical(pipeline_dir):

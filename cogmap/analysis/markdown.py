@@ -95,6 +95,11 @@ def navigation_lines(nav: dict | None) -> str:
         f"{fmt(get(nav, 'start_state_readout', 'error'))} (R² {fmt(get(nav, 'start_state_readout', 'r2'))}); "
         f"on the goal states h_goal (from the goal map): error {fmt(get(nav, 'goal_state_readout', 'error'))} "
         f"(R² {fmt(get(nav, 'goal_state_readout', 'r2'))})",
+        *([f"- a Gen^nav that steers by the vision probe ends "
+           f"{nav['steered_error_mean']:.2f} ± {nav['steered_error_std']:.2f} units from the goal "
+           f"at L_nav {fmt(nav['steered_nav_loss'])}, the trained one at L_nav "
+           f"{fmt(nav['nav_loss'])} (nearer the goal at a higher loss: L_nav's minimum is not "
+           "at the goal)"] if "steered_error_mean" in nav else []),
         f"- histogram (units: trials): {hist}"])
 
 

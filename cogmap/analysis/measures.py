@@ -73,6 +73,9 @@ def measure_untrained(run: Run) -> dict | None:
             "participation_ratio": participation_ratio(states["h"])}
 
 
+STEERING_KEYS = ("nav_loss", "steered_nav_loss", "steered_error_mean", "steered_error_std")
+
+
 def measure_navigation(run: Run, endpoints: dict | None) -> dict | None:
     s = run.states("navigate")
     if s is None:
@@ -82,6 +85,8 @@ def measure_navigation(run: Run, endpoints: dict | None) -> dict | None:
            "histogram": navigation.error_histogram(s["nav_error"]),
            **navigation.approach(s["nav_path"], s["nav_goal"], s["nav_h"], e.get("h_start"),
                                  e.get("h_goal"))}
+    stage = run.metrics("navigate") or {}
+    out.update({k: stage[k] for k in STEERING_KEYS if k in stage})
     ref = reference_vision(run, "map")
     if endpoints and ref is not None:
         # Where the vision probe puts the states navigation starts from and steers to: a goal

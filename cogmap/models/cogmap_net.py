@@ -141,20 +141,23 @@ class CogMap(nn.Module):
 
     # --- navigation ----------------------------------------------------------
 
-    def navigate(self, h_goal: torch.Tensor, start: State, steps: int) -> dict:
+    def navigate(self, h_goal: torch.Tensor, start: State, steps: int,
+                 navigator: nn.Module | None = None) -> dict:
         """Internal simulation of navigation (Sec. 5.1) for `steps` (T_nav) steps.
 
         From start = (h, c) (e.g. state_of('vision', x_start)) Gen^nav picks
         m_t = Gen^nav(h_goal - h_t) and the LSTM moves with it. No sensation
         reaches the LSTM during the simulation, so its feature input is zero,
         as for a masked step. Returns dict(h (B, steps, H) = h_1 .. h_T,
-        motions (B, steps, M) = m_0 .. m_{T-1}).
+        motions (B, steps, M) = m_0 .. m_{T-1}). `navigator` (default: Gen^nav) lets
+        analysis run another controller through the same simulation.
         """
+        navigator = self.navigator if navigator is None else navigator
         h, state = start[0], start
         no_feature = h.new_zeros(h.shape[0], self.lstm.feature_size)
         hs, motions = [], []
         for _ in range(steps):
-            motion = self.navigator(h_goal, h)
+            motion = navigator(h_goal, h)
             h, state = self.lstm.step(no_feature, motion, state)
             hs.append(h)
             motions.append(motion)

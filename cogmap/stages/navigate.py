@@ -7,10 +7,12 @@ import numpy as np
 import torch
 from torch import nn
 
-from cogmap.analysis.probe import split_probe
+from cogmap.analysis.probe import fit_probe, split_probe
+from cogmap.analysis.steering import probe_steering
 from cogmap.errors import CogmapError
 from cogmap.stages.base import Stage
 from cogmap.stages.losses import state_loss
+from cogmap.stages.prediction import held_out_states
 
 
 GOAL_SOURCES = ("map", "vision")
@@ -18,16 +20,21 @@ GOAL_SOURCES = ("map", "vision")
 
 class NavigateStage(Stage):
     def __init__(self, net: nn.Module, trainable: list[str], steps: int, lr: float,
-                 seed: int = 0, goal_source: str = "map"):
+                 seed: int = 0, goal_source: str = "map", reference_prob_mask: float = 0.99,
+                 steering_gain: float = 1.0):
         """goal_source 'vision' is a diagnostic, not the paper's method: the goal state comes
         from the robot's own vision at the goal instead of the map, which takes the map stage
-        out of the picture (does navigation work when the goal state is on vision's sheet?)."""
+        out of the picture (does navigation work when the goal state is on vision's sheet?).
+        reference_prob_mask and steering_gain set up the probe-steered reference controller of
+        the evaluation (cogmap.analysis.steering)."""
         if goal_source not in GOAL_SOURCES:
             raise CogmapError(f"stage.module.goal_source must be one of {GOAL_SOURCES}, "
                               f"got '{goal_source}'")
         super().__init__(net, trainable, lr, seed=seed)
         self.steps = steps
         self.goal_source = goal_source
+        self.reference_prob_mask = reference_prob_mask
+        self.steering_gain = steering_gain
 
     def goal_input(self, batch: dict) -> torch.Tensor:
         """What the goal state is computed from: the batch's goal map, or the robot's vision
@@ -38,13 +45,15 @@ class NavigateStage(Stage):
         goal = room.vision(batch["goal"].cpu().numpy())
         return torch.as_tensor(goal, device=batch["goal"].device)
 
-    def forward(self, start_vision: torch.Tensor, goal_input: torch.Tensor) -> dict:
+    def forward(self, start_vision: torch.Tensor, goal_input: torch.Tensor,
+                navigator: nn.Module | None = None) -> dict:
         """Internal simulation (Eqs. 6, 7 and Figure 10): vision only at step 0, then the
-        LSTM runs on masked (zero) features and the generated motions."""
+        LSTM runs on masked (zero) features and the generated motions (of Gen^nav, or of
+        `navigator` for analysis)."""
         with torch.no_grad():  # start and goal states come from frozen parts
             start = self.net.state_of("vision", start_vision)
             goal, _ = self.net.state_of(self.goal_source, goal_input)
-        out = self.net.navigate(goal, start, self.steps)
+        out = self.net.navigate(goal, start, self.steps, navigator)
         return {**out, "goal_h": goal, "loss": state_loss(out["h"], goal)}
 
     def training_step(self, batch, batch_idx):
@@ -57,35 +66,62 @@ class NavigateStage(Stage):
         self.log_losses("val", {"loss": out["loss"]}, len(batch["start"]))
 
     @torch.no_grad()
-    def evaluate(self, datamodule) -> tuple[dict, dict]:
-        """The paper's test: the robot starts at the start in the room and executes the
-        generated motions (the walls stop it); the error is its final distance to the goal."""
+    def trials(self, datamodule, navigator: nn.Module | None = None) -> dict[str, np.ndarray]:
+        """Internal simulation on every held-out pair: states, motions, starts, goals, L_nav."""
         was_training = self.training
         self.eval()
-        room = datamodule.room
-        h, motions, starts, goals, losses = [], [], [], [], []
+        found = {"h": [], "motions": [], "start": [], "goal": []}
+        total = 0.0
         for batch in datamodule.val_dataloader():
             batch = {k: v.to(self.device) for k, v in batch.items()}
-            out = self(batch["start_vision"], self.goal_input(batch))
-            h.append(out["h"].cpu().numpy())
-            motions.append(out["motions"].cpu().numpy())
-            starts.append(batch["start"].cpu().numpy())
-            goals.append(batch["goal"].cpu().numpy())
-            losses.append(out["loss"].item() * len(batch["start"]))
+            out = self(batch["start_vision"], self.goal_input(batch), navigator)
+            for key, value in (("h", out["h"]), ("motions", out["motions"]),
+                               ("start", batch["start"]), ("goal", batch["goal"])):
+                found[key].append(value.cpu().numpy())
+            total += out["loss"].item() * len(batch["start"])
         self.train(was_training)
-        h, motions = np.concatenate(h), np.concatenate(motions)
-        start, goal = np.concatenate(starts), np.concatenate(goals)
-        path = [start]
-        for t in range(motions.shape[1]):
-            path.append(room.move(path[-1], motions[:, t]))
-        path = np.stack(path, 1)                                  # (N, T+1, 2)
-        error = np.linalg.norm(path[:, -1] - goal, axis=1)
-        probe = split_probe(h, path[:, 1:])
-        metrics = {"nav_loss": float(np.sum(losses) / len(h)),
+        found = {k: np.concatenate(v) for k, v in found.items()}
+        return {**found, "nav_loss": total / len(found["h"])}
+
+    def evaluate(self, datamodule, reference=None) -> tuple[dict, dict]:
+        """The paper's test: the robot starts at the start in the room and executes the
+        generated motions (the walls stop it); the error is its final distance to the goal.
+        With `reference` (held-out vision walks), also the probe-steered reference controller."""
+        run = self.trials(datamodule)
+        path = execute(datamodule.room, run["start"], run["motions"])
+        error = np.linalg.norm(path[:, -1] - run["goal"], axis=1)
+        probe = split_probe(run["h"], path[:, 1:])
+        metrics = {"nav_loss": run["nav_loss"],
                    "error_mean": float(error.mean()), "error_std": float(error.std()),
                    "error_median": float(np.median(error)),
-                   "start_distance_mean": float(np.linalg.norm(start - goal, axis=1).mean()),
+                   "start_distance_mean": float(np.linalg.norm(run["start"] - run["goal"],
+                                                               axis=1).mean()),
                    **{f"within_{r}": float((error <= r).mean()) for r in (1, 2, 3)},
                    "probe_r2": probe["r2"], "probe_error": probe["error"]}
-        return metrics, {"nav_h": h, "nav_path": path, "nav_goal": goal, "nav_motions": motions,
-                         "nav_error": error}
+        if reference is not None:
+            metrics.update(self.probe_steered(datamodule, reference))
+        return metrics, {"nav_h": run["h"], "nav_path": path, "nav_goal": run["goal"],
+                         "nav_motions": run["motions"], "nav_error": error}
+
+    def probe_steered(self, datamodule, reference) -> dict[str, float]:
+        """L_nav and error in the room of a Gen^nav that steers by the vision probe (fitted on
+        held-out vision walks, masked as in pretraining), to set beside the trained one's."""
+        vision = held_out_states(self.net, "vision", reference.val_dataloader(),
+                                 self.reference_prob_mask, self.mask_generator(1, "eval"),
+                                 self.device)
+        probe = fit_probe(vision["h"], vision["positions"])
+        navigator = probe_steering(probe.coef_, self.steering_gain).to(self.device)
+        run = self.trials(datamodule, navigator)
+        path = execute(datamodule.room, run["start"], run["motions"])
+        error = np.linalg.norm(path[:, -1] - run["goal"], axis=1)
+        return {"steered_nav_loss": run["nav_loss"], "steered_error_mean": float(error.mean()),
+                "steered_error_std": float(error.std())}
+
+
+def execute(room, start: np.ndarray, motions: np.ndarray) -> np.ndarray:
+    """The robot at `start` (N, 2) executes `motions` (N, T, 2) in the room, the walls
+    stopping it: its path (N, T + 1, 2)."""
+    path = [start]
+    for t in range(motions.shape[1]):
+        path.append(room.move(path[-1], motions[:, t]))
+    return np.stack(path, 1)

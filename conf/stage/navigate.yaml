@@ -16,3 +16,11 @@ stage:
     # Diagnostic, not the paper's method: vision takes the goal state from the robot's own
     # vision at the goal instead of the map (navigation with the map stage out of the picture).
     goal_source: map
+    # Ours, for analysis: a reference Gen^nav that steers by the vision probe (fitted on the
+    # held-out vision walks below, masked as in pretraining), m = tanh(gain x probe difference).
+    reference_prob_mask: 0.99
+    steering_gain: 1.0
+  reference:
+    _target_: cogmap.data.VisionDataModule
+    n_train: ${data.n_train}
+    n_val: ${data.n_val}
