@@ -78,6 +78,10 @@ def steps_table(analysis: dict) -> str:
     return table(["steps since input", *curves], rows)
 
 
+GOAL_FROM = {"map": "from the goal map",
+             "vision": "from the robot's vision at the goal: goal_source=vision, a diagnostic"}
+
+
 def navigation_lines(nav: dict | None) -> str:
     if nav is None:
         return "_not run_"
@@ -93,7 +97,7 @@ def navigation_lines(nav: dict | None) -> str:
         f"- ‖h_T − h_goal‖ / ‖h_0 − h_goal‖ = {fmt(nav.get('state_distance_ratio'))}",
         "- vision-fitted probe on the start states h_start: error "
         f"{fmt(get(nav, 'start_state_readout', 'error'))} (R² {fmt(get(nav, 'start_state_readout', 'r2'))}); "
-        f"on the goal states h_goal (from the goal map): error {fmt(get(nav, 'goal_state_readout', 'error'))} "
+        f"on the goal states h_goal ({GOAL_FROM[nav.get('goal_source', 'map')]}): error {fmt(get(nav, 'goal_state_readout', 'error'))} "
         f"(R² {fmt(get(nav, 'goal_state_readout', 'r2'))})",
         *([f"- a Gen^nav that steers by the vision probe ends "
            f"{nav['steered_error_mean']:.2f} ± {nav['steered_error_std']:.2f} units from the goal "

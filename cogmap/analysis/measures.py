@@ -85,6 +85,7 @@ def measure_navigation(run: Run, endpoints: dict | None) -> dict | None:
            "histogram": navigation.error_histogram(s["nav_error"]),
            **navigation.approach(s["nav_path"], s["nav_goal"], s["nav_h"], e.get("h_start"),
                                  e.get("h_goal"))}
+    out["goal_source"] = e.get("goal_source", "map")
     stage = run.metrics("navigate") or {}
     out.update({k: stage[k] for k in STEERING_KEYS if k in stage})
     ref = reference_vision(run, "map")
