@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
+from cogmap.analysis.markdown import steering_verdict
 from cogmap.report import write_report
 
 STAGES = ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
@@ -120,3 +121,13 @@ def test_user_errors_are_one_line_and_exit_2(tmp_path, make):
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("cogmap-report: error: ")
     assert str(target) in lines[0]
+
+
+def test_steering_verdict_follows_the_numbers():
+    nav = {"error_mean": 2.8, "nav_loss": 0.36}
+    assert "minimum is not at the goal" in steering_verdict(
+        {**nav, "steered_error_mean": 1.9, "steered_nav_loss": 0.38})
+    assert "stopped short" in steering_verdict(
+        {**nav, "steered_error_mean": 1.9, "steered_nav_loss": 0.30})
+    assert "not nearer" in steering_verdict(
+        {**nav, "steered_error_mean": 8.7, "steered_nav_loss": 0.28})

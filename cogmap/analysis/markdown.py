@@ -82,6 +82,15 @@ GOAL_FROM = {"map": "from the goal map",
              "vision": "from the robot's vision at the goal: goal_source=vision, a diagnostic"}
 
 
+def steering_verdict(nav: dict) -> str:
+    """What the probe-steered reference says of the trained Gen^nav (cogmap.analysis.steering)."""
+    if nav["steered_error_mean"] >= nav["error_mean"]:
+        return "not nearer the goal than the trained one"
+    if nav["steered_nav_loss"] > nav["nav_loss"]:
+        return "nearer the goal at a higher loss: L_nav's minimum is not at the goal"
+    return "nearer the goal at no higher loss: the trained Gen^nav stopped short of the loss's minimum"
+
+
 def navigation_lines(nav: dict | None) -> str:
     if nav is None:
         return "_not run_"
@@ -102,8 +111,8 @@ def navigation_lines(nav: dict | None) -> str:
         *([f"- a Gen^nav that steers by the vision probe ends "
            f"{nav['steered_error_mean']:.2f} ± {nav['steered_error_std']:.2f} units from the goal "
            f"at L_nav {fmt(nav['steered_nav_loss'])}, the trained one at L_nav "
-           f"{fmt(nav['nav_loss'])} (nearer the goal at a higher loss: L_nav's minimum is not "
-           "at the goal)"] if "steered_error_mean" in nav else []),
+           f"{fmt(nav['nav_loss'])} ({steering_verdict(nav)})"]
+          if "steered_error_mean" in nav else []),
         f"- histogram (units: trials): {hist}"])
 
 
