@@ -37,12 +37,21 @@ def read_state_dict(path: str | Path, requires: str | None = None) -> tuple[dict
     raise CogmapError(f"init_from={path} holds no cogmap network weights")
 
 
-def load_into(net: nn.Module, path: str | Path, requires: str | None = None) -> str | None:
-    """Load init_from weights into `net`; refuse, naming the first mismatch, if they do not fit."""
+def load_into(net: nn.Module, path: str | Path, requires: str | None = None,
+              fresh: tuple[str, ...] = ()) -> list[str]:
+    """Load init_from weights into `net`; refuse, naming the first mismatch, if they do not fit.
+
+    `fresh` names parts (e.g. 'motion_generator') that the stage trains from their first step
+    on, so an earlier stage's checkpoint holds only their untrained initialisation: where such
+    a part's weights do not fit this model (another architecture chosen by config), the part
+    keeps its own initialisation instead. Returns the parts started that way."""
     state, stage = read_state_dict(path, requires)
     own = net.state_dict()
-    missing = sorted(set(own) - set(state))
-    unexpected = sorted(set(state) - set(own))
+    started_fresh = [part for part in fresh if not _part_fits(part, state, own)]
+    state = {k: v for k, v in state.items() if _part_of(k) not in started_fresh}
+    own_loaded = {k: v for k, v in own.items() if _part_of(k) not in started_fresh}
+    missing = sorted(set(own_loaded) - set(state))
+    unexpected = sorted(set(state) - set(own_loaded))
     if missing or unexpected:
         name = (missing or unexpected)[0]
         where = "missing from" if missing else "unknown to this model, found in"
@@ -54,5 +63,17 @@ def load_into(net: nn.Module, path: str | Path, requires: str | None = None) -> 
                 f"init_from={path} does not fit the model: '{name}' is {tuple(tensor.shape)} "
                 f"in the checkpoint but {tuple(own[name].shape)} here (is model.* the same, "
                 f"e.g. model.hidden_size?)")
-    net.load_state_dict(state)
-    return stage
+    net.load_state_dict(state, strict=not started_fresh)
+    return started_fresh
+
+
+def _part_of(key: str) -> str:
+    """'encoders.map.conv.0.weight' -> 'encoders.map'; 'lstm.lstm.weight_ih_l0' -> 'lstm'."""
+    head = key.split(".")
+    return ".".join(head[:2]) if head[0] in ("encoders", "decoders") else head[0]
+
+
+def _part_fits(part: str, state: dict, own: dict) -> bool:
+    theirs = {k: tuple(v.shape) for k, v in state.items() if _part_of(k) == part}
+    mine = {k: tuple(v.shape) for k, v in own.items() if _part_of(k) == part}
+    return theirs == mine

@@ -60,7 +60,10 @@ def run_stage(cfg: DictConfig) -> dict:
     data = datamodule(cfg, cfg.modality.datamodule, room, cfg.schedule[cfg.stage.schedule_key].steps)
     net = instantiate(cfg.model.net)
     if cfg.init_from:
-        load_into(net, cfg.init_from, cfg.stage.requires)
+        for part in load_into(net, cfg.init_from, cfg.stage.requires,
+                              tuple(cfg.stage.get("fresh") or ())):
+            log.info("%s: the checkpoint's weights do not fit this model's %s; it starts "
+                     "from its own initialisation", cfg.init_from, part)
     elif cfg.stage.requires:
         raise CogmapError(f"stage={name} starts from the weights of stage "
                           f"'{cfg.stage.requires}': run it first and set init_from=<its "

@@ -9,6 +9,7 @@ from cogmap.models import (
     CogMap,
     ConvDecoder,
     ConvEncoder,
+    DisplacementMotionGenerator,
     MotionGenerator,
     NavigationModule,
     SharedLSTM,
@@ -319,6 +320,25 @@ def test_motion_generator_is_causal_with_one_step_lookahead():
         nxt[:, t + 1] += 1.0  # f_{t+1}: what m_t must explain
         assert not torch.allclose(gen(nxt)[:, t], motions[:, t])
     assert gen(100 * features).abs().max() <= 1.0
+
+
+def test_displacement_generator_motions_are_differences_of_one_place_read_out():
+    """m_t = g(f_{t+1}) - g(f_t): each motion sees only its two frames, and a walk's motions sum
+    to g(last) - g(first), so they cannot carry where the square is, only how far it moved."""
+    torch.manual_seed(6)
+    gen = DisplacementMotionGenerator(FEATURE, HIDDEN, MOTION)
+    features = torch.randn(3, 7, FEATURE)
+    motions = gen(features)
+    assert motions.shape == (3, 6, MOTION)
+    place = gen.place(features)
+    torch.testing.assert_close(motions.sum(1), place[:, -1] - place[:, 0])
+    for t in range(6):
+        other = features.clone()
+        other[:, [i for i in range(7) if i not in (t, t + 1)]] += 1.0
+        torch.testing.assert_close(gen(other)[:, t], motions[:, t])
+    assert torch.count_nonzero(gen(features[:, [2, 2, 2]])) == 0   # no move, no motion
+    with pytest.raises(ValueError, match="two features"):
+        gen(features[:, :1])
 
 
 def test_navigator_output_is_a_bounded_motion():

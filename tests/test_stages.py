@@ -158,6 +158,23 @@ def test_map_unit_motions_and_grid_correspondence(pipeline_dir, make_cfg, tmp_pa
     np.testing.assert_allclose(np.linalg.norm(motions, axis=-1), 1.0, atol=1e-5)
 
 
+def test_map_with_the_displacement_generator_starts_it_fresh(pipeline_dir, make_cfg, tmp_path):
+    """model.net.motion_generator swapped by config: the touch checkpoint's Gen^m (the paper's,
+    untrained) does not fit, so the map stage starts the new one from its own initialisation;
+    every other part loads as usual. Outside `stage.fresh` a mismatch is still refused."""
+    swap = "model.net.motion_generator._target_=cogmap.models.DisplacementMotionGenerator"
+    before, after = train_map_variant(pipeline_dir, make_cfg, tmp_path / "map_disp", swap)
+    assert part(after, "motion_generator").keys() != part(before, "motion_generator").keys()
+    assert_same(part(before, "lstm"), part(after, "lstm"))
+    assert_same(part(before, "encoders.vision"), part(after, "encoders.vision"))
+    states = np.load(tmp_path / "map_disp" / "states.npz")
+    assert states["map_motions"].shape == states["map_positions"].shape   # (walks, T, 2)
+    with pytest.raises(CogmapError, match="does not fit the model: 'motion_generator"):
+        run_stage(make_cfg("stage=map", swap, "stage.fresh=[]",
+                           f"init_from={pipeline_dir / 'extend_touch' / 'model.pt'}",
+                           stage_dir=tmp_path / "map_refused"))
+
+
 def test_map_stage_refuses_an_unknown_motion_source(make_cfg):
     cfg = make_cfg("stage=map", "stage.module.motion_source=robot")
     with pytest.raises(Exception, match="motion_source must be one of"):   # used directly too

@@ -1,6 +1,7 @@
 """Neural networks of the cognitive-map model (plain torch modules)."""
 from .cogmap_net import CogMap, build_cogmap
 from .conv import ConvDecoder, ConvEncoder
+from .displacement_generator import DisplacementMotionGenerator
 from .layers import LoopPadConv2d, conv3x3
 from .mlp import MLPDecoder, MLPEncoder
 from .motion_generator import MotionGenerator
@@ -12,6 +13,7 @@ __all__ = [
     "build_cogmap",
     "ConvEncoder",
     "ConvDecoder",
+    "DisplacementMotionGenerator",
     "LoopPadConv2d",
     "conv3x3",
     "MLPEncoder",

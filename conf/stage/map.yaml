@@ -7,6 +7,9 @@ stage:
   modalities: [map]
   requires: pretrain
   schedule_key: map
+  # Parts this stage trains from scratch: where init_from's version of one does not fit (e.g.
+  # model.net.motion_generator swapped by config), it starts from its own initialisation.
+  fresh: [encoders.map, decoders.map, motion_generator]
   epochs: ${schedule.${stage.schedule_key}.epochs}
   module:
     _target_: cogmap.stages.MapStage
