@@ -32,7 +32,7 @@ CONFIG_PATH = str(Path(__file__).resolve().parent.parent / "conf")
 def datamodule(cfg: DictConfig, node: DictConfig, room, steps: int):
     # partial first: the Room object itself cannot be merged into a config
     make = instantiate(node, _partial_=True)
-    return make(room=room, data_dir=cfg.paths.data_dir, steps=steps, seed=cfg.seed,
+    return make(room=room, data_dir=cfg.paths.data_dir, steps=steps, seed=cfg.data.seed,
                 batch_size=cfg.data.batch_size, num_workers=cfg.data.num_workers)
 
 

@@ -46,4 +46,5 @@ data:
   n_nav_train: 1000   # navigation (start vision, goal map) pairs
   n_nav_val: 100
   batch_size: 10
+  seed: ${seed}       # the simulated walks; set apart from `seed` to tell data noise from training noise
   num_workers: 0

@@ -33,6 +33,14 @@ def test_paper_schedule_and_sizes(make_cfg):
     assert nav.module.steps == 30 and nav.epochs == 100 and nav.module.lr == 0.001
 
 
+def test_quick_holds_out_400_walks_and_validates_each_epoch_on_100(make_cfg):
+    quick = make_cfg("experiment=quick")
+    assert quick.data.n_val == 400 and quick.data.n_nav_val == 100
+    assert quick.trainer.limit_val_batches * quick.data.batch_size == 100
+    assert make_cfg("experiment=quick", "stage=extend", "modality=touch").modality.datamodule.n_val == 400
+    assert make_cfg("experiment=paper").trainer.get("limit_val_batches") is None
+
+
 def test_extend_takes_its_modalitys_schedule(make_cfg):
     """Hearing and touch are separate pipeline stages with their own schedules (quick: hearing
     is learnt in a few epochs, touch needs ~100); an override of one leaves the other alone."""

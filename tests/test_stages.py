@@ -201,6 +201,18 @@ def test_navigation_with_the_vision_goal(pipeline_dir, make_cfg, tmp_path):
                     net=instantiate(cfg.model.net))
 
 
+def test_final_evaluation_reads_every_held_out_walk_whatever_the_validation_limit(
+        pipeline_dir, make_cfg, tmp_path):
+    """trainer.limit_val_batches shortens only the per-epoch curves (quick: 100 of 400 walks);
+    the stage's figures come from all held-out walks."""
+    run_stage(make_cfg("stage=extend", "modality=hearing", "data.n_val=6",
+                       "trainer.limit_val_batches=1",
+                       f"init_from={pipeline_dir / 'pretrain' / 'model.pt'}",
+                       stage_dir=tmp_path / "hear"))
+    states = np.load(tmp_path / "hear" / "states.npz")
+    assert states["hearing_h"].shape[0] == 6
+
+
 def test_no_corr_ablation_has_no_correspondence_loss(make_cfg):
     cfg = make_cfg("stage=map", "ablation=no_corr")
     assert cfg.stage.module.corr_weight == 0.0

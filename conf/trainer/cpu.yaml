@@ -6,5 +6,6 @@ max_epochs: ${stage.epochs}
 deterministic: true
 log_every_n_steps: 10
 check_val_every_n_epoch: 1
+limit_val_batches: null       # all held-out batches each epoch; experiment=quick reads 10 (the final figures read them all)
 num_sanity_val_steps: 0
 enable_model_summary: false
