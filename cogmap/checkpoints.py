@@ -45,7 +45,7 @@ def load_into(net: nn.Module, path: str | Path, requires: str | None = None,
     on, so an earlier stage's checkpoint holds only their untrained initialisation: where such
     a part's weights do not fit this model (another architecture chosen by config), the part
     keeps its own initialisation instead. Returns the parts started that way."""
-    state, stage = read_state_dict(path, requires)
+    state, _ = read_state_dict(path, requires)
     own = net.state_dict()
     started_fresh = [part for part in fresh if not _part_fits(part, state, own)]
     state = {k: v for k, v in state.items() if _part_of(k) not in started_fresh}
