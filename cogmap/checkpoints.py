@@ -48,8 +48,8 @@ def load_into(net: nn.Module, path: str | Path, requires: str | None = None,
     state, _ = read_state_dict(path, requires)
     own = net.state_dict()
     started_fresh = [part for part in fresh if not _part_fits(part, state, own)]
-    state = {k: v for k, v in state.items() if _part_of(k) not in started_fresh}
-    own_loaded = {k: v for k, v in own.items() if _part_of(k) not in started_fresh}
+    state = {k: v for k, v in state.items() if not _in_parts(k, started_fresh)}
+    own_loaded = {k: v for k, v in own.items() if not _in_parts(k, started_fresh)}
     missing = sorted(set(own_loaded) - set(state))
     unexpected = sorted(set(state) - set(own_loaded))
     if missing or unexpected:
@@ -67,13 +67,12 @@ def load_into(net: nn.Module, path: str | Path, requires: str | None = None,
     return started_fresh
 
 
-def _part_of(key: str) -> str:
-    """'encoders.map.conv.0.weight' -> 'encoders.map'; 'lstm.lstm.weight_ih_l0' -> 'lstm'."""
-    head = key.split(".")
-    return ".".join(head[:2]) if head[0] in ("encoders", "decoders") else head[0]
+def _in_parts(key: str, names) -> bool:
+    """Is a state-dict key one of the named parts' ('motion_generator', 'encoders.map', ...)?"""
+    return any(key.startswith(name + ".") for name in names)
 
 
 def _part_fits(part: str, state: dict, own: dict) -> bool:
-    theirs = {k: tuple(v.shape) for k, v in state.items() if _part_of(k) == part}
-    mine = {k: tuple(v.shape) for k, v in own.items() if _part_of(k) == part}
+    theirs = {k: tuple(v.shape) for k, v in state.items() if _in_parts(k, [part])}
+    mine = {k: tuple(v.shape) for k, v in own.items() if _in_parts(k, [part])}
     return theirs == mine
