@@ -41,6 +41,16 @@ def test_quick_holds_out_400_walks_and_validates_each_epoch_on_100(make_cfg):
     assert make_cfg("experiment=paper").trainer.get("limit_val_batches") is None
 
 
+def test_hearing_and_touch_encode_every_frame_and_the_paper_experiment_vision_too(make_cfg):
+    """Batch norm over every frame, as the paper computes it, where it is cheap (hearing, touch)
+    or asked for (experiment=paper); kept vision frames only by default (8x faster)."""
+    for modality in ("hearing", "touch"):
+        assert make_cfg("stage=extend", f"modality={modality}").stage.module.encode_all is True
+    assert make_cfg("stage=pretrain").stage.module.encode_all is False
+    assert make_cfg("stage=pretrain", "experiment=paper").stage.module.encode_all is True
+    assert make_cfg("stage=pretrain", "modality.encode_all=true").stage.module.encode_all is True
+
+
 def test_extend_takes_its_modalitys_schedule(make_cfg):
     """Hearing and touch are separate pipeline stages with their own schedules (quick: hearing
     is learnt in a few epochs, touch needs ~100); an override of one leaves the other alone."""

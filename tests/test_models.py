@@ -450,6 +450,27 @@ def test_fast_predict_equals_naive_in_training_mode_when_nothing_is_masked(net):
     torch.testing.assert_close(fast["h"], naive["h"])
 
 
+@pytest.mark.parametrize("modality", ["vision", "touch"])
+def test_encode_all_is_the_naive_function_in_training_mode(net, modality):
+    # With frames masked, batch norm sees every frame (encode_all, the paper's function) or
+    # the kept ones only (the fast path): only the first is what predict_naive computes.
+    net.train()
+    obs, motions, keep, _ = _sequences(modality, prob=0.7)
+    assert keep.sum() < keep.numel()
+    naive = net.predict_naive(modality, obs, motions, keep)
+    every = net.predict(modality, obs, motions, keep, encode_all=True)
+    kept_only = net.predict(modality, obs, motions, keep)
+    for key in ("pred", "h", "features"):
+        torch.testing.assert_close(every[key], naive[key])
+    assert (every["features"][~keep] == 0).all()
+    assert not torch.allclose(kept_only["h"], naive["h"])
+    every_grads = _loss_and_grads(net, every, obs, motions)
+    naive_grads = _loss_and_grads(net, naive, obs, motions)
+    for name, g in every_grads.items():
+        if g is not None:
+            torch.testing.assert_close(g, naive_grads[name], msg=name)
+
+
 def test_predict_reads_only_the_first_T_frames_and_checks_shapes(net):
     net.eval()
     obs, motions, keep, _ = _sequences("hearing")

@@ -22,9 +22,13 @@ class CogMap(nn.Module):
     BatchNorm caveat: in training mode `predict` runs the encoder on the kept
     frames only, so the encoder's batch statistics are those of the kept frames;
     `predict_naive` encodes every frame and zeroes the masked features after, so
-    its statistics include frames the LSTM never sees. In eval mode (running
-    statistics) the two are the same function. Training-mode BN also needs more
-    than one kept frame per batch, which step 0 guarantees for batch size > 1.
+    its statistics include frames the LSTM never sees. `predict(encode_all=True)`
+    is the naive function (the paper's), with the fused LSTM. In eval mode
+    (running statistics) all three are the same function. The kept frames are
+    about half first steps, never masked: fine where a walk's first frame is
+    like any other (vision), not where it is not (touch walks start on a bump),
+    hence `encode_all` (conf/modality). Training-mode BN also needs more than one
+    kept frame per batch, which step 0 guarantees for batch size > 1.
     """
 
     def __init__(
@@ -59,12 +63,19 @@ class CogMap(nn.Module):
 
     # --- sequence prediction -------------------------------------------------
 
-    def masked_features(self, modality: str, frames: torch.Tensor, keep: torch.Tensor) -> torch.Tensor:
+    def masked_features(self, modality: str, frames: torch.Tensor, keep: torch.Tensor,
+                        encode_all: bool = False) -> torch.Tensor:
         """Mask(Enc(x_t)) for frames (B, T, *shape), keep (B, T) -> (B, T, F).
 
         Only the kept frames go through the encoder (with prob_mask 0.99 about
         2 in 100); the hidden ones get zero features without being encoded.
+        With encode_all every frame is encoded and the hidden ones zeroed after,
+        as the paper writes it: in training mode batch norm then normalises
+        against every frame (see the class docstring).
         """
+        if encode_all:
+            encoded = self.encode(modality, frames.flatten(0, 1)).unflatten(0, keep.shape)
+            return encoded * keep.unsqueeze(-1).to(encoded.dtype)
         encoded = self.encode(modality, frames[keep])
         features = encoded.new_zeros(*keep.shape, encoded.shape[-1])
         features[keep] = encoded
@@ -92,6 +103,7 @@ class CogMap(nn.Module):
         motions: torch.Tensor,
         keep: torch.Tensor,
         state: State | None = None,
+        encode_all: bool = False,
     ) -> dict:
         """Predict obs[:, 1 : T + 1] from obs[:, :T], motions (B, T, M) and keep (B, T).
 
@@ -101,7 +113,7 @@ class CogMap(nn.Module):
         masked LSTM inputs, state (h_T, c_T)).
         """
         frames = self._input_frames(obs, motions, keep)
-        features = self.masked_features(modality, frames, keep)
+        features = self.masked_features(modality, frames, keep, encode_all)
         return self.predict_from_features(modality, features, motions, state)
 
     def predict_naive(

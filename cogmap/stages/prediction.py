@@ -15,12 +15,12 @@ from cogmap.stages.losses import prediction_loss
 
 
 def predict_batch(net: nn.Module, modality: str, batch: dict, prob_mask: float,
-                  generator: torch.Generator) -> tuple[dict, torch.Tensor]:
+                  generator: torch.Generator, encode_all: bool = False) -> tuple[dict, torch.Tensor]:
     """Masked prediction of x_{t+1} from x_t and m_t over a batch of sequences."""
     obs, motions = batch["obs"], batch["motions"]
     keep = sample_keep_mask(motions.shape[0], motions.shape[1], prob_mask,
                             generator=generator).to(motions.device)
-    out = net.predict(modality, obs, motions, keep)
+    out = net.predict(modality, obs, motions, keep, encode_all=encode_all)
     return {**out, "keep": keep}, prediction_loss(out["pred"], obs[:, 1:])
 
 
@@ -78,14 +78,15 @@ def state_arrays(modality: str, states: dict) -> dict[str, np.ndarray]:
 
 class PredictionStage(Stage):
     def __init__(self, net: nn.Module, modality: str, trainable: list[str], prob_mask: float,
-                 lr: float, reset: list[str] = (), seed: int = 0):
+                 lr: float, reset: list[str] = (), seed: int = 0, encode_all: bool = False):
         super().__init__(net, trainable, lr, reset, seed)
         self.modality = modality
         self.prob_mask = prob_mask
+        self.encode_all = encode_all
 
     def training_step(self, batch, batch_idx):
         out, loss = predict_batch(self.net, self.modality, batch, self.prob_mask,
-                                  self.mask_generator(self.global_step))
+                                  self.mask_generator(self.global_step), self.encode_all)
         steps = batch["motions"].shape[1]
         self.log_losses("train", {"loss": loss, "mse": loss / steps}, len(batch["obs"]))
         return loss

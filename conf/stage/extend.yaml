@@ -13,4 +13,5 @@ stage:
     modality: ${modality.name}
     trainable: ["encoders.${modality.name}", "decoders.${modality.name}"]
     prob_mask: 0.99
+    encode_all: ${modality.encode_all}   # encode every frame, not only the kept ones (conf/modality)
     lr: ${schedule.${stage.schedule_key}.lr}

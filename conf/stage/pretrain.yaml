@@ -9,4 +9,5 @@ module:
   modality: ${modality.name}
   trainable: [lstm, "encoders.${modality.name}", "decoders.${modality.name}"]
   prob_mask: 0.99             # Section 3.3
+  encode_all: ${modality.encode_all}   # encode every frame, not only the kept ones (conf/modality)
   lr: ${schedule.${stage.schedule_key}.lr}
