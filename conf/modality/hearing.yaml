@@ -1,8 +1,9 @@
 # Sound pressure of the four corner sources, one channel per frequency (Section 3.2).
 name: hearing
 # Encode every frame and zero the masked ones after, as the paper does, so that batch norm
-# normalises against all frames. Cheap for a small MLP, and it matters for touch: the kept frames
-# are half walk starts, all on a bump (Section 3.3), unlike the frames the encoder sees later.
+# normalises against all frames. For a small MLP it is faster than gathering the kept frames
+# (benchmarks/README.md); for hearing it changes little (a walk's first frame is like any other),
+# for touch a lot (conf/modality/touch.yaml).
 encode_all: true
 datamodule:
   _target_: cogmap.data.HearingDataModule
