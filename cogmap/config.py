@@ -63,6 +63,12 @@ def _number(cfg, key, lo=None, hi=None, integer=False, lo_open=False):
         raise CogmapError(f"{key}={value}: must be {kind}{rng}")
 
 
+def _boolean(cfg, key):
+    value = _get(cfg, key)
+    if value is not None and not isinstance(value, bool):
+        raise CogmapError(f"{key}={value!r}: must be true or false")
+
+
 def _choice(cfg, key, choices):
     value = _get(cfg, key)
     if value is not None and value not in choices:
@@ -84,6 +90,8 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "stage.module.corr_weight", lo=0)
     _number(cfg, "stage.module.corr_grid", lo=2, integer=True)
     _choice(cfg, "stage.module.motion_source", ("gen", "zero", "walk"))
+    _boolean(cfg, "modality.encode_all")
+    _boolean(cfg, "stage.module.unit_motion")
     _number(cfg, f"schedule.{cfg.stage.schedule_key}.n_train", lo=1, integer=True)
     _number(cfg, f"schedule.{cfg.stage.schedule_key}.steps", lo=1, integer=True)
     _number(cfg, "data.batch_size", lo=1, integer=True)

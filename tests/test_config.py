@@ -70,6 +70,7 @@ def test_extend_takes_its_modalitys_schedule(make_cfg):
     (["stage=extend", "modality=vision"], "modality=vision: stage=extend takes modality hearing or touch"),
     (["stage=map", "modality=touch"], "modality=touch: stage=map takes modality map"),
     (["stage.module.lr=0"], "stage.module.lr=0: must be a number > 0"),
+    (["modality.encode_all=yes"], "modality.encode_all='yes': must be true or false"),
 ])
 def test_bad_values_are_refused(make_cfg, overrides, message):
     with pytest.raises(CogmapError) as err:
