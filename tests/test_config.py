@@ -58,7 +58,7 @@ def test_extend_takes_its_modalitys_schedule(make_cfg):
     touch = make_cfg("experiment=quick", "stage=extend", "modality=touch",
                      "schedule.extend_touch.lr=0.01")
     assert (hearing.stage.epochs, hearing.stage.module.lr) == (10, 0.003)
-    assert (touch.stage.epochs, touch.stage.module.lr) == (100, 0.01)
+    assert (touch.stage.epochs, touch.stage.module.lr) == (40, 0.01)
     assert touch.modality.datamodule.n_train == touch.schedule.extend_touch.n_train == 1000
 
 

@@ -140,7 +140,9 @@ def test_touch_is_zero_at_centre_and_felt_on_bumps():
     assert np.all(ROOM.touch([[0.0, 0.0]]) == 0.0)
     on_bumps = ROOM.touch(ROOM.bumps)
     assert np.all(np.diag(on_bumps) > 0.5)
-    assert np.all(on_bumps[~np.eye(16, dtype=bool)] == 0.0)  # bump regions do not overlap
+    # "Each bump elicits different touch sensory inputs": on a bump its own channel is the
+    # strongest (neighbours 2 units away are felt too when the radius exceeds 2)
+    assert np.array_equal(on_bumps.argmax(axis=1), np.arange(16))
 
 
 def test_touch_is_zero_beyond_the_radius_and_falls_inside():
@@ -280,7 +282,10 @@ def test_default_room_is_the_papers():
     assert ROOM.half_size == 10.0
     assert ROOM.corner_colors[:2] == ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0))  # red, blue at the top corners
     assert len(set(ROOM.sound_sources)) == 4
-    assert len(ROOM.bumps) == 16 and ROOM.bump_radius <= 2.0  # "small": felt only near a bump
+    assert len(ROOM.bumps) == 16
+    # "small": felt only near a corner, nowhere in the middle of the room or of a wall
+    away = np.array([[0.0, 0.0], [0.0, 9.0], [9.0, 0.0], [0.0, -9.0], [-9.0, 0.0]])
+    assert (ROOM.touch(away) == 0).all()
     assert len({ROOM.wall_color, ROOM.floor_color, ROOM.sky_color, *ROOM.corner_colors}) == 7
 
 

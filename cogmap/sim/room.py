@@ -60,7 +60,7 @@ class Room:
         (-9.0, -9.0), (-7.0, -9.0), (-9.0, -7.0), (-7.0, -7.0),
         (9.0, -9.0), (7.0, -9.0), (9.0, -7.0), (7.0, -7.0),
     )  # fmt: skip
-    bump_radius: float = 2.0  # ours: bumps are 2 apart, so neighbours overlap; at 1.0 touch learning stalled (README)
+    bump_radius: float = 3.0  # ours (the paper: "small"); conf/room/paper.yaml says why
 
     # --- external map (Section 4.1, Figure 5(a): 64 x 64 RGB top view with a gray square) ---
     map_size: int = 64

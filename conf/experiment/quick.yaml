@@ -4,12 +4,12 @@
 # costs ~10x a vision step, and with 20 % of its inputs given it rarely integrates over more.
 schedule:
   pretrain: {epochs: 5}
-  # lr 0.003 (paper: 0.001) for the new encoders and decoders: at 0.001 the touch encoder sits on
-  # a plateau (paper's LSTM: 3.5 units after 300 epochs), at 0.003 it leaves it after 30-90
-  # epochs (0.64-1.02 after 100). Hearing is learnt in a few epochs (probe 0.85 after 1, 0.64
-  # after 10, no better after 100). Measured: README.
+  # lr 0.003 (paper: 0.001) for the new encoders and decoders: touch is near its floor after
+  # 20-30 epochs (0.94, 1.10, 0.82 after 40 on seeds 0-2; 0.91 after 100 on seed 0), against
+  # ~100 at lr 0.001. Hearing is learnt in a few epochs (probe 0.85 after 1, 0.64 after 10, no
+  # better after 100). Measured: README.
   extend_hearing: {epochs: 10, lr: 0.003}
-  extend_touch: {epochs: 100, lr: 0.003}
+  extend_touch: {epochs: 40, lr: 0.003}
   map: {epochs: 10, steps: 25}
   navigate: {epochs: 20}
 # 400 held-out walks (the paper: 100) for every stage's figures: with 100, which walks are held
