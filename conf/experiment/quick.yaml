@@ -5,9 +5,9 @@
 schedule:
   pretrain: {epochs: 5}
   # lr 0.003 (paper: 0.001) for the new encoders and decoders: touch is near its floor after
-  # 20-30 epochs (0.94, 1.10, 0.82 after 40 on seeds 0-2; 0.91 after 100 on seed 0), against
-  # ~100 at lr 0.001. Hearing is learnt in a few epochs (probe 0.85 after 1, 0.64 after 10, no
-  # better after 100). Measured: README.
+  # 20-30 epochs (probe 0.94, 1.10, 0.82 after 40 on seeds 0-2; 0.91 after 100 on seed 0; at lr
+  # 0.001, 1.16 after 50). Hearing is learnt in a few epochs (probe 0.85 after 1, 0.64 after 10,
+  # no better after 100). Measured: README.
   extend_hearing: {epochs: 10, lr: 0.003}
   extend_touch: {epochs: 40, lr: 0.003}
   map: {epochs: 10, steps: 25}
