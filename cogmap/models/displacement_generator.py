@@ -2,7 +2,7 @@
 
 The paper's Gen^m (motion_generator.py) sees the next map frame, which is what the LSTM must
 predict, so its two outputs can carry the square's next position instead of its displacement,
-and they do (README, "The map stage finds a shortcut"). Here the motion is a difference of one
+and they do (docs/findings.md, "The map stage finds a shortcut"). Here the motion is a difference of one
 per-frame read-out g of place:
 
     m_t = g(f_{t+1}) - g(f_t),

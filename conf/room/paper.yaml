@@ -28,7 +28,7 @@ sound_decay: 10.0  # ours: intensity exp(-d / sound_decay), 0.06 across the diag
 
 # Touch (Section 3.2, Figure 2 (c)): 16 floor bumps
 bumps: [[9.0, 9.0], [7.0, 9.0], [9.0, 7.0], [7.0, 7.0], [-9.0, 9.0], [-7.0, 9.0], [-9.0, 7.0], [-7.0, 7.0], [-9.0, -9.0], [-7.0, -9.0], [-9.0, -7.0], [-7.0, -7.0], [9.0, -9.0], [7.0, -9.0], [9.0, -7.0], [7.0, -7.0]]
-bump_radius: 3.0  # ours (the paper: "small"): at the paper's lr 0.001 touch stalls at 1.0, creeps at 2.0, learns at 3.0 (README)
+bump_radius: 3.0  # ours (the paper: "small"): at the paper's lr 0.001 touch stalls at 1.0, creeps at 2.0, learns at 3.0 (docs/findings.md)
 
 # External map (Section 4.1): 64 x 64 RGB top view with the gray square
 map_size: 64

@@ -19,7 +19,7 @@ stage:
     corr_weight: ${ablation.corr_weight}
     reset_lstm: ${ablation.reset_lstm}
     reference_prob_mask: 0.99       # vision states for the cross-modal probe, masked as in pretraining
-    # Diagnostics, not the paper's method (README, "The map stage finds a shortcut"):
+    # Diagnostics, not the paper's method (docs/findings.md, "The map stage finds a shortcut"):
     motion_source: gen              # walk: the walk's own displacements drive the LSTM instead of Gen^m's
     unit_motion: false              # true: Gen^m's motions scaled to unit length, as the robot's are
     corr_grid: null                 # n: L_corr on an n x n grid of places instead of the 4 pairs
