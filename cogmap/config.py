@@ -26,8 +26,8 @@ if not OmegaConf.has_resolver("cogmap_dirname"):
     OmegaConf.register_new_resolver("cogmap_dirname", short_dirname)
 
 
-GROUPS = ("stage", "modality", "ablation", "experiment", "trainer", "room", "model", "logger",
-          "callbacks", "paths")
+GROUPS = ("stage", "modality", "ablation", "diagnostic", "experiment", "trainer", "room", "model",
+          "logger", "callbacks", "paths")
 
 
 def check_group_choices(argv: list[str], conf_dir: str | Path) -> None:
@@ -90,6 +90,7 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "stage.module.corr_weight", lo=0)
     _number(cfg, "stage.module.corr_grid", lo=2, integer=True)
     _choice(cfg, "stage.module.motion_source", ("gen", "zero", "walk"))
+    _choice(cfg, "stage.module.goal_source", ("map", "vision"))
     _boolean(cfg, "modality.encode_all")
     _boolean(cfg, "stage.module.unit_motion")
     _number(cfg, f"schedule.{cfg.stage.schedule_key}.n_train", lo=1, integer=True)

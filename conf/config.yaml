@@ -7,6 +7,7 @@ defaults:
   - modality: vision
   - stage: pretrain
   - ablation: none
+  - diagnostic: none    # not the paper's method unless none (conf/diagnostic/none.yaml)
   - trainer: cpu
   - logger: tensorboard
   - callbacks: default

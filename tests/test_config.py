@@ -5,14 +5,16 @@ from __future__ import annotations
 import dataclasses
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from hydra.utils import instantiate
-from omegaconf import open_dict
+from omegaconf import OmegaConf, open_dict
 
 from cogmap.config import validate
 from cogmap.errors import CogmapError
 from cogmap.sim import Room
+from tests.conftest import CONF
 
 
 def test_room_config_is_the_paper_room(make_cfg):
@@ -71,6 +73,8 @@ def test_extend_takes_its_modalitys_schedule(make_cfg):
     (["stage=map", "modality=touch"], "modality=touch: stage=map takes modality map"),
     (["stage.module.lr=0"], "stage.module.lr=0: must be a number > 0"),
     (["modality.encode_all=yes"], "modality.encode_all='yes': must be true or false"),
+    (["stage=navigate", "diagnostic.goal_source=touch"],
+     "stage.module.goal_source=touch: must be one of map, vision"),
 ])
 def test_bad_values_are_refused(make_cfg, overrides, message):
     with pytest.raises(CogmapError) as err:
@@ -84,6 +88,33 @@ def test_every_group_option_composes(make_cfg):
             validate(make_cfg(f"stage={stage}", f"ablation={ablation}"))
     for experiment in ["paper", "quick", "smoke"]:
         validate(make_cfg(f"experiment={experiment}"))
+    for diagnostic in sorted(p.stem for p in (Path(CONF) / "diagnostic").glob("*.yaml")):
+        for stage in ["pretrain", "map", "navigate"]:
+            validate(make_cfg(f"stage={stage}", f"diagnostic={diagnostic}"))
+
+
+def test_diagnostic_none_is_the_papers_method(make_cfg):
+    map_cfg, nav_cfg = make_cfg("stage=map"), make_cfg("stage=navigate")
+    assert map_cfg.model.net.motion_generator._target_ == "cogmap.models.MotionGenerator"
+    module = map_cfg.stage.module
+    assert (module.motion_source, module.unit_motion, module.corr_grid) == ("gen", False, None)
+    assert nav_cfg.stage.module.goal_source == "map"
+
+
+def test_a_diagnostic_is_one_override_and_changes_only_what_it_names(make_cfg):
+    """diagnostic=displacement_dense swaps Gen^m for every stage (one network across stages) and
+    puts L_corr on 10 x 10 places; the rest stays the paper's."""
+    paper, diag = make_cfg("stage=map"), make_cfg("stage=map", "diagnostic=displacement_dense")
+    assert diag.model.net.motion_generator._target_ == "cogmap.models.DisplacementMotionGenerator"
+    assert make_cfg("stage=pretrain", "diagnostic=displacement_dense").model.net.motion_generator \
+        ._target_ == "cogmap.models.DisplacementMotionGenerator"
+    assert diag.stage.module.corr_grid == 10 and diag.stage.module.motion_source == "gen"
+    same = {k: v for k, v in OmegaConf.to_container(paper.stage.module, resolve=True).items()
+            if k != "corr_grid"}
+    assert same == {k: v for k, v in OmegaConf.to_container(diag.stage.module, resolve=True)
+                    .items() if k != "corr_grid"}
+    assert make_cfg("stage=map", "diagnostic=walk_motion").stage.module.motion_source == "walk"
+    assert make_cfg("stage=navigate", "diagnostic=vision_goal").stage.module.goal_source == "vision"
 
 
 def run_cli(*args, cwd):
@@ -122,6 +153,8 @@ def test_cli_error_raised_inside_a_stage_constructor_is_one_line(tmp_path):
     ("modality=smell", "modality=smell: unknown modality; choose one of hearing, map, navigation, touch, vision"),
     ("stage=fly", "stage=fly: unknown stage; choose one of extend, map, navigate, pretrain"),
     ("ablation=nope", "ablation=nope: unknown ablation; choose one of no_corr, none, random_lstm"),
+    ("diagnostic=magic", "diagnostic=magic: unknown diagnostic; choose one of dense_pairs, "
+     "displacement, displacement_dense, none, vision_goal, walk_motion"),
 ])
 def test_cli_unknown_group_option_is_one_line(tmp_path, arg, message):
     result = subprocess.run([sys.executable, "-c", "import sys; from cogmap.train import main; "

@@ -9,11 +9,16 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 import torch
+from hydra import initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
 from hydra.utils import instantiate
+from omegaconf import OmegaConf
 
 from cogmap.checkpoints import read_state_dict
 from cogmap.errors import CogmapError
+from cogmap.pipeline import run_pipeline
 from cogmap.train import datamodule, run_stage
+from tests.conftest import CONF
 
 STAGES = ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
 
@@ -249,3 +254,32 @@ def test_motion_position_r2_tells_a_place_code_from_a_motion():
     displacement = rng.normal(size=(800, 2))           # motions independent of the place
     assert motion_position_r2(code, places) > 0.95
     assert motion_position_r2(displacement, places) < 0.05
+
+
+def test_a_diagnostic_runs_as_a_whole_pipeline_and_is_never_reported_as_the_paper(
+        tmp_path, data_dir):
+    """diagnostic=displacement_dense through cogmap-pipeline: every stage builds the displacement
+    Gen^m, the map stage trains it with L_corr on 10 x 10 places, navigation runs through it, and
+    the report labels the run as a diagnostic: the paper's map and navigation claims are *not
+    run* for it instead of judged on a method that is not the paper's."""
+    run = tmp_path / "diag"
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        summary = run_pipeline(run, ["experiment=smoke", "diagnostic=displacement_dense",
+                                     f"paths.data_dir={data_dir}", f"paths.output_dir={tmp_path}"])
+    GlobalHydra.instance().clear()
+    assert list(summary) == STAGES and np.isfinite(summary["navigate"]["error_mean"])
+    for key in STAGES:
+        cfg = OmegaConf.load(run / key / "config.yaml")
+        assert cfg.model.net.motion_generator._target_.endswith("DisplacementMotionGenerator")
+    assert OmegaConf.load(run / "map" / "config.yaml").stage.module.corr_grid == 10
+    before, after = weights(run / "extend_touch" / "model.pt"), weights(run / "map" / "model.pt")
+    assert "motion_generator.place.0.weight" in after
+    assert_changed(part(before, "motion_generator"), part(after, "motion_generator"))
+    report = (run / "report.md").read_text()
+    assert "none+displacement_dense" in report
+    paper_claims = [line for line in report.splitlines()
+                    if line.startswith(("| 2-D structure: map", "| same space: map",
+                                        "| navigation error"))]
+    assert len(paper_claims) == 4 and all(line.endswith("**not run** |") for line in paper_claims)
+

@@ -45,7 +45,11 @@ class Run:
 
     @property
     def ablation(self) -> str:
-        return str(OmegaConf.select(self.config, "ablation.name", default="none"))
+        """The ablation, and the diagnostic if the run has one ("none+walk_motion"): a diagnostic
+        is not the paper's method, so the report never counts it as the full model."""
+        ablation = str(OmegaConf.select(self.config, "ablation.name", default="none"))
+        diagnostic = str(OmegaConf.select(self.config, "diagnostic.name", default="none"))
+        return ablation if diagnostic == "none" else f"{ablation}+{diagnostic}"
 
     @property
     def seed(self) -> int:

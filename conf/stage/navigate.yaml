@@ -13,9 +13,9 @@ stage:
     trainable: [navigator]
     steps: 30                       # T_nav (Section 5.2)
     lr: ${schedule.${stage.schedule_key}.lr}
-    # Diagnostic, not the paper's method: vision takes the goal state from the robot's own
-    # vision at the goal instead of the map (navigation with the map stage out of the picture).
-    goal_source: map
+    # map (the paper); vision, a diagnostic (diagnostic=vision_goal): the goal state from the
+    # robot's own vision at the goal instead of the map (the map stage out of the picture).
+    goal_source: ${diagnostic.goal_source}
     # Ours, for analysis: a reference Gen^nav that steers by the vision probe (fitted on the
     # held-out vision walks below, masked as in pretraining), m = tanh(gain x probe difference).
     reference_prob_mask: 0.99

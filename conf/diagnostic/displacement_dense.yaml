@@ -1,0 +1,9 @@
+# Diagnostic: the displacement-form Gen^m and L_corr on a 10 x 10 grid of places. On the LSTM
+# pretrained for the paper's 100 epochs this meets the map targets on seeds 0-2 and navigation
+# on seed 0 (docs/findings.md, "With enough pairs, the displacement form finds the motion").
+defaults:
+  - none
+  - _self_
+name: displacement_dense
+motion_generator: cogmap.models.DisplacementMotionGenerator
+corr_grid: 10

@@ -1,0 +1,7 @@
+# Diagnostic: the walk's own displacements drive the shared LSTM in the map stage instead of
+# Gen^m's motions (Gen^m gets no gradient). Is the map learnable once the motion is right?
+defaults:
+  - none
+  - _self_
+name: walk_motion
+motion_source: walk
