@@ -74,7 +74,11 @@ def render(out: Path, kind: str, runs: list[Run], analyses: list[dict], claim_ro
         "Each verdict follows from the criterion stated in its row"
         + (" and holds when it holds on at least 2/3 of the seeds where it could be evaluated."
            if len(seeds) > 1 else ".")
-        + " *not run*: the run (or ablation) the check needs is missing.",
+        + " *not run*: the run (or ablation) the check needs is missing."
+        + (" Runs marked `+<diagnostic>` are not the paper's method (`conf/diagnostic/`): the "
+           "checks of the map and navigation never read them, so with no run of the paper's "
+           "method they say *not run*; their numbers are in the tables below."
+           if any("+" in r.ablation for r in runs) else ""),
         md.checks_table(claim_rows),
         "## Stage targets (issue 3)",
         "Targets of the default CPU experiment; in a sweep each must hold on at least 2 of 3 seeds.",

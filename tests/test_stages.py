@@ -277,7 +277,7 @@ def test_a_diagnostic_runs_as_a_whole_pipeline_and_is_never_reported_as_the_pape
     assert "motion_generator.place.0.weight" in after
     assert_changed(part(before, "motion_generator"), part(after, "motion_generator"))
     report = (run / "report.md").read_text()
-    assert "none+displacement_dense" in report
+    assert "none+displacement_dense" in report and "are not the paper's method" in report
     paper_claims = [line for line in report.splitlines()
                     if line.startswith(("| 2-D structure: map", "| same space: map",
                                         "| navigation error"))]
