@@ -78,7 +78,7 @@ def render(out: Path, kind: str, runs: list[Run], analyses: list[dict], claim_ro
         + (" Runs marked `+<diagnostic>` are not the paper's method (`conf/diagnostic/`): the "
            "checks of the map and navigation never read them, so with no run of the paper's "
            "method they say *not run*; their numbers are in the tables below."
-           if any("+" in r.ablation for r in runs) else ""),
+           if any(r.diagnostic != "none" for r in runs) else ""),
         md.checks_table(claim_rows),
         "## Stage targets (issue 3)",
         "Targets of the default CPU experiment; in a sweep each must hold on at least 2 of 3 seeds.",

@@ -38,14 +38,23 @@ def make_cfg(tmp_path, data_dir):
     GlobalHydra.instance().clear()
 
 
+def run_smoke_pipeline(run: Path, data_dir: Path, *overrides: str,
+                       share: Path | None = None) -> dict:
+    """cogmap-pipeline experiment=smoke <overrides> into `run` (sharing stages through `share`,
+    if given); returns its summary."""
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        summary = run_pipeline(run, ["experiment=smoke", *overrides,
+                                     f"paths.data_dir={data_dir}", f"paths.output_dir={run}"],
+                               str(share) if share else None)
+    GlobalHydra.instance().clear()
+    return summary
+
+
 @pytest.fixture(scope="session")
 def smoke_pipeline(tmp_path_factory, data_dir) -> Path:
     """One smoke pipeline run (all five stages and the report) for the whole session. Tests only
     read it; a test that needs to change it copies it first."""
     run = tmp_path_factory.mktemp("pipeline")
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-        run_pipeline(run, ["experiment=smoke", f"paths.data_dir={data_dir}",
-                           f"paths.output_dir={run}"])
-    GlobalHydra.instance().clear()
+    run_smoke_pipeline(run, data_dir)
     return run

@@ -5,24 +5,14 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from hydra import initialize_config_dir
-from hydra.core.global_hydra import GlobalHydra
-
-from cogmap.pipeline import run_pipeline
 from cogmap.shared_stages import stage_key
-
-CONF = str(Path(__file__).resolve().parent.parent / "conf")
+from tests.conftest import run_smoke_pipeline
 
 SHARED = ["pretrain", "extend_hearing", "extend_touch"]
 
 
 def pipeline(run: Path, data_dir: Path, share: Path, *overrides: str) -> dict:
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-        summary = run_pipeline(run, ["experiment=smoke", f"paths.data_dir={data_dir}",
-                                     f"paths.output_dir={run}", *overrides], str(share))
-    GlobalHydra.instance().clear()
-    return summary
+    return run_smoke_pipeline(run, data_dir, *overrides, share=share)
 
 
 def test_ablations_share_the_stages_before_map(tmp_path, data_dir, smoke_pipeline):

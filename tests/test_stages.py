@@ -9,16 +9,13 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 import torch
-from hydra import initialize_config_dir
-from hydra.core.global_hydra import GlobalHydra
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
 from cogmap.checkpoints import read_state_dict
 from cogmap.errors import CogmapError
-from cogmap.pipeline import run_pipeline
 from cogmap.train import datamodule, run_stage
-from tests.conftest import CONF
+from tests.conftest import run_smoke_pipeline
 
 STAGES = ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
 
@@ -263,11 +260,7 @@ def test_a_diagnostic_runs_as_a_whole_pipeline_and_is_never_reported_as_the_pape
     the report labels the run as a diagnostic: the paper's map and navigation claims are *not
     run* for it instead of judged on a method that is not the paper's."""
     run = tmp_path / "diag"
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-        summary = run_pipeline(run, ["experiment=smoke", "diagnostic=displacement_dense",
-                                     f"paths.data_dir={data_dir}", f"paths.output_dir={tmp_path}"])
-    GlobalHydra.instance().clear()
+    summary = run_smoke_pipeline(run, data_dir, "diagnostic=displacement_dense")
     assert list(summary) == STAGES and np.isfinite(summary["navigate"]["error_mean"])
     for key in STAGES:
         cfg = OmegaConf.load(run / key / "config.yaml")

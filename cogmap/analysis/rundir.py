@@ -48,8 +48,11 @@ class Run:
         """The ablation, and the diagnostic if the run has one ("none+walk_motion"): a diagnostic
         is not the paper's method, so the report never counts it as the full model."""
         ablation = str(OmegaConf.select(self.config, "ablation.name", default="none"))
-        diagnostic = str(OmegaConf.select(self.config, "diagnostic.name", default="none"))
-        return ablation if diagnostic == "none" else f"{ablation}+{diagnostic}"
+        return ablation if self.diagnostic == "none" else f"{ablation}+{self.diagnostic}"
+
+    @property
+    def diagnostic(self) -> str:
+        return str(OmegaConf.select(self.config, "diagnostic.name", default="none"))
 
     @property
     def seed(self) -> int:
