@@ -336,7 +336,10 @@ def test_displacement_generator_motions_are_differences_of_one_place_read_out():
         other = features.clone()
         other[:, [i for i in range(7) if i not in (t, t + 1)]] += 1.0
         torch.testing.assert_close(gen(other)[:, t], motions[:, t])
-    assert torch.count_nonzero(gen(features[:, [2, 2, 2]])) == 0   # no move, no motion
+    # no move, no motion: zero up to float32 rounding (a BLAS kernel may round one row of a
+    # matrix product differently by its position in the batch; seen on an Intel Xeon)
+    still = gen(features[:, [2, 2, 2]])
+    torch.testing.assert_close(still, torch.zeros_like(still), rtol=0, atol=1e-6)
     with pytest.raises(ValueError, match="two features"):
         gen(features[:, :1])
 
