@@ -24,6 +24,7 @@ from cogmap.checkpoints import load_into, save_model
 from cogmap.config import check_group_choices, validate
 from cogmap.errors import CogmapError
 from cogmap.io import write_json
+from cogmap.quiet import silence_library_noise
 
 log = logging.getLogger("cogmap")
 CONFIG_PATH = str(Path(__file__).resolve().parent.parent / "conf")
@@ -47,6 +48,7 @@ def run_stage(cfg: DictConfig) -> dict:
     if done.exists():
         log.info("stage %s already finished in %s", name, stage_dir)
         return json.loads(done.read_text())
+    silence_library_noise()
     if cfg.threads:
         torch.set_num_threads(cfg.threads)
     # Real frames hold many exact zeros, and the gradients through them become subnormal

@@ -3,6 +3,7 @@ checkpoint and metrics, hands its weights to the next stage, and leaves frozen p
 from __future__ import annotations
 
 import json
+import logging
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -213,6 +214,32 @@ def test_final_evaluation_reads_every_held_out_walk_whatever_the_validation_limi
                        stage_dir=tmp_path / "hear"))
     states = np.load(tmp_path / "hear" / "states.npz")
     assert states["hearing_h"].shape[0] == 6
+
+
+def test_a_stage_keeps_lightnings_noise_out_of_the_log(pipeline_dir, make_cfg, tmp_path,
+                                                     recwarn):
+    """Frozen parts are in eval mode on purpose and the litlogger tip says nothing; Lightning's
+    other messages (the device lines) still reach the log."""
+    seen = []
+
+    class Record(logging.Handler):
+        def emit(self, record):
+            seen.append(record.getMessage())
+
+    names = ("lightning.pytorch.utilities.rank_zero", "lightning.fabric.utilities.rank_zero")
+    handler = Record()
+    for name in names:
+        logging.getLogger(name).addHandler(handler)
+    try:
+        run_stage(make_cfg("stage=extend", "modality=hearing",
+                           f"init_from={pipeline_dir / 'pretrain' / 'model.pt'}",
+                           stage_dir=tmp_path / "hear"))
+    finally:
+        for name in names:
+            logging.getLogger(name).removeHandler(handler)
+    assert any("GPU available" in m for m in seen)
+    assert not [m for m in seen if "Tip:" in m]
+    assert not [w for w in recwarn if "in eval mode" in str(w.message)]
 
 
 def test_no_corr_ablation_has_no_correspondence_loss(make_cfg):
