@@ -14,6 +14,8 @@ EVAL_MODE = r"Found \d+ module\(s\) in eval mode at the start of training"
 LEAFSPEC = r"`isinstance\(treespec, LeafSpec\)` is deprecated"
 # An advertisement for a cloud service, printed by every Trainer.
 TIP = "💡 Tip:"
+# rank_zero_info logs through whichever of these Lightning imported last
+RANK_ZERO_LOGGERS = ("lightning.pytorch.utilities.rank_zero", "lightning.fabric.utilities.rank_zero")
 
 
 class _DropTips(logging.Filter):
@@ -24,8 +26,7 @@ class _DropTips(logging.Filter):
 def silence_library_noise() -> None:
     warnings.filterwarnings("ignore", message=EVAL_MODE)
     warnings.filterwarnings("ignore", message=LEAFSPEC)
-    # rank_zero_info logs through whichever of these Lightning imported last
-    for name in ("lightning.pytorch.utilities.rank_zero", "lightning.fabric.utilities.rank_zero"):
+    for name in RANK_ZERO_LOGGERS:
         logger = logging.getLogger(name)
         if not any(isinstance(f, _DropTips) for f in logger.filters):
             logger.addFilter(_DropTips())

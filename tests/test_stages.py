@@ -15,6 +15,7 @@ from omegaconf import OmegaConf
 
 from cogmap.checkpoints import read_state_dict
 from cogmap.errors import CogmapError
+from cogmap.quiet import RANK_ZERO_LOGGERS
 from cogmap.train import datamodule, run_stage
 from tests.conftest import run_smoke_pipeline
 
@@ -226,16 +227,15 @@ def test_a_stage_keeps_lightnings_noise_out_of_the_log(pipeline_dir, make_cfg, t
         def emit(self, record):
             seen.append(record.getMessage())
 
-    names = ("lightning.pytorch.utilities.rank_zero", "lightning.fabric.utilities.rank_zero")
     handler = Record()
-    for name in names:
+    for name in RANK_ZERO_LOGGERS:
         logging.getLogger(name).addHandler(handler)
     try:
         run_stage(make_cfg("stage=extend", "modality=hearing",
                            f"init_from={pipeline_dir / 'pretrain' / 'model.pt'}",
                            stage_dir=tmp_path / "hear"))
     finally:
-        for name in names:
+        for name in RANK_ZERO_LOGGERS:
             logging.getLogger(name).removeHandler(handler)
     assert any("GPU available" in m for m in seen)
     assert not [m for m in seen if "Tip:" in m]
