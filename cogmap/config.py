@@ -91,6 +91,7 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "stage.module.corr_grid", lo=2, integer=True)
     _choice(cfg, "stage.module.motion_source", ("gen", "zero", "walk"))
     _choice(cfg, "stage.module.goal_source", ("map", "vision"))
+    _number(cfg, "stage.module.goal_settle_steps", lo=0, integer=True)
     _boolean(cfg, "modality.encode_all")
     _boolean(cfg, "stage.module.unit_motion")
     _number(cfg, f"schedule.{cfg.stage.schedule_key}.n_train", lo=1, integer=True)

@@ -75,6 +75,8 @@ def test_extend_takes_its_modalitys_schedule(make_cfg):
     (["modality.encode_all=yes"], "modality.encode_all='yes': must be true or false"),
     (["stage=navigate", "diagnostic.goal_source=touch"],
      "stage.module.goal_source=touch: must be one of map, vision"),
+    (["stage=navigate", "diagnostic.goal_settle_steps=-3"],
+     "stage.module.goal_settle_steps=-3: must be an integer >= 0"),
 ])
 def test_bad_values_are_refused(make_cfg, overrides, message):
     with pytest.raises(CogmapError) as err:
@@ -99,6 +101,7 @@ def test_diagnostic_none_is_the_papers_method(make_cfg):
     module = map_cfg.stage.module
     assert (module.motion_source, module.unit_motion, module.corr_grid) == ("gen", False, None)
     assert nav_cfg.stage.module.goal_source == "map"
+    assert nav_cfg.stage.module.goal_settle_steps == 0  # the one-step goal state of Eq. 5
 
 
 def test_a_diagnostic_is_one_override_and_changes_only_what_it_names(make_cfg):
@@ -115,6 +118,8 @@ def test_a_diagnostic_is_one_override_and_changes_only_what_it_names(make_cfg):
                     .items() if k != "corr_grid"}
     assert make_cfg("stage=map", "diagnostic=walk_motion").stage.module.motion_source == "walk"
     assert make_cfg("stage=navigate", "diagnostic=vision_goal").stage.module.goal_source == "vision"
+    settled = make_cfg("stage=navigate", "diagnostic=settled_goal").stage.module
+    assert (settled.goal_settle_steps, settled.goal_source) == (settled.steps, "map")
 
 
 def run_cli(*args, cwd):
@@ -154,7 +159,7 @@ def test_cli_error_raised_inside_a_stage_constructor_is_one_line(tmp_path):
     ("stage=fly", "stage=fly: unknown stage; choose one of extend, map, navigate, pretrain"),
     ("ablation=nope", "ablation=nope: unknown ablation; choose one of no_corr, none, random_lstm"),
     ("diagnostic=magic", "diagnostic=magic: unknown diagnostic; choose one of dense_pairs, "
-     "displacement, displacement_dense, none, vision_goal, walk_motion"),
+     "displacement, displacement_dense, none, settled_goal, vision_goal, walk_motion"),
 ])
 def test_cli_unknown_group_option_is_one_line(tmp_path, arg, message):
     result = subprocess.run([sys.executable, "-c", "import sys; from cogmap.train import main; "

@@ -205,6 +205,31 @@ def test_navigation_with_the_vision_goal(pipeline_dir, make_cfg, tmp_path):
                     net=instantiate(cfg.model.net))
 
 
+def test_a_settled_goal_is_the_one_step_goal_run_on_without_input_or_motion(make_cfg):
+    """stage.module.goal_settle_steps=n (a diagnostic): h_goal is the goal map's one-step state
+    stepped on n times by the frozen LSTM with zero features and zero motion; 0 is the paper's
+    one-step state itself."""
+    torch.manual_seed(0)
+    net = instantiate(make_cfg("stage=navigate").model.net).eval()
+    goal_map = torch.rand(3, 3, 64, 64)
+    paper = instantiate(make_cfg("stage=navigate").stage.module, net=net)
+    settled = instantiate(make_cfg("stage=navigate", "diagnostic.goal_settle_steps=4")
+                          .stage.module, net=net)
+    one_step = net.state_of("map", goal_map)
+    torch.testing.assert_close(paper.settle(one_step), one_step[0])
+    h, state = one_step[0], one_step
+    for _ in range(4):
+        h, state = net.lstm.step(torch.zeros(3, net.lstm.feature_size),
+                                 torch.zeros(3, net.lstm.motion_size), state)
+    torch.testing.assert_close(settled.settle(one_step), h)
+    assert not torch.allclose(h, one_step[0], atol=1e-4)   # settling changes the state
+    start = net.state_of("vision", torch.rand(3, 3, 16, 64))
+    with torch.no_grad():
+        out = settled(torch.rand(3, 3, 16, 64), goal_map)
+    torch.testing.assert_close(out["goal_h"], settled.settle(net.state_of("map", goal_map)))
+    assert out["h"].shape == (3, settled.steps, net.lstm.hidden_size) and start[0].shape == (3, 128)
+
+
 def test_final_evaluation_reads_every_held_out_walk_whatever_the_validation_limit(
         pipeline_dir, make_cfg, tmp_path):
     """trainer.limit_val_batches shortens only the per-epoch curves (quick: 100 of 400 walks);

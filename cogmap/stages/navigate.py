@@ -20,11 +20,13 @@ GOAL_SOURCES = ("map", "vision")
 
 class NavigateStage(Stage):
     def __init__(self, net: nn.Module, trainable: list[str], steps: int, lr: float,
-                 seed: int = 0, goal_source: str = "map", reference_prob_mask: float = 0.99,
-                 steering_gain: float = 1.0):
+                 seed: int = 0, goal_source: str = "map", goal_settle_steps: int = 0,
+                 reference_prob_mask: float = 0.99, steering_gain: float = 1.0):
         """goal_source 'vision' is a diagnostic, not the paper's method: the goal state comes
         from the robot's own vision at the goal instead of the map, which takes the map stage
         out of the picture (does navigation work when the goal state is on vision's sheet?).
+        goal_settle_steps > 0 is a diagnostic too: the goal state is run on for that many steps
+        with no input and no motion before it is compared (see `settle`).
         reference_prob_mask and steering_gain set up the probe-steered reference controller of
         the evaluation (cogmap.analysis.steering)."""
         if goal_source not in GOAL_SOURCES:
@@ -33,6 +35,9 @@ class NavigateStage(Stage):
         super().__init__(net, trainable, lr, seed=seed)
         self.steps = steps
         self.goal_source = goal_source
+        if goal_settle_steps < 0:
+            raise CogmapError(f"stage.module.goal_settle_steps must be >= 0, got {goal_settle_steps}")
+        self.goal_settle_steps = goal_settle_steps
         self.reference_prob_mask = reference_prob_mask
         self.steering_gain = steering_gain
 
@@ -52,9 +57,23 @@ class NavigateStage(Stage):
         `navigator` for analysis)."""
         with torch.no_grad():  # start and goal states come from frozen parts
             start = self.net.state_of("vision", start_vision)
-            goal, _ = self.net.state_of(self.goal_source, goal_input)
+            goal = self.settle(self.net.state_of(self.goal_source, goal_input))
         out = self.net.navigate(goal, start, self.steps, navigator)
         return {**out, "goal_h": goal, "loss": state_loss(out["h"], goal)}
+
+    def settle(self, state) -> torch.Tensor:
+        """The goal state h_goal. The paper's is the one-step state (Eq. 5), fresh from an
+        input, while the states it is compared with have run on without input for up to T_nav
+        steps: states that differ from it in more than place. Run on for goal_settle_steps
+        masked steps with zero motion (the place stays, the rest settles as the simulation's
+        states do), the goal is compared like with like."""
+        h = state[0]
+        if self.goal_settle_steps:
+            rest = h.new_zeros(h.shape[0], self.net.lstm.motion_size)
+            no_feature = h.new_zeros(h.shape[0], self.net.lstm.feature_size)
+            for _ in range(self.goal_settle_steps):
+                h, state = self.net.lstm.step(no_feature, rest, state)
+        return h
 
     def training_step(self, batch, batch_idx):
         out = self(batch["start_vision"], self.goal_input(batch))

@@ -10,3 +10,4 @@ motion_source: gen   # map: what drives the shared LSTM: gen (Gen^m's motions), 
 unit_motion: false   # map: Gen^m's motions scaled to unit length, as the robot's are
 corr_grid: null      # map: L_corr on an n x n grid of places instead of the paper's 4 pairs
 goal_source: map     # navigate: the goal state from the goal map (the paper) or from the robot's own vision at the goal
+goal_settle_steps: 0  # navigate: the goal state run on for n steps without input or motion before L_nav compares it (0: the paper's one-step state)

@@ -16,6 +16,7 @@ stage:
     # map (the paper); vision, a diagnostic (diagnostic=vision_goal): the goal state from the
     # robot's own vision at the goal instead of the map (the map stage out of the picture).
     goal_source: ${diagnostic.goal_source}
+    goal_settle_steps: ${diagnostic.goal_settle_steps}
     # Ours, for analysis: a reference Gen^nav that steers by the vision probe (fitted on the
     # held-out vision walks below, masked as in pretraining), m = tanh(gain x probe difference).
     reference_prob_mask: 0.99
