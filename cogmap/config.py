@@ -26,6 +26,8 @@ if not OmegaConf.has_resolver("cogmap_dirname"):
     OmegaConf.register_new_resolver("cogmap_dirname", short_dirname)
 
 
+CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
+
 GROUPS = ("stage", "modality", "ablation", "diagnostic", "experiment", "trainer", "room", "model",
           "logger", "callbacks", "paths")
 
@@ -106,3 +108,18 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "threads", lo=1, integer=True)
     _number(cfg, "model.hidden_size", lo=1, integer=True)
     _number(cfg, "model.feature_size", lo=1, integer=True)
+
+
+def diagnostic_label(node: DictConfig | None) -> str:
+    """A run's diagnostic as reports name it: the option's name, with every key the run set
+    otherwise than that option does ("displacement_dense+goal_settle_steps=30"; a key override
+    of the paper's method alone: "goal_settle_steps=30"). "none" only for the paper's method."""
+    values = {} if node is None else OmegaConf.to_container(node, resolve=True)
+    name = str(values.get("name", "none"))
+    option = {}
+    for stem in ("none", name):  # every option builds on none (its defaults list)
+        path = CONF_DIR / "diagnostic" / f"{stem}.yaml"
+        if path.is_file():
+            option.update(OmegaConf.to_container(OmegaConf.load(path)))
+    changed = [f"{k}={v}" for k, v in values.items() if k != "name" and option.get(k, v) != v]
+    return "+".join(([] if name == "none" and changed else [name]) + changed)

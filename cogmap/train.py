@@ -21,13 +21,13 @@ from lightning.pytorch.utilities.exceptions import SIGTERMException
 from omegaconf import DictConfig, OmegaConf
 
 from cogmap.checkpoints import load_into, save_model
-from cogmap.config import check_group_choices, validate
+from cogmap.config import CONF_DIR, check_group_choices, validate
 from cogmap.errors import CogmapError
 from cogmap.io import write_json
 from cogmap.quiet import silence_library_noise
 
 log = logging.getLogger("cogmap")
-CONFIG_PATH = str(Path(__file__).resolve().parent.parent / "conf")
+CONFIG_PATH = str(CONF_DIR)
 
 
 def datamodule(cfg: DictConfig, node: DictConfig, room, steps: int):

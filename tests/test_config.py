@@ -175,3 +175,26 @@ def test_long_sweep_job_names_are_shortened_but_distinct():
     a, b = "x=1," * 60 + "seed=0", "x=1," * 60 + "seed=1"
     assert len(short_dirname(a)) == DIRNAME_MAX and short_dirname(a) != short_dirname(b)
     assert short_dirname(a).startswith("x=1,x=1")
+
+
+def test_a_key_override_of_a_diagnostic_is_named_and_never_reads_as_the_paper(make_cfg, tmp_path):
+    """Reports label runs by diagnostic_label: a diagnostic key set by hand (on the paper's
+    method or on top of a named diagnostic) shows in the label, so the run is not counted as the
+    paper's method or as that diagnostic alone."""
+    from cogmap.analysis.rundir import Run
+    from cogmap.config import diagnostic_label
+
+    def label(*overrides):
+        return diagnostic_label(make_cfg("stage=navigate", *overrides).diagnostic)
+
+    assert label() == "none"
+    assert label("diagnostic=settled_goal") == "settled_goal"
+    assert label("diagnostic.goal_settle_steps=30") == "goal_settle_steps=30"
+    assert label("diagnostic=displacement_dense", "diagnostic.goal_settle_steps=30") \
+        == "displacement_dense+goal_settle_steps=30"
+    assert label("diagnostic=settled_goal", "diagnostic.goal_settle_steps=0") \
+        == "settled_goal+goal_settle_steps=0"
+    (tmp_path / ".hydra").mkdir()
+    OmegaConf.save(make_cfg("stage=navigate", "diagnostic.corr_grid=6"),
+                   tmp_path / ".hydra" / "config.yaml")
+    assert Run(tmp_path).ablation == "none+corr_grid=6"

@@ -13,6 +13,7 @@ import numpy as np
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
+from cogmap.config import diagnostic_label
 from cogmap.errors import CogmapError
 from cogmap.sim import Room
 
@@ -52,7 +53,7 @@ class Run:
 
     @property
     def diagnostic(self) -> str:
-        return str(OmegaConf.select(self.config, "diagnostic.name", default="none"))
+        return diagnostic_label(OmegaConf.select(self.config, "diagnostic"))
 
     @property
     def seed(self) -> int:

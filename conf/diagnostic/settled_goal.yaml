@@ -8,4 +8,4 @@ defaults:
   - none
   - _self_
 name: settled_goal
-goal_settle_steps: ${stage.module.steps}   # T_nav (conf/stage/navigate.yaml: 30)
+goal_settle_steps: 30   # = T_nav (conf/stage/navigate.yaml)
