@@ -1,7 +1,8 @@
 # Diagnostic: the displacement-form Gen^m and L_corr on a 10 x 10 grid of places. On the LSTM
 # pretrained for the paper's 100 epochs (schedule.pretrain.epochs=100; touch then wants
-# schedule.extend_touch.epochs=100) every target is met on seed 0, all but navigation on 2 or 3
-# of seeds 0-2 (docs/findings.md, "With enough pairs, the displacement form finds the motion").
+# schedule.extend_touch.epochs=100), with 20 map epochs (schedule.map.epochs=20) and the settled
+# goal state (diagnostic.goal_settle_steps=30), every target is met on 2 of seeds 0-2
+# (docs/findings.md, "What it would take").
 defaults:
   - none
   - _self_
