@@ -67,13 +67,13 @@ class NavigateStage(Stage):
         steps: states that differ from it in more than place. Run on for goal_settle_steps
         masked steps with zero motion (the place stays, the rest settles as the simulation's
         states do), the goal is compared like with like."""
-        h = state[0]
-        if self.goal_settle_steps:
-            rest = h.new_zeros(h.shape[0], self.net.lstm.motion_size)
-            no_feature = h.new_zeros(h.shape[0], self.net.lstm.feature_size)
-            for _ in range(self.goal_settle_steps):
-                h, state = self.net.lstm.step(no_feature, rest, state)
-        return h
+        if not self.goal_settle_steps:
+            return state[0]
+        lstm, (batch, steps) = self.net.lstm, (state[0].shape[0], self.goal_settle_steps)
+        # one fused LSTM call over the whole run-on: its inputs do not depend on its outputs
+        h, _ = lstm(state[0].new_zeros(batch, steps, lstm.feature_size),
+                    state[0].new_zeros(batch, steps, lstm.motion_size), state)
+        return h[:, -1]
 
     def training_step(self, batch, batch_idx):
         out = self(batch["start_vision"], self.goal_input(batch))
