@@ -88,7 +88,7 @@ def test_every_group_option_composes(make_cfg):
     for stage in ["pretrain", "extend", "map", "navigate"]:
         for ablation in ["none", "no_corr", "random_lstm"]:
             validate(make_cfg(f"stage={stage}", f"ablation={ablation}"))
-    for experiment in ["paper", "quick", "smoke"]:
+    for experiment in ["paper", "quick", "smoke", "targets"]:
         validate(make_cfg(f"experiment={experiment}"))
     for diagnostic in sorted(p.stem for p in (Path(CONF) / "diagnostic").glob("*.yaml")):
         for stage in ["pretrain", "map", "navigate"]:
@@ -120,6 +120,34 @@ def test_a_diagnostic_is_one_override_and_changes_only_what_it_names(make_cfg):
     assert make_cfg("stage=navigate", "diagnostic=vision_goal").stage.module.goal_source == "vision"
     settled = make_cfg("stage=navigate", "diagnostic=settled_goal").stage.module
     assert (settled.goal_settle_steps, settled.goal_source) == (settled.steps, "map")
+
+
+def test_experiment_targets_is_the_quick_schedule_with_the_three_changes_and_says_so(make_cfg):
+    """experiment=targets bundles what meets the targets (docs/findings.md, "What it would
+    take"): displacement_dense, the settled goal, 100 pretraining, 100 touch epochs at lr 0.01
+    and 20 map epochs, the rest quick's. Its label names the changes, so a report never counts it as the paper's."""
+    from cogmap.config import diagnostic_label
+
+    quick = make_cfg("stage=map", "experiment=quick")
+    targets = make_cfg("stage=map", "experiment=targets")
+    assert {k: v.epochs for k, v in targets.schedule.items()} == {
+        "pretrain": 100, "extend_hearing": 10, "extend_touch": 100, "map": 20, "navigate": 20}
+    for key in ("extend_hearing", "navigate"):
+        assert targets.schedule[key] == quick.schedule[key]
+    assert targets.schedule.extend_touch.lr == 0.01
+    assert targets.schedule.map.steps == quick.schedule.map.steps == 25
+    assert targets.data == quick.data
+    assert targets.trainer.limit_val_batches == quick.trainer.limit_val_batches
+    assert targets.model.net.motion_generator._target_ == "cogmap.models.DisplacementMotionGenerator"
+    assert targets.stage.module.corr_grid == 10
+    nav = make_cfg("stage=navigate", "experiment=targets")
+    assert nav.stage.module.goal_settle_steps == nav.stage.module.steps == 30
+    assert diagnostic_label(nav.diagnostic) == "displacement_dense+goal_settle_steps=30"
+    assert make_cfg("stage=navigate", "experiment=targets", "seed=2").stage == \
+        make_cfg("stage=navigate", "experiment=quick", "diagnostic=displacement_dense",
+                 "diagnostic.goal_settle_steps=30", "schedule.pretrain.epochs=100",
+                 "schedule.extend_touch.epochs=100", "schedule.extend_touch.lr=0.01",
+                 "schedule.map.epochs=20", "seed=2").stage  # what the README's figures ran
 
 
 def run_cli(*args, cwd):
