@@ -1,6 +1,6 @@
 # @package _global_
 # NOT the paper's method: the one configuration found so far that meets every stage target of
-# issue 3 (measured on 2 of seeds 0-2; docs/findings.md, "What it would take"). It is the quick
+# issue 3 (on 3 of seeds 0-3; docs/findings.md, "What it would take"). It is the quick
 # schedule with three changes to the method and a longer schedule:
 #   - Gen^m in displacement form, m_t = g(f_{t+1}) - g(f_t), and L_corr on a 10 x 10 grid of
 #     places instead of the paper's 4 pairs (diagnostic=displacement_dense), so that Gen^m's
