@@ -125,7 +125,8 @@ def test_a_diagnostic_is_one_override_and_changes_only_what_it_names(make_cfg):
 def test_experiment_targets_is_the_quick_schedule_with_the_three_changes_and_says_so(make_cfg):
     """experiment=targets bundles what meets the targets (docs/findings.md, "What it would
     take"): displacement_dense, the settled goal, 100 pretraining, 100 touch epochs at lr 0.01
-    and 20 map epochs, the rest quick's. Its label names the changes, so a report never counts it as the paper's."""
+    and 20 map epochs, the rest quick's. Its label names the changes, so that a report never
+    counts it as the paper's method."""
     from cogmap.config import diagnostic_label
 
     quick = make_cfg("stage=map", "experiment=quick")

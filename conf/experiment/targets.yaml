@@ -22,6 +22,6 @@ schedule:
   pretrain: {epochs: 100}
   # On a 100-epoch LSTM the touch encoder can sit on a plateau at quick's lr 0.003 (seed 0:
   # 2.73 after 100 epochs; 2.63 at the paper's 0.001). At 0.01 it leaves it within ~10 epochs on
-  # every seed tried: 0.55, 0.72, 0.64 on seeds 0-2 (docs/findings.md, "What it would take").
+  # every seed tried: 0.55, 0.72, 0.64, 0.54 on seeds 0-3 (docs/findings.md, "What it would take").
   extend_touch: {epochs: 100, lr: 0.01}
   map: {epochs: 20}
