@@ -3,10 +3,12 @@ that names the key, the value and what is allowed."""
 from __future__ import annotations
 
 import hashlib
+import math
+import os
 from numbers import Integral, Real
 from pathlib import Path
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from cogmap.errors import CogmapError
 
@@ -44,6 +46,23 @@ def check_group_choices(argv: list[str], conf_dir: str | Path) -> None:
             raise CogmapError(f"{key}={value}: unknown {key}; choose one of {', '.join(options)}")
 
 
+def check_output_dir(argv: list[str]) -> None:
+    """Refuse an output directory that cannot be made before Hydra tries (its own message for
+    that is a traceback)."""
+    multirun = any(a in ("-m", "--multirun") or a == "hydra.mode=MULTIRUN" for a in argv)
+    key = "hydra.sweep.dir" if multirun else "hydra.run.dir"
+    given = [a.partition("=")[2] for a in argv if a.lstrip("+").startswith(key + "=")]
+    target = Path(given[-1] if given else "outputs")
+    if "${" in str(target):
+        return
+    existing = target.absolute()
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
+        raise CogmapError(f"{key}={target}: cannot make it, {existing} is not a writable "
+                          f"directory; choose another with {key}=...")
+
+
 def _get(cfg: DictConfig, key: str):
     return OmegaConf.select(cfg, key, throw_on_missing=False)
 
@@ -59,7 +78,7 @@ def _number(cfg, key, lo=None, hi=None, integer=False, lo_open=False):
         rng = f" in [{lo}, {hi}]"
     elif lo is not None:
         rng = f" > {lo}" if lo_open else f" >= {lo}"
-    if not ok_type:
+    if not ok_type or not math.isfinite(value):
         raise CogmapError(f"{key}={value!r}: must be {kind}{rng}")
     if (lo is not None and (value <= lo if lo_open else value < lo)) or (hi is not None and value > hi):
         raise CogmapError(f"{key}={value}: must be {kind}{rng}")
@@ -88,6 +107,9 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "stage.module.prob_mask", 0, 1)
     _number(cfg, "stage.module.reference_prob_mask", 0, 1)
     _number(cfg, "stage.module.lr", lo=0, lo_open=True)
+    if (_get(cfg, "stage.module.lr") or 0) > 1:  # Adam's steps are about lr long: > 1 diverges
+        raise CogmapError(f"stage.module.lr={_get(cfg, 'stage.module.lr')}: must be a number in "
+                          f"(0, 1]")
     _number(cfg, "stage.module.steps", lo=1, integer=True)
     _number(cfg, "stage.module.corr_weight", lo=0)
     _number(cfg, "stage.module.corr_grid", lo=2, integer=True)
@@ -108,6 +130,32 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "threads", lo=1, integer=True)
     _number(cfg, "model.hidden_size", lo=1, integer=True)
     _number(cfg, "model.feature_size", lo=1, integer=True)
+    _number(cfg, "stage.module.steering_gain", lo=0)
+    _number(cfg, "stage.module.alignment_grid", lo=2, integer=True)
+    validate_trainer(cfg)
+
+
+def validate_trainer(cfg: DictConfig) -> None:
+    """The trainer.* values the project sets (conf/trainer/): Lightning's own messages for these
+    are tracebacks, some only after the first epoch."""
+    _number(cfg, "trainer.max_epochs", lo=0, integer=True)
+    _number(cfg, "trainer.log_every_n_steps", lo=1, integer=True)
+    _number(cfg, "trainer.check_val_every_n_epoch", lo=1, integer=True)
+    _number(cfg, "trainer.num_sanity_val_steps", lo=0, integer=True)
+    _boolean(cfg, "trainer.deterministic")
+    _boolean(cfg, "trainer.enable_model_summary")
+    _choice(cfg, "trainer.accelerator", ("cpu", "gpu", "cuda", "mps", "auto"))
+    _choice(cfg, "trainer.precision", ("32-true", "32", "16-mixed", "bf16-mixed", "64-true", "64"))
+    limit = _get(cfg, "trainer.limit_val_batches")
+    if isinstance(limit, float):
+        _number(cfg, "trainer.limit_val_batches", 0, 1)
+    else:
+        _number(cfg, "trainer.limit_val_batches", lo=0, integer=True)
+    devices = _get(cfg, "trainer.devices")
+    if devices is not None and not (devices == "auto" or (isinstance(devices, Integral)
+                                                         and not isinstance(devices, bool)
+                                                         and devices >= 1)):
+        raise CogmapError(f"trainer.devices={devices!r}: must be an integer >= 1 or auto")
 
 
 def diagnostic_label(node: DictConfig | None) -> str:
@@ -123,3 +171,82 @@ def diagnostic_label(node: DictConfig | None) -> str:
             option.update(OmegaConf.to_container(OmegaConf.load(path)))
     changed = [f"{k}={v}" for k, v in values.items() if k != "name" and option.get(k, v) != v]
     return "+".join(([] if name == "none" and changed else [name]) + changed)
+
+
+# What one stage's result depends on, besides its schedule entry and its starting weights.
+STAGE_RESULT_KEYS = ("seed", "room", "model", "modality", "stage", "data", "trainer")
+
+
+def stage_result_keys(cfg: DictConfig) -> tuple[str, ...]:
+    return (*STAGE_RESULT_KEYS, f"schedule.{cfg.stage.schedule_key}")
+
+
+# What a run's results do not depend on: where it writes, how it logs and shows progress, how
+# many threads and which devices compute it, and where its starting weights lie.
+RESULT_FREE = ("paths", "hydra", "logger", "callbacks", "threads", "share_stages_dir",
+               "init_from", "ckpt_path", "trainer.accelerator", "trainer.devices",
+               "trainer.strategy", "trainer.num_nodes")
+
+
+def result_config(cfg: DictConfig, keep: tuple[str, ...] | None = None) -> dict:
+    """The resolved config less RESULT_FREE (and only the dotted keys in `keep`, if given):
+    what two runs must share to be the same run. The keys left out are never resolved (a
+    Hydra-only path may not resolve outside a job)."""
+
+    def wanted(key: str) -> bool:
+        if key in RESULT_FREE:
+            return False
+        return keep is None or any(key == k or key.startswith(k + ".") or k.startswith(key + ".")
+                                   for k in keep)
+
+    def walk(node: DictConfig, prefix: str) -> dict:
+        out = {}
+        for key in node.keys():
+            path = f"{prefix}{key}"
+            if not wanted(path):
+                continue
+            child = node._get_node(key)
+            if isinstance(child, DictConfig) and not child._is_interpolation():
+                out[key] = walk(child, path + ".")
+            else:
+                value = node[key]
+                out[key] = OmegaConf.to_container(value, resolve=True) \
+                    if isinstance(value, (DictConfig, ListConfig)) else value
+        return out
+
+    try:
+        return walk(cfg, "")
+    except Exception as err:  # an interpolation that points nowhere
+        raise CogmapError(f"the config does not resolve: {err}".splitlines()[0]) from None
+
+
+def first_difference(old, new, prefix: str = "") -> tuple[str, object, object] | None:
+    """(dotted key, old value, new value) of the first place where two plain configs differ."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        for key in [*old, *(k for k in new if k not in old)]:
+            found = first_difference(old.get(key, "<unset>"), new.get(key, "<unset>"),
+                                     f"{prefix}{key}.")
+            if found:
+                return found
+        return None
+    return None if old == new else (prefix[:-1], old, new)
+
+
+def check_same_run(saved: Path, cfg: DictConfig, what: str,
+                   keep: tuple[str, ...] | None = None) -> None:
+    """Refuse to go on in a directory whose saved config differs from `cfg` in what changes
+    results (result_config)."""
+    if not saved.is_file():
+        return
+    now = result_config(cfg, keep)
+    try:
+        old = result_config(OmegaConf.load(saved), keep)
+    except Exception:
+        raise CogmapError(f"{saved} is unreadable; delete {saved.parent} to start the {what} "
+                          f"afresh") from None
+    found = first_difference(old, now)
+    if found:
+        key, was, is_now = found
+        raise CogmapError(f"{saved.parent} holds a {what} of another config: {key} is {was!r} "
+                          f"there and {is_now!r} now; run it with its own config to resume it, "
+                          f"or give this one a new directory")

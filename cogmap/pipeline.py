@@ -7,16 +7,20 @@ on the same run directory, finished stages are skipped and an interrupted one re
 from __future__ import annotations
 
 import logging
+import os
 from pathlib import Path
 
 import hydra
 from hydra import compose
 from hydra.core.hydra_config import HydraConfig
-from omegaconf import DictConfig, open_dict
+from hydra.errors import HydraException
+from omegaconf import DictConfig, OmegaConf, open_dict
 from rich.console import Console
 from rich.table import Table
 
-from cogmap.io import write_json
+from cogmap.config import check_same_run, result_config, validate
+from cogmap.errors import CogmapError
+from cogmap.io import write_json, write_text
 from cogmap.report import write_report
 from cogmap.shared_stages import run_shared
 from cogmap.train import CONFIG_PATH, checked_group_choices, report_errors, run_stage
@@ -30,16 +34,56 @@ STEPS = [("pretrain", "pretrain", "vision"), ("extend_hearing", "extend", "heari
 SHOWN = ["probe_r2", "probe_error", "pred_mse", "cross_modal_error", "error_mean", "error_std"]
 
 
+RUN_CONFIG = "run_config.yaml"   # what the run's results depend on (config.result_config)
+
+
+def own_overrides(overrides: list[str]) -> list[str]:
+    """The overrides less those the pipeline sets itself for each stage."""
+    return [o for o in overrides
+            if o.split("=")[0].lstrip("+~") not in ("stage", "modality", "init_from", "ckpt_path")]
+
+
 def stage_config(overrides: list[str], stage: str, modality: str, stage_dir: Path,
                  init_from: Path | None, share_stages_dir: str | None = None) -> DictConfig:
-    mine = [o for o in overrides if not o.split("=")[0].lstrip("+~") in ("stage", "modality",
-                                                                         "init_from", "ckpt_path")]
-    cfg = compose("config", overrides=[*mine, f"stage={stage}", f"modality={modality}"])
+    try:
+        cfg = compose("config", overrides=[*own_overrides(overrides), f"stage={stage}",
+                                           f"modality={modality}"])
+    except HydraException as err:  # e.g. an override of a key this stage does not have
+        raise CogmapError(f"stage={stage}: {str(err).splitlines()[0]}") from None
     with open_dict(cfg):
         cfg.paths.stage_dir = str(stage_dir)
         cfg.init_from = str(init_from) if init_from else None
         cfg.share_stages_dir = share_stages_dir
     return cfg
+
+
+def plan(run_dir: Path, overrides: list[str], share_stages_dir: str | None = None
+         ) -> list[tuple[str, DictConfig]]:
+    """Every stage's config, each checked, before any stage trains: a bad value for the last
+    stage is refused before the first has spent minutes."""
+    configs, previous = [], None
+    for key, stage, modality in STEPS:
+        cfg = stage_config(overrides, stage, modality, run_dir / key, previous, share_stages_dir)
+        validate(cfg)
+        configs.append((key, cfg))
+        previous = run_dir / key / "model.pt"
+    return configs
+
+
+def claim_run_dir(run_dir: Path, overrides: list[str]) -> None:
+    """The run directory is this config's: refuse one that holds a run of another config (its
+    finished stages would be reported under this config's name), else record the config."""
+    try:
+        run_dir.mkdir(parents=True, exist_ok=True)
+        probe = run_dir / f".cogmap-write-test-{os.getpid()}"
+        probe.touch()
+        probe.unlink()
+    except OSError as err:
+        raise CogmapError(f"cannot write to the run directory {run_dir} ({err.strerror}); "
+                          f"choose another with hydra.run.dir=...") from None
+    cfg = compose("config", overrides=own_overrides(overrides))
+    check_same_run(run_dir / RUN_CONFIG, cfg, "run")
+    write_text(run_dir / RUN_CONFIG, OmegaConf.to_yaml(result_config(cfg)))
 
 
 def summary_table(summary: dict) -> Table:
@@ -53,12 +97,12 @@ def summary_table(summary: dict) -> Table:
 
 
 def run_pipeline(run_dir: Path, overrides: list[str], share_stages_dir: str | None = None) -> dict:
-    summary, previous = {}, None
-    for key, stage, modality in STEPS:
+    configs = plan(run_dir, overrides, share_stages_dir)
+    claim_run_dir(run_dir, overrides)
+    summary = {}
+    for key, cfg in configs:
         log.info("== %s ==", key)
-        cfg = stage_config(overrides, stage, modality, run_dir / key, previous, share_stages_dir)
         summary[key] = run_shared(cfg, run_stage)
-        previous = run_dir / key / "model.pt"
         write_json(run_dir / "summary.json", summary)
     Console(width=140).print(summary_table(summary))
     log.info("report: %s", write_report(run_dir))

@@ -13,6 +13,7 @@ import json
 import logging
 import shutil
 import sys
+import tempfile
 from collections import defaultdict
 from pathlib import Path
 
@@ -28,6 +29,7 @@ from cogmap.analysis.run_figures import all_figures, lead  # noqa: E402
 from cogmap.analysis.tensorboard import log_report  # noqa: E402
 from cogmap.errors import CogmapError  # noqa: E402
 from cogmap.io import write_json, write_text  # noqa: E402
+from cogmap.owned_files import OwnedFiles  # noqa: E402
 
 log = logging.getLogger("cogmap")
 FIGURE_DIR = "figures"
@@ -126,36 +128,41 @@ def write_report(path: str | Path) -> Path:
     shown_analyses = {ab: analyses[runs.index(r)] for ab, r in shown.items()}
     shown_endpoints = {ab: endpoints[runs.index(r)] for ab, r in shown.items()}
     figures = all_figures(shown, shown_analyses, shown_endpoints)
-    # both folders are the report's own: rewritten whole, so no figure or event file of an
-    # earlier report (of a run that had fewer stages then) is left behind
-    for own in (FIGURE_DIR, TB_DIR):
-        shutil.rmtree(out / own, ignore_errors=True)
-    (out / FIGURE_DIR).mkdir()
-    captions = {}
-    for name, (fig, caption) in figures.items():
-        png = None
+    # The report's files share the directory with whatever the user keeps there: each is listed
+    # as cogmap's, and a rewrite replaces or removes only listed files (no figure or event file
+    # of an earlier report, of a run that had fewer stages then, is left behind).
+    owned = OwnedFiles(out)
+    captions = {n: (f"{FIGURE_DIR}/{n}.png" if fig is not None else None, caption)
+                for n, (fig, caption) in figures.items()}
+    paths = {p: owned.claim(p) for p in ["analysis.json", "report.md",
+                                         *(png for png, _ in captions.values() if png)]}
+    for name, (fig, _) in figures.items():  # every path claimed first: nothing half-written
         if fig is not None:
-            png = f"{FIGURE_DIR}/{name}.png"
-            fig.savefig(out / png, dpi=110)
-        captions[name] = (png, caption)
+            fig.savefig(paths[captions[name][0]], dpi=110)
 
-    write_json(out / "analysis.json", {
+    write_json(paths["analysis.json"], {
         "kind": kind, "claims": claim_rows, "targets": target_rows,
         "figures": {n: {"png": p, "caption": c} for n, (p, c) in captions.items()},
         "runs": analyses})
-    report = out / "report.md"
+    report = paths["report.md"]
     text = render(out, kind, runs, analyses, claim_rows, target_rows, captions)
     write_text(report, text)
 
     main = shown[lead(shown)]
     drawn = {n: f for n, (f, _) in figures.items() if f is not None}
-    if kind == "run":
-        log_report(out / TB_DIR, drawn, analyses[0], runs[0], text)
-    else:  # one TensorBoard run per job: seeds and ablations side by side in the scalars
-        for run, a in zip(runs, analyses):
-            job = f"{run.name.split('_', 1)[0]}_{run.ablation}_seed{run.seed}"
-            log_report(out / TB_DIR / job, drawn if run is main else {}, a,
-                       run if run in shown.values() else None, text if run is main else None)
+    scratch = Path(tempfile.mkdtemp(prefix=".cogmap-tb-", dir=out))
+    try:
+        if kind == "run":
+            log_report(scratch, drawn, analyses[0], runs[0], text)
+        else:  # one TensorBoard run per job: seeds and ablations side by side in the scalars
+            for run, a in zip(runs, analyses):
+                job = f"{run.name.split('_', 1)[0]}_{run.ablation}_seed{run.seed}"
+                log_report(scratch / job, drawn if run is main else {}, a,
+                           run if run in shown.values() else None, text if run is main else None)
+        owned.move_in(scratch, TB_DIR)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+    owned.commit()
     return report
 
 
@@ -167,6 +174,11 @@ def main(argv: list[str] | None = None) -> None:
         report = write_report(args.dir)
     except CogmapError as err:
         print(f"cogmap-report: error: {err}", file=sys.stderr)
+        sys.exit(2)
+    except PermissionError as err:
+        print(f"cogmap-report: error: cannot write the report into {args.dir} "
+              f"({err.strerror}: {err.filename}); copy the run somewhere writable and report "
+              f"that", file=sys.stderr)
         sys.exit(2)
     print(report)
     summary = json.loads((report.parent / "analysis.json").read_text())

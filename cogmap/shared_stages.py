@@ -18,12 +18,13 @@ from typing import Callable
 
 from omegaconf import DictConfig, OmegaConf
 
+from cogmap.config import STAGE_RESULT_KEYS
 from cogmap.data.cache import cache_key, locked
 
 log = logging.getLogger("cogmap")
 
-# What a stage's result depends on. Paths, logger, callbacks and Hydra's own settings do not.
-KEYED = ("seed", "threads", "room", "model", "modality", "stage", "data", "trainer")
+# What a stage's result depends on, to the bit: the thread count changes how floats are summed.
+KEYED = (*STAGE_RESULT_KEYS, "threads")
 
 
 def stage_key(cfg: DictConfig) -> str:

@@ -8,6 +8,7 @@ from __future__ import annotations
 import functools
 import json
 import logging
+import pickle
 import sys
 from pathlib import Path
 
@@ -21,7 +22,8 @@ from lightning.pytorch.utilities.exceptions import SIGTERMException
 from omegaconf import DictConfig, OmegaConf
 
 from cogmap.checkpoints import load_into, save_model
-from cogmap.config import CONF_DIR, check_group_choices, validate
+from cogmap.config import (CONF_DIR, check_group_choices, check_output_dir, check_same_run,
+                           stage_result_keys, validate)
 from cogmap.errors import CogmapError
 from cogmap.io import write_json
 from cogmap.quiet import silence_library_noise
@@ -45,6 +47,7 @@ def run_stage(cfg: DictConfig) -> dict:
     name = cfg.stage.name
     stage_dir = Path(cfg.paths.stage_dir)
     done = stage_dir / "metrics.json"
+    check_same_run(stage_dir / "config.yaml", cfg, f"stage {name}", stage_result_keys(cfg))
     if done.exists():
         log.info("stage %s already finished in %s", name, stage_dir)
         return json.loads(done.read_text())
@@ -57,6 +60,12 @@ def run_stage(cfg: DictConfig) -> dict:
     torch.set_flush_denormal(True)
     # (cogmap/__init__.py also asks torch for huge pages: 2.2x on the map stage.)
     L.seed_everything(cfg.seed, workers=True, verbose=False)
+
+    last = stage_dir / "checkpoints" / "last.ckpt"
+    resume = cfg.ckpt_path or (str(last) if last.exists() else None)
+    if resume:
+        check_resumable(resume)
+        log.info("resuming stage %s from %s", name, resume)
 
     room = instantiate(cfg.room)
     data = datamodule(cfg, cfg.modality.datamodule, room, cfg.schedule[cfg.stage.schedule_key].steps)
@@ -75,14 +84,12 @@ def run_stage(cfg: DictConfig) -> dict:
     callbacks = [instantiate(c) for c in cfg.callbacks.values() if c is not None]
     trainer = instantiate(cfg.trainer, logger=logger, callbacks=callbacks,
                           default_root_dir=str(stage_dir))
-    last = stage_dir / "checkpoints" / "last.ckpt"
-    resume = cfg.ckpt_path or (str(last) if last.exists() else None)
-    if resume:
-        check_resumable(resume)
-        log.info("resuming stage %s from %s", name, resume)
     stage_dir.mkdir(parents=True, exist_ok=True)
     OmegaConf.save(cfg, stage_dir / "config.yaml", resolve=True)
-    trainer.fit(module, datamodule=data, ckpt_path=resume)
+    try:
+        trainer.fit(module, datamodule=data, ckpt_path=resume, weights_only=True)
+    except FloatingPointError as err:
+        raise FloatingPointError(f"stage {name} diverged: {err}; {kept_checkpoint(last)}") from None
     if trainer.interrupted:
         raise CogmapError(f"stage {name} was interrupted; run the same command on the same "
                           f"run directory ({stage_dir}) to resume it")
@@ -104,14 +111,36 @@ def run_stage(cfg: DictConfig) -> dict:
 
 
 def check_resumable(path: str) -> None:
-    """A damaged checkpoint is reported, never half-used."""
+    """A damaged checkpoint is reported, never half-used; one that holds anything but plain
+    data (tensors, numbers, strings, containers) is refused unread, since unpickling it could
+    run code of its author's choosing."""
     if not Path(path).is_file():
         raise CogmapError(f"ckpt_path={path} does not exist")
     try:
-        torch.load(path, map_location="cpu", weights_only=False)
-    except Exception as err:  # a truncated zip, a pickle error, ...
+        torch.load(path, map_location="cpu", weights_only=True)
+    except pickle.UnpicklingError:
+        raise CogmapError(f"checkpoint {path} holds more than plain data (objects that would run "
+                          f"code when loaded), so it is refused; cogmap writes no such file: "
+                          f"delete it to restart this stage from scratch") from None
+    except Exception as err:  # a truncated zip, ...
         raise CogmapError(f"checkpoint {path} is unreadable ({type(err).__name__}); delete it "
                           f"to restart this stage from scratch") from None
+
+
+def kept_checkpoint(last: Path) -> str:
+    """What a diverged stage leaves to resume from, said as it is."""
+    if not last.is_file():
+        return "no checkpoint had been saved yet"
+    try:
+        ckpt = torch.load(last, map_location="cpu", weights_only=True)
+        finite = all(torch.isfinite(t).all() for t in ckpt["state_dict"].values()
+                     if t.is_floating_point())
+    except Exception:
+        return f"the checkpoint {last} is unreadable"
+    if not finite:
+        return f"the checkpoint {last} holds non-finite values too: delete it"
+    return (f"the last checkpoint ({last}, after epoch {ckpt['epoch'] + 1}) is finite and kept; "
+            f"lower the learning rate before resuming from it")
 
 
 def flat_params(cfg: DictConfig) -> dict:
@@ -157,6 +186,7 @@ def checked_group_choices(hydra_main):
     def entry():
         try:
             check_group_choices(sys.argv[1:], CONFIG_PATH)
+            check_output_dir(sys.argv[1:])
         except CogmapError as err:
             print(f"cogmap: error: {err}", file=sys.stderr)
             sys.exit(2)

@@ -112,8 +112,38 @@ def test_optimizer_gets_only_trainable_parameters(make_cfg):
     expected = {id(p) for p in [*net.encoders["touch"].parameters(), *net.decoders["touch"].parameters()]}
     assert optimised == expected
     module.train()
-    assert not net.lstm.training and not net.encoders["vision"].training
+    assert not net.encoders["vision"].training  # frozen, with batch norm: eval
     assert net.encoders["touch"].training
+    assert net.lstm.training and not any(p.requires_grad for p in net.lstm.parameters())
+
+
+@pytest.mark.parametrize("stage, previous", [("extend", "pretrain"), ("map", "pretrain"),
+                                             ("navigate", "map")])
+def test_frozen_lstm_runs_in_train_mode_wherever_gradients_pass_it(
+        pipeline_dir, make_cfg, tmp_path, stage, previous):
+    """cuDNN computes an RNN's backward pass only in train mode, so every training forward of
+    the frozen shared LSTM must be in train mode (on CPU the mode changes nothing, which the
+    frozen weights and batch-norm statistics below check); CI has no GPU to see cuDNN refuse."""
+    import cogmap.models.shared_lstm as shared_lstm
+    modes = []
+    real = shared_lstm.SharedLSTM.forward
+
+    def forward(self, *args, **kwargs):
+        if torch.is_grad_enabled():
+            modes.append(self.training)
+        return real(self, *args, **kwargs)
+
+    shared_lstm.SharedLSTM.forward = forward
+    try:
+        init = pipeline_dir / previous / "model.pt"
+        run_stage(make_cfg(f"stage={stage}", f"init_from={init}", stage_dir=tmp_path / stage))
+    finally:
+        shared_lstm.SharedLSTM.forward = real
+    assert modes and all(modes)
+    before, after = read_state_dict(init)[0], read_state_dict(tmp_path / stage / "model.pt")[0]
+    frozen = [k for k in before if k.startswith("lstm.") or "running_" in k and
+              k.startswith("encoders.vision")]
+    assert frozen and all(torch.equal(before[k], after[k]) for k in frozen)
 
 
 def test_modality_swap_is_one_override(make_cfg):

@@ -35,9 +35,10 @@ class Run:
     # --- the run's config --------------------------------------------------------------------
     @cached_property
     def config(self) -> DictConfig:
-        """The composed config: Hydra's copy, else (a run made by run_pipeline directly) the
-        first stage's resolved one."""
-        candidates = [self.path / ".hydra" / "config.yaml",
+        """The config the run was made with: the pipeline's record of it (run_config.yaml, which
+        a start with another config is refused before it can change), else Hydra's copy, else
+        the first stage's resolved one."""
+        candidates = [self.path / "run_config.yaml", self.path / ".hydra" / "config.yaml",
                       *(self.path / s / "config.yaml" for s in STAGES)]
         for path in candidates:
             if path.is_file():
@@ -74,15 +75,32 @@ class Run:
         return (d / "metrics.json").is_file() and (d / "states.npz").is_file()
 
     def metrics(self, stage: str) -> dict | None:
-        return json.loads((self.path / stage / "metrics.json").read_text()) if self.done(stage) else None
+        if not self.done(stage):
+            return None
+        path = self.path / stage / "metrics.json"
+        try:
+            metrics = json.loads(path.read_text())
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+            raise self._corrupt(path, err) from None
+        if not isinstance(metrics, dict):
+            raise self._corrupt(path, "not a JSON object")
+        return metrics
 
     def states(self, stage: str) -> dict[str, np.ndarray] | None:
         if not self.done(stage):
             return None
         if stage not in self._states:
-            with np.load(self.path / stage / "states.npz") as data:
-                self._states[stage] = {k: data[k] for k in data.files}
+            path = self.path / stage / "states.npz"
+            try:
+                with np.load(path, allow_pickle=False) as data:
+                    self._states[stage] = {k: data[k] for k in data.files}
+            except Exception as err:  # numpy raises many kinds for a damaged archive
+                raise self._corrupt(path, type(err).__name__) from None
         return self._states[stage]
+
+    def _corrupt(self, path: Path, why) -> CogmapError:
+        return CogmapError(f"{path} is corrupt ({why}); delete {path.parent} and run the "
+                           f"pipeline on {self.path} again to retrain that stage")
 
     def modality(self, modality: str) -> dict[str, np.ndarray] | None:
         """h, positions, keep, actual, predicted (and motions for map) of one modality, without
@@ -99,6 +117,7 @@ class Run:
 
 def is_run(path: Path) -> bool:
     return (path / ".hydra" / "config.yaml").is_file() or (path / "summary.json").is_file() \
+        or (path / "run_config.yaml").is_file() \
         or any((path / s / "config.yaml").is_file() for s in STAGES)
 
 

@@ -81,8 +81,13 @@ def _read(entry: Path) -> dict[str, np.ndarray]:
         manifest = json.loads((entry / MANIFEST).read_text())
     except (OSError, json.JSONDecodeError) as err:
         raise ValueError(f"unreadable manifest ({err})") from err
+    described = manifest.get("arrays") if isinstance(manifest, dict) else None
+    on_disk = sorted(p.stem for p in entry.glob("*.npy"))
+    if not isinstance(described, dict) or not described or sorted(described) != on_disk or not all(
+            isinstance(m, dict) and {"shape", "dtype", "crc32"} <= set(m) for m in described.values()):
+        raise ValueError(f"the manifest does not describe the arrays there ({', '.join(on_disk)})")
     arrays = {}
-    for name, meta in manifest["arrays"].items():
+    for name, meta in described.items():
         try:
             array = np.load(entry / f"{name}.npy", allow_pickle=False)
         except (OSError, ValueError, EOFError) as err:
@@ -102,6 +107,12 @@ def cached(cache_dir: str | Path, name: str, spec: dict,
     cache_dir = Path(cache_dir)
     entry = cache_dir / f"{name}-{cache_key(spec)}"
     with locked(cache_dir / f".{entry.name}.lock"):
+        # A writer builds the entry in .<entry>.<random>/ while it holds this lock, so any such
+        # directory seen here was left by a writer that was killed.
+        for stale in cache_dir.glob(f".{entry.name}.*"):
+            if stale.is_dir() and not stale.is_symlink():
+                log.info("removing %s, left by a writer that was stopped", stale)
+                shutil.rmtree(stale, ignore_errors=True)
         if entry.exists():
             try:
                 return _read(entry)

@@ -31,12 +31,26 @@ def reinitialise(module: nn.Module) -> None:
         module.reset_parameters()
 
 
+def same_in_both_modes(module: nn.Module) -> bool:
+    """Does `module` compute the same function in train and in eval mode (no batch norm, no
+    dropout anywhere in it)?"""
+    for sub in module.modules():
+        if isinstance(sub, (nn.modules.batchnorm._NormBase, nn.modules.dropout._DropoutNd)):
+            return False
+        if isinstance(sub, nn.RNNBase) and sub.dropout > 0:
+            return False
+    return True
+
+
 class Stage(L.LightningModule):
     """A stage trains the parts named in `trainable` and freezes every other part of `net`.
 
-    Frozen means frozen: no gradient, not given to the optimizer, and kept in eval mode so that
-    batch-norm running statistics do not move (Lightning puts the whole module in train mode at
-    every epoch; `train` below puts the frozen parts back)."""
+    Frozen means frozen: no gradient and not given to the optimizer. A frozen part whose function
+    depends on the mode (batch norm) is kept in eval mode, so that its running statistics do not
+    move (Lightning puts the whole module in train mode at every epoch; `train` below puts such
+    parts back). One that computes the same in both modes (the shared LSTM) follows the
+    trainer's mode instead: gradients still flow through it to the parts that train, and cuDNN
+    refuses an RNN's backward pass in eval mode."""
 
     def __init__(self, net: nn.Module, trainable: list[str], lr: float, reset: list[str] = (),
                  seed: int = 0):
@@ -62,7 +76,8 @@ class Stage(L.LightningModule):
         super().train(mode)
         available = parts(self.net)
         for name in self.frozen:
-            available[name].eval()
+            if not same_in_both_modes(available[name]):
+                available[name].eval()
         return self
 
     def trainable_parameters(self) -> list[nn.Parameter]:
@@ -82,9 +97,30 @@ class Stage(L.LightningModule):
             if not torch.isfinite(value):
                 raise FloatingPointError(
                     f"non-finite {split}/{name} = {value.item()} at step {self.global_step} "
-                    f"(epoch {self.current_epoch}); the last good checkpoint is kept")
+                    f"(epoch {self.current_epoch})")
             self.log(f"{split}/{name}", value, prog_bar=name == "loss", batch_size=batch_size,
                      on_step=split == "train", on_epoch=True)
+
+    def non_finite_tensor(self) -> str | None:
+        """The first parameter or buffer of the network that holds NaN or infinity."""
+        for name, tensor in [*self.net.named_parameters(), *self.net.named_buffers()]:
+            if tensor.is_floating_point() and not torch.isfinite(tensor).all():
+                return name
+        return None
+
+    def on_train_batch_end(self, outputs, batch, batch_idx) -> None:
+        # A loss can stay finite while the weights run off (e.g. a batch-norm buffer): stop at
+        # the step where anything stops being a number, before a checkpoint can keep it.
+        bad = self.non_finite_tensor()
+        if bad:
+            raise FloatingPointError(f"non-finite values in {bad} after step {self.global_step} "
+                                     f"(epoch {self.current_epoch})")
+
+    def on_save_checkpoint(self, checkpoint: dict) -> None:
+        bad = self.non_finite_tensor()
+        if bad:  # never written: the checkpoint on disk stays the last finite one
+            raise FloatingPointError(f"non-finite values in {bad} at step {self.global_step} "
+                                     f"(epoch {self.current_epoch}); checkpoint not saved")
 
     def collect_val_states(self, h: torch.Tensor, positions: torch.Tensor) -> None:
         # float(): under mixed precision h may be bf16/fp16, which numpy cannot hold

@@ -52,6 +52,9 @@ class MapDiagnostics:
         then do not path-integrate the way the frozen LSTM integrates motion."""
         was_training = self.training
         self.eval()
+        # the gradient passes the shared LSTM, which cuDNN differentiates in train mode only
+        # (and which computes the same in both modes)
+        self.net.lstm.train()
         generator, pushes, displacements = self.mask_generator(0, "eval"), [], []
         for batch in loader:
             batch = {k: v.to(self.device) for k, v in batch.items()}

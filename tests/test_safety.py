@@ -1,0 +1,298 @@
+"""What a trusted tool must never do: run code from a file it loads, delete or overwrite a file it
+did not write, report one run's numbers under another run's config, start work on a config it
+will refuse later, or keep a checkpoint that is not a number throughout."""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import stat
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from cogmap.analysis.rundir import Run
+from cogmap.data.cache import CorruptCacheWarning, cache_key, cached
+from cogmap.errors import CogmapError
+from cogmap.io import write_json
+from cogmap.report import write_report
+from cogmap.train import run_stage
+from tests.conftest import run_smoke_pipeline
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+class Payload:
+    """Unpickling this runs a shell command that leaves a marker file."""
+
+    def __init__(self, marker: Path):
+        self.marker = marker
+
+    def __reduce__(self):
+        return os.system, (f"touch {self.marker}",)
+
+
+def crafted_checkpoint(path: Path, marker: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    torch.save({"epoch": 0, "state_dict": {}, "loops": Payload(marker)}, path)
+    return path
+
+
+def one_line(stderr: str) -> str:
+    """The one error line (Lightning may log its own lines before it), and no traceback."""
+    assert "Traceback" not in stderr, stderr
+    lines = [line for line in stderr.splitlines() if line.startswith("cogmap")]
+    assert len(lines) == 1 and "error: " in lines[0], stderr
+    return lines[0]
+
+
+def cli(*args: str, cwd: Path, module: str = "cogmap.train") -> subprocess.CompletedProcess:
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONPATH": str(ROOT)}
+    return subprocess.run([sys.executable, "-m", module, *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=300)
+
+
+# --- no file is ever unpickled -------------------------------------------------------------------
+
+def test_crafted_ckpt_path_is_refused_without_running_it(tmp_path, data_dir):
+    marker = tmp_path / "payload-ran"
+    ckpt = crafted_checkpoint(tmp_path / "evil.ckpt", marker)
+    result = cli("experiment=smoke", "threads=1", f"paths.data_dir={data_dir}",
+                 f"hydra.run.dir={tmp_path / 'run'}", f"ckpt_path={ckpt}", cwd=tmp_path)
+    assert result.returncode == 2
+    assert "holds more than plain data" in one_line(result.stderr)
+    assert not marker.exists()
+
+
+def test_crafted_last_ckpt_in_the_run_directory_is_refused(make_cfg, tmp_path):
+    marker = tmp_path / "payload-ran"
+    stage_dir = tmp_path / "run"
+    crafted_checkpoint(stage_dir / "checkpoints" / "last.ckpt", marker)
+    with pytest.raises(CogmapError, match="last.ckpt holds more than plain data"):
+        run_stage(make_cfg(stage_dir=stage_dir))
+    assert not marker.exists()
+
+
+def test_crafted_init_from_is_refused(make_cfg, tmp_path):
+    marker = tmp_path / "payload-ran"
+    model = crafted_checkpoint(tmp_path / "model.pt", marker)
+    with pytest.raises(CogmapError, match="not a readable checkpoint"):
+        run_stage(make_cfg("stage=extend", f"init_from={model}", stage_dir=tmp_path / "e"))
+    assert not marker.exists()
+
+
+def test_no_loader_in_the_package_may_unpickle():
+    for path in (ROOT / "cogmap").rglob("*.py"):
+        text = path.read_text()
+        assert "weights_only=False" not in text, path
+        assert "allow_pickle=True" not in text, path
+        for line in text.splitlines():
+            if "torch.load(" in line:
+                assert "weights_only=True" in line, (path, line)
+
+
+# --- cogmap deletes and replaces only what it wrote ------------------------------------------------
+
+@pytest.fixture
+def run_copy(smoke_pipeline, tmp_path) -> Path:
+    run = tmp_path / "run"
+    shutil.copytree(smoke_pipeline, run)
+    return run
+
+
+def users_files(root: Path) -> dict[Path, bytes]:
+    files = {root / "figures" / "my_plot.png": b"mine", root / "tb_report" / "notes.txt": b"n",
+             root / "figures" / "sub" / "deep.txt": b"deep", root / "thesis.tex": b"tex"}
+    for path, data in files.items():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(data)
+    return files
+
+
+def test_report_keeps_the_users_files_in_its_folders(run_copy):
+    files = users_files(run_copy)
+    write_report(run_copy)
+    write_report(run_copy)  # a rewrite replaces its own files only
+    assert {p: p.read_bytes() for p in files} == files
+    assert (run_copy / "figures" / "fig4_ica_modalities.png").is_file()
+    assert any((run_copy / "tb_report").glob("events.out.tfevents.*"))
+
+
+def test_report_removes_its_own_stale_files(run_copy):
+    write_report(run_copy)
+    stale = run_copy / "figures" / "fig11_navigation.png"
+    assert stale.is_file()
+    shutil.rmtree(run_copy / "navigate")
+    write_report(run_copy)
+    assert not stale.exists()  # navigation not run: its old figure goes
+
+
+def test_report_refuses_to_overwrite_a_file_it_did_not_write(smoke_pipeline, tmp_path):
+    thesis = tmp_path / "thesis"
+    shutil.copytree(smoke_pipeline, thesis / "seed0")
+    users = users_files(thesis)
+    (thesis / "report.md").write_text("my own report")
+    with pytest.raises(CogmapError, match="report.md exists and was not written by cogmap"):
+        write_report(thesis)  # the thesis folder holds a run below it: reported as a sweep
+    assert (thesis / "report.md").read_text() == "my own report"
+    assert {p: p.read_bytes() for p in users} == users
+    assert not (thesis / "figures" / "fig4_ica_modalities.png").exists()  # nothing half-written
+
+
+def test_pipeline_on_an_existing_directory_keeps_the_users_files(run_copy, data_dir):
+    files = users_files(run_copy)
+    (run_copy / "pretrain" / "my_notes.txt").write_text("notes")
+    run_smoke_pipeline(run_copy, data_dir)
+    assert {p: p.read_bytes() for p in files} == files
+    assert (run_copy / "pretrain" / "my_notes.txt").read_text() == "notes"
+
+
+# --- a run directory belongs to one config ---------------------------------------------------------
+
+def test_pipeline_refuses_a_directory_of_another_config(run_copy, data_dir):
+    before = (run_copy / "summary.json").read_text()
+    with pytest.raises(CogmapError, match=r"holds a run of another config: seed is 0 there and 5"):
+        run_smoke_pipeline(run_copy, data_dir, "seed=5")
+    assert (run_copy / "summary.json").read_text() == before
+    assert Run(run_copy).seed == 0
+    run_smoke_pipeline(run_copy, data_dir, "threads=1")  # what does not change results may
+
+
+def test_stage_refuses_a_directory_of_another_config(make_cfg, tmp_path):
+    run_stage(make_cfg(stage_dir=tmp_path / "s"))
+    with pytest.raises(CogmapError, match="stage.module.prob_mask is 0.99 there and 0.5 now"):
+        run_stage(make_cfg("stage.module.prob_mask=0.5", stage_dir=tmp_path / "s"))
+
+
+# --- every user mistake is refused before any work, in one line -----------------------------------
+
+@pytest.mark.parametrize("override, key", [
+    ("schedule.navigate.epochs=-1", "stage.epochs"),          # the last stage's
+    ("schedule.map.lr=nan", "stage.module.lr"),
+    ("schedule.pretrain.lr=inf", "stage.module.lr"),
+    ("schedule.pretrain.lr=10", "stage.module.lr"),
+    ("trainer.log_every_n_steps=0", "trainer.log_every_n_steps"),
+    ("trainer.precision=12", "trainer.precision"),
+    ("trainer.limit_val_batches=1.5", "trainer.limit_val_batches"),
+], ids=lambda v: v if "=" in v else "")
+def test_pipeline_refuses_a_bad_value_before_the_first_stage(tmp_path, data_dir, override, key):
+    run = tmp_path / "run"
+    with pytest.raises(CogmapError, match=key.replace(".", r"\.")):
+        run_smoke_pipeline(run, data_dir, override)
+    assert not (run / "pretrain").exists()
+
+
+def test_nan_and_infinity_are_refused_through_the_entry_point(tmp_path, data_dir):
+    for bad in ("stage.module.prob_mask=nan", "schedule.pretrain.lr=inf"):
+        result = cli("experiment=smoke", f"paths.data_dir={data_dir}",
+                     f"hydra.run.dir={tmp_path / 'run'}", bad, cwd=tmp_path)
+        assert result.returncode == 2
+        assert "must be a number" in one_line(result.stderr)
+    assert not (tmp_path / "run" / "checkpoints").exists()
+
+
+def test_an_override_one_stage_cannot_take_is_refused_before_any_work(tmp_path, data_dir):
+    run = tmp_path / "run"
+    with pytest.raises(CogmapError, match="stage=navigate: Could not override"):
+        run_smoke_pipeline(run, data_dir, "stage.module.prob_mask=0.5")
+    assert not (run / "pretrain").exists()
+
+
+def test_unwritable_output_directory_is_one_line(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    result = cli("experiment=smoke", f"hydra.run.dir={blocker / 'run'}", cwd=tmp_path,
+                 module="cogmap.pipeline")
+    assert result.returncode == 2
+    assert "is not a writable directory" in one_line(result.stderr)
+
+
+@pytest.mark.parametrize("damage", ["metrics", "states"])
+def test_report_on_a_corrupt_run_file_is_one_line(run_copy, tmp_path, damage):
+    target = run_copy / "map" / ("metrics.json" if damage == "metrics" else "states.npz")
+    target.write_bytes(target.read_bytes()[: len(target.read_bytes()) // 2])
+    result = cli(str(run_copy), cwd=tmp_path, module="cogmap.report")
+    assert result.returncode == 2
+    line = one_line(result.stderr)
+    assert str(target) in line and "is corrupt" in line
+
+
+# --- divergence is caught, and what is kept is good -------------------------------------------------
+
+def poison_after(monkeypatch, calls: int):
+    """The vision encoder's first batch-norm buffer turns to infinity after `calls` training
+    steps (after their optimizer steps), while the losses those steps report stay finite."""
+    from cogmap.stages.base import Stage
+    real = Stage.on_train_batch_end
+    seen = {"n": 0}
+
+    def hook(self, outputs, batch, batch_idx):
+        seen["n"] += 1
+        if seen["n"] > calls:
+            buffer = next(b for n, b in self.net.named_buffers() if "running_var" in n)
+            buffer.fill_(float("inf"))
+        return real(self, outputs, batch, batch_idx)
+
+    monkeypatch.setattr(Stage, "on_train_batch_end", hook)
+
+
+def test_non_finite_buffer_stops_the_run_and_the_kept_checkpoint_is_finite(
+        make_cfg, tmp_path, monkeypatch):
+    poison_after(monkeypatch, 5)
+    stage_dir = tmp_path / "diverged"
+    with pytest.raises(FloatingPointError,
+                       match=r"non-finite values in encoders\.vision\.\S*running_var after step "
+                             r"\d+ .*is finite and kept"):
+        run_stage(make_cfg("schedule.pretrain.epochs=5", stage_dir=stage_dir))
+    last = torch.load(stage_dir / "checkpoints" / "last.ckpt", weights_only=True)
+    assert all(torch.isfinite(t).all() for t in last["state_dict"].values()
+               if t.is_floating_point())
+    assert not (stage_dir / "metrics.json").exists()
+
+
+def test_divergence_before_any_checkpoint_says_so(make_cfg, tmp_path, monkeypatch):
+    poison_after(monkeypatch, 0)
+    stage_dir = tmp_path / "diverged"
+    with pytest.raises(FloatingPointError, match="no checkpoint had been saved yet"):
+        run_stage(make_cfg(stage_dir=stage_dir))
+    assert not (stage_dir / "checkpoints" / "last.ckpt").exists()
+
+
+# --- the cache cleans up after itself ---------------------------------------------------------------
+
+def test_cache_removes_what_a_killed_writer_left(tmp_path):
+    entry = f"x-{cache_key({'k': 1})}"
+    stale = tmp_path / f".{entry}.k1ll3d"
+    stale.mkdir()
+    (stale / "a.npy").write_bytes(b"half")
+    cached(tmp_path, "x", {"k": 1}, lambda: {"a": np.arange(3)})
+    assert not stale.exists()
+    assert (tmp_path / entry).is_dir()
+
+
+@pytest.mark.parametrize("manifest", [{}, {"arrays": {}}, {"arrays": []},
+                                      {"spec": {}, "arrays": {"b": {"shape": [3]}}}])
+def test_cache_manifest_that_parses_but_is_wrong_is_regenerated(tmp_path, manifest):
+    gen = lambda: {"a": np.arange(3)}  # noqa: E731
+    cached(tmp_path, "x", {"k": 1}, gen)
+    (tmp_path / f"x-{cache_key({'k': 1})}" / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.warns(CorruptCacheWarning, match="does not describe"):
+        again = cached(tmp_path, "x", {"k": 1}, gen)
+    np.testing.assert_array_equal(again["a"], np.arange(3))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        cached(tmp_path, "x", {"k": 1}, gen)  # and it is whole again
+
+
+def test_atomic_writes_get_the_usual_permissions(tmp_path):
+    old = os.umask(0o022)
+    try:
+        write_json(tmp_path / "a.json", {"a": 1})
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE((tmp_path / "a.json").stat().st_mode) == 0o644
