@@ -30,7 +30,8 @@ if not OmegaConf.has_resolver("cogmap_dirname"):
 
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 
-GROUPS = ("stage", "modality", "ablation", "diagnostic", "experiment", "trainer", "room", "model",
+GROUPS = ("stage", "modality", "method", "ablation", "diagnostic", "experiment", "trainer", "room",
+          "model",
           "logger", "callbacks", "paths")
 
 
@@ -115,6 +116,8 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "stage.module.corr_grid", lo=2, integer=True)
     _choice(cfg, "stage.module.motion_source", ("gen", "zero", "walk"))
     _choice(cfg, "stage.module.goal_source", ("map", "vision"))
+    _choice(cfg, "method.motion_generator", ("cogmap.models.MotionGenerator",
+                                             "cogmap.models.DisplacementMotionGenerator"))
     _number(cfg, "stage.module.goal_settle_steps", lo=0, integer=True)
     _boolean(cfg, "modality.encode_all")
     _boolean(cfg, "stage.module.unit_motion")
@@ -158,19 +161,38 @@ def validate_trainer(cfg: DictConfig) -> None:
         raise CogmapError(f"trainer.devices={devices!r}: must be an integer >= 1 or auto")
 
 
-def diagnostic_label(node: DictConfig | None) -> str:
-    """A run's diagnostic as reports name it: the option's name, with every key the run set
-    otherwise than that option does ("displacement_dense+goal_settle_steps=30"; a key override
-    of the paper's method alone: "goal_settle_steps=30"). "none" only for the paper's method."""
+def option_values(group: str, name: str) -> dict:
+    """The keys of conf/<group>/<name>.yaml, with those of the options it builds on (its
+    defaults list) beneath them; {} for an option that does not exist (any more)."""
+    path = CONF_DIR / group / f"{name}.yaml"
+    if not path.is_file():
+        return {}
+    raw = OmegaConf.to_container(OmegaConf.load(path))
+    values = {}
+    for base in raw.pop("defaults", []):
+        if isinstance(base, str) and base != "_self_":
+            values.update(option_values(group, base))
+    return {**values, **raw}
+
+
+def option_label(node: DictConfig | None, group: str, default: str) -> str:
+    """A run's option of `group` as reports name it: the option's name, with every key the run
+    set otherwise than that option does ("cogmap+corr_grid=4"), so that a run with a key changed
+    by hand never reads as the option itself."""
     values = {} if node is None else OmegaConf.to_container(node, resolve=True)
-    name = str(values.get("name", "none"))
-    option = {}
-    for stem in ("none", name):  # every option builds on none (its defaults list)
-        path = CONF_DIR / "diagnostic" / f"{stem}.yaml"
-        if path.is_file():
-            option.update(OmegaConf.to_container(OmegaConf.load(path)))
+    name = str(values.get("name", default))
+    option = option_values(group, name)
     changed = [f"{k}={v}" for k, v in values.items() if k != "name" and option.get(k, v) != v]
-    return "+".join(([] if name == "none" and changed else [name]) + changed)
+    return "+".join([name, *changed])
+
+
+def method_label(cfg: DictConfig) -> str:
+    """The run's method and any research probe on it: "cogmap", "paper+walk_motion", ... Runs
+    made before the method group existed ran the paper's method."""
+    method = option_label(OmegaConf.select(cfg, "method"), "method", "paper")
+    probe = option_label(OmegaConf.select(cfg, "diagnostic"), "diagnostic", "none")
+    probe = probe.removeprefix("none+") if probe != "none" else ""
+    return f"{method}+{probe}" if probe else method
 
 
 # What one stage's result depends on, besides its schedule entry and its starting weights.

@@ -36,34 +36,52 @@ FIGURE_DIR = "figures"
 TB_DIR = "tb_report"
 
 
-def shown_runs(runs: list[Run]) -> dict[str, Run]:
-    """One run per ablation, its lowest seed: the one whose figures the report shows."""
+def methods_of(runs: list[Run]) -> list[str]:
+    """The methods the runs hold, cogmap's first, then the paper's, then the rest in run order."""
+    found = list(dict.fromkeys(r.method for r in runs))
+    return sorted(found, key=lambda m: (m != "cogmap", m != "paper", found.index(m)))
+
+
+def shown_runs(runs: list[Run], method: str) -> dict[str, Run]:
+    """One run of `method` per ablation, its lowest seed: the one whose figures the report shows."""
     shown: dict[str, Run] = {}
     for run in sorted(runs, key=lambda r: r.seed):
-        shown.setdefault(run.ablation, run)
+        if run.method == method:
+            shown.setdefault(run.ablation, run)
     return shown
 
 
-def seed_groups(runs: list[Run], analyses: list[dict]) -> dict[int, dict[str, dict]]:
+def seed_groups(runs: list[Run], analyses: list[dict], method: str) -> dict[int, dict[str, dict]]:
+    """The analyses of `method`'s runs, by seed, then by ablation: what claims.py checks."""
     groups: dict[int, dict[str, dict]] = defaultdict(dict)
     for run, a in zip(runs, analyses):
-        groups[run.seed].setdefault(run.ablation, a)
+        if run.method == method:
+            groups[run.seed].setdefault(run.ablation, a)
     return dict(sorted(groups.items()))
 
 
 def run_lines(runs: list[Run], analyses: list[dict]) -> str:
-    rows = [[r.name, r.ablation, r.seed,
+    rows = [[r.name, r.method, r.schedule, r.ablation, r.seed,
              *(("✓" if a["stages"][s] == "done" else "not run") for s in STAGES)]
             for r, a in zip(runs, analyses)]
-    return md.table(["run", "ablation", "seed", *STAGES], rows)
+    return md.table(["run", "method", "schedule", "ablation", "seed", *STAGES], rows)
 
 
-def render(out: Path, kind: str, runs: list[Run], analyses: list[dict], claim_rows: list[dict],
-           target_rows: list[dict], captions: dict[str, tuple[str | None, str]]) -> str:
-    shown = shown_runs(runs)
-    key = lead(shown)
-    main = analyses[runs.index(shown[key])]
+def method_note(method: str) -> str:
+    if method == "paper":
+        return "the paper's method exactly (`conf/method/paper.yaml`)"
+    if method == "cogmap":
+        return ("cogmap's method: the paper's with the departures listed in "
+                "`conf/method/cogmap.yaml`, **not the paper's method**")
+    return ("**not the paper's method**: a method with keys changed by hand or a research probe "
+            "on it (`conf/method/`, `conf/diagnostic/`)")
+
+
+def render(out: Path, kind: str, runs: list[Run], analyses: list[dict],
+           checks: dict[str, tuple[list[dict], list[dict]]],
+           captions: dict[str, tuple[str | None, str]], main: Run) -> str:
     seeds = sorted({r.seed for r in runs})
+    main_analysis = analyses[runs.index(main)]
     parts = [
         f"# cogmap reproduction report — {out.name}",
         f"Noguchi et al. (2022), *Multi-modal shared module that enables the bottom-up formation of "
@@ -71,28 +89,39 @@ def render(out: Path, kind: str, runs: list[Run], analyses: list[dict], claim_ro
         f"({len(runs)} run{'s' * (len(runs) > 1)}, seeds {', '.join(map(str, seeds))}).",
         "Numbers: `analysis.json` beside this file. TensorBoard (figures, scalars, the internal "
         f"states in the Projector): `tensorboard --logdir {out / TB_DIR}`.",
+        "## Results beside the baselines",
+        "Probe errors in room units, read on the held-out walks; navigation: the robot's final "
+        "distance to the goal in the room, on the held-out pairs, beside controllers that need "
+        "no map on the same pairs (walking to the centre ends about 7 units off in this room; "
+        "walking straight to the goal is what a perfect map reader reaches). Mean ± std over "
+        "seeds where there are several; full model (ablation none) only.",
+        md.results_table([(m, [a for r, a in zip(runs, analyses)
+                               if r.method == m and r.ablation == "none"],
+                           sorted({r.schedule for r in runs if r.method == m}))
+                          for m in checks]),
+        *(f"- `{m}`: {method_note(m)}" for m in checks),
         "## Runs", run_lines(runs, analyses),
-        "## The paper's claims beside this " + kind,
-        "Each verdict follows from the criterion stated in its row"
-        + (" and holds when it holds on at least 2/3 of the seeds where it could be evaluated."
-           if len(seeds) > 1 else ".")
-        + " *not run*: the run (or ablation) the check needs is missing."
-        + (" Runs marked `+<diagnostic>` are not the paper's method (`conf/diagnostic/`): the "
-           "checks of the map and navigation never read them, so with no run of the paper's "
-           "method they say *not run*; their numbers are in the tables below."
-           if any(r.diagnostic != "none" for r in runs) else ""),
-        md.checks_table(claim_rows),
-        "## Stage targets (issue 3)",
-        "Targets of the default CPU experiment; in a sweep each must hold on at least 2 of 3 seeds.",
-        md.checklist(target_rows),
     ]
+    for method, (claim_rows, target_rows) in checks.items():
+        parts += [
+            f"## The paper's claims, checked on method {method}",
+            f"Method: {method_note(method)}. Each verdict follows from the criterion stated in its "
+            "row" + (" and holds when it holds on at least 2/3 of the seeds where it could be "
+                     "evaluated." if len(seeds) > 1 else ".")
+            + " *not run*: the run (or ablation) the check needs is missing.",
+            md.checks_table(claim_rows),
+            f"### Stage targets, method {method}",
+            "cogmap's targets: each must hold on every seed.",
+            md.checklist(target_rows),
+        ]
     if kind == "sweep":
-        by_ablation: dict[str, list[dict]] = defaultdict(list)
+        by_variant: dict[str, list[dict]] = defaultdict(list)
         for run, a in zip(runs, analyses):
-            by_ablation[run.ablation].append(a)
-        parts += ["## Seeds aggregated (mean ± std over seeds)", md.aggregate_table(by_ablation)]
+            by_variant[run.method if run.ablation == "none"
+                       else f"{run.method}, {run.ablation}"].append(a)
+        parts += ["## Seeds aggregated (mean ± std over seeds)", md.aggregate_table(by_variant)]
     parts += [
-        f"## Numbers of {shown[key].name} (ablation {shown[key].ablation}, seed {shown[key].seed})",
+        f"## Numbers of {main.name} (method {main.method}, ablation {main.ablation}, seed {main.seed})",
         "Position probes are linear, fitted on the first half of the held-out sequences and scored "
         "on the other half. *own ICA*: FastICA (2 components) fitted on the modality's own states, "
         "components chosen and signed for the best match with x and y. *vision ICA space*: the "
@@ -101,12 +130,12 @@ def render(out: Path, kind: str, runs: list[Run], analyses: list[dict], claim_ro
         "near −1: mirrored). Participation ratio: (Σλ)²/Σλ² of the states' covariance eigenvalues "
         "(2 for a flat sheet, 128 at most). The untrained-network control is computed for vision "
         "only (a fresh network of the run's model config on the same held-out vision sequences).",
-        md.modality_table(main),
+        md.modality_table(main_analysis),
         "### Probe error against steps since the last unmasked input",
-        md.steps_table(main),
-        "### How the map was learnt", md.map_learning_lines(get(main, "metrics", "map")),
-        "### Navigation", md.navigation_lines(main["navigation"]),
-        "## Figures",
+        md.steps_table(main_analysis),
+        "### How the map was learnt", md.map_learning_lines(get(main_analysis, "metrics", "map")),
+        "### Navigation", md.navigation_lines(main_analysis["navigation"]),
+        f"## Figures (method {main.method})",
     ]
     for name, (png, caption) in captions.items():
         parts.append(f"![{name}]({png})\n\n{caption}" if png else f"- {caption}")
@@ -121,13 +150,19 @@ def write_report(path: str | Path) -> Path:
     kind, runs = open_dir(out)
     endpoints = [nav_endpoints(r) for r in runs]
     analyses = [analyse_run(r, e) for r, e in zip(runs, endpoints)]
-    groups = seed_groups(runs, analyses)
-    claim_rows, target_rows = claims(groups), targets(groups)
+    methods = methods_of(runs)
+    checks = {}
+    for method in methods:
+        groups = seed_groups(runs, analyses, method)
+        checks[method] = ([{**row, "method": method} for row in claims(groups)],
+                          [{**row, "method": method} for row in targets(groups)])
 
-    shown = shown_runs(runs)
+    # The figures are the lead method's (cogmap's, where it ran).
+    shown = shown_runs(runs, methods[0])
     shown_analyses = {ab: analyses[runs.index(r)] for ab, r in shown.items()}
     shown_endpoints = {ab: endpoints[runs.index(r)] for ab, r in shown.items()}
     figures = all_figures(shown, shown_analyses, shown_endpoints)
+    main = shown[lead(shown)]
     # The report's files share the directory with whatever the user keeps there: each is listed
     # as cogmap's, and a rewrite replaces or removes only listed files (no figure or event file
     # of an earlier report, of a run that had fewer stages then, is left behind).
@@ -141,14 +176,15 @@ def write_report(path: str | Path) -> Path:
             fig.savefig(paths[captions[name][0]], dpi=110)
 
     write_json(paths["analysis.json"], {
-        "kind": kind, "claims": claim_rows, "targets": target_rows,
+        "kind": kind, "methods": methods,
+        "claims": [row for rows, _ in checks.values() for row in rows],
+        "targets": [row for _, rows in checks.values() for row in rows],
         "figures": {n: {"png": p, "caption": c} for n, (p, c) in captions.items()},
         "runs": analyses})
     report = paths["report.md"]
-    text = render(out, kind, runs, analyses, claim_rows, target_rows, captions)
+    text = render(out, kind, runs, analyses, checks, captions, main)
     write_text(report, text)
 
-    main = shown[lead(shown)]
     drawn = {n: f for n, (f, _) in figures.items() if f is not None}
     scratch = Path(tempfile.mkdtemp(prefix=".cogmap-tb-", dir=out))
     try:
@@ -156,7 +192,7 @@ def write_report(path: str | Path) -> Path:
             log_report(scratch, drawn, analyses[0], runs[0], text)
         else:  # one TensorBoard run per job: seeds and ablations side by side in the scalars
             for run, a in zip(runs, analyses):
-                job = f"{run.name.split('_', 1)[0]}_{run.ablation}_seed{run.seed}"
+                job = f"{run.name.split('_', 1)[0]}_{run.method}_{run.ablation}_seed{run.seed}"
                 log_report(scratch / job, drawn if run is main else {}, a,
                            run if run in shown.values() else None, text if run is main else None)
         owned.move_in(scratch, TB_DIR)
@@ -183,7 +219,7 @@ def main(argv: list[str] | None = None) -> None:
     print(report)
     summary = json.loads((report.parent / "analysis.json").read_text())
     for row in summary["claims"]:
-        print(f"  {row['status']:>15}  {row['name']}")
+        print(f"  {row['status']:>15}  {row['name']} (method {row['method']})")
 
 
 if __name__ == "__main__":

@@ -6,8 +6,9 @@ defaults:
   - model: cogmap
   - modality: vision
   - stage: pretrain
+  - method: cogmap      # cogmap's method; method=paper: the paper's exactly (conf/method/)
   - ablation: none
-  - diagnostic: none    # not the paper's method unless none (conf/diagnostic/none.yaml)
+  - diagnostic: none    # a research probe on top of the method (conf/diagnostic/)
   - trainer: cpu
   - logger: tensorboard
   - callbacks: default
@@ -16,6 +17,8 @@ defaults:
   - experiment: quick
 
 seed: 0
+# The schedule's name, as reports show it (each experiment sets its own).
+schedule_name: paper
 # Weights from an earlier stage (a model.pt that stage wrote). Not the same as resuming:
 # resuming (ckpt_path, or a run directory that already holds checkpoints/last.ckpt) continues
 # the same stage with its optimizer and epoch counter.

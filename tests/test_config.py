@@ -75,7 +75,7 @@ def test_extend_takes_its_modalitys_schedule(make_cfg):
     (["modality.encode_all=yes"], "modality.encode_all='yes': must be true or false"),
     (["stage=navigate", "diagnostic.goal_source=touch"],
      "stage.module.goal_source=touch: must be one of map, vision"),
-    (["stage=navigate", "diagnostic.goal_settle_steps=-3"],
+    (["stage=navigate", "method.goal_settle_steps=-3"],
      "stage.module.goal_settle_steps=-3: must be an integer >= 0"),
 ])
 def test_bad_values_are_refused(make_cfg, overrides, message):
@@ -88,15 +88,17 @@ def test_every_group_option_composes(make_cfg):
     for stage in ["pretrain", "extend", "map", "navigate"]:
         for ablation in ["none", "no_corr", "random_lstm"]:
             validate(make_cfg(f"stage={stage}", f"ablation={ablation}"))
-    for experiment in ["paper", "quick", "smoke", "targets"]:
-        validate(make_cfg(f"experiment={experiment}"))
+    for experiment in ["paper", "quick", "smoke"]:
+        for method in ["paper", "cogmap"]:
+            validate(make_cfg(f"experiment={experiment}", f"method={method}"))
     for diagnostic in sorted(p.stem for p in (Path(CONF) / "diagnostic").glob("*.yaml")):
         for stage in ["pretrain", "map", "navigate"]:
             validate(make_cfg(f"stage={stage}", f"diagnostic={diagnostic}"))
 
 
-def test_diagnostic_none_is_the_papers_method(make_cfg):
-    map_cfg, nav_cfg = make_cfg("stage=map"), make_cfg("stage=navigate")
+def test_method_paper_is_the_papers_method(make_cfg):
+    map_cfg = make_cfg("stage=map", "method=paper")
+    nav_cfg = make_cfg("stage=navigate", "method=paper")
     assert map_cfg.model.net.motion_generator._target_ == "cogmap.models.MotionGenerator"
     module = map_cfg.stage.module
     assert (module.motion_source, module.unit_motion, module.corr_grid) == ("gen", False, None)
@@ -104,51 +106,43 @@ def test_diagnostic_none_is_the_papers_method(make_cfg):
     assert nav_cfg.stage.module.goal_settle_steps == 0  # the one-step goal state of Eq. 5
 
 
-def test_a_diagnostic_is_one_override_and_changes_only_what_it_names(make_cfg):
-    """diagnostic=displacement_dense swaps Gen^m for every stage (one network across stages) and
-    puts L_corr on 10 x 10 places; the rest stays the paper's."""
-    paper, diag = make_cfg("stage=map"), make_cfg("stage=map", "diagnostic=displacement_dense")
-    assert diag.model.net.motion_generator._target_ == "cogmap.models.DisplacementMotionGenerator"
-    assert make_cfg("stage=pretrain", "diagnostic=displacement_dense").model.net.motion_generator \
-        ._target_ == "cogmap.models.DisplacementMotionGenerator"
-    assert diag.stage.module.corr_grid == 10 and diag.stage.module.motion_source == "gen"
-    same = {k: v for k, v in OmegaConf.to_container(paper.stage.module, resolve=True).items()
-            if k != "corr_grid"}
-    assert same == {k: v for k, v in OmegaConf.to_container(diag.stage.module, resolve=True)
-                    .items() if k != "corr_grid"}
-    assert make_cfg("stage=map", "diagnostic=walk_motion").stage.module.motion_source == "walk"
+def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_cfg):
+    """method=cogmap, the default, changes Gen^m's form (in every stage: one network across
+    stages), the correspondence pairs and the goal state; every other value is the paper's."""
+    from cogmap.config import option_values
+    departures = {k for k in option_values("method", "cogmap")
+                  if option_values("method", "cogmap")[k] != option_values("method", "paper")[k]}
+    assert departures == {"name", "motion_generator", "corr_grid", "goal_settle_steps"}
+    for stage in ["pretrain", "extend", "map", "navigate"]:
+        default, paper = make_cfg(f"stage={stage}"), make_cfg(f"stage={stage}", "method=paper")
+        assert default.method.name == "cogmap"
+        assert default.model.net.motion_generator._target_ == \
+            "cogmap.models.DisplacementMotionGenerator"
+        assert default.schedule == paper.schedule and default.data == paper.data
+        mine = OmegaConf.to_container(default.stage.module, resolve=True)
+        theirs = OmegaConf.to_container(paper.stage.module, resolve=True)
+        changed = {k for k in mine if mine[k] != theirs[k]}
+        assert changed == {"map": {"corr_grid"}, "navigate": {"goal_settle_steps"}}.get(stage, set())
+    assert make_cfg("stage=map").stage.module.corr_grid == 10
+    nav = make_cfg("stage=navigate").stage.module
+    assert nav.goal_settle_steps == nav.steps == 30
+
+
+def test_any_method_runs_on_any_schedule(make_cfg):
+    for experiment in ["smoke", "quick", "paper"]:
+        for method in ["paper", "cogmap"]:
+            cfg = make_cfg(f"experiment={experiment}", f"method={method}", "stage=map")
+            assert cfg.method.name == method and cfg.schedule_name == experiment
+            assert cfg.schedule == make_cfg(f"experiment={experiment}", "stage=map").schedule
+
+
+def test_a_probe_is_one_override_and_changes_only_what_it_names(make_cfg):
+    base = OmegaConf.to_container(make_cfg("stage=map").stage.module, resolve=True)
+    walk = OmegaConf.to_container(make_cfg("stage=map", "diagnostic=walk_motion").stage.module,
+                                  resolve=True)
+    assert {k for k in base if base[k] != walk[k]} == {"motion_source"}
+    assert walk["motion_source"] == "walk"
     assert make_cfg("stage=navigate", "diagnostic=vision_goal").stage.module.goal_source == "vision"
-    settled = make_cfg("stage=navigate", "diagnostic=settled_goal").stage.module
-    assert (settled.goal_settle_steps, settled.goal_source) == (settled.steps, "map")
-
-
-def test_experiment_targets_is_the_quick_schedule_with_the_three_changes_and_says_so(make_cfg):
-    """experiment=targets bundles what meets the targets (docs/findings.md, "What it would
-    take"): displacement_dense, the settled goal, 100 pretraining, 100 touch epochs at lr 0.01
-    and 20 map epochs, the rest quick's. Its label names the changes, so that a report never
-    counts it as the paper's method."""
-    from cogmap.config import diagnostic_label
-
-    quick = make_cfg("stage=map", "experiment=quick")
-    targets = make_cfg("stage=map", "experiment=targets")
-    assert {k: v.epochs for k, v in targets.schedule.items()} == {
-        "pretrain": 100, "extend_hearing": 10, "extend_touch": 100, "map": 20, "navigate": 20}
-    for key in ("extend_hearing", "navigate"):
-        assert targets.schedule[key] == quick.schedule[key]
-    assert targets.schedule.extend_touch.lr == 0.01
-    assert targets.schedule.map.steps == quick.schedule.map.steps == 25
-    assert targets.data == quick.data
-    assert targets.trainer.limit_val_batches == quick.trainer.limit_val_batches
-    assert targets.model.net.motion_generator._target_ == "cogmap.models.DisplacementMotionGenerator"
-    assert targets.stage.module.corr_grid == 10
-    nav = make_cfg("stage=navigate", "experiment=targets")
-    assert nav.stage.module.goal_settle_steps == nav.stage.module.steps == 30
-    assert diagnostic_label(nav.diagnostic) == "displacement_dense+goal_settle_steps=30"
-    assert make_cfg("stage=navigate", "experiment=targets", "seed=2").stage == \
-        make_cfg("stage=navigate", "experiment=quick", "diagnostic=displacement_dense",
-                 "diagnostic.goal_settle_steps=30", "schedule.pretrain.epochs=100",
-                 "schedule.extend_touch.epochs=100", "schedule.extend_touch.lr=0.01",
-                 "schedule.map.epochs=20", "seed=2").stage  # what the README's figures ran
 
 
 def run_cli(*args, cwd):
@@ -187,8 +181,11 @@ def test_cli_error_raised_inside_a_stage_constructor_is_one_line(tmp_path):
     ("modality=smell", "modality=smell: unknown modality; choose one of hearing, map, navigation, touch, vision"),
     ("stage=fly", "stage=fly: unknown stage; choose one of extend, map, navigate, pretrain"),
     ("ablation=nope", "ablation=nope: unknown ablation; choose one of no_corr, none, random_lstm"),
-    ("diagnostic=magic", "diagnostic=magic: unknown diagnostic; choose one of dense_pairs, "
-     "displacement, displacement_dense, none, settled_goal, vision_goal, walk_motion"),
+    ("diagnostic=magic", "diagnostic=magic: unknown diagnostic; choose one of none, "
+     "vision_goal, walk_motion"),
+    ("method=magic", "method=magic: unknown method; choose one of cogmap, paper"),
+    ("experiment=targets", "experiment=targets: unknown experiment; choose one of ablations, "
+     "paper, quick, smoke"),
 ])
 def test_cli_unknown_group_option_is_one_line(tmp_path, arg, message):
     result = subprocess.run([sys.executable, "-c", "import sys; from cogmap.train import main; "
@@ -206,24 +203,24 @@ def test_long_sweep_job_names_are_shortened_but_distinct():
     assert short_dirname(a).startswith("x=1,x=1")
 
 
-def test_a_key_override_of_a_diagnostic_is_named_and_never_reads_as_the_paper(make_cfg, tmp_path):
-    """Reports label runs by diagnostic_label: a diagnostic key set by hand (on the paper's
-    method or on top of a named diagnostic) shows in the label, so the run is not counted as the
-    paper's method or as that diagnostic alone."""
+def test_a_run_is_labelled_with_its_method_any_key_changed_by_hand_and_any_probe(
+        make_cfg, tmp_path):
+    """Reports compare runs method by method: a method key set by hand, or a probe, shows in the
+    label, so that such a run never reads as the method itself."""
     from cogmap.analysis.rundir import Run
-    from cogmap.config import diagnostic_label
+    from cogmap.config import method_label
 
     def label(*overrides):
-        return diagnostic_label(make_cfg("stage=navigate", *overrides).diagnostic)
+        return method_label(make_cfg("stage=navigate", *overrides))
 
-    assert label() == "none"
-    assert label("diagnostic=settled_goal") == "settled_goal"
-    assert label("diagnostic.goal_settle_steps=30") == "goal_settle_steps=30"
-    assert label("diagnostic=displacement_dense", "diagnostic.goal_settle_steps=30") \
-        == "displacement_dense+goal_settle_steps=30"
-    assert label("diagnostic=settled_goal", "diagnostic.goal_settle_steps=0") \
-        == "settled_goal+goal_settle_steps=0"
+    assert label() == "cogmap"
+    assert label("method=paper") == "paper"
+    assert label("method=paper", "method.goal_settle_steps=30") == "paper+goal_settle_steps=30"
+    assert label("method.corr_grid=3") == "cogmap+corr_grid=3"
+    assert label("method=paper", "diagnostic=walk_motion") == "paper+walk_motion"
+    assert label("diagnostic.goal_source=vision") == "cogmap+goal_source=vision"
+    assert method_label(OmegaConf.create({"seed": 0})) == "paper"  # runs made before methods
     (tmp_path / ".hydra").mkdir()
-    OmegaConf.save(make_cfg("stage=navigate", "diagnostic.corr_grid=6"),
+    OmegaConf.save(make_cfg("stage=navigate", "method=paper", "method.corr_grid=6"),
                    tmp_path / ".hydra" / "config.yaml")
-    assert Run(tmp_path).ablation == "none+corr_grid=6"
+    assert Run(tmp_path).method == "paper+corr_grid=6"

@@ -58,7 +58,9 @@ def test_every_stage_writes_its_outputs(pipeline_dir):
     assert {"cross_modal_error", "goal_error", "motion_r2", "motion_position_r2", "motion_gradient_r2",
             *(f"masked_mse_{s}_motion" for s in ("gen", "zero", "walk"))} <= summary["map"].keys()
     masked = [summary["map"][f"masked_mse_{s}_motion"] for s in ("gen", "zero", "walk")]
-    assert all(np.isfinite(masked)) and min(masked) > 0 and len(set(masked)) == 3
+    # (cogmap's untrained Gen^m moves by ~1e-4 a step, so gen and zero agree here; the paper's
+    # pipeline below tells all three apart)
+    assert all(np.isfinite(masked)) and min(masked) > 0 and masked[1] != masked[2]
     assert 0.0 <= summary["map"]["motion_gradient_r2"] <= 1.0
     for key in ["pretrain", "extend_hearing", "extend_touch", "map"]:
         assert np.isfinite(summary[key]["state_memory"])
@@ -192,11 +194,12 @@ def test_map_unit_motions_and_grid_correspondence(pipeline_dir, make_cfg, tmp_pa
     np.testing.assert_allclose(np.linalg.norm(motions, axis=-1), 1.0, atol=1e-5)
 
 
-def test_map_with_the_displacement_generator_starts_it_fresh(pipeline_dir, make_cfg, tmp_path):
-    """model.net.motion_generator swapped by config: the touch checkpoint's Gen^m (the paper's,
-    untrained) does not fit, so the map stage starts the new one from its own initialisation;
-    every other part loads as usual. Outside `stage.fresh` a mismatch is still refused."""
-    swap = "model.net.motion_generator._target_=cogmap.models.DisplacementMotionGenerator"
+def test_map_with_another_motion_generator_starts_it_fresh(pipeline_dir, make_cfg, tmp_path):
+    """model.net.motion_generator swapped by config: the touch checkpoint's Gen^m (cogmap's
+    displacement form, untrained) does not fit the paper's, so the map stage starts that one
+    from its own initialisation; every other part loads as usual. Outside `stage.fresh` a
+    mismatch is still refused."""
+    swap = "method.motion_generator=cogmap.models.MotionGenerator"
     before, after = train_map_variant(pipeline_dir, make_cfg, tmp_path / "map_disp", swap)
     assert part(after, "motion_generator").keys() != part(before, "motion_generator").keys()
     assert_same(part(before, "lstm"), part(after, "lstm"))
@@ -236,14 +239,14 @@ def test_navigation_with_the_vision_goal(pipeline_dir, make_cfg, tmp_path):
 
 
 def test_a_settled_goal_is_the_one_step_goal_run_on_without_input_or_motion(make_cfg):
-    """stage.module.goal_settle_steps=n (a diagnostic): h_goal is the goal map's one-step state
-    stepped on n times by the frozen LSTM with zero features and zero motion; 0 is the paper's
-    one-step state itself."""
+    """method.goal_settle_steps=n (cogmap's: n = T_nav): h_goal is the goal map's one-step
+    state stepped on n times by the frozen LSTM with zero features and zero motion; 0 is the
+    paper's one-step state itself."""
     torch.manual_seed(0)
     net = instantiate(make_cfg("stage=navigate").model.net).eval()
     goal_map = torch.rand(3, 3, 64, 64)
-    paper = instantiate(make_cfg("stage=navigate").stage.module, net=net)
-    settled = instantiate(make_cfg("stage=navigate", "diagnostic.goal_settle_steps=4")
+    paper = instantiate(make_cfg("stage=navigate", "method=paper").stage.module, net=net)
+    settled = instantiate(make_cfg("stage=navigate", "method.goal_settle_steps=4")
                           .stage.module, net=net)
     one_step = net.state_of("map", goal_map)
     torch.testing.assert_close(paper.settle(one_step), one_step[0])
@@ -335,26 +338,33 @@ def test_motion_position_r2_tells_a_place_code_from_a_motion():
     assert motion_position_r2(displacement, places) < 0.05
 
 
-def test_a_diagnostic_runs_as_a_whole_pipeline_and_is_never_reported_as_the_paper(
-        tmp_path, data_dir):
-    """diagnostic=displacement_dense through cogmap-pipeline: every stage builds the displacement
-    Gen^m, the map stage trains it with L_corr on 10 x 10 places, navigation runs through it, and
-    the report labels the run as a diagnostic: the paper's map and navigation claims are *not
-    run* for it instead of judged on a method that is not the paper's."""
-    run = tmp_path / "diag"
-    summary = run_smoke_pipeline(run, data_dir, "diagnostic=displacement_dense")
+def test_method_paper_runs_as_a_whole_pipeline_and_is_reported_beside_cogmap(
+        smoke_pipeline, tmp_path, data_dir):
+    """method=paper through cogmap-pipeline builds the paper's Gen^m in every stage and its 4
+    pairs; a report over it and the default (method=cogmap) run checks the paper's claims on each
+    method under its own name and puts both, with the baselines, in its first table."""
+    import json
+    import shutil
+
+    from cogmap.report import write_report
+    both = tmp_path / "both"
+    shutil.copytree(smoke_pipeline, both / "cogmap")
+    summary = run_smoke_pipeline(both / "paper", data_dir, "method=paper")
     assert list(summary) == STAGES and np.isfinite(summary["navigate"]["error_mean"])
     for key in STAGES:
-        cfg = OmegaConf.load(run / key / "config.yaml")
-        assert cfg.model.net.motion_generator._target_.endswith("DisplacementMotionGenerator")
-    assert OmegaConf.load(run / "map" / "config.yaml").stage.module.corr_grid == 10
-    before, after = weights(run / "extend_touch" / "model.pt"), weights(run / "map" / "model.pt")
-    assert "motion_generator.place.0.weight" in after
-    assert_changed(part(before, "motion_generator"), part(after, "motion_generator"))
-    report = (run / "report.md").read_text()
-    assert "none+displacement_dense" in report and "are not the paper's method" in report
-    paper_claims = [line for line in report.splitlines()
-                    if line.startswith(("| 2-D structure: map", "| same space: map",
-                                        "| navigation error"))]
-    assert len(paper_claims) == 4 and all(line.endswith("**not run** |") for line in paper_claims)
+        cfg = OmegaConf.load(both / "paper" / key / "config.yaml")
+        assert cfg.model.net.motion_generator._target_ == "cogmap.models.MotionGenerator"
+    assert OmegaConf.load(both / "paper" / "map" / "config.yaml").stage.module.corr_grid is None
+    assert "baseline_to_centre_error_mean" in summary["navigate"]
+    masked = [summary["map"][f"masked_mse_{s}_motion"] for s in ("gen", "zero", "walk")]
+    assert len(set(masked)) == 3   # each motion source drives the LSTM
+    text = write_report(both).read_text()
+    first = text.split("## Results beside the baselines")[1].split("## Runs")[0]
+    assert "method cogmap (smoke; 1 seed)" in first and "method paper (smoke; 1 seed)" in first
+    assert "baseline: walk to the room's centre" in first
+    assert "## The paper's claims, checked on method cogmap" in text
+    assert "## The paper's claims, checked on method paper" in text
+    assert text.index("method cogmap") < text.index("method paper")   # the default leads
+    rows = json.loads((both / "analysis.json").read_text())["claims"]
+    assert {r["method"] for r in rows} == {"cogmap", "paper"}
 

@@ -1,12 +1,12 @@
-"""The paper's claims and issue 3's stage targets, each checked against measured numbers with
+"""The paper's claims and cogmap's stage targets, each checked against measured numbers with
 a criterion stated in words, so a reader can disagree with the threshold and still use the
 numbers.
 
-A check looks at a *group*: the runs of one seed, keyed by ablation ("none", "no_corr",
-"random_lstm"), each an analyse_run() dict. Ablations change only the map stage, so claims about
-vision, hearing and touch read any run of the group (the full model's first). Over several seeds
-a check holds when it holds on at least two thirds of the seeds where it could be evaluated
-(issue 3: "on at least 2 of 3 seeds")."""
+A check looks at a *group*: the runs of one method and one seed, keyed by ablation ("none",
+"no_corr", "random_lstm"), each an analyse_run() dict. Ablations change only the map stage, so
+claims about vision, hearing and touch read any run of the group (the full model's first). Over
+several seeds a claim holds when it holds on at least two thirds of the seeds where it could be
+evaluated; a target, when it holds on every one."""
 from __future__ import annotations
 
 import math
@@ -18,9 +18,10 @@ from cogmap.analysis.navigation import PAPER_ERROR_MEAN, PAPER_ERROR_STD
 R2_MIN = 0.8            # a linear read-out explains at least 80 % of the position variance
 IC_R_MIN = 0.7          # each of the two chosen components follows its axis with |r| >= 0.7
 CONTROL_MARGIN = 0.1    # ... and R² beats the controls by at least this much
-CROSS_MAX = 2.0         # vision-fitted probe on another modality: <= 2 units (issue 3's map bar)
+CROSS_MAX = 2.0         # vision-fitted probe on another modality: <= 2 units (the map's target)
 NO_CORR_FACTOR = 2.0    # "clearly worse": at least twice the full model's error
 NAV_PAPER_BOUND = PAPER_ERROR_MEAN + PAPER_ERROR_STD   # as good as the paper, within its std
+CENTRE_FACTOR = 0.5   # "clearly" better than walking to the centre: at most half its error
 CLOSER_SHARE = 0.9      # Figure 11: the robot ends nearer the goal in >= 90 % of trials
 STATE_RATIO_MAX = 0.5   # ... and h_T is at most half as far from h_goal as h_0 was
 
@@ -93,12 +94,17 @@ def distorted_without_pretraining(group: Group) -> Outcome:
 
 
 def navigation_error(a: dict | None) -> Outcome:
+    """Reproduced only where the robot also beats, clearly, a controller that walks to the
+    room's centre whatever the map says (it ends about 7 units off in the paper's room)."""
     n = get(a, "navigation")
     if n is None:
         return None, "not run"
-    return n["error_mean"] <= NAV_PAPER_BOUND, (
+    centre = get(n, "baselines", "baseline_to_centre_error_mean")
+    beats = centre is None or n["error_mean"] <= CENTRE_FACTOR * centre
+    return n["error_mean"] <= NAV_PAPER_BOUND and beats, (
         f"{f(n['error_mean'])} ± {f(n['error_std'])} (median {f(n['error_median'])}; within "
-        f"1/2/3 units: {n['within_1']:.0%}/{n['within_2']:.0%}/{n['within_3']:.0%}; n = {n['n']})")
+        f"1/2/3 units: {n['within_1']:.0%}/{n['within_2']:.0%}/{n['within_3']:.0%}; n = {n['n']})"
+        + (f"; walking to the centre: {f(centre)}" if centre is not None else ""))
 
 
 def approaches_goal(a: dict | None) -> Outcome:
@@ -157,7 +163,8 @@ CLAIMS = [
           "random_lstm's map fails the 2-D criterion while none's map passes it",
           distorted_without_pretraining),
     Check("navigation error (Sec. 5.2.1)", f"{PAPER_ERROR_MEAN} ± {PAPER_ERROR_STD} units (20 × 20 room)",
-          f"mean ≤ {NAV_PAPER_BOUND:.1f} (paper mean + paper std)",
+          f"mean ≤ {NAV_PAPER_BOUND:.1f} (paper mean + paper std) and ≤ {CENTRE_FACTOR}× the "
+          f"walk-to-centre baseline's",
           lambda g: navigation_error(g.get("none"))),
     Check("robot and state approach the goal (Fig. 11)", "robot approaches the goal; h_t approaches h_goal",
           f"≥ {CLOSER_SHARE:.0%} of trials end closer than they start; state ratio ≤ {STATE_RATIO_MAX}",
@@ -165,31 +172,35 @@ CLAIMS = [
 ]
 
 TARGETS = [
-    Check("vision probe error", "issue 3", "≤ 1.0 unit",
+    Check("vision probe error", "cogmap", "≤ 1.0 unit",
           lambda g: at_most(base(g), 1.0, "modalities", "vision", "probe", "error")),
-    Check("hearing probe error", "issue 3", "≤ 1.5 units",
+    Check("hearing probe error", "cogmap", "≤ 1.5 units",
           lambda g: at_most(base(g), 1.5, "modalities", "hearing", "probe", "error")),
-    Check("touch probe error", "issue 3", "≤ 1.5 units",
+    Check("touch probe error", "cogmap", "≤ 1.5 units",
           lambda g: at_most(base(g), 1.5, "modalities", "touch", "probe", "error")),
-    Check("map probe error", "issue 3", "≤ 1.0 unit",
+    Check("map probe error", "cogmap", "≤ 1.0 unit",
           lambda g: at_most(g.get("none"), 1.0, "modalities", "map", "probe", "error")),
-    Check("map via vision probe, with L_corr", "issue 3", f"≤ {CROSS_MAX} units",
+    Check("map via vision probe, with L_corr", "cogmap", f"≤ {CROSS_MAX} units",
           lambda g: at_most(g.get("none"), CROSS_MAX, "modalities", "map", "vision_probe", "error")),
-    Check("map via vision probe, clearly worse with no_corr", "issue 3",
+    Check("map via vision probe, clearly worse with no_corr", "cogmap",
           f"≥ {NO_CORR_FACTOR}× the full model's and > {CROSS_MAX}", not_aligned_without_corr),
-    Check("navigation mean error", "issue 3", "≤ 1.5 units",
+    Check("navigation mean error", "cogmap", "≤ 1.5 units",
           lambda g: at_most(g.get("none"), 1.5, "navigation", "error_mean")),
 ]
 
 
-def verdict(outcomes: list[Outcome], yes: str, no: str) -> str:
+def verdict(outcomes: list[Outcome], yes: str, no: str, every_seed: bool = False) -> str:
+    """yes when the check holds on at least 2/3 of the seeds where it could be evaluated (on
+    every one of them, with every_seed)."""
     evaluated = [ok for ok, _ in outcomes if ok is not None]
     if not evaluated:
         return "not run"
-    return yes if sum(evaluated) >= math.ceil(2 * len(evaluated) / 3) else no
+    need = len(evaluated) if every_seed else math.ceil(2 * len(evaluated) / 3)
+    return yes if sum(evaluated) >= need else no
 
 
-def evaluate(checks: list[Check], groups: dict[int, Group], yes: str, no: str) -> list[dict]:
+def evaluate(checks: list[Check], groups: dict[int, Group], yes: str, no: str,
+             every_seed: bool = False) -> list[dict]:
     """Each check over the seeds' groups: its verdict and what was measured per seed."""
     rows = []
     for check in checks:
@@ -201,7 +212,7 @@ def evaluate(checks: list[Check], groups: dict[int, Group], yes: str, no: str) -
                                  for s, (ok, text) in outcomes.items())
         rows.append({"name": check.name, "paper": check.paper, "criterion": check.criterion,
                      "measured": measured,
-                     "status": verdict(list(outcomes.values()), yes, no),
+                     "status": verdict(list(outcomes.values()), yes, no, every_seed),
                      "per_seed": {str(s): ok for s, (ok, _) in outcomes.items()}})
     return rows
 
@@ -211,4 +222,4 @@ def claims(groups: dict[int, Group]) -> list[dict]:
 
 
 def targets(groups: dict[int, Group]) -> list[dict]:
-    return evaluate(TARGETS, groups, "met", "not met")
+    return evaluate(TARGETS, groups, "met", "not met", every_seed=True)

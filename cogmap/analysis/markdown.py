@@ -91,6 +91,17 @@ def steering_verdict(nav: dict) -> str:
     return "nearer the goal at no higher loss: the trained Gen^nav stopped short of the loss's minimum"
 
 
+BASELINE_NAMES = {"stand_still": "standing still", "to_centre": "walking to the room's centre",
+                  "straight_line": "walking straight to the goal (a perfect map reader)"}
+
+
+def baseline_line(baselines: dict) -> str:
+    """The controllers that need no map, on the same pairs (analysis.navigation)."""
+    parts = [f"{label} {baselines[f'baseline_{key}_error_mean']:.2f} ± "
+             f"{baselines[f'baseline_{key}_error_std']:.2f}" for key, label in BASELINE_NAMES.items()]
+    return "- baselines on the same pairs, final error: " + "; ".join(parts)
+
+
 def navigation_lines(nav: dict | None) -> str:
     if nav is None:
         return "_not run_"
@@ -101,6 +112,7 @@ def navigation_lines(nav: dict | None) -> str:
         f"- final error: **{nav['error_mean']:.2f} ± {nav['error_std']:.2f}** units "
         f"(median {nav['error_median']:.2f}, n = {nav['n']}); paper: 2.2 ± 0.9",
         f"- within 1 / 2 / 3 units: {nav['within_1']:.0%} / {nav['within_2']:.0%} / {nav['within_3']:.0%}",
+        *([baseline_line(nav["baselines"])] if nav.get("baselines") else []),
         f"- mean start distance {nav['start_distance_mean']:.2f}; ends closer than it started in "
         f"{nav['share_closer_at_end']:.0%} of trials",
         f"- ‖h_T − h_goal‖ / ‖h_0 − h_goal‖ = {fmt(nav.get('state_distance_ratio'))}",
@@ -155,6 +167,39 @@ def map_learning_lines(metrics: dict | None) -> str:
         f"units, read-out R² {fmt(metrics.get('vision_at_map_mask_readout_r2'))}, distance "
         f"{fmt(metrics.get('vision_at_map_mask_off_sheet_ratio'))} x.",
     ])
+
+
+RESULT_ROWS = [
+    ("vision probe error", ("modalities", "vision", "probe", "error")),
+    ("hearing probe error", ("modalities", "hearing", "probe", "error")),
+    ("touch probe error", ("modalities", "touch", "probe", "error")),
+    ("map probe error", ("modalities", "map", "probe", "error")),
+    ("map via the vision probe", ("modalities", "map", "vision_probe", "error")),
+    ("goal error (one-step map states, vision probe)", ("metrics", "map", "goal_error")),
+    ("**navigation** (paper: 2.2 ± 0.9)", ("navigation", "error_mean")),
+    ("baseline: stand still", ("navigation", "baselines", "baseline_stand_still_error_mean")),
+    ("baseline: walk to the room's centre", ("navigation", "baselines", "baseline_to_centre_error_mean")),
+    ("baseline: straight to the goal (perfect map reader)",
+     ("navigation", "baselines", "baseline_straight_line_error_mean")),
+    ("reference: Gen^nav steered by the vision probe", ("navigation", "steered_error_mean")),
+]
+
+
+def mean_std(values: list[float]) -> str:
+    if not values:
+        return "—"
+    return f"{values[0]:.2f}" if len(values) == 1 else \
+        f"{np.mean(values):.2f} ± {np.std(values):.2f}"
+
+
+def results_table(methods: list[tuple[str, list[dict], list[str]]]) -> str:
+    """Rows of figures, one column per method (its schedule and number of seeds): the value of
+    one seed, or mean ± std over seeds."""
+    header = ["", *(f"method {m} ({', '.join(sched)}; {len(runs)} seed{'s' * (len(runs) != 1)})"
+                    for m, runs, sched in methods)]
+    rows = [[label, *(mean_std([v for a in runs if (v := get(a, *keys)) is not None])
+                      for _, runs, _ in methods)] for label, keys in RESULT_ROWS]
+    return table(header, rows)
 
 
 def aggregate_table(by_ablation: dict[str, list[dict]]) -> str:

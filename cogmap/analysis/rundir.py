@@ -13,7 +13,7 @@ import numpy as np
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
-from cogmap.config import diagnostic_label
+from cogmap.config import method_label
 from cogmap.errors import CogmapError
 from cogmap.sim import Room
 
@@ -47,14 +47,19 @@ class Run:
 
     @property
     def ablation(self) -> str:
-        """The ablation, and the diagnostic if the run has one ("none+walk_motion"): a diagnostic
-        is not the paper's method, so the report never counts it as the full model."""
-        ablation = str(OmegaConf.select(self.config, "ablation.name", default="none"))
-        return ablation if self.diagnostic == "none" else f"{ablation}+{self.diagnostic}"
+        """The paper's ablation of the run's method: none (the full model), no_corr, random_lstm."""
+        return str(OmegaConf.select(self.config, "ablation.name", default="none"))
 
     @property
-    def diagnostic(self) -> str:
-        return diagnostic_label(OmegaConf.select(self.config, "diagnostic"))
+    def method(self) -> str:
+        """The run's method, with any key changed by hand and any research probe on it
+        ("cogmap", "paper", "cogmap+corr_grid=4", "paper+walk_motion"): runs are compared with
+        the paper, and checked against its claims, method by method."""
+        return method_label(self.config)
+
+    @property
+    def schedule(self) -> str:
+        return str(OmegaConf.select(self.config, "schedule_name", default="?"))
 
     @property
     def seed(self) -> int:

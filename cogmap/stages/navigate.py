@@ -7,6 +7,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from cogmap.analysis.navigation import navigation_baselines
 from cogmap.analysis.probe import fit_probe, split_probe
 from cogmap.analysis.steering import probe_steering
 from cogmap.errors import CogmapError
@@ -116,7 +117,8 @@ class NavigateStage(Stage):
                    "start_distance_mean": float(np.linalg.norm(run["start"] - run["goal"],
                                                                axis=1).mean()),
                    **{f"within_{r}": float((error <= r).mean()) for r in (1, 2, 3)},
-                   "probe_r2": probe["r2"], "probe_error": probe["error"]}
+                   "probe_r2": probe["r2"], "probe_error": probe["error"],
+                   **navigation_baselines(datamodule.room, run["start"], run["goal"], self.steps)}
         if reference is not None:
             metrics.update(self.probe_steered(datamodule, reference))
         return metrics, {"nav_h": run["h"], "nav_path": path, "nav_goal": run["goal"],

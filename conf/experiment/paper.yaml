@@ -3,5 +3,6 @@
 # epochs over 1,000 sequences of 100 steps, batch 10). Many hours on a laptop CPU.
 # The paper's function exactly in training too: every frame encoded, then masked, so that batch
 # norm normalises against all frames (the default encodes kept vision frames only; conf/modality).
+schedule_name: paper
 modality:
   encode_all: true

@@ -2,6 +2,7 @@
 # The default: the paper's data and architecture on a schedule that fits a 2-core CPU in about
 # a quarter of an hour (measured: README). The map stage learns from 25-step walks: a map step
 # costs ~10x a vision step, and with 20 % of its inputs given it rarely integrates over more.
+schedule_name: quick
 schedule:
   pretrain: {epochs: 5}
   # lr 0.003 (paper: 0.001) for the new encoders and decoders: touch is near its floor after

@@ -1,5 +1,6 @@
 # @package _global_
 # Seconds per stage, for tests: tiny data, one epoch.
+schedule_name: smoke
 schedule:
   pretrain: {epochs: 1}
   extend_hearing: {epochs: 1}

@@ -59,7 +59,7 @@ net:
       loop: false
       in_size: ${model.hidden_size}
   motion_generator:   # Figure 7 (a): LSTM of 128 and fc to the motion, tanh
-    _target_: ${diagnostic.motion_generator}   # cogmap.models.MotionGenerator unless a diagnostic swaps it
+    _target_: ${method.motion_generator}   # the paper's Gen^m or cogmap's displacement form (conf/method/)
     feature_size: ${model.feature_size}
     hidden_size: ${model.hidden_size}
     motion_size: ${model.motion_size}

@@ -19,10 +19,10 @@ stage:
     corr_weight: ${ablation.corr_weight}
     reset_lstm: ${ablation.reset_lstm}
     reference_prob_mask: 0.99       # vision states for the cross-modal probe, masked as in pretraining
-    # Diagnostics, not the paper's method, set by the diagnostic group (conf/diagnostic/):
-    motion_source: ${diagnostic.motion_source}   # gen (the paper), walk, zero
+    corr_grid: ${method.corr_grid}               # null: the paper's 4 pairs (conf/method/)
+    # Research probes, set by the diagnostic group (conf/diagnostic/):
+    motion_source: ${diagnostic.motion_source}   # gen (the method), walk, zero
     unit_motion: ${diagnostic.unit_motion}
-    corr_grid: ${diagnostic.corr_grid}           # null: the paper's 4 pairs
     alignment_grid: 20              # ours: 20 x 20 places at which one-step map and vision states are compared (> 128 + 1, the probe's parameters per axis)
   # Held-out vision sequences for the cross-modal probe (a vision-fitted probe read out on map states).
   reference:

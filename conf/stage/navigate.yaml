@@ -13,10 +13,10 @@ stage:
     trainable: [navigator]
     steps: 30                       # T_nav (Section 5.2)
     lr: ${schedule.${stage.schedule_key}.lr}
-    # map (the paper); vision, a diagnostic (diagnostic=vision_goal): the goal state from the
+    goal_settle_steps: ${method.goal_settle_steps}   # 0: the paper's one-step goal state (conf/method/)
+    # map (the method); vision, a probe (diagnostic=vision_goal): the goal state from the
     # robot's own vision at the goal instead of the map (the map stage out of the picture).
     goal_source: ${diagnostic.goal_source}
-    goal_settle_steps: ${diagnostic.goal_settle_steps}
     # Ours, for analysis: a reference Gen^nav that steers by the vision probe (fitted on the
     # held-out vision walks below, masked as in pretraining), m = tanh(gain x probe difference).
     reference_prob_mask: 0.99
