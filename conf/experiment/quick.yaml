@@ -1,21 +1,23 @@
 # @package _global_
-# The default: the paper's data and architecture on a schedule that fits a 2-core CPU in about
-# a quarter of an hour (measured: README). The map stage learns from 25-step walks: a map step
-# costs ~10x a vision step, and with 20 % of its inputs given it rarely integrates over more.
+# The default: the paper's data and architecture on a schedule for a 2-core CPU (wall time:
+# benchmarks/README.md). What each choice buys is measured in docs/findings.md ("The quick
+# schedule").
 schedule_name: quick
 schedule:
-  pretrain: {epochs: 5}
-  # lr 0.003 (paper: 0.001) for the new encoders and decoders: touch is near its floor after
-  # 20-30 epochs (probe 0.94, 1.10, 0.82 after 40 on seeds 0-2; 0.91 after 100 on seed 0; at lr
-  # 0.001, 1.16 after 50). Hearing is learnt in a few epochs (probe 0.85 after 1, 0.64 after 10,
-  # no better after 100). Measured: docs/findings.md.
+  # The map stage needs a well-pretrained LSTM (its sheet of place is what the map is fitted
+  # to); at 3x the paper's lr, 20 epochs get most of the way that 100 at the paper's take.
+  pretrain: {epochs: 20, lr: 0.003}
+  # The new encoders and decoders alone train, on a frozen LSTM: a higher lr is stable. Hearing
+  # is learnt in a few epochs; touch can sit on a plateau at lower rates.
   extend_hearing: {epochs: 10, lr: 0.003}
-  extend_touch: {epochs: 40, lr: 0.003}
+  extend_touch: {epochs: 40, lr: 0.01}
+  # 25-step walks: a map step costs ~10x a vision step, and with 20 % of its inputs given the
+  # LSTM rarely integrates over more.
   map: {epochs: 10, steps: 25}
   navigate: {epochs: 20}
 # 400 held-out walks (the paper: 100) for every stage's figures: with 100, which walks are held
-# out moves the touch probe error by up to 0.5 units for one and the same model (1.62 on seed 0's
-# 100 walks, 1.22-1.29 on three sets of 400; docs/findings.md). Navigation keeps the paper's 100 pairs.
+# out moves a probe's error noticeably for one and the same model. Navigation keeps the paper's
+# 100 pairs.
 data:
   n_val: 400
 # The per-epoch validation curves read the first 10 batches: 100 walks (and all 100 navigation
