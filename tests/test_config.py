@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 from hydra.utils import instantiate
-from omegaconf import OmegaConf, open_dict
+from omegaconf import OmegaConf
 
 from cogmap.config import validate
 from cogmap.errors import CogmapError
@@ -150,6 +150,7 @@ def run_cli(*args, cwd):
                           text=True, cwd=cwd, timeout=120)
 
 
+@pytest.mark.slow
 def test_cli_error_is_one_line(tmp_path):
     result = run_cli("experiment=smoke", "stage.module.prob_mask=1.5",
                      f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path)
@@ -159,6 +160,7 @@ def test_cli_error_is_one_line(tmp_path):
     assert not (tmp_path / "data").exists()  # refused before any work
 
 
+@pytest.mark.slow
 def test_cli_refuses_an_unknown_map_motion_source_in_one_line(tmp_path):
     result = run_cli("experiment=smoke", "stage=map", "stage.module.motion_source=robot",
                      f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path)
@@ -167,6 +169,7 @@ def test_cli_refuses_an_unknown_map_motion_source_in_one_line(tmp_path):
         "cogmap: error: stage.module.motion_source=robot: must be one of gen, zero, walk"]
 
 
+@pytest.mark.slow
 def test_cli_error_raised_inside_a_stage_constructor_is_one_line(tmp_path):
     # Hydra wraps what a constructor raises; the user still gets the one line
     result = run_cli("experiment=smoke", "stage.module.trainable=[lstm,wings]",
@@ -187,6 +190,7 @@ def test_cli_error_raised_inside_a_stage_constructor_is_one_line(tmp_path):
     ("experiment=targets", "experiment=targets: unknown experiment; choose one of ablations, "
      "paper, quick, smoke"),
 ])
+@pytest.mark.slow
 def test_cli_unknown_group_option_is_one_line(tmp_path, arg, message):
     result = subprocess.run([sys.executable, "-c", "import sys; from cogmap.train import main; "
                              f"sys.argv = ['cogmap-train', '{arg}']; main()"],

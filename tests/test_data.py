@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -28,6 +28,7 @@ def env():
     return {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONPATH": str(ROOT)}
 
 
+@pytest.mark.slow
 def test_sigkill_mid_stage_then_resume_matches_uninterrupted(tmp_path, data_dir):
     killed, clean = tmp_path / "killed", tmp_path / "clean"
     proc = subprocess.Popen(train_cmd(killed, data_dir), cwd=tmp_path, env=env(),
@@ -111,6 +112,7 @@ def test_corrupt_checkpoints_are_refused(make_cfg, tmp_path):
         run_stage(make_cfg(stage_dir=stage_dir))
 
 
+@pytest.mark.slow
 def test_two_runs_started_together_get_their_own_directories(tmp_path):
     cmd = [sys.executable, "-m", "cogmap.train", "data.batch_size=0"]  # fails fast, after Hydra
     procs = [subprocess.Popen(cmd, cwd=tmp_path, env=env(), stdout=subprocess.DEVNULL,

@@ -113,6 +113,7 @@ def test_a_partial_run_reports_not_run(smoke_run, tmp_path, removed):
 
 @pytest.mark.parametrize("make", [lambda tmp: tmp / "missing", lambda tmp: tmp],
                          ids=["missing", "not-a-run"])
+@pytest.mark.slow
 def test_user_errors_are_one_line_and_exit_2(tmp_path, make):
     target = make(tmp_path)
     result = subprocess.run([sys.executable, "-m", "cogmap.report", str(target)],

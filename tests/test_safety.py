@@ -59,6 +59,7 @@ def cli(*args: str, cwd: Path, module: str = "cogmap.train") -> subprocess.Compl
 
 # --- no file is ever unpickled -------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_crafted_ckpt_path_is_refused_without_running_it(tmp_path, data_dir):
     marker = tmp_path / "payload-ran"
     ckpt = crafted_checkpoint(tmp_path / "evil.ckpt", marker)
@@ -144,6 +145,7 @@ def test_report_refuses_to_overwrite_a_file_it_did_not_write(smoke_pipeline, tmp
     assert not (thesis / "figures" / "fig4_ica_modalities.png").exists()  # nothing half-written
 
 
+@pytest.mark.slow
 def test_pipeline_on_an_existing_directory_keeps_the_users_files(run_copy, data_dir):
     files = users_files(run_copy)
     (run_copy / "pretrain" / "my_notes.txt").write_text("notes")
@@ -154,6 +156,7 @@ def test_pipeline_on_an_existing_directory_keeps_the_users_files(run_copy, data_
 
 # --- a run directory belongs to one config ---------------------------------------------------------
 
+@pytest.mark.slow
 def test_pipeline_refuses_a_directory_of_another_config(run_copy, data_dir):
     before = (run_copy / "summary.json").read_text()
     with pytest.raises(CogmapError, match=r"holds a run of another config: seed is 0 there and 5"):
@@ -187,6 +190,7 @@ def test_pipeline_refuses_a_bad_value_before_the_first_stage(tmp_path, data_dir,
     assert not (run / "pretrain").exists()
 
 
+@pytest.mark.slow
 def test_nan_and_infinity_are_refused_through_the_entry_point(tmp_path, data_dir):
     for bad in ("stage.module.prob_mask=nan", "schedule.pretrain.lr=inf"):
         result = cli("experiment=smoke", f"paths.data_dir={data_dir}",
@@ -203,6 +207,7 @@ def test_an_override_one_stage_cannot_take_is_refused_before_any_work(tmp_path, 
     assert not (run / "pretrain").exists()
 
 
+@pytest.mark.slow
 def test_unwritable_output_directory_is_one_line(tmp_path):
     blocker = tmp_path / "a-file"
     blocker.write_text("")
@@ -213,6 +218,7 @@ def test_unwritable_output_directory_is_one_line(tmp_path):
 
 
 @pytest.mark.parametrize("damage", ["metrics", "states"])
+@pytest.mark.slow
 def test_report_on_a_corrupt_run_file_is_one_line(run_copy, tmp_path, damage):
     target = run_copy / "map" / ("metrics.json" if damage == "metrics" else "states.npz")
     target.write_bytes(target.read_bytes()[: len(target.read_bytes()) // 2])

@@ -34,6 +34,7 @@ def _compose(*overrides: str, hydra: bool = False):
 # --- DDP ------------------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_ddp_on_two_cpu_processes_trains_a_smoke_stage(tmp_path):
     """`cogmap-train trainer=ddp` with 2 CPU processes: Lightning starts the second process by
     running the same command again (into the same Hydra run directory), the processes meet over
@@ -123,6 +124,7 @@ def test_networks_create_nothing_on_the_cpu_behind_the_callers_back():
 
 # Hydra merges a launcher yaml with the plugin's schema of the same name, and says so once.
 @pytest.mark.filterwarnings("ignore:(?s).*validated against ConfigStore schema")
+@pytest.mark.slow
 def test_joblib_launcher_runs_parallel_jobs_and_threads_is_a_job_setting():
     cfg = _compose("hydra/launcher=joblib", "threads=1", hydra=True)
     launcher = cfg.hydra.launcher

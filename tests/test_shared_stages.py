@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
+
 from cogmap.shared_stages import stage_key
 from tests.conftest import run_smoke_pipeline
 
@@ -15,6 +17,7 @@ def pipeline(run: Path, data_dir: Path, share: Path, *overrides: str) -> dict:
     return run_smoke_pipeline(run, data_dir, *overrides, share=share)
 
 
+@pytest.mark.slow
 def test_ablations_share_the_stages_before_map(tmp_path, data_dir, smoke_pipeline):
     share = tmp_path / "shared"
     full = pipeline(tmp_path / "none", data_dir, share)

@@ -338,6 +338,7 @@ def test_motion_position_r2_tells_a_place_code_from_a_motion():
     assert motion_position_r2(displacement, places) < 0.05
 
 
+@pytest.mark.slow
 def test_method_paper_runs_as_a_whole_pipeline_and_is_reported_beside_cogmap(
         smoke_pipeline, tmp_path, data_dir):
     """method=paper through cogmap-pipeline builds the paper's Gen^m in every stage and its 4

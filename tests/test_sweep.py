@@ -6,9 +6,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parent.parent
 
 
+@pytest.mark.slow
 def test_multirun_gives_each_job_a_directory_and_ends_with_the_sweep_report(tmp_path, data_dir):
     sweep = tmp_path / "sweep"
     result = subprocess.run(
