@@ -7,10 +7,12 @@ import pytest
 import torch
 
 from cogmap.analysis.alignment import sheet_alignment
-from cogmap.analysis.claims import verdict
+from cogmap.analysis.claims import navigation_error, verdict
 from cogmap.analysis.dimensionality import best_axes, participation_ratio
 from cogmap.analysis.ica import fit_ica
-from cogmap.analysis.navigation import approach, error_histogram, navigation_stats
+from cogmap.analysis.navigation import (approach, error_histogram, navigation_baselines,
+                                       navigation_stats)
+from cogmap.sim import Room
 from cogmap.analysis.probe import (cross_probe, error_by_steps_since_input, fit_probe,
                                    shuffled_probe, split_probe, steps_since_input)
 from cogmap.analysis.steering import probe_steering
@@ -168,11 +170,42 @@ def test_probe_steering_moves_straight_towards_the_goal_as_the_probe_reads_it():
     assert not any(p.requires_grad for p in navigator.parameters())
 
 
+def test_navigation_baselines_on_hand_made_pairs():
+    room = Room()
+    start = np.array([[-8.0, -8.0], [3.0, 4.0], [0.0, 0.0]])
+    goal = np.array([[8.0, 8.0], [3.0, 4.0], [-6.0, 0.0]])
+    b = navigation_baselines(room, start, goal, steps=30)
+    np.testing.assert_allclose(b["baseline_stand_still_error_mean"],
+                               np.linalg.norm(start - goal, axis=1).mean(), rtol=1e-6)
+    assert b["baseline_straight_line_error_mean"] < 1e-5        # 30 steps reach every goal
+    np.testing.assert_allclose(b["baseline_to_centre_error_mean"],
+                               np.linalg.norm(goal, axis=1).mean(), rtol=1e-5)
+    short = navigation_baselines(room, start[:1], goal[:1], steps=4)  # 1 unit per axis a step
+    np.testing.assert_allclose(short["baseline_straight_line_error_mean"], np.hypot(12, 12),
+                               rtol=1e-5)
+
+
+def test_navigation_is_reproduced_only_where_it_clearly_beats_walking_to_the_centre():
+    def claim(error, centre):
+        nav = {"error_mean": error, "error_std": 0.5, "error_median": error, "n": 100,
+               "within_1": 0.5, "within_2": 0.7, "within_3": 0.9,
+               "baselines": {"baseline_to_centre_error_mean": centre}}
+        return navigation_error({"navigation": nav})[0]
+
+    assert claim(1.4, 6.9) is True
+    assert claim(3.5, 6.9) is False          # above the paper's 2.2 + 0.9
+    assert claim(2.5, 4.0) is False          # within the paper's bound, but not half the centre's
+
+
 def test_verdict_needs_two_thirds_of_the_evaluated_seeds():
     assert verdict([(True, ""), (True, ""), (False, "")], "yes", "no") == "yes"
     assert verdict([(True, ""), (False, ""), (False, "")], "yes", "no") == "no"
     assert verdict([(True, ""), (None, "")], "yes", "no") == "yes"
     assert verdict([(None, ""), (None, "")], "yes", "no") == "not run"
+    # a target holds on every seed
+    assert verdict([(True, ""), (True, ""), (False, "")], "met", "not met", every_seed=True) \
+        == "not met"
+    assert verdict([(True, ""), (None, "")], "met", "not met", every_seed=True) == "met"
 
 
 class ToyLSTM(torch.nn.Module):
