@@ -23,6 +23,7 @@ matplotlib.use("Agg")  # before anything imports pyplot (TensorBoard's add_figur
 
 from cogmap.analysis import markdown as md  # noqa: E402
 from cogmap.analysis.claims import claims, get, targets  # noqa: E402
+from cogmap.analysis.curves import curve_table, curves, figure_curve  # noqa: E402
 from cogmap.analysis.measures import analyse_run, nav_endpoints  # noqa: E402
 from cogmap.analysis.rundir import STAGES, Run, open_dir  # noqa: E402
 from cogmap.analysis.run_figures import all_figures, lead  # noqa: E402
@@ -79,7 +80,8 @@ def method_note(method: str) -> str:
 
 def render(out: Path, kind: str, runs: list[Run], analyses: list[dict],
            checks: dict[str, tuple[list[dict], list[dict]]],
-           captions: dict[str, tuple[str | None, str]], main: Run) -> str:
+           captions: dict[str, tuple[str | None, str]], main: Run,
+           swept: dict[str, dict] | None = None) -> str:
     seeds = sorted({r.seed for r in runs})
     main_analysis = analyses[runs.index(main)]
     parts = [
@@ -120,6 +122,9 @@ def render(out: Path, kind: str, runs: list[Run], analyses: list[dict],
             by_variant[run.method if run.ablation == "none"
                        else f"{run.method}, {run.ablation}"].append(a)
         parts += ["## Seeds aggregated (mean ± std over seeds)", md.aggregate_table(by_variant)]
+    for key, by_method in (swept or {}).items():
+        parts += [f"## Curve: against {key}", md.table(*curve_table(key, by_method)),
+                  f"Figure: `curve_{key}` below."]
     parts += [
         f"## Numbers of {main.name} (method {main.method}, ablation {main.ablation}, seed {main.seed})",
         "Position probes are linear, fitted on the first half of the held-out sequences and scored "
@@ -163,6 +168,11 @@ def write_report(path: str | Path) -> Path:
     shown_endpoints = {ab: endpoints[runs.index(r)] for ab, r in shown.items()}
     figures = all_figures(shown, shown_analyses, shown_endpoints)
     main = shown[lead(shown)]
+    swept = curves(runs, analyses) if kind == "sweep" else {}
+    for key, by_method in swept.items():
+        figures[f"curve_{key}"] = (figure_curve(key, by_method),
+                                   f"Map reading and navigation against {key} (mean ± std over "
+                                   f"seeds; table in the report's section on curves).")
     # The report's files share the directory with whatever the user keeps there: each is listed
     # as cogmap's, and a rewrite replaces or removes only listed files (no figure or event file
     # of an earlier report, of a run that had fewer stages then, is left behind).
@@ -180,9 +190,9 @@ def write_report(path: str | Path) -> Path:
         "claims": [row for rows, _ in checks.values() for row in rows],
         "targets": [row for _, rows in checks.values() for row in rows],
         "figures": {n: {"png": p, "caption": c} for n, (p, c) in captions.items()},
-        "runs": analyses})
+        "curves": swept, "runs": analyses})
     report = paths["report.md"]
-    text = render(out, kind, runs, analyses, checks, captions, main)
+    text = render(out, kind, runs, analyses, checks, captions, main, swept)
     write_text(report, text)
 
     drawn = {n: f for n, (f, _) in figures.items() if f is not None}

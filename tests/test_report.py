@@ -124,6 +124,31 @@ def test_user_errors_are_one_line_and_exit_2(tmp_path, make):
     assert str(target) in lines[0]
 
 
+def test_a_sweep_over_a_method_key_is_drawn_as_a_curve_per_method(smoke_run, tmp_path):
+    """Jobs that differ in method.corr_grid give a curve for each method, x in pairs (n x n);
+    the numbers are the jobs' own (smoke states: only the plumbing is checked)."""
+    from omegaconf import OmegaConf
+    sweep = tmp_path / "sweep"
+    for i, (method, grid) in enumerate([("cogmap", 2), ("cogmap", 3), ("paper", None),
+                                        ("paper", 3)]):
+        job = sweep / f"{i}_job"
+        shutil.copytree(smoke_run, job, ignore=shutil.ignore_patterns(
+            "report.md", "figures", "tb_report", "analysis.json", ".cogmap-written.json"))
+        cfg = OmegaConf.load(job / "run_config.yaml")
+        cfg.method = OmegaConf.create({"name": method, "corr_grid": grid,
+                                       "goal_settle_steps": 30 if method == "cogmap" else 0})
+        OmegaConf.save(cfg, job / "run_config.yaml")
+    text = write_report(sweep).read_text()
+    analysis = json.loads((sweep / "analysis.json").read_text())
+    curve = analysis["curves"]["corr_grid"]
+    assert set(curve) == {"cogmap", "paper"}
+    assert curve["cogmap"]["x"] == [4, 9] and curve["paper"]["x"] == [4, 9]
+    nav = json.loads((smoke_run / "navigate" / "metrics.json").read_text())["error_mean"]
+    assert curve["paper"]["navigation error"]["mean"] == pytest.approx([nav, nav], rel=1e-5)
+    assert "## Curve: against corr_grid" in text
+    assert imread(sweep / "figures" / "curve_corr_grid.png").shape[0] > 100
+
+
 def test_steering_verdict_follows_the_numbers():
     nav = {"error_mean": 2.8, "nav_loss": 0.36}
     assert "minimum is not at the goal" in steering_verdict(
