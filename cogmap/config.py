@@ -105,6 +105,8 @@ def validate(cfg: DictConfig) -> None:
                           f"{' or '.join(allowed)}")
     _number(cfg, "seed", lo=0, integer=True)
     _number(cfg, "stage.epochs", lo=0, integer=True)
+    for key in ("pretrain", "extend", "map"):  # before the stage keys that read them
+        _number(cfg, f"mask.{key}", 0, 1)
     _number(cfg, "stage.module.prob_mask", 0, 1)
     _number(cfg, "stage.module.reference_prob_mask", 0, 1)
     _number(cfg, "stage.module.lr", lo=0, lo_open=True)

@@ -42,6 +42,13 @@ schedule:
   map: {epochs: 100, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.001}
   navigate: {epochs: 100, n_train: "${data.n_nav_train}", steps: "${data.steps}", lr: 0.001}
 
+# How often a step's input is hidden from the shared LSTM, per stage (Sections 3.3, 4.3): the
+# map stage's footnote says learning fails at 0.99 there (cogmap-pipeline -m mask.map=0.8,0.99).
+mask:
+  pretrain: 0.99
+  extend: 0.99
+  map: 0.8
+
 # Dataset sizes (Sections 3.3, 4.3, 5.2).
 data:
   n_train: 1000       # sequences per modality

@@ -75,6 +75,7 @@ def test_extend_takes_its_modalitys_schedule(make_cfg):
     (["modality.encode_all=yes"], "modality.encode_all='yes': must be true or false"),
     (["stage=navigate", "diagnostic.goal_source=touch"],
      "stage.module.goal_source=touch: must be one of map, vision"),
+    (["mask.map=1.2", "stage=map"], "mask.map=1.2: must be a number in [0, 1]"),
     (["stage=navigate", "method.goal_settle_steps=-3"],
      "stage.module.goal_settle_steps=-3: must be an integer >= 0"),
 ])

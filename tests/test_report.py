@@ -147,6 +147,13 @@ def test_a_sweep_over_a_method_key_is_drawn_as_a_curve_per_method(smoke_run, tmp
     assert curve["paper"]["navigation error"]["mean"] == pytest.approx([nav, nav], rel=1e-5)
     assert "## Curve: against corr_grid" in text
     assert imread(sweep / "figures" / "curve_corr_grid.png").shape[0] > 100
+    for i, rate in enumerate([0.8, 0.99]):  # the map stage's masking rate (its footnote)
+        cfg = OmegaConf.load(sweep / f"{i + 2}_job" / "run_config.yaml")
+        cfg.method.corr_grid, cfg.mask.map = None, rate
+        OmegaConf.save(cfg, sweep / f"{i + 2}_job" / "run_config.yaml")
+    write_report(sweep)
+    curves = json.loads((sweep / "analysis.json").read_text())["curves"]
+    assert curves["mask.map"]["paper"]["x"] == [0.8, 0.99] and "paper" not in curves["corr_grid"]
 
 
 def test_steering_verdict_follows_the_numbers():

@@ -1,11 +1,12 @@
-"""A sweep over one key of a method drawn as a curve: map reading and navigation against the
-key's value, one line per method (e.g. navigation error against the number of correspondence
-pairs, for the paper's Gen^m and cogmap's).
+"""A sweep over one key of a method, or over a stage's masking rate, drawn as a curve: map
+reading and navigation against the key's value, one line per method (e.g. navigation error
+against the number of correspondence pairs, for the paper's Gen^m and cogmap's).
 
     cogmap-pipeline -m method=paper,cogmap method.corr_grid=2,3,4,6,8,10 seed=0,1,2
+    cogmap-pipeline -m method=paper mask.map=0.8,0.9,0.95,0.99
 
-A curve is drawn for every method key whose value varies among the sweep's full-model runs of
-one method; the report adds its figure and table."""
+A curve is drawn for every such key whose value varies among the sweep's full-model runs of one
+method while the others stay; the report adds its figure and table."""
 from __future__ import annotations
 
 from collections import defaultdict
@@ -29,8 +30,14 @@ AXES = {"corr_grid": ("correspondence pairs", lambda v: 4 if v is None else int(
 
 
 def method_values(run: Run) -> dict:
-    node = OmegaConf.select(run.config, "method")
-    return {} if node is None else OmegaConf.to_container(node, resolve=True)
+    """The run's method keys ("name", "corr_grid", ...) and masking rates ("mask.map", ...)."""
+    values = {}
+    for group, prefix in (("method", ""), ("mask", "mask.")):
+        node = OmegaConf.select(run.config, group)
+        if node is not None:
+            values.update({f"{prefix}{k}": v for k, v in
+                           OmegaConf.to_container(node, resolve=True).items()})
+    return values
 
 
 def curves(runs: list[Run], analyses: list[dict]) -> dict[str, dict[str, dict]]:

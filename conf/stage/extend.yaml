@@ -12,6 +12,6 @@ stage:
     _target_: cogmap.stages.PredictionStage
     modality: ${modality.name}
     trainable: ["encoders.${modality.name}", "decoders.${modality.name}"]
-    prob_mask: 0.99
+    prob_mask: ${mask.extend}
     encode_all: ${modality.encode_all}   # encode every frame, not only the kept ones (conf/modality)
     lr: ${schedule.${stage.schedule_key}.lr}

@@ -14,11 +14,11 @@ stage:
   module:
     _target_: cogmap.stages.MapStage
     trainable: [encoders.map, decoders.map, motion_generator]
-    prob_mask: 0.8                  # Section 4.3
+    prob_mask: ${mask.map}
     lr: ${schedule.${stage.schedule_key}.lr}
     corr_weight: ${ablation.corr_weight}
     reset_lstm: ${ablation.reset_lstm}
-    reference_prob_mask: 0.99       # vision states for the cross-modal probe, masked as in pretraining
+    reference_prob_mask: ${mask.pretrain}   # vision states for the cross-modal probe, masked as in pretraining
     corr_grid: ${method.corr_grid}               # null: the paper's 4 pairs (conf/method/)
     # Research probes, set by the diagnostic group (conf/diagnostic/):
     motion_source: ${diagnostic.motion_source}   # gen (the method), walk, zero

@@ -19,7 +19,7 @@ stage:
     goal_source: ${diagnostic.goal_source}
     # Ours, for analysis: a reference Gen^nav that steers by the vision probe (fitted on the
     # held-out vision walks below, masked as in pretraining), m = tanh(gain x probe difference).
-    reference_prob_mask: 0.99
+    reference_prob_mask: ${mask.pretrain}
     steering_gain: 1.0
   reference:
     _target_: cogmap.data.VisionDataModule

@@ -8,6 +8,6 @@ module:
   _target_: cogmap.stages.PredictionStage
   modality: ${modality.name}
   trainable: [lstm, "encoders.${modality.name}", "decoders.${modality.name}"]
-  prob_mask: 0.99             # Section 3.3
+  prob_mask: ${mask.pretrain}
   encode_all: ${modality.encode_all}   # encode every frame, not only the kept ones (conf/modality)
   lr: ${schedule.${stage.schedule_key}.lr}
