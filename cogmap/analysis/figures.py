@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 
 from cogmap.analysis.probe import flat
 from cogmap.sim import Room, location_colors
-from cogmap.world import plot_room, room_grid, show_image
+from cogmap.plotting import plot_room, room_grid, show_image
 
 PANEL_SIZE = 3.4  # inches per panel
 
