@@ -30,9 +30,8 @@ if not OmegaConf.has_resolver("cogmap_dirname"):
 
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 
-GROUPS = ("stage", "modality", "method", "ablation", "diagnostic", "experiment", "trainer", "room",
-          "model",
-          "logger", "callbacks", "paths")
+GROUPS = ("stage", "modality", "method", "pretraining", "ablation", "diagnostic", "experiment",
+          "trainer", "room", "model", "logger", "callbacks", "paths")
 
 
 def check_group_choices(argv: list[str], conf_dir: str | Path) -> None:
@@ -121,7 +120,9 @@ def validate(cfg: DictConfig) -> None:
     _choice(cfg, "method.motion_generator", ("cogmap.models.MotionGenerator",
                                              "cogmap.models.DisplacementMotionGenerator"))
     _number(cfg, "stage.module.goal_settle_steps", lo=0, integer=True)
-    _boolean(cfg, "modality.encode_all")
+    encode_all = _get(cfg, "modality.encode_all")
+    for key in (encode_all if isinstance(encode_all, DictConfig) else [None]):
+        _boolean(cfg, "modality.encode_all" + (f".{key}" if key else ""))
     _boolean(cfg, "stage.module.unit_motion")
     _number(cfg, f"schedule.{cfg.stage.schedule_key}.n_train", lo=1, integer=True)
     _number(cfg, f"schedule.{cfg.stage.schedule_key}.steps", lo=1, integer=True)
@@ -189,12 +190,15 @@ def option_label(node: DictConfig | None, group: str, default: str) -> str:
 
 
 def method_label(cfg: DictConfig) -> str:
-    """The run's method and any research probe on it: "cogmap", "paper+walk_motion", ... Runs
-    made before the method group existed ran the paper's method."""
+    """The run's method, any research probe on it, and joint pretraining if it had it:
+    "cogmap", "paper+walk_motion", "cogmap+joint_pretraining", ... Runs made before the method
+    group existed ran the paper's method."""
     method = option_label(OmegaConf.select(cfg, "method"), "method", "paper")
     probe = option_label(OmegaConf.select(cfg, "diagnostic"), "diagnostic", "none")
     probe = probe.removeprefix("none+") if probe != "none" else ""
-    return f"{method}+{probe}" if probe else method
+    steps = OmegaConf.select(cfg, "pipeline") or []
+    joint = any(list(step)[1] == "pretrain_joint" for step in steps)
+    return "+".join([method, *([probe] if probe else []), *(["joint_pretraining"] if joint else [])])
 
 
 # What one stage's result depends on, besides its schedule entry and its starting weights.

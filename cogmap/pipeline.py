@@ -27,11 +27,10 @@ from cogmap.train import CONFIG_PATH, checked_group_choices, report_errors, run_
 
 log = logging.getLogger("cogmap")
 
-# (summary key, stage, modality)
-STEPS = [("pretrain", "pretrain", "vision"), ("extend_hearing", "extend", "hearing"),
-         ("extend_touch", "extend", "touch"), ("map", "map", "map"),
-         ("navigate", "navigate", "navigation")]
-SHOWN = ["probe_r2", "probe_error", "pred_mse", "cross_modal_error", "error_mean", "error_std"]
+# metrics.json keys, and their column headings
+SHOWN = {"probe_r2": "probe_r2", "probe_error": "probe_error", "pred_mse": "pred_mse",
+         "cross_modal_error": "map via vision", "error_mean": "nav error",
+         "error_std": "nav std", "baseline_to_centre_error_mean": "walk to centre"}
 
 
 RUN_CONFIG = "run_config.yaml"   # what the run's results depend on (config.result_config)
@@ -62,7 +61,8 @@ def plan(run_dir: Path, overrides: list[str], share_stages_dir: str | None = Non
     """Every stage's config, each checked, before any stage trains: a bad value for the last
     stage is refused before the first has spent minutes."""
     configs, previous = [], None
-    for key, stage, modality in STEPS:
+    steps = compose("config", overrides=own_overrides(overrides)).pipeline  # conf/pretraining/
+    for key, stage, modality in steps:
         cfg = stage_config(overrides, stage, modality, run_dir / key, previous, share_stages_dir)
         validate(cfg)
         configs.append((key, cfg))
@@ -89,8 +89,8 @@ def claim_run_dir(run_dir: Path, overrides: list[str]) -> None:
 def summary_table(summary: dict) -> Table:
     table = Table(title="cogmap pipeline")
     table.add_column("stage")
-    for key in SHOWN:
-        table.add_column(key, justify="right")
+    for heading in SHOWN.values():
+        table.add_column(heading, justify="right")
     for stage, metrics in summary.items():
         table.add_row(stage, *(f"{metrics[k]:.3f}" if k in metrics else "" for k in SHOWN))
     return table

@@ -26,7 +26,7 @@ from cogmap.analysis.claims import claims, get, targets  # noqa: E402
 from cogmap.analysis.curves import curve_table, curves, figure_curve  # noqa: E402
 from cogmap.analysis.measures import analyse_run, nav_endpoints  # noqa: E402
 from cogmap.analysis.rundir import STAGES, Run, open_dir  # noqa: E402
-from cogmap.analysis.run_figures import all_figures, lead  # noqa: E402
+from cogmap.analysis.run_figures import all_figures, figure4, lead  # noqa: E402
 from cogmap.analysis.tensorboard import log_report  # noqa: E402
 from cogmap.errors import CogmapError  # noqa: E402
 from cogmap.io import write_json, write_text  # noqa: E402
@@ -168,6 +168,9 @@ def write_report(path: str | Path) -> Path:
     shown_endpoints = {ab: endpoints[runs.index(r)] for ab, r in shown.items()}
     figures = all_figures(shown, shown_analyses, shown_endpoints)
     main = shown[lead(shown)]
+    for method in methods[1:]:  # the others' modalities beside the lead's (Figure 4)
+        other = shown_runs(runs, method)
+        figures[f"fig4_ica_modalities_{method}"] = figure4(other[lead(other)])
     swept = curves(runs, analyses) if kind == "sweep" else {}
     for key, by_method in swept.items():
         figures[f"curve_{key}"] = (figure_curve(key, by_method),

@@ -7,6 +7,7 @@ defaults:
   - modality: vision
   - stage: pretrain
   - method: cogmap      # cogmap's method; method=paper: the paper's exactly (conf/method/)
+  - pretraining: sequential   # or joint: vision, hearing and touch at once (cogmap-pipeline)
   - ablation: none
   - diagnostic: none    # a research probe on top of the method (conf/diagnostic/)
   - trainer: cpu

@@ -92,6 +92,10 @@ def test_every_group_option_composes(make_cfg):
     for experiment in ["paper", "quick", "smoke"]:
         for method in ["paper", "cogmap"]:
             validate(make_cfg(f"experiment={experiment}", f"method={method}"))
+    validate(make_cfg("stage=pretrain_joint"))
+    for pretraining in ["sequential", "joint"]:
+        assert list(make_cfg(f"pretraining={pretraining}").pipeline[-1]) == \
+            ["navigate", "navigate", "navigation"]
     for diagnostic in sorted(p.stem for p in (Path(CONF) / "diagnostic").glob("*.yaml")):
         for stage in ["pretrain", "map", "navigate"]:
             validate(make_cfg(f"stage={stage}", f"diagnostic={diagnostic}"))
@@ -182,8 +186,10 @@ def test_cli_error_raised_inside_a_stage_constructor_is_one_line(tmp_path):
 
 
 @pytest.mark.parametrize("arg, message", [
-    ("modality=smell", "modality=smell: unknown modality; choose one of hearing, map, navigation, touch, vision"),
-    ("stage=fly", "stage=fly: unknown stage; choose one of extend, map, navigate, pretrain"),
+    ("modality=smell", "modality=smell: unknown modality; choose one of hearing, joint, map, navigation, touch, "
+     "vision"),
+    ("stage=fly", "stage=fly: unknown stage; choose one of extend, map, navigate, pretrain, "
+     "pretrain_joint"),
     ("ablation=nope", "ablation=nope: unknown ablation; choose one of no_corr, none, random_lstm"),
     ("diagnostic=magic", "diagnostic=magic: unknown diagnostic; choose one of none, "
      "vision_goal, walk_motion"),
@@ -224,6 +230,7 @@ def test_a_run_is_labelled_with_its_method_any_key_changed_by_hand_and_any_probe
     assert label("method.corr_grid=3") == "cogmap+corr_grid=3"
     assert label("method=paper", "diagnostic=walk_motion") == "paper+walk_motion"
     assert label("diagnostic.goal_source=vision") == "cogmap+goal_source=vision"
+    assert label("pretraining=joint", "method=paper") == "paper+joint_pretraining"
     assert method_label(OmegaConf.create({"seed": 0})) == "paper"  # runs made before methods
     (tmp_path / ".hydra").mkdir()
     OmegaConf.save(make_cfg("stage=navigate", "method=paper", "method.corr_grid=6"),

@@ -369,3 +369,41 @@ def test_method_paper_runs_as_a_whole_pipeline_and_is_reported_beside_cogmap(
     rows = json.loads((both / "analysis.json").read_text())["claims"]
     assert {r["method"] for r in rows} == {"cogmap", "paper"}
 
+
+
+def test_joint_pretraining_trains_one_lstm_on_vision_hearing_and_touch(make_cfg, tmp_path):
+    """stage=pretrain_joint (footnote 1 of Section 3.3): the shared LSTM and all three
+    modalities' encoders and decoders learn at once; each modality is read out as a stage that
+    learnt it alone reads it."""
+    run_stage(make_cfg("stage=pretrain_joint", stage_dir=tmp_path / "joint"))
+    metrics = json.loads((tmp_path / "joint" / "metrics.json").read_text())
+    for m in ("vision", "hearing", "touch"):
+        assert np.isfinite(metrics[f"{m}_probe_error"]) and f"{m}_pred_mse" in metrics
+    assert metrics["probe_error"] == metrics["vision_probe_error"]
+    states = np.load(tmp_path / "joint" / "states.npz")
+    assert {"vision_h", "hearing_h", "touch_h"} <= set(states.files)
+    import lightning as L
+    L.seed_everything(0, verbose=False)  # as run_stage does before it builds the network
+    fresh = instantiate(make_cfg("stage=pretrain_joint").model.net).state_dict()
+    after = weights(tmp_path / "joint" / "model.pt")
+    for name in ("lstm", "encoders.vision", "encoders.hearing", "encoders.touch",
+                 "decoders.touch"):
+        assert_changed(part(fresh, name), part(after, name))
+    assert_same(part(fresh, "encoders.map"), part(after, "encoders.map"))
+
+
+@pytest.mark.slow
+def test_pipeline_with_joint_pretraining_reports_every_modality(tmp_path, data_dir):
+    """pretraining=joint: the joint stage replaces pretrain and both extend stages; the map
+    and navigation stages follow, and the report finds hearing and touch in the joint stage."""
+    from cogmap.report import write_report
+    run = tmp_path / "joint"
+    summary = run_smoke_pipeline(run, data_dir, "pretraining=joint")
+    assert list(summary) == ["pretrain", "map", "navigate"]
+    assert OmegaConf.load(run / "pretrain" / "config.yaml").stage.name == "pretrain_joint"
+    write_report(run)
+    analysis = json.loads((run / "analysis.json").read_text())["runs"][0]
+    for m in ("vision", "hearing", "touch", "map"):
+        assert analysis["modalities"][m] is not None, m
+    assert json.loads((run / "analysis.json").read_text())["methods"] == \
+        ["cogmap+joint_pretraining"]

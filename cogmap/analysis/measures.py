@@ -15,9 +15,8 @@ from cogmap.analysis.ica import ICASpace, fit_ica
 from cogmap.analysis.network import navigation_endpoint_states, untrained_vision_states
 from cogmap.analysis.probe import (cross_probe, error_by_steps_since_input, fit_probe, halves,
                                    score_probe, shuffled_probe, split_probe)
-from cogmap.analysis.rundir import MODALITY_STAGE, STAGES, Run
+from cogmap.analysis.rundir import MODALITIES, STAGES, Run
 
-MODALITIES = tuple(MODALITY_STAGE)
 log = logging.getLogger("cogmap")
 
 

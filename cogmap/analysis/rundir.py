@@ -17,10 +17,9 @@ from cogmap.config import method_label
 from cogmap.errors import CogmapError
 from cogmap.sim import Room
 
+# The pipeline's stage directories (summary keys), in order (conf/pretraining/).
 STAGES = ("pretrain", "extend_hearing", "extend_touch", "map", "navigate")
-# The stage whose states.npz holds each modality's held-out states.
-MODALITY_STAGE = {"vision": "pretrain", "hearing": "extend_hearing", "touch": "extend_touch",
-                  "map": "map"}
+MODALITIES = ("vision", "hearing", "touch", "map")
 
 
 class Run:
@@ -110,10 +109,14 @@ class Run:
     def modality(self, modality: str) -> dict[str, np.ndarray] | None:
         """h, positions, keep, actual, predicted (and motions for map) of one modality, without
         the prefix; None if its stage has not run."""
-        states = self.states(MODALITY_STAGE[modality])
+        prefix = f"{modality}_"
+        # the first stage that learnt it: pretrain for vision (and for hearing and touch when
+        # they were learnt jointly), else its own (the map stage also keeps vision's, as a
+        # reference)
+        states = next((s for stage in STAGES if (s := self.states(stage)) is not None
+                       and f"{prefix}h" in s), None)
         if states is None:
             return None
-        prefix = f"{modality}_"
         return {k[len(prefix):]: v for k, v in states.items() if k.startswith(prefix)}
 
 

@@ -1,5 +1,6 @@
+from cogmap.stages.joint import JointPredictionStage
 from cogmap.stages.map import MapStage
 from cogmap.stages.navigate import NavigateStage
 from cogmap.stages.prediction import PredictionStage
 
-__all__ = ["PredictionStage", "MapStage", "NavigateStage"]
+__all__ = ["PredictionStage", "JointPredictionStage", "MapStage", "NavigateStage"]

@@ -1,0 +1,68 @@
+"""Footnote 1 of Section 3.3: vision, hearing and touch learnt *simultaneously* by one shared
+LSTM, instead of vision first and the others on the frozen LSTM. Each step's loss is the sum of
+the modalities' prediction losses (Eq. 4), each on a batch of its own walks."""
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from cogmap.analysis.probe import split_probe
+from cogmap.stages.base import Stage
+from cogmap.stages.prediction import held_out_states, predict_batch, state_arrays, walk_memory
+
+
+class JointPredictionStage(Stage):
+    def __init__(self, net: nn.Module, modalities: list[str], trainable: list[str],
+                 prob_mask: float, lr: float, encode_all: dict[str, bool] | None = None,
+                 seed: int = 0):
+        super().__init__(net, trainable, lr, seed=seed)
+        self.modalities = list(modalities)
+        self.prob_mask = prob_mask
+        self.encode_all = dict(encode_all or {})
+
+    def losses(self, batch: dict, generator: torch.Generator) -> tuple[dict, dict]:
+        """Each modality's output and loss, the masks drawn in the modalities' order."""
+        outs, losses = {}, {}
+        for m in self.modalities:
+            outs[m], losses[m] = predict_batch(self.net, m, batch[m], self.prob_mask, generator,
+                                               self.encode_all.get(m, False))
+        return outs, losses
+
+    def training_step(self, batch, batch_idx):
+        _, losses = self.losses(batch, self.mask_generator(self.global_step))
+        loss = sum(losses.values())
+        self.log_losses("train", {"loss": loss, **{f"loss_{m}": v for m, v in losses.items()}},
+                        len(batch[self.modalities[0]]["obs"]))
+        return loss
+
+    def validation_step(self, batch, batch_idx):
+        outs, losses = self.losses(batch, self.mask_generator(batch_idx, "val"))
+        self.log_losses("val", {"loss": sum(losses.values()),
+                                **{f"loss_{m}": v for m, v in losses.items()}},
+                        len(batch[self.modalities[0]]["obs"]))
+        first = self.modalities[0]  # the per-epoch probe curve is the first modality's
+        self.collect_val_states(outs[first]["h"], batch[first]["positions"][:, 1:])
+
+    def evaluate(self, datamodule) -> tuple[dict, dict]:
+        """Each modality's figures on its held-out walks, as a stage that learnt it alone
+        reports them, under the modality's prefix (the first modality's also unprefixed)."""
+        metrics, arrays = {}, {}
+        for i, m in enumerate(self.modalities):
+            part = datamodule.parts[m]
+            states = held_out_states(self.net, m, part.val_dataloader(), self.prob_mask,
+                                     self.mask_generator(i, "eval"), self.device)
+            probe = split_probe(states["h"], states["positions"])
+            steps = states["h"].shape[1]
+            mine = {"pred_loss": states["pred_loss"], "pred_mse": states["pred_loss"] / steps,
+                    "probe_r2": probe["r2"], "probe_error": probe["error"]}
+            was_training = self.training
+            self.eval()
+            memory = walk_memory(self.net, m, part.val_dataloader(), self.device)
+            self.train(was_training)
+            if memory is not None:
+                mine["state_memory"] = memory
+            metrics.update({f"{m}_{k}": v for k, v in mine.items()})
+            if i == 0:
+                metrics.update(mine)
+            arrays.update(state_arrays(m, states))
+        return metrics, arrays
