@@ -407,3 +407,22 @@ def test_pipeline_with_joint_pretraining_reports_every_modality(tmp_path, data_d
         assert analysis["modalities"][m] is not None, m
     assert json.loads((run / "analysis.json").read_text())["methods"] == \
         ["cogmap+joint_pretraining"]
+
+
+def test_the_reports_goal_states_are_the_ones_navigation_steered_to(pipeline_dir, make_cfg):
+    """The report rebuilds h_goal for Figure 11 and the state-distance ratio: it must be the
+    stage's own goal state, settled as the method settles it (cogmap's: T_nav steps)."""
+    from cogmap.analysis.network import navigation_endpoint_states
+    from cogmap.analysis.rundir import Run
+    run = Run(pipeline_dir)
+    cfg = make_cfg("stage=navigate")
+    net = instantiate(cfg.model.net)
+    net.load_state_dict(weights(pipeline_dir / "navigate" / "model.pt"))
+    module = instantiate(cfg.stage.module, net=net.eval())
+    assert module.goal_settle_steps == 30
+    goal = run.states("navigate")["nav_goal"]
+    with torch.no_grad():
+        out = module(torch.as_tensor(run.room.vision(run.states("navigate")["nav_path"][:, 0])),
+                     torch.as_tensor(run.room.external_map(goal)))
+    ends = navigation_endpoint_states(run)
+    np.testing.assert_allclose(ends["h_goal"], out["goal_h"].numpy(), atol=1e-5)

@@ -47,16 +47,20 @@ def untrained_vision_states(run: Run) -> dict[str, np.ndarray] | None:
 @torch.no_grad()
 def navigation_endpoint_states(run: Run) -> dict[str, np.ndarray] | None:
     """h_start = LSTM(Enc^vision(x_start)) and h_goal = LSTM(Enc^map(x_goal)) of each held-out
-    trial, exactly as the navigate stage forms them (unmasked, zero motion, zero state); h_goal
-    from the robot's vision at the goal if the stage ran with goal_source=vision."""
+    trial, exactly as the navigate stage forms them (unmasked, zero motion, zero state; h_goal
+    then run on for the stage's goal_settle_steps); h_goal from the robot's vision at the goal
+    if the stage ran with goal_source=vision."""
     states = run.states("navigate")
     net = _network(run, "navigate", trained=True)
     if states is None or net is None:
         return None
     room = run.room
-    source = run.stage_config("navigate").stage.module.get("goal_source", "map")
+    module = run.stage_config("navigate").stage.module
+    source = module.get("goal_source", "map")
+    settle = int(module.get("goal_settle_steps", 0) or 0)
     render = room.vision if source == "vision" else room.external_map
     start_vision = torch.as_tensor(room.vision(states["nav_path"][:, 0]))
     goal_input = torch.as_tensor(render(states["nav_goal"]))
     return {"h_start": net.state_of("vision", start_vision)[0].numpy(),
-            "h_goal": net.state_of(source, goal_input)[0].numpy(), "goal_source": source}
+            "h_goal": net.lstm.run_on(net.state_of(source, goal_input), settle).numpy(),
+            "goal_source": source}

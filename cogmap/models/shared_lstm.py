@@ -44,6 +44,16 @@ class SharedLSTM(nn.Module):
         h, state = self(features.unsqueeze(1), motions.unsqueeze(1), state)
         return h.squeeze(1), state
 
+    def run_on(self, state: State, steps: int) -> torch.Tensor:
+        """h after `steps` more steps from `state` with no input and no motion (B, H); `steps`
+        0: the state's own h. One fused call: the inputs do not depend on the outputs."""
+        if not steps:
+            return state[0]
+        batch = state[0].shape[0]
+        h, _ = self(state[0].new_zeros(batch, steps, self.feature_size),
+                    state[0].new_zeros(batch, steps, self.motion_size), state)
+        return h[:, -1]
+
     def one_step_state(self, features: torch.Tensor) -> State:
         """(h, c) after one step from the zero state with zero motion (h_p of Eq. 5)."""
         zero_motion = features.new_zeros(features.shape[0], self.motion_size)

@@ -68,13 +68,7 @@ class NavigateStage(Stage):
         steps: states that differ from it in more than place. Run on for goal_settle_steps
         masked steps with zero motion (the place stays, the rest settles as the simulation's
         states do), the goal is compared like with like."""
-        if not self.goal_settle_steps:
-            return state[0]
-        lstm, (batch, steps) = self.net.lstm, (state[0].shape[0], self.goal_settle_steps)
-        # one fused LSTM call over the whole run-on: its inputs do not depend on its outputs
-        h, _ = lstm(state[0].new_zeros(batch, steps, lstm.feature_size),
-                    state[0].new_zeros(batch, steps, lstm.motion_size), state)
-        return h[:, -1]
+        return self.net.lstm.run_on(state, self.goal_settle_steps)
 
     def training_step(self, batch, batch_idx):
         out = self(batch["start_vision"], self.goal_input(batch))
