@@ -6,9 +6,8 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from cogmap.analysis.probe import split_probe
 from cogmap.stages.base import Stage
-from cogmap.stages.prediction import held_out_states, predict_batch, state_arrays, walk_memory
+from cogmap.stages.prediction import held_out_figures, predict_batch
 
 
 class JointPredictionStage(Stage):
@@ -48,21 +47,10 @@ class JointPredictionStage(Stage):
         reports them, under the modality's prefix (the first modality's also unprefixed)."""
         metrics, arrays = {}, {}
         for i, m in enumerate(self.modalities):
-            part = datamodule.parts[m]
-            states = held_out_states(self.net, m, part.val_dataloader(), self.prob_mask,
-                                     self.mask_generator(i, "eval"), self.device)
-            probe = split_probe(states["h"], states["positions"])
-            steps = states["h"].shape[1]
-            mine = {"pred_loss": states["pred_loss"], "pred_mse": states["pred_loss"] / steps,
-                    "probe_r2": probe["r2"], "probe_error": probe["error"]}
-            was_training = self.training
-            self.eval()
-            memory = walk_memory(self.net, m, part.val_dataloader(), self.device)
-            self.train(was_training)
-            if memory is not None:
-                mine["state_memory"] = memory
+            mine, states = held_out_figures(self, m, datamodule.parts[m], self.prob_mask,
+                                            self.mask_generator(i, "eval"))
             metrics.update({f"{m}_{k}": v for k, v in mine.items()})
             if i == 0:
                 metrics.update(mine)
-            arrays.update(state_arrays(m, states))
+            arrays.update(states)
         return metrics, arrays

@@ -103,16 +103,24 @@ class PredictionStage(Stage):
 
     def evaluate(self, datamodule) -> tuple[dict, dict]:
         """Metrics on the held-out sequences, and the states behind them."""
-        states = held_out_states(self.net, self.modality, datamodule.val_dataloader(),
-                                 self.prob_mask, self.mask_generator(0, "eval"), self.device)
-        probe = split_probe(states["h"], states["positions"])
-        steps = states["h"].shape[1]
-        metrics = {"pred_loss": states["pred_loss"], "pred_mse": states["pred_loss"] / steps,
-                   "probe_r2": probe["r2"], "probe_error": probe["error"]}
-        was_training = self.training
-        self.eval()
-        memory = walk_memory(self.net, self.modality, datamodule.val_dataloader(), self.device)
-        self.train(was_training)
-        if memory is not None:
-            metrics["state_memory"] = memory
-        return metrics, state_arrays(self.modality, states)
+        return held_out_figures(self, self.modality, datamodule, self.prob_mask,
+                                self.mask_generator(0, "eval"))
+
+
+def held_out_figures(stage: Stage, modality: str, datamodule, prob_mask: float,
+                     generator: torch.Generator) -> tuple[dict, dict]:
+    """A modality's figures on its held-out sequences (prediction loss, position probe, the
+    swap test of state memory), and the states behind them under the modality's prefix."""
+    states = held_out_states(stage.net, modality, datamodule.val_dataloader(), prob_mask,
+                             generator, stage.device)
+    probe = split_probe(states["h"], states["positions"])
+    steps = states["h"].shape[1]
+    metrics = {"pred_loss": states["pred_loss"], "pred_mse": states["pred_loss"] / steps,
+               "probe_r2": probe["r2"], "probe_error": probe["error"]}
+    was_training = stage.training
+    stage.eval()
+    memory = walk_memory(stage.net, modality, datamodule.val_dataloader(), stage.device)
+    stage.train(was_training)
+    if memory is not None:
+        metrics["state_memory"] = memory
+    return metrics, state_arrays(modality, states)
