@@ -101,9 +101,12 @@ class Stage(L.LightningModule):
             self.log(f"{split}/{name}", value, prog_bar=name == "loss", batch_size=batch_size,
                      on_step=split == "train", on_epoch=True)
 
-    def non_finite_tensor(self) -> str | None:
-        """The first parameter or buffer of the network that holds NaN or infinity."""
-        for name, tensor in [*self.net.named_parameters(), *self.net.named_buffers()]:
+    def non_finite_tensor(self, trained_only: bool = False) -> str | None:
+        """The first parameter or buffer of the network that holds NaN or infinity (of the
+        parameters, only those that train, with trained_only: frozen ones cannot change)."""
+        params = [(n, p) for n, p in self.net.named_parameters()
+                  if p.requires_grad or not trained_only]
+        for name, tensor in [*params, *self.net.named_buffers()]:
             if tensor.is_floating_point() and not torch.isfinite(tensor).all():
                 return name
         return None
@@ -111,7 +114,7 @@ class Stage(L.LightningModule):
     def on_train_batch_end(self, outputs, batch, batch_idx) -> None:
         # A loss can stay finite while the weights run off (e.g. a batch-norm buffer): stop at
         # the step where anything stops being a number, before a checkpoint can keep it.
-        bad = self.non_finite_tensor()
+        bad = self.non_finite_tensor(trained_only=True)  # every step: only what can change
         if bad:
             raise FloatingPointError(f"non-finite values in {bad} after step {self.global_step} "
                                      f"(epoch {self.current_epoch})")
