@@ -18,7 +18,7 @@ run: install
 	$(VENV)/bin/cogmap-pipeline $(ARGS)
 
 test: install
-	$(VENV)/bin/pytest -q
+	$(VENV)/bin/pytest -q -n auto
 
 world: install
 	$(VENV)/bin/cogmap-world

@@ -115,10 +115,12 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "stage.module.steps", lo=1, integer=True)
     _number(cfg, "stage.module.corr_weight", lo=0)
     _number(cfg, "stage.module.corr_grid", lo=2, integer=True)
+    _number(cfg, "stage.module.corr_batch", lo=1, integer=True)
     _choice(cfg, "stage.module.motion_source", ("gen", "zero", "walk"))
     _choice(cfg, "stage.module.goal_source", ("map", "vision"))
     _choice(cfg, "method.motion_generator", ("cogmap.models.MotionGenerator",
-                                             "cogmap.models.DisplacementMotionGenerator"))
+                                             "cogmap.models.DisplacementMotionGenerator",
+                                             "cogmap.models.StateDisplacementMotionGenerator"))
     _number(cfg, "stage.module.goal_settle_steps", lo=0, integer=True)
     encode_all = _get(cfg, "modality.encode_all")
     for key in (encode_all if isinstance(encode_all, DictConfig) else [None]):
@@ -178,14 +180,17 @@ def option_values(group: str, name: str) -> dict:
     return {**values, **raw}
 
 
-def option_label(node: DictConfig | None, group: str, default: str) -> str:
+def option_label(node: DictConfig | None, group: str, default: str,
+                 measures_only: tuple[str, ...] = ()) -> str:
     """A run's option of `group` as reports name it: the option's name, with every key the run
     set otherwise than that option does ("cogmap+corr_grid=4"), so that a run with a key changed
-    by hand never reads as the option itself."""
+    by hand never reads as the option itself; keys in `measures_only` add measurements and
+    change no result, so they do not count."""
     values = {} if node is None else OmegaConf.to_container(node, resolve=True)
     name = str(values.get("name", default))
     option = option_values(group, name)
-    changed = [f"{k}={v}" for k, v in values.items() if k != "name" and option.get(k, v) != v]
+    changed = [f"{k}={v}" for k, v in values.items()
+               if k != "name" and k not in measures_only and option.get(k, v) != v]
     return "+".join([name, *changed])
 
 
@@ -194,7 +199,8 @@ def method_label(cfg: DictConfig) -> str:
     "cogmap", "paper+walk_motion", "cogmap+joint_pretraining", ... Runs made before the method
     group existed ran the paper's method."""
     method = option_label(OmegaConf.select(cfg, "method"), "method", "paper")
-    probe = option_label(OmegaConf.select(cfg, "diagnostic"), "diagnostic", "none")
+    probe = option_label(OmegaConf.select(cfg, "diagnostic"), "diagnostic", "none",
+                         measures_only=("map_diagnostics",))
     probe = probe.removeprefix("none+") if probe != "none" else ""
     steps = OmegaConf.select(cfg, "pipeline") or []
     joint = any(list(step)[1] == "pretrain_joint" for step in steps)
@@ -209,20 +215,33 @@ def stage_result_keys(cfg: DictConfig) -> tuple[str, ...]:
     return (*STAGE_RESULT_KEYS, f"schedule.{cfg.stage.schedule_key}")
 
 
+# Parts of the network that only the stage training them uses: what they are cannot change
+# another stage's result (a pretrained LSTM is the same whichever Gen^m the map stage will use).
+OWN_STAGE_PARTS = ("motion_generator", "navigator")
+
+
+def stage_result_free(cfg: DictConfig) -> tuple[str, ...]:
+    trained = set(OmegaConf.select(cfg, "stage.module.trainable") or ())
+    return tuple(f"model.net.{part}" for part in OWN_STAGE_PARTS if part not in trained)
+
+
 # What a run's results do not depend on: where it writes, how it logs and shows progress, how
-# many threads and which devices compute it, and where its starting weights lie.
+# many threads and which devices compute it, where its starting weights lie, and whether the map
+# stage also measures how its motions were learnt (more figures, the same results).
 RESULT_FREE = ("paths", "hydra", "logger", "callbacks", "threads", "share_stages_dir",
                "init_from", "ckpt_path", "trainer.accelerator", "trainer.devices",
-               "trainer.strategy", "trainer.num_nodes")
+               "trainer.strategy", "trainer.num_nodes", "diagnostic.map_diagnostics",
+               "stage.module.diagnostics")
 
 
-def result_config(cfg: DictConfig, keep: tuple[str, ...] | None = None) -> dict:
+def result_config(cfg: DictConfig, keep: tuple[str, ...] | None = None,
+                  drop: tuple[str, ...] = ()) -> dict:
     """The resolved config less RESULT_FREE (and only the dotted keys in `keep`, if given):
     what two runs must share to be the same run. The keys left out are never resolved (a
     Hydra-only path may not resolve outside a job)."""
 
     def wanted(key: str) -> bool:
-        if key in RESULT_FREE:
+        if key in RESULT_FREE or key in drop:
             return False
         return keep is None or any(key == k or key.startswith(k + ".") or k.startswith(key + ".")
                                    for k in keep)
@@ -261,14 +280,14 @@ def first_difference(old, new, prefix: str = "") -> tuple[str, object, object] |
 
 
 def check_same_run(saved: Path, cfg: DictConfig, what: str,
-                   keep: tuple[str, ...] | None = None) -> None:
+                   keep: tuple[str, ...] | None = None, drop: tuple[str, ...] = ()) -> None:
     """Refuse to go on in a directory whose saved config differs from `cfg` in what changes
     results (result_config)."""
     if not saved.is_file():
         return
-    now = result_config(cfg, keep)
+    now = result_config(cfg, keep, drop)
     try:
-        old = result_config(OmegaConf.load(saved), keep)
+        old = result_config(OmegaConf.load(saved), keep, drop)
     except Exception:
         raise CogmapError(f"{saved} is unreadable; delete {saved.parent} to start the {what} "
                           f"afresh") from None

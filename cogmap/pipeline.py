@@ -22,6 +22,7 @@ from cogmap.config import check_same_run, result_config, validate
 from cogmap.errors import CogmapError
 from cogmap.io import write_json, write_text
 from cogmap.report import write_report
+from cogmap.run_lock import holding
 from cogmap.shared_stages import run_shared
 from cogmap.train import CONFIG_PATH, checked_group_choices, report_errors, run_stage
 
@@ -98,14 +99,15 @@ def summary_table(summary: dict) -> Table:
 
 def run_pipeline(run_dir: Path, overrides: list[str], share_stages_dir: str | None = None) -> dict:
     configs = plan(run_dir, overrides, share_stages_dir)
-    claim_run_dir(run_dir, overrides)
-    summary = {}
-    for key, cfg in configs:
-        log.info("== %s ==", key)
-        summary[key] = run_shared(cfg, run_stage)
-        write_json(run_dir / "summary.json", summary)
-    Console(width=140).print(summary_table(summary))
-    log.info("report: %s", write_report(run_dir))
+    with holding(run_dir):
+        claim_run_dir(run_dir, overrides)
+        summary = {}
+        for key, cfg in configs:
+            log.info("== %s ==", key)
+            summary[key] = run_shared(cfg, run_stage)
+            write_json(run_dir / "summary.json", summary)
+        Console(width=140).print(summary_table(summary))
+        log.info("report: %s", write_report(run_dir))
     return summary
 
 

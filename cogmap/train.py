@@ -23,10 +23,11 @@ from omegaconf import DictConfig, OmegaConf
 
 from cogmap.checkpoints import load_into, save_model
 from cogmap.config import (CONF_DIR, check_group_choices, check_output_dir, check_same_run,
-                           stage_result_keys, validate)
+                           stage_result_free, stage_result_keys, validate)
 from cogmap.errors import CogmapError
 from cogmap.io import write_json
 from cogmap.quiet import silence_library_noise
+from cogmap.run_lock import holding
 
 log = logging.getLogger("cogmap")
 CONFIG_PATH = str(CONF_DIR)
@@ -42,12 +43,18 @@ def datamodule(cfg: DictConfig, node: DictConfig, room, steps: int):
 def run_stage(cfg: DictConfig) -> dict:
     """Train one stage into cfg.paths.stage_dir, evaluate it, return its metrics. A finished
     stage (metrics.json present) is not trained again; an interrupted one resumes from its
-    last checkpoint."""
+    last checkpoint. One job at a time in a stage directory."""
     validate(cfg)
+    with holding(Path(cfg.paths.stage_dir)):
+        return _run_stage(cfg)
+
+
+def _run_stage(cfg: DictConfig) -> dict:
     name = cfg.stage.name
     stage_dir = Path(cfg.paths.stage_dir)
     done = stage_dir / "metrics.json"
-    check_same_run(stage_dir / "config.yaml", cfg, f"stage {name}", stage_result_keys(cfg))
+    check_same_run(stage_dir / "config.yaml", cfg, f"stage {name}", stage_result_keys(cfg),
+                   stage_result_free(cfg))
     if done.exists():
         log.info("stage %s already finished in %s", name, stage_dir)
         return json.loads(done.read_text())

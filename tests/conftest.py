@@ -2,9 +2,11 @@
 at temporary directories."""
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
+import torch
 from hydra import compose, initialize_config_dir
 
 from cogmap.pipeline import run_pipeline
@@ -12,6 +14,12 @@ from hydra.core.global_hydra import GlobalHydra
 from omegaconf import open_dict
 
 CONF = str(Path(__file__).resolve().parent.parent / "conf")
+
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    # Under pytest -n, each worker computes on one thread (and so do the commands it starts):
+    # two workers of two threads each on two cores wait on each other's threads.
+    os.environ["OMP_NUM_THREADS"] = "1"
+    torch.set_num_threads(1)
 
 
 @pytest.fixture(scope="session")
@@ -53,8 +61,8 @@ def run_smoke_pipeline(run: Path, data_dir: Path, *overrides: str,
 
 @pytest.fixture(scope="session")
 def smoke_pipeline(tmp_path_factory, data_dir) -> Path:
-    """One smoke pipeline run (all five stages and the report) for the whole session. Tests only
-    read it; a test that needs to change it copies it first."""
+    """One smoke pipeline run (all five stages and the report, every measurement on) for the whole
+    session. Tests only read it; a test that needs to change it copies it first."""
     run = tmp_path_factory.mktemp("pipeline")
-    run_smoke_pipeline(run, data_dir)
+    run_smoke_pipeline(run, data_dir, "diagnostic.map_diagnostics=true")
     return run

@@ -6,16 +6,16 @@ import numpy as np
 import pytest
 import torch
 
-from cogmap.analysis.alignment import sheet_alignment
+from cogmap.measures.alignment import sheet_alignment
 from cogmap.analysis.claims import navigation_error, verdict
 from cogmap.analysis.dimensionality import best_axes, participation_ratio
 from cogmap.analysis.ica import fit_ica
-from cogmap.analysis.navigation import (approach, error_histogram, navigation_baselines,
+from cogmap.measures.navigation import (approach, error_histogram, navigation_baselines,
                                        navigation_stats)
 from cogmap.sim import Room
-from cogmap.analysis.probe import (cross_probe, error_by_steps_since_input, fit_probe,
+from cogmap.measures.probe import (cross_probe, error_by_steps_since_input, fit_probe,
                                    shuffled_probe, split_probe, steps_since_input)
-from cogmap.analysis.steering import probe_steering
+from cogmap.measures.steering import probe_steering
 
 HIDDEN = 128
 
@@ -230,7 +230,7 @@ class ToyLSTM(torch.nn.Module):
 
 @pytest.mark.parametrize("keep, low, high", [(1.0, 0.95, 1.05), (0.3, 0.0, 0.05)])
 def test_state_memory_tells_path_integration_from_forgetting(keep, low, high):
-    from cogmap.analysis.memory import state_memory
+    from cogmap.measures.memory import state_memory
     rng = np.random.default_rng(0)
     B, T = 60, 24
     angles = rng.uniform(0, 2 * np.pi, size=(B, T))
@@ -245,6 +245,6 @@ def test_state_memory_tells_path_integration_from_forgetting(keep, low, high):
 
 
 def test_state_memory_needs_two_walks_and_two_steps():
-    from cogmap.analysis.memory import state_memory
+    from cogmap.measures.memory import state_memory
     f, m = torch.zeros(1, 5, 64), torch.zeros(1, 5, 2)
     assert state_memory(ToyLSTM(1.0), f, m, np.zeros((1, 5, 2))) is None

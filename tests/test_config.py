@@ -106,7 +106,8 @@ def test_method_paper_is_the_papers_method(make_cfg):
     nav_cfg = make_cfg("stage=navigate", "method=paper")
     assert map_cfg.model.net.motion_generator._target_ == "cogmap.models.MotionGenerator"
     module = map_cfg.stage.module
-    assert (module.motion_source, module.unit_motion, module.corr_grid) == ("gen", False, None)
+    assert (module.motion_source, module.unit_motion, module.corr_grid, module.corr_batch) == (
+        "gen", False, None, None)
     assert nav_cfg.stage.module.goal_source == "map"
     assert nav_cfg.stage.module.goal_settle_steps == 0  # the one-step goal state of Eq. 5
 
@@ -117,18 +118,21 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
     from cogmap.config import option_values
     departures = {k for k in option_values("method", "cogmap")
                   if option_values("method", "cogmap")[k] != option_values("method", "paper")[k]}
-    assert departures == {"name", "motion_generator", "corr_grid", "goal_settle_steps"}
+    assert departures == {"name", "motion_generator", "corr_grid", "corr_batch",
+                          "goal_settle_steps"}
     for stage in ["pretrain", "extend", "map", "navigate"]:
         default, paper = make_cfg(f"stage={stage}"), make_cfg(f"stage={stage}", "method=paper")
         assert default.method.name == "cogmap"
         assert default.model.net.motion_generator._target_ == \
-            "cogmap.models.DisplacementMotionGenerator"
+            "cogmap.models.StateDisplacementMotionGenerator"
         assert default.schedule == paper.schedule and default.data == paper.data
         mine = OmegaConf.to_container(default.stage.module, resolve=True)
         theirs = OmegaConf.to_container(paper.stage.module, resolve=True)
         changed = {k for k in mine if mine[k] != theirs[k]}
-        assert changed == {"map": {"corr_grid"}, "navigate": {"goal_settle_steps"}}.get(stage, set())
-    assert make_cfg("stage=map").stage.module.corr_grid == 10
+        assert changed == {"map": {"corr_grid", "corr_batch"},
+                           "navigate": {"goal_settle_steps"}}.get(stage, set())
+    assert make_cfg("stage=map").stage.module.corr_grid == 20
+    assert make_cfg("stage=map").stage.module.corr_batch == 100
     nav = make_cfg("stage=navigate").stage.module
     assert nav.goal_settle_steps == nav.steps == 30
 
@@ -145,8 +149,9 @@ def test_a_probe_is_one_override_and_changes_only_what_it_names(make_cfg):
     base = OmegaConf.to_container(make_cfg("stage=map").stage.module, resolve=True)
     walk = OmegaConf.to_container(make_cfg("stage=map", "diagnostic=walk_motion").stage.module,
                                   resolve=True)
-    assert {k for k in base if base[k] != walk[k]} == {"motion_source"}
-    assert walk["motion_source"] == "walk"
+    # (and measures how the motions were learnt, which the default does not: more figures)
+    assert {k for k in base if base[k] != walk[k]} == {"motion_source", "diagnostics"}
+    assert walk["motion_source"] == "walk" and walk["diagnostics"] and not base["diagnostics"]
     assert make_cfg("stage=navigate", "diagnostic=vision_goal").stage.module.goal_source == "vision"
 
 

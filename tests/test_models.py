@@ -10,6 +10,7 @@ from cogmap.models import (
     ConvDecoder,
     ConvEncoder,
     DisplacementMotionGenerator,
+    StateDisplacementMotionGenerator,
     MotionGenerator,
     NavigationModule,
     SharedLSTM,
@@ -342,6 +343,32 @@ def test_displacement_generator_motions_are_differences_of_one_place_read_out():
     torch.testing.assert_close(still, torch.zeros_like(still), rtol=0, atol=1e-6)
     with pytest.raises(ValueError, match="two features"):
         gen(features[:, :1])
+
+
+def test_state_displacement_generator_reads_how_the_one_step_state_moved():
+    """m_t = A (h_p(f_{t+1}) - h_p(f_t)) with h_p the shared LSTM's one-step state: CogMap hands
+    the generator those states, so each motion sees only its two frames, through the LSTM."""
+    torch.manual_seed(7)
+    net = build_cogmap(FEATURE, HIDDEN, MOTION)
+    net.motion_generator = StateDisplacementMotionGenerator(FEATURE, HIDDEN, MOTION)
+    features = torch.randn(3, 7, FEATURE)
+    motions = net.generate_motions(features)
+    assert motions.shape == (3, 6, MOTION)
+    gen = net.motion_generator
+    # the gain is set by the first walks: their motions are one unit long (RMS), and it stays
+    assert gen.gain > 0
+    torch.testing.assert_close(motions.pow(2).sum(-1).mean(), torch.tensor(1.0))
+    first, last = (net.lstm.one_step_state(features[:, i])[0] for i in (0, -1))
+    torch.testing.assert_close(motions.sum(1), gen.gain * gen.read_out(last - first))
+    gain = gen.gain.clone()
+    net.generate_motions(2 * features)
+    assert gen.gain == gain and "gain" in gen.state_dict()
+    for t in range(6):
+        other = features.clone()
+        other[:, [i for i in range(7) if i not in (t, t + 1)]] += 1.0
+        torch.testing.assert_close(net.generate_motions(other)[:, t], motions[:, t])
+    motions.sum().backward()
+    assert net.motion_generator.read_out.weight.grad is not None
 
 
 def test_navigator_output_is_a_bounded_motion():

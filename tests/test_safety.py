@@ -21,6 +21,7 @@ from cogmap.data.cache import CorruptCacheWarning, cache_key, cached
 from cogmap.errors import CogmapError
 from cogmap.io import write_json
 from cogmap.report import write_report
+from cogmap.run_lock import holding
 from cogmap.train import run_stage
 from tests.conftest import run_smoke_pipeline
 
@@ -170,6 +171,28 @@ def test_stage_refuses_a_directory_of_another_config(make_cfg, tmp_path):
     run_stage(make_cfg(stage_dir=tmp_path / "s"))
     with pytest.raises(CogmapError, match="stage.module.prob_mask is 0.99 there and 0.5 now"):
         run_stage(make_cfg("stage.module.prob_mask=0.5", stage_dir=tmp_path / "s"))
+    # a part that only a later stage uses is not the pretrained stage's result: it is reused
+    other = "method.motion_generator=cogmap.models.StateDisplacementMotionGenerator"
+    assert run_stage(make_cfg(other, stage_dir=tmp_path / "s")) == run_stage(
+        make_cfg(stage_dir=tmp_path / "s"))
+
+
+def test_a_second_job_in_a_busy_stage_directory_is_refused(make_cfg, tmp_path):
+    stage_dir = tmp_path / "s"
+    with holding(stage_dir):  # as a job that is still running would
+        with pytest.raises(CogmapError, match=r"another cogmap job is running in .*/s;"):
+            run_stage(make_cfg(stage_dir=stage_dir))
+    assert not (stage_dir / "config.yaml").exists() and not (stage_dir / "metrics.json").exists()
+    run_stage(make_cfg(stage_dir=stage_dir))  # once it has finished, the directory is free
+    assert (stage_dir / "metrics.json").exists()
+
+
+def test_a_second_pipeline_in_a_busy_run_directory_is_refused(tmp_path, data_dir):
+    run = tmp_path / "run"
+    with holding(run):
+        with pytest.raises(CogmapError, match="another cogmap job is running"):
+            run_smoke_pipeline(run, data_dir)
+    assert not (run / "run_config.yaml").exists() and not (run / "pretrain").exists()
 
 
 # --- every user mistake is refused before any work, in one line -----------------------------------

@@ -177,7 +177,10 @@ def test_map_driven_by_the_walk_leaves_gen_m_untrained(pipeline_dir, make_cfg, t
     so Gen^m gets no gradient, while Enc/Dec^map still learn."""
     before, after = train_map_variant(pipeline_dir, make_cfg, tmp_path / "map_walk",
                                       "stage.module.motion_source=walk")
-    assert_same(part(before, "motion_generator"), part(after, "motion_generator"))
+    # (its gain, an initialisation from the first walks it sees, is set; no weight moves)
+    weights = lambda state: {k: v for k, v in part(state, "motion_generator").items()
+                             if not k.endswith(".gain")}
+    assert_same(weights(before), weights(after))
     assert_changed(part(before, "encoders.map"), part(after, "encoders.map"))
 
 
@@ -426,3 +429,29 @@ def test_the_reports_goal_states_are_the_ones_navigation_steered_to(pipeline_dir
                      torch.as_tensor(run.room.external_map(goal)))
     ends = navigation_endpoint_states(run)
     np.testing.assert_allclose(ends["h_goal"], out["goal_h"].numpy(), atol=1e-5)
+
+
+def test_map_stage_draws_its_correspondence_pairs_per_step():
+    """corr_batch k: L_corr reads k of the pairs each step, the same k for the same (seed, step)
+    (a resumed run draws what an uninterrupted one would), others at other steps; without it,
+    every pair at every step (the paper's)."""
+    from cogmap.models import build_cogmap
+    from cogmap.stages import MapStage
+
+    def stage(corr_batch):
+        module = MapStage(build_cogmap(), ["encoders.map"], prob_mask=0.8, lr=1e-3, seed=3,
+                          corr_batch=corr_batch)
+        module.corr_vision = torch.arange(20.0)[:, None]
+        module.corr_map = -torch.arange(20.0)[:, None]
+        return module
+
+    every = stage(None)
+    assert torch.equal(every.corr_pairs(7)[1], every.corr_map)
+    some = stage(5)
+    vision, maps = some.corr_pairs(7)
+    assert len(vision) == 5 and len(set(vision[:, 0].tolist())) == 5
+    assert torch.equal(maps, -vision)                     # pairs stay pairs
+    assert torch.equal(stage(5).corr_pairs(7)[0], vision)  # drawn from (seed, step) alone
+    assert not torch.equal(some.corr_pairs(8)[0], vision)
+    with pytest.raises(CogmapError, match="corr_batch must be >= 1"):
+        stage(0)

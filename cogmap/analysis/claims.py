@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 from typing import Callable
 
-from cogmap.analysis.navigation import PAPER_ERROR_MEAN, PAPER_ERROR_STD
+from cogmap.measures.navigation import PAPER_ERROR_MEAN, PAPER_ERROR_STD
 
 R2_MIN = 0.8            # a linear read-out explains at least 80 % of the position variance
 IC_R_MIN = 0.7          # each of the two chosen components follows its axis with |r| >= 0.7

@@ -10,7 +10,7 @@ from itertools import permutations
 
 import numpy as np
 
-from cogmap.analysis.probe import flat
+from cogmap.measures.probe import flat
 
 
 def participation_ratio(states: np.ndarray) -> float:

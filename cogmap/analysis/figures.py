@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from cogmap.analysis.probe import flat
+from cogmap.measures.probe import flat
 from cogmap.sim import Room, location_colors
 from cogmap.plotting import plot_room, room_grid, show_image
 

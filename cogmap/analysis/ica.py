@@ -16,7 +16,7 @@ from sklearn.decomposition import FastICA
 from sklearn.exceptions import ConvergenceWarning
 
 from cogmap.analysis.dimensionality import best_axes, correlations
-from cogmap.analysis.probe import flat
+from cogmap.measures.probe import flat
 
 
 @dataclass

@@ -83,7 +83,7 @@ GOAL_FROM = {"map": "from the goal map",
 
 
 def steering_verdict(nav: dict) -> str:
-    """What the probe-steered reference says of the trained Gen^nav (cogmap.analysis.steering)."""
+    """What the probe-steered reference says of the trained Gen^nav (cogmap.measures.steering)."""
     if nav["steered_error_mean"] >= nav["error_mean"]:
         return "not nearer the goal than the trained one"
     if nav["steered_nav_loss"] > nav["nav_loss"]:
@@ -133,26 +133,31 @@ def map_learning_lines(metrics: dict | None) -> str:
     map state means the place its vision means (what navigation's goal is read from)."""
     if not metrics or "motion_r2" not in metrics:
         return "Not available (the map stage has not run, or ran before these were measured)."
-    return "\n".join([
+    lines = [
         f"- Gen^m's motions read linearly as the walk's displacements: R² {fmt(metrics['motion_r2'])} "
         "(1: it found the motion, in any axes of its own).",
         f"- Gen^m's motions read (cubic) from where the square goes next: R² "
         f"{fmt(metrics.get('motion_position_r2'))} (an untrained Gen^m scores high too: its "
         "output is a function of the next frame).",
-        f"- Per-frame MSE of predictions after masked inputs, the LSTM driven by Gen^m's motions "
-        f"{sig(metrics.get('masked_mse_gen_motion'))}, by no motion "
-        f"{sig(metrics.get('masked_mse_zero_motion'))}, by the walk's own displacements "
-        f"{sig(metrics.get('masked_mse_walk_motion'))}. Gen^m's below none: its motions carry "
-        "information; the walk's below none: the map states path-integrate real displacements as "
-        "vision's do. Gen^m's below none while the walk's are above it: the motion channel "
-        "carries something other than displacement (a shortcut around path integration).",
-        f"- The direction in which the prediction loss pushes Gen^m's motions, read linearly from "
-        f"the walk's displacement: R² {fmt(metrics.get('motion_gradient_r2'))} (near 0: no "
-        "learning signal towards the displacement at the motions Gen^m makes).",
-        f"- Swap test (two walks' states exchanged, then 8 masked steps): the offset in place that "
-        f"survives, map states {fmt(metrics.get('state_memory'))}, vision states "
-        f"{fmt(metrics.get('vision_state_memory'))} (1: the state keeps its place and moves with "
-        "the motion, path integration; 0: it forgets where it was).",
+    ]
+    if "masked_mse_gen_motion" in metrics:  # measured with diagnostic.map_diagnostics=true
+        lines += [
+            f"- Per-frame MSE of predictions after masked inputs, the LSTM driven by Gen^m's motions "
+            f"{sig(metrics.get('masked_mse_gen_motion'))}, by no motion "
+            f"{sig(metrics.get('masked_mse_zero_motion'))}, by the walk's own displacements "
+            f"{sig(metrics.get('masked_mse_walk_motion'))}. Gen^m's below none: its motions carry "
+            "information; the walk's below none: the map states path-integrate real displacements as "
+            "vision's do. Gen^m's below none while the walk's are above it: the motion channel "
+            "carries something other than displacement (a shortcut around path integration).",
+            f"- The direction in which the prediction loss pushes Gen^m's motions, read linearly from "
+            f"the walk's displacement: R² {fmt(metrics.get('motion_gradient_r2'))} (near 0: no "
+            "learning signal towards the displacement at the motions Gen^m makes).",
+            f"- Swap test (two walks' states exchanged, then 8 masked steps): the offset in place that "
+            f"survives, map states {fmt(metrics.get('state_memory'))}, vision states "
+            f"{fmt(metrics.get('vision_state_memory'))} (1: the state keeps its place and moves with "
+            "the motion, path integration; 0: it forgets where it was).",
+        ]
+    lines += [
         f"- One-step map states h = LSTM(Enc^map(x_p), 0) on a grid of places, read by a probe "
         f"fitted on the one-step vision states of the same places: mean error "
         f"{fmt(metrics['goal_error'])} units (what navigation's goals rest on).",
@@ -162,11 +167,18 @@ def map_learning_lines(metrics: dict | None) -> str:
         "place where vision's do, only distorted; near 0: the vision probe sees no place in "
         f"them). Distance to the nearest vision state: {fmt(metrics.get('off_sheet_ratio'))} x "
         "the vision states' own spacing (1: on vision's sheet; much more: beside it).",
-        f"- The same for vision's own states at the map's mask rate (the floor for the map's "
-        f"figures): vision probe error {fmt(metrics.get('vision_at_map_mask_cross_error'))} "
-        f"units, read-out R² {fmt(metrics.get('vision_at_map_mask_readout_r2'))}, distance "
-        f"{fmt(metrics.get('vision_at_map_mask_off_sheet_ratio'))} x.",
-    ])
+    ]
+    if "vision_at_map_mask_cross_error" in metrics:
+        lines.append(
+            f"- The same for vision's own states at the map's mask rate (the floor for the map's "
+            f"figures): vision probe error {fmt(metrics.get('vision_at_map_mask_cross_error'))} "
+            f"units, read-out R² {fmt(metrics.get('vision_at_map_mask_readout_r2'))}, distance "
+            f"{fmt(metrics.get('vision_at_map_mask_off_sheet_ratio'))} x.")
+    else:
+        lines.append("- How the motions were learnt (masked-step errors, the loss's gradient on "
+                     "the motions, state memory): not measured in this run "
+                     "(`diagnostic.map_diagnostics=true` measures them).")
+    return "\n".join(lines)
 
 
 RESULT_ROWS = [

@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import logging
 
-from cogmap.analysis import navigation
+from cogmap.measures import navigation
 from cogmap.analysis.dimensionality import participation_ratio
 from cogmap.analysis.ica import ICASpace, fit_ica
 from cogmap.analysis.network import navigation_endpoint_states, untrained_vision_states
-from cogmap.analysis.probe import (cross_probe, error_by_steps_since_input, fit_probe, halves,
+from cogmap.measures.probe import (cross_probe, error_by_steps_since_input, fit_probe, halves,
                                    score_probe, shuffled_probe, split_probe)
 from cogmap.analysis.rundir import MODALITIES, STAGES, Run
 

@@ -11,6 +11,8 @@ from omegaconf import OmegaConf
 
 from cogmap.analysis.rundir import Run
 from cogmap.checkpoints import load_into
+from cogmap.stages.prediction import held_out_states  # the stages' own definition of h_t
+from cogmap.train import datamodule
 
 
 def _network(run: Run, stage: str, trained: bool) -> torch.nn.Module | None:
@@ -28,9 +30,6 @@ def _network(run: Run, stage: str, trained: bool) -> torch.nn.Module | None:
 def untrained_vision_states(run: Run) -> dict[str, np.ndarray] | None:
     """h and positions of a freshly initialised CogMap (the run's model.net config and seed) on
     the run's held-out vision sequences, masked with the pretrain stage's prob_mask."""
-    from cogmap.stages.prediction import held_out_states  # the stages' own definition of h_t
-    from cogmap.train import datamodule
-
     cfg = run.stage_config("pretrain")
     net = _network(run, "pretrain", trained=False)
     if net is None:

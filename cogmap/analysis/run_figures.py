@@ -8,7 +8,7 @@ from matplotlib.figure import Figure
 from cogmap.analysis import figures
 from cogmap.analysis.figures import StatePanel
 from cogmap.analysis.measures import reference_space, reference_vision
-from cogmap.analysis.navigation import PAPER_ERROR_MEAN, PAPER_ERROR_STD
+from cogmap.measures.navigation import PAPER_ERROR_MEAN, PAPER_ERROR_STD
 from cogmap.analysis.rundir import Run
 
 ORIENTED = ("ICs ordered and signed once, on the vision states, so that IC 1 follows x and IC 2 "

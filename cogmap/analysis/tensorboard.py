@@ -10,7 +10,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from torch.utils.tensorboard import SummaryWriter
 
-from cogmap.analysis.probe import flat
+from cogmap.measures.probe import flat
 from cogmap.analysis.rundir import Run
 
 EMBED_PER_MODALITY = 1000  # points per modality in the projector: a few thousand in all

@@ -7,6 +7,7 @@ from .mlp import MLPDecoder, MLPEncoder
 from .motion_generator import MotionGenerator
 from .navigation import NavigationModule
 from .shared_lstm import SharedLSTM, sample_keep_mask
+from .state_displacement_generator import StateDisplacementMotionGenerator
 
 __all__ = [
     "CogMap",
@@ -21,5 +22,6 @@ __all__ = [
     "MotionGenerator",
     "NavigationModule",
     "SharedLSTM",
+    "StateDisplacementMotionGenerator",
     "sample_keep_mask",
 ]

@@ -151,6 +151,14 @@ class CogMap(nn.Module):
             )
         return obs[:, :steps]
 
+    def generate_motions(self, features: torch.Tensor) -> torch.Tensor:
+        """Gen^m's motions (B, T, M) from the unmasked features (B, T + 1, F) of a walk, or from
+        their one-step states where the generator reads those (`reads`)."""
+        if getattr(self.motion_generator, "reads", "features") == "one_step_state":
+            states = self.lstm.one_step_state(features.flatten(0, 1))[0]
+            return self.motion_generator(states.unflatten(0, features.shape[:2]))
+        return self.motion_generator(features)
+
     # --- navigation ----------------------------------------------------------
 
     def navigate(self, h_goal: torch.Tensor, start: State, steps: int,

@@ -7,7 +7,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from cogmap.analysis.probe import split_probe
+from cogmap.measures.probe import split_probe
 from cogmap.errors import CogmapError
 
 
@@ -89,7 +89,7 @@ class Stage(L.LightningModule):
     def mask_generator(self, step: int, split: str = "train") -> torch.Generator:
         """Masks drawn from (seed, split, step) alone: a resumed run masks exactly as an
         uninterrupted one, and held-out analysis always sees the same masks."""
-        offset = {"train": 0, "val": 1, "eval": 2}[split]
+        offset = {"train": 0, "val": 1, "eval": 2, "corr": 3}[split]
         return torch.Generator().manual_seed(self.seed * 1_000_003 + offset * 100_003 + step)
 
     def log_losses(self, split: str, losses: dict[str, torch.Tensor], batch_size: int) -> None:

@@ -7,8 +7,8 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from cogmap.analysis.alignment import sheet_alignment
-from cogmap.analysis.probe import cross_probe, flat, split_probe
+from cogmap.measures.alignment import sheet_alignment
+from cogmap.measures.probe import cross_probe, flat, split_probe
 from cogmap.errors import CogmapError
 from cogmap.models import sample_keep_mask
 from cogmap.stages.base import Stage
@@ -25,11 +25,15 @@ class MapStage(MapDiagnostics, Stage):
                  corr_weight: float = 1.0, reset_lstm: bool = False,
                  reference_prob_mask: float = 0.99, alignment_grid: int = 20, seed: int = 0,
                  motion_source: str = "gen", unit_motion: bool = False,
-                 corr_grid: int | None = None):
-        """motion_source, unit_motion and corr_grid are diagnostics, not the paper's method:
-        'walk' drives the LSTM with the walk's own displacements instead of Gen^m's; unit_motion
-        scales Gen^m's motions to unit length (as the robot's are); corr_grid n puts L_corr on an
-        n x n grid of places instead of the paper's 4 pairs."""
+                 corr_grid: int | None = None, corr_batch: int | None = None,
+                 diagnostics: bool = False):
+        """corr_grid n puts L_corr on an n x n grid of places instead of the paper's 4 pairs;
+        corr_batch k: each step's L_corr reads k of the pairs, drawn anew every step (None: all).
+        motion_source and unit_motion are research probes, not the method: 'walk' drives the
+        LSTM with the walk's own displacements instead of Gen^m's; unit_motion scales Gen^m's
+        motions to unit length (as the robot's are). diagnostics: the final evaluation also
+        measures how Gen^m's motions were learnt (MapDiagnostics), at five more passes over the
+        held-out walks."""
         if motion_source not in MOTION_SOURCES:
             raise CogmapError(f"stage.module.motion_source must be one of {MOTION_SOURCES}, "
                               f"got '{motion_source}'")
@@ -42,6 +46,10 @@ class MapStage(MapDiagnostics, Stage):
         self.motion_source = motion_source
         self.unit_motion = unit_motion
         self.corr_grid = corr_grid
+        if corr_batch is not None and corr_batch < 1:
+            raise CogmapError(f"stage.module.corr_batch must be >= 1, got {corr_batch}")
+        self.corr_batch = corr_batch
+        self.diagnostics = diagnostics
         self.val_motions: list[tuple[np.ndarray, np.ndarray]] = []
 
     def setup(self, stage: str) -> None:
@@ -55,18 +63,30 @@ class MapStage(MapDiagnostics, Stage):
         self.register_buffer("grid_vision", torch.as_tensor(grid["vision"]), persistent=False)
         self.register_buffer("grid_map", torch.as_tensor(grid["map"]), persistent=False)
 
+    def corr_pairs(self, step: int, split: str = "train") -> tuple[torch.Tensor, torch.Tensor]:
+        """The correspondence pairs (vision, map) L_corr reads at this step: all of them, or
+        corr_batch of them drawn from (seed, split, step) alone, as the masks are."""
+        count = len(self.corr_map)
+        if self.corr_batch is None or self.corr_batch >= count:
+            return self.corr_vision, self.corr_map
+        generator = self.mask_generator(step, split)
+        chosen = torch.randperm(count, generator=generator)[:self.corr_batch].to(self.corr_map.device)
+        return self.corr_vision[chosen], self.corr_map[chosen]
+
     def forward(self, batch: dict, generator: torch.Generator, motion_source: str | None = None,
-                motions_leaf: bool = False) -> dict:
+                motions_leaf: bool = False, corr: tuple | None = None) -> dict:
         """motion_source (default: the stage's): 'gen' (the method: Gen^m's motions), or for
         analysis 'zero' (no motion) and 'walk' (the walk's own displacements) in their place.
         motions_leaf: Gen^m's motions are cut from Gen^m and returned as a leaf that requires
-        grad, to take the loss's gradient with respect to them."""
+        grad, to take the loss's gradient with respect to them. corr: the correspondence pairs
+        (default: those of held-out step 0)."""
         obs = batch["obs"]                                     # (B, T+1, 3, 64, 64)
         B, T = obs.shape[0], obs.shape[1] - 1
+        corr_vision, corr_map = corr if corr is not None else self.corr_pairs(0, "eval")
         # One encoder call for the walk's frames and the correspondence maps, so that batch
         # normalisation treats them alike (separately, four nearly identical maps would be
         # normalised against each other only).
-        f = self.net.encode("map", torch.cat([obs.flatten(0, 1), self.corr_map]))
+        f = self.net.encode("map", torch.cat([obs.flatten(0, 1), corr_map]))
         f_seq, f_corr = f[:B * (T + 1)].view(B, T + 1, -1), f[B * (T + 1):]
         # Gen^m sees every frame unmasked, f_1..f_{T+1}; its motions replace the robot's.
         motions = self.generate_motions(f_seq)
@@ -84,20 +104,22 @@ class MapStage(MapDiagnostics, Stage):
                                              driving)
         h, pred = out["h"], out["pred"]
         h_map, _ = self.net.lstm.one_step_state(f_corr)
-        h_vision, _ = self.net.state_of("vision", self.corr_vision)
+        h_vision, _ = self.net.state_of("vision", corr_vision)
         l_pred = prediction_loss(pred, obs[:, 1:])
         l_corr = F.mse_loss(h_map, h_vision)
         return {"pred": pred, "h": h, "motions": motions, "keep": keep, "pred_loss": l_pred,
                 "corr_loss": l_corr, "loss": l_pred + self.corr_weight * l_corr}
 
     def generate_motions(self, f_seq: torch.Tensor) -> torch.Tensor:
-        motions = self.net.motion_generator(f_seq)
+        motions = self.net.generate_motions(f_seq)
         if self.unit_motion:
             motions = motions / motions.norm(dim=-1, keepdim=True).clamp_min(1e-6)
         return motions
 
     def training_step(self, batch, batch_idx):
-        out = self(batch, self.mask_generator(self.global_step))
+        # (the pairs from the mask generator's "corr" stream: drawing them leaves the masks alone)
+        out = self(batch, self.mask_generator(self.global_step),
+                   corr=self.corr_pairs(self.global_step, "corr"))
         self.log_losses("train", {k: out[k] for k in ("loss", "pred_loss", "corr_loss")},
                         len(batch["obs"]))
         return out["loss"]
@@ -164,16 +186,14 @@ class MapStage(MapDiagnostics, Stage):
         metrics = {**self.goal_alignment(),
                    "motion_r2": motion_r2(generated, flat(states["actual_motions"])),
                    "motion_position_r2": motion_position_r2(generated, flat(states["positions"])),
-                   **self.masked_step_errors(datamodule.val_dataloader()),
-                   "motion_gradient_r2": self.motion_gradient_r2(datamodule.val_dataloader()),
-                   **self.memories(datamodule, reference),
+                   **(self.diagnose(datamodule, reference) if self.diagnostics else {}),
                    "pred_loss": states["pred_loss"], "pred_mse": states["pred_loss"] / steps,
                    "corr_loss": states["corr_loss"], "probe_r2": own["r2"],
                    "probe_error": own["error"], "cross_modal_r2": cross["r2"],
                    "cross_modal_error": cross["error"],
                    **sheet_alignment(vision["h"], vision["positions"], states["h"],
                                      states["positions"]),
-                   **self.same_mask_baseline(vision, reference),
+                   **(self.same_mask_baseline(vision, reference) if self.diagnostics else {}),
                    "vision_probe_error": split_probe(vision["h"], vision["positions"])["error"]}
         return metrics, {**state_arrays("map", states), **state_arrays("vision", vision)}
 

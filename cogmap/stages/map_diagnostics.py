@@ -9,7 +9,7 @@ import torch
 from sklearn.linear_model import LinearRegression
 from sklearn.preprocessing import PolynomialFeatures
 
-from cogmap.analysis.probe import flat
+from cogmap.measures.probe import flat
 from cogmap.stages.prediction import walk_memory
 
 
@@ -23,6 +23,14 @@ class MapDiagnostics:
         probe = LinearRegression().fit(h_vision, self.grid_positions)
         error = np.linalg.norm(probe.predict(h_map) - self.grid_positions, axis=1)
         return {"goal_error": float(error.mean())}
+
+    def diagnose(self, datamodule, reference) -> dict[str, float]:
+        """How Gen^m's motions were learnt: carry they information, could the loss teach
+        them, do the states keep their place."""
+        loader = datamodule.val_dataloader()
+        return {**self.masked_step_errors(loader),
+                "motion_gradient_r2": self.motion_gradient_r2(loader),
+                **self.memories(datamodule, reference)}
 
     @torch.no_grad()
     def masked_step_errors(self, loader) -> dict[str, float]:

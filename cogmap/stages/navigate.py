@@ -7,9 +7,9 @@ import numpy as np
 import torch
 from torch import nn
 
-from cogmap.analysis.navigation import navigation_baselines
-from cogmap.analysis.probe import fit_probe, split_probe
-from cogmap.analysis.steering import probe_steering
+from cogmap.measures.navigation import navigation_baselines
+from cogmap.measures.probe import fit_probe, split_probe
+from cogmap.measures.steering import probe_steering
 from cogmap.errors import CogmapError
 from cogmap.stages.base import Stage
 from cogmap.stages.losses import state_loss
@@ -29,7 +29,7 @@ class NavigateStage(Stage):
         goal_settle_steps > 0 is a diagnostic too: the goal state is run on for that many steps
         with no input and no motion before it is compared (see `settle`).
         reference_prob_mask and steering_gain set up the probe-steered reference controller of
-        the evaluation (cogmap.analysis.steering)."""
+        the evaluation (cogmap.measures.steering)."""
         if goal_source not in GOAL_SOURCES:
             raise CogmapError(f"stage.module.goal_source must be one of {GOAL_SOURCES}, "
                               f"got '{goal_source}'")

@@ -6,8 +6,8 @@ import numpy as np
 import torch
 from torch import nn
 
-from cogmap.analysis.memory import state_memory
-from cogmap.analysis.probe import split_probe
+from cogmap.measures.memory import state_memory
+from cogmap.measures.probe import split_probe
 from cogmap.models import sample_keep_mask
 from cogmap.stages.base import Stage
 from cogmap.stages.images import log_comparison
@@ -54,7 +54,7 @@ def held_out_states(net: nn.Module, modality: str, loader, prob_mask: float,
 
 @torch.no_grad()
 def walk_memory(net: nn.Module, modality: str, loader, device, motions_from=None) -> float | None:
-    """The swap test (cogmap.analysis.memory) on held-out walks: does a state keep an offset
+    """The swap test (cogmap.measures.memory) on held-out walks: does a state keep an offset
     in place over masked steps? Features are the encoded frames x_1 .. x_T; the motions are the
     walk's, or motions_from(features of x_1 .. x_{T+1}) (the map stage's Gen^m)."""
     features, motions, positions = [], [], []

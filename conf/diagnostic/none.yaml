@@ -5,4 +5,5 @@
 name: none
 motion_source: gen   # map: what drives the shared LSTM: gen (Gen^m's motions), walk (the walk's own displacements), zero (none)
 unit_motion: false   # map: Gen^m's motions scaled to unit length, as the robot's are
+map_diagnostics: false   # map: also measure how Gen^m's motions were learnt (masked steps under three motion sources, the loss's gradient on the motions, state memory, vision at the map's mask): five more passes over the held-out walks
 goal_source: map     # navigate: the goal state from the goal map (the method) or from the robot's own vision at the goal

@@ -5,3 +5,4 @@ defaults:
   - _self_
 name: walk_motion
 motion_source: walk
+map_diagnostics: true   # the masked-step errors compare the walk's motions with Gen^m's

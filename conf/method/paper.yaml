@@ -3,4 +3,5 @@
 name: paper
 motion_generator: cogmap.models.MotionGenerator   # Gen^m (cogmap/models/motion_generator.py)
 corr_grid: null          # L_corr on the paper's 4 pairs; n: on an n x n grid of places
+corr_batch: null         # L_corr on every pair at every step; k: on k of them, drawn each step
 goal_settle_steps: 0     # h_goal is the one-step state; n: run on for n steps without input

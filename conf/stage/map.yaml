@@ -20,9 +20,11 @@ stage:
     reset_lstm: ${ablation.reset_lstm}
     reference_prob_mask: ${mask.pretrain}   # vision states for the cross-modal probe, masked as in pretraining
     corr_grid: ${method.corr_grid}               # null: the paper's 4 pairs (conf/method/)
+    corr_batch: ${method.corr_batch}             # null: every pair at every step
     # Research probes, set by the diagnostic group (conf/diagnostic/):
     motion_source: ${diagnostic.motion_source}   # gen (the method), walk, zero
     unit_motion: ${diagnostic.unit_motion}
+    diagnostics: ${diagnostic.map_diagnostics}
     alignment_grid: 20              # ours: 20 x 20 places at which one-step map and vision states are compared (> 128 + 1, the probe's parameters per axis)
   # Held-out vision sequences for the cross-modal probe (a vision-fitted probe read out on map states).
   reference:

@@ -18,7 +18,7 @@ import numpy as np
 from sklearn.linear_model import LinearRegression
 from sklearn.neighbors import NearestNeighbors
 
-from cogmap.analysis.probe import fit_probe, flat, halves, score_probe
+from cogmap.measures.probe import fit_probe, flat, halves, score_probe
 
 
 def sheet_alignment(ref_states: np.ndarray, ref_positions: np.ndarray, states: np.ndarray,

@@ -13,7 +13,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from cogmap.analysis.probe import fit_probe, flat
+from cogmap.measures.probe import fit_probe, flat
 
 
 @torch.no_grad()
