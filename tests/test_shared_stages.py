@@ -34,6 +34,8 @@ def test_ablations_share_the_stages_before_map(tmp_path, data_dir, smoke_pipelin
         assert full[key] == json.loads((smoke_pipeline / key / "metrics.json").read_text())
     assert not (tmp_path / "no_corr" / "map" / "shared_from.txt").exists()
     assert ablated["map"] != full["map"]
+    # the default leaves out the map stage's extra diagnostics (the session's smoke run has them)
+    assert "masked_mse_gen_motion" not in full["map"] and "motion_r2" in full["map"]
 
 
 def test_stage_key_follows_what_changes_the_stage(make_cfg, tmp_path):
