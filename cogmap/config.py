@@ -200,7 +200,8 @@ def method_label(cfg: DictConfig) -> str:
     group existed ran the paper's method."""
     method = option_label(OmegaConf.select(cfg, "method"), "method", "paper")
     probe = option_label(OmegaConf.select(cfg, "diagnostic"), "diagnostic", "none",
-                         measures_only=("map_diagnostics",))
+                         measures_only=tuple(k.removeprefix("diagnostic.") for k in RESULT_FREE
+                                             if k.startswith("diagnostic.")))
     probe = probe.removeprefix("none+") if probe != "none" else ""
     steps = OmegaConf.select(cfg, "pipeline") or []
     joint = any(list(step)[1] == "pretrain_joint" for step in steps)
