@@ -49,6 +49,7 @@ import sys
 import time
 import warnings
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import torch
@@ -175,7 +176,12 @@ def fast_loss(module, batch: dict) -> torch.Tensor:
 
 
 def make_step(module, batch: dict, loss_fn=fast_loss):
+    if getattr(module, "lr_schedule", "constant") != "constant":
+        # an lr schedule reads the stage's length from its trainer; the scheduler is not timed
+        module._trainer = SimpleNamespace(estimated_stepping_batches=1000)
     optimizer = module.configure_optimizers()
+    if isinstance(optimizer, dict):
+        optimizer = optimizer["optimizer"]
 
     def step() -> float:
         optimizer.zero_grad(set_to_none=True)

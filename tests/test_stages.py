@@ -456,3 +456,38 @@ def test_map_stage_draws_its_correspondence_pairs_per_step():
     assert not torch.equal(some.corr_pairs(8)[0], vision)
     with pytest.raises(CogmapError, match="corr_batch must be >= 1"):
         stage(0)
+
+
+def test_cosine_lr_schedule_decays_the_map_stages_lr_to_zero_and_is_checkpointed(
+        pipeline_dir, make_cfg, tmp_path):
+    """schedule.map.lr_schedule=cosine: Adam's lr falls from the stage's lr to 0 over its
+    training steps (stepped every batch), and the scheduler's state is in the checkpoint, so a
+    resumed stage goes on where it stopped. The paper's constant lr stays the default."""
+    assert make_cfg("stage=map").stage.module.lr_schedule == "constant"
+    cfg = make_cfg("stage=map", "+schedule.map.lr_schedule=cosine")
+    module = instantiate(cfg.stage.module, net=instantiate(cfg.model.net))
+    module._trainer = SimpleNamespace(estimated_stepping_batches=10)
+    configured = module.configure_optimizers()
+    optimizer, scheduler = configured["optimizer"], configured["lr_scheduler"]["scheduler"]
+    assert configured["lr_scheduler"]["interval"] == "step"
+    lrs = []
+    for _ in range(10):
+        lrs.append(optimizer.param_groups[0]["lr"])
+        optimizer.step()
+        scheduler.step()
+    assert lrs[0] == pytest.approx(cfg.schedule.map.lr)
+    assert all(a > b for a, b in zip(lrs, lrs[1:]))
+    assert optimizer.param_groups[0]["lr"] == pytest.approx(0.0, abs=1e-12)
+
+    train_map_variant(pipeline_dir, make_cfg, tmp_path / "map_cosine",
+                      "+schedule.map.lr_schedule=cosine")
+    checkpoint = torch.load(tmp_path / "map_cosine" / "checkpoints" / "last.ckpt",
+                            weights_only=True)
+    (state,) = checkpoint["lr_schedulers"]
+    assert state["_last_lr"][0] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_an_unknown_lr_schedule_is_refused(make_cfg):
+    cfg = make_cfg("stage=map", "+schedule.map.lr_schedule=linear")
+    with pytest.raises(Exception, match="lr_schedule must be one of"):   # Hydra wraps it
+        instantiate(cfg.stage.module, net=instantiate(cfg.model.net))

@@ -42,6 +42,9 @@ def same_in_both_modes(module: nn.Module) -> bool:
     return True
 
 
+LR_SCHEDULES = ("constant", "cosine")
+
+
 class Stage(L.LightningModule):
     """A stage trains the parts named in `trainable` and freezes every other part of `net`.
 
@@ -53,10 +56,15 @@ class Stage(L.LightningModule):
     refuses an RNN's backward pass in eval mode."""
 
     def __init__(self, net: nn.Module, trainable: list[str], lr: float, reset: list[str] = (),
-                 seed: int = 0):
+                 seed: int = 0, lr_schedule: str = "constant"):
+        """lr_schedule: 'constant' (the paper's Adam at lr throughout) or 'cosine' (from lr down
+        to 0 over the stage's training steps, stepped every batch)."""
         super().__init__()
+        if lr_schedule not in LR_SCHEDULES:
+            raise CogmapError(f"lr_schedule must be one of {LR_SCHEDULES}, got '{lr_schedule}'")
         self.net = net
         self.lr = lr
+        self.lr_schedule = lr_schedule
         self.seed = seed
         available = parts(net)
         for name in [*trainable, *reset]:
@@ -84,7 +92,12 @@ class Stage(L.LightningModule):
         return [p for p in self.parameters() if p.requires_grad]
 
     def configure_optimizers(self):
-        return torch.optim.Adam(self.trainable_parameters(), lr=self.lr)
+        optimizer = torch.optim.Adam(self.trainable_parameters(), lr=self.lr)
+        if self.lr_schedule == "constant":
+            return optimizer
+        steps = max(1, int(self.trainer.estimated_stepping_batches))
+        scheduler = torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, T_max=steps)
+        return {"optimizer": optimizer, "lr_scheduler": {"scheduler": scheduler, "interval": "step"}}
 
     def mask_generator(self, step: int, split: str = "train") -> torch.Generator:
         """Masks drawn from (seed, split, step) alone: a resumed run masks exactly as an

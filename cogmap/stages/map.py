@@ -26,7 +26,7 @@ class MapStage(MapDiagnostics, Stage):
                  reference_prob_mask: float = 0.99, alignment_grid: int = 20, seed: int = 0,
                  motion_source: str = "gen", unit_motion: bool = False,
                  corr_grid: int | None = None, corr_batch: int | None = None,
-                 diagnostics: bool = False):
+                 diagnostics: bool = False, lr_schedule: str = "constant"):
         """corr_grid n puts L_corr on an n x n grid of places instead of the paper's 4 pairs;
         corr_batch k: each step's L_corr reads k of the pairs, drawn anew every step (None: all).
         motion_source and unit_motion are research probes, not the method: 'walk' drives the
@@ -38,7 +38,8 @@ class MapStage(MapDiagnostics, Stage):
             raise CogmapError(f"stage.module.motion_source must be one of {MOTION_SOURCES}, "
                               f"got '{motion_source}'")
         trainable = [*trainable, "lstm"] if reset_lstm else list(trainable)
-        super().__init__(net, trainable, lr, reset=["lstm"] if reset_lstm else [], seed=seed)
+        super().__init__(net, trainable, lr, reset=["lstm"] if reset_lstm else [], seed=seed,
+                         lr_schedule=lr_schedule)
         self.prob_mask = prob_mask
         self.corr_weight = corr_weight
         self.reference_prob_mask = reference_prob_mask

@@ -16,6 +16,7 @@ stage:
     trainable: [encoders.map, decoders.map, motion_generator]
     prob_mask: ${mask.map}
     lr: ${schedule.${stage.schedule_key}.lr}
+    lr_schedule: ${oc.select:schedule.${stage.schedule_key}.lr_schedule,constant}   # constant (the paper's) or cosine
     corr_weight: ${ablation.corr_weight}
     reset_lstm: ${ablation.reset_lstm}
     reference_prob_mask: ${mask.pretrain}   # vision states for the cross-modal probe, masked as in pretraining
