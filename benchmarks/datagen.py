@@ -17,7 +17,11 @@ import time
 
 import numpy as np
 
-from cogmap.sim import Room, random_destination_walk
+from cogmap.sim import Room, random_destination_walk, senses
+
+# The paper's modalities and their senses (conf/modalities/<m>.yaml name the same functions).
+SENSES = {"vision": senses.vision, "hearing": senses.hearing, "touch": senses.touch,
+          "map": senses.external_map}
 
 # Walks rendered at once: bounds the float32 frames held before they are stored.
 BLOCK = 50
@@ -29,13 +33,13 @@ def generate(room: Room, modality: str, n_sequences: int, n_steps: int, seed: in
     t0 = time.perf_counter()
     positions, _ = random_destination_walk(room, rng, n_sequences, n_steps, start=start)
     t1 = time.perf_counter()
-    shape = room.observation_shape(modality)
+    shape = SENSES[modality](room, room.inside(positions[0, :1])).shape[1:]
     image = len(shape) == 3
     store = np.empty((n_sequences, n_steps + 1, *shape), dtype=np.uint8 if image else np.float32)
     render = 0.0
     for lo in range(0, n_sequences, BLOCK):
         t_block = time.perf_counter()
-        frames = room.sense(modality, positions[lo : lo + BLOCK].reshape(-1, 2))
+        frames = SENSES[modality](room, room.inside(positions[lo : lo + BLOCK].reshape(-1, 2)))
         render += time.perf_counter() - t_block
         frames = frames.reshape(-1, n_steps + 1, *shape)
         if image:
@@ -66,7 +70,7 @@ def main(argv: list[str] | None = None) -> None:
 
     room = Room()
     results = []
-    for modality in ("vision", "hearing", "touch", "map"):
+    for modality in SENSES:
         result = generate(room, modality, args.sequences, args.steps, args.seed)
         print(json.dumps(result), flush=True)
         results.append(result)

@@ -115,16 +115,19 @@ def compose(stage: str, modality: str, overrides: list[str]):
     return cfg
 
 
-def sim_batch(room, modality: str, batch: int, steps: int, seed: int) -> dict[str, torch.Tensor]:
+def sim_batch(cfg, room, batch: int, steps: int, seed: int) -> dict[str, torch.Tensor]:
     """One batch of real simulator data, as the data loaders deliver it (float32 in [0, 1])."""
+    from hydra.utils import instantiate
+
     from cogmap.data import generate
 
     rng = np.random.default_rng(seed)
-    if modality == "navigation":
+    if cfg.modality == "navigation":
         arrays = generate.navigation_pairs(room, batch, rng)
     else:
-        start = "bump" if modality == "touch" else "uniform"
-        arrays = generate.sequences(room, modality, batch, steps, rng, start=start)
+        spec = cfg.modalities[cfg.modality]
+        arrays = generate.sequences(room, instantiate(spec.sense), batch, steps, rng,
+                                    start=spec.datamodule.get("start", "uniform"))
     return {k: torch.from_numpy(np.ascontiguousarray(generate.from_storage(v)))
             for k, v in arrays.items()}
 
@@ -139,11 +142,11 @@ def build_stage(key: str, args, overrides: list[str]):
     room = instantiate(cfg.room)
     net = instantiate(cfg.model.net)
     module = instantiate(cfg.stage.module, net=net, seed=args.seed)
-    batch = sim_batch(room, modality, args.batch, args.steps, args.seed)
+    batch = sim_batch(cfg, room, args.batch, args.steps, args.seed)
     if key == "map":  # what MapStage.setup takes from the data module
         from cogmap.data import MapDataModule
 
-        pairs = MapDataModule(room).correspondence()
+        pairs = MapDataModule(room, modality="map", sense=None).correspondence()
         module.register_buffer("corr_vision", torch.as_tensor(pairs["vision"]), persistent=False)
         module.register_buffer("corr_map", torch.as_tensor(pairs["map"]), persistent=False)
     frames = args.batch * (module.steps if key == "navigate" else args.steps)

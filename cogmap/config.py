@@ -28,22 +28,83 @@ if not OmegaConf.has_resolver("cogmap_dirname"):
     OmegaConf.register_new_resolver("cogmap_dirname", short_dirname)
 
 
+# --- the run's modalities (conf/modalities/): what the rest of the config reads of them ---------
+
+LEARNT_BY = ("pretrain", "extend", "map")   # the pipeline stages that learn a modality
+
+
+def learnt_by(modalities: DictConfig, *stages: str) -> list[str]:
+    """The modalities learnt by any of `stages` (all of them if none given), in list order."""
+    return [m for m, spec in modalities.items() if not stages or spec.get("learnt_by") in stages]
+
+
+def each_modality(field: str, *stages: str, _root_: DictConfig) -> DictConfig:
+    """${cogmap_each:encoder} -> {modality: its encoder}, over the modalities learnt by `stages`
+    (all if none given); values resolved, so a consumer needs no other key of the config."""
+    def value(spec):
+        node = OmegaConf.select(spec, field)
+        return OmegaConf.to_container(node, resolve=True) \
+            if isinstance(node, (DictConfig, ListConfig)) else node
+    return OmegaConf.create({m: value(_root_.modalities[m])
+                             for m in learnt_by(_root_.modalities, *stages)})
+
+
+def pipeline_steps(modalities: DictConfig, pretraining: str) -> list[list[str]]:
+    """[summary key, stage, modality] of each pipeline step, in order: the pretrain modality,
+    each extend modality (in list order), the map, navigation; joint pretraining learns the
+    pretrain and extend modalities in one stage instead."""
+    if pretraining == "joint":
+        steps = [["pretrain", "pretrain_joint", "joint"]]
+    else:
+        steps = [["pretrain", "pretrain", m] for m in learnt_by(modalities, "pretrain")]
+        steps += [[f"extend_{m}", "extend", m] for m in learnt_by(modalities, "extend")]
+    steps += [["map", "map", m] for m in learnt_by(modalities, "map")]
+    return [*steps, ["navigate", "navigate", "navigation"]]
+
+
+for _name, _resolver in {
+        "cogmap_each": each_modality,
+        "cogmap_modalities": lambda *stages, _root_: learnt_by(_root_.modalities, *stages),
+        "cogmap_pipeline": lambda pretraining, *, _root_: pipeline_steps(_root_.modalities,
+                                                                         pretraining)}.items():
+    if not OmegaConf.has_resolver(_name):
+        OmegaConf.register_new_resolver(_name, _resolver)
+
+
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 
-GROUPS = ("stage", "modality", "method", "pretraining", "ablation", "diagnostic", "experiment",
+GROUPS = ("stage", "modalities", "method", "pretraining", "ablation", "diagnostic", "experiment",
           "trainer", "room", "model", "logger", "callbacks", "paths")
 
 
 def check_group_choices(argv: list[str], conf_dir: str | Path) -> None:
-    """Refuse `modality=smell` in one line before Hydra composes anything (Hydra's own message
-    for an unknown option is a paragraph)."""
+    """Refuse `stage=fly` or `modalities=[vision,smell]` without a smell.yaml in one line before
+    Hydra composes anything (Hydra's own message for an unknown option is a paragraph)."""
+    dirs = [Path(conf_dir)]
+    for arg in argv:
+        key, _, value = arg.lstrip("+~").partition("=")
+        if key == "hydra.searchpath":  # more config directories (file://...)
+            paths = [p.strip() for p in value.strip("[]").split(",") if p.strip()]
+            if any(not p.startswith("file://") for p in paths):
+                return  # a package's configs: Hydra alone can tell what they hold
+            dirs += [Path(p.removeprefix("file://")) for p in paths]
     for arg in argv:
         key, sep, value = arg.lstrip("+~").partition("=")
-        if not sep or key not in GROUPS or "," in value or value in ("null", ""):
-            continue  # not a group choice, or a sweep list that Hydra expands itself
-        options = sorted(p.stem for p in (Path(conf_dir) / key).glob("*.yaml"))
-        if value not in options:
-            raise CogmapError(f"{key}={value}: unknown {key}; choose one of {', '.join(options)}")
+        if not sep or key not in GROUPS or value in ("null", "", "[]"):
+            continue
+        if value.startswith("[") and value.endswith("]") and "],[" not in value:
+            chosen = [v.strip() for v in value[1:-1].split(",")]   # a list of options
+        elif "," in value:
+            continue  # a sweep list that Hydra expands itself
+        else:
+            chosen = [value]
+        options = sorted({p.stem for d in dirs for p in (d / key).glob("*.yaml")})
+        for choice in chosen:
+            if choice not in options:
+                raise CogmapError(f"{key}={value}: unknown {key} {choice}; choose from "
+                                  f"{', '.join(options)}" if key == "modalities" else
+                                  f"{key}={value}: unknown {key}; choose one of "
+                                  f"{', '.join(options)}")
 
 
 def check_output_dir(argv: list[str]) -> None:
@@ -97,8 +158,12 @@ def _choice(cfg, key, choices):
 
 
 def validate(cfg: DictConfig) -> None:
-    stage, modality = cfg.stage.name, cfg.modality.name
+    validate_modalities(cfg)
+    stage, modality = cfg.stage.name, cfg.modality
     allowed = list(cfg.stage.modalities)
+    if not allowed:
+        raise CogmapError(f"stage={stage}: none of this run's modalities is learnt by it "
+                          f"(their learnt_by, conf/modalities/)")
     if modality not in allowed:
         raise CogmapError(f"modality={modality}: stage={stage} takes modality "
                           f"{' or '.join(allowed)}")
@@ -122,9 +187,6 @@ def validate(cfg: DictConfig) -> None:
                                              "cogmap.models.DisplacementMotionGenerator",
                                              "cogmap.models.StateDisplacementMotionGenerator"))
     _number(cfg, "stage.module.goal_settle_steps", lo=0, integer=True)
-    encode_all = _get(cfg, "modality.encode_all")
-    for key in (encode_all if isinstance(encode_all, DictConfig) else [None]):
-        _boolean(cfg, "modality.encode_all" + (f".{key}" if key else ""))
     _boolean(cfg, "stage.module.unit_motion")
     _number(cfg, f"schedule.{cfg.stage.schedule_key}.n_train", lo=1, integer=True)
     _number(cfg, f"schedule.{cfg.stage.schedule_key}.steps", lo=1, integer=True)
@@ -141,6 +203,77 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "stage.module.steering_gain", lo=0)
     _number(cfg, "stage.module.alignment_grid", lo=2, integer=True)
     validate_trainer(cfg)
+
+
+MODALITY_KEYS = ("sense", "learnt_by", "encoder", "decoder", "datamodule")
+
+
+def validate_modalities(cfg: DictConfig) -> None:
+    """Each modality is complete, and its encoder and decoder fit what its sense gives."""
+    modalities = cfg.get("modalities") or {}
+    if not modalities:
+        raise CogmapError("modalities=[]: a run needs at least one modality (conf/modalities/)")
+    for m, spec in modalities.items():
+        missing = [k for k in MODALITY_KEYS if not isinstance(spec, DictConfig) or k not in spec]
+        if missing:
+            raise CogmapError(f"modalities.{m}: {', '.join(missing)} missing (each modality "
+                              f"declares {', '.join(MODALITY_KEYS)}; conf/modalities/)")
+        _choice(cfg, f"modalities.{m}.learnt_by", LEARNT_BY)
+        _boolean(cfg, f"modalities.{m}.encode_all")
+        if spec.learnt_by in ("pretrain", "extend") and "encode_all" not in spec:
+            raise CogmapError(f"modalities.{m}.encode_all missing: a modality learnt by "
+                              f"{spec.learnt_by} says whether its encoder sees every frame")
+    for stage in ("pretrain", "map"):
+        found = learnt_by(modalities, stage)
+        if len(found) > 1:
+            raise CogmapError(f"modalities: {' and '.join(found)} are both learnt by {stage}; "
+                              f"one modality is (its summary key is `{stage}`)")
+    learnt = learnt_by(modalities, "pretrain", "extend") if cfg.modality == "joint" else \
+        [m for m in modalities if m == cfg.modality]
+    for m in learnt:  # the stage's own: a pipeline checks each stage before the first trains
+        check_shapes(cfg, m)
+
+
+def check_shapes(cfg: DictConfig, modality: str) -> None:
+    """The modality's sense gives (N, *shape) numbers in [0, 1], its encoder takes them to
+    features of model.feature_size, and its decoder gives them back from a state: checked on a
+    few frames, so that a mismatch is a line here, not a traceback in the first batch."""
+    import numpy as np
+    import torch
+    from hydra.utils import instantiate
+
+    key = f"modalities.{modality}"
+    spec = cfg.modalities[modality]
+    room = instantiate(cfg.room)
+    positions = room.sample_positions(np.random.default_rng(0), 3)
+    try:
+        frames = np.asarray(instantiate(spec.sense)(room, room.inside(positions)))
+    except Exception as err:
+        raise CogmapError(f"{key}.sense fails on positions (3, 2): {type(err).__name__}: "
+                          f"{err}".splitlines()[0]) from None
+    if frames.shape[:1] != (3,) or frames.ndim < 2 or not np.all((frames >= 0) & (frames <= 1)):
+        raise CogmapError(f"{key}.sense must give (N, *shape) numbers in [0, 1] for positions "
+                          f"(N, 2); it gives {frames.dtype} of shape {frames.shape} for N = 3")
+    shape = tuple(frames.shape[1:])
+    # On the meta device: shapes only, no weights drawn, nothing computed.
+    with torch.device("meta"), torch.no_grad():
+        encoder, decoder = instantiate(spec.encoder).eval(), instantiate(spec.decoder).eval()
+        try:
+            features = encoder(torch.empty(3, *shape))
+        except Exception:
+            raise CogmapError(f"{key}.encoder does not take what {key}.sense gives: frames of "
+                              f"shape {shape}") from None
+        if tuple(features.shape) != (3, cfg.model.feature_size):
+            raise CogmapError(f"{key}.encoder gives features of shape {tuple(features.shape[1:])}"
+                              f"; the shared LSTM takes model.feature_size={cfg.model.feature_size}")
+        try:
+            predicted = decoder(torch.empty(3, cfg.model.hidden_size))
+        except Exception:
+            raise CogmapError(f"{key}.decoder does not take states of model.hidden_size="
+                              f"{cfg.model.hidden_size}") from None
+        if tuple(predicted.shape[1:]) != shape:
+            raise CogmapError(f"{key}.decoder gives frames of shape {tuple(predicted.shape[1:])}"
+                              f"; {key}.sense gives {shape}")
 
 
 def validate_trainer(cfg: DictConfig) -> None:
@@ -203,13 +336,14 @@ def method_label(cfg: DictConfig) -> str:
                          measures_only=tuple(k.removeprefix("diagnostic.") for k in RESULT_FREE
                                              if k.startswith("diagnostic.")))
     probe = probe.removeprefix("none+") if probe != "none" else ""
-    steps = OmegaConf.select(cfg, "pipeline") or []
+    steps = OmegaConf.select(cfg, "pipeline") or []   # (runs of any age keep their steps)
     joint = any(list(step)[1] == "pretrain_joint" for step in steps)
     return "+".join([method, *([probe] if probe else []), *(["joint_pretraining"] if joint else [])])
 
 
 # What one stage's result depends on, besides its schedule entry and its starting weights.
-STAGE_RESULT_KEYS = ("seed", "room", "model", "modality", "stage", "data", "trainer")
+STAGE_RESULT_KEYS = ("seed", "room", "model", "modality", "modalities", "stage", "data",
+                     "trainer")
 
 
 def stage_result_keys(cfg: DictConfig) -> tuple[str, ...]:

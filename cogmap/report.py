@@ -25,7 +25,7 @@ from cogmap.analysis import markdown as md  # noqa: E402
 from cogmap.analysis.claims import claims, get, targets  # noqa: E402
 from cogmap.analysis.curves import curve_table, curves, figure_curve  # noqa: E402
 from cogmap.analysis.measures import analyse_run, nav_endpoints  # noqa: E402
-from cogmap.analysis.rundir import STAGES, Run, open_dir  # noqa: E402
+from cogmap.analysis.rundir import Run, open_dir  # noqa: E402
 from cogmap.analysis.run_figures import all_figures, figure4, lead  # noqa: E402
 from cogmap.analysis.tensorboard import log_report  # noqa: E402
 from cogmap.errors import CogmapError  # noqa: E402
@@ -62,10 +62,11 @@ def seed_groups(runs: list[Run], analyses: list[dict], method: str) -> dict[int,
 
 
 def run_lines(runs: list[Run], analyses: list[dict]) -> str:
+    stages = list(dict.fromkeys(s for r in runs for s in r.stages))
     rows = [[r.name, r.method, r.schedule, r.ablation, r.seed,
-             *(("✓" if a["stages"][s] == "done" else "not run") for s in STAGES)]
+             *("✓" if a["stages"].get(s) == "done" else "not run" for s in stages)]
             for r, a in zip(runs, analyses)]
-    return md.table(["run", "method", "schedule", "ablation", "seed", *STAGES], rows)
+    return md.table(["run", "method", "schedule", "ablation", "seed", *stages], rows)
 
 
 def method_note(method: str) -> str:

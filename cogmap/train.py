@@ -33,11 +33,23 @@ log = logging.getLogger("cogmap")
 CONFIG_PATH = str(CONF_DIR)
 
 
-def datamodule(cfg: DictConfig, node: DictConfig, room, steps: int):
+def datamodule(cfg: DictConfig, node: DictConfig, room, steps: int, **given):
     # partial first: the Room object itself cannot be merged into a config
     make = instantiate(node, _partial_=True)
     return make(room=room, data_dir=cfg.paths.data_dir, steps=steps, seed=cfg.data.seed,
-                batch_size=cfg.data.batch_size, num_workers=cfg.data.num_workers)
+                batch_size=cfg.data.batch_size, num_workers=cfg.data.num_workers, **given)
+
+
+def stage_datamodule(cfg: DictConfig, room):
+    """The stage's data: its own where it has some (stage.datamodule: the navigation pairs, the
+    joint stage's walks), else its modality's (modalities.<m>.datamodule, given the modality's
+    name and sense)."""
+    steps = cfg.schedule[cfg.stage.schedule_key].steps
+    if "datamodule" in cfg.stage:
+        return datamodule(cfg, cfg.stage.datamodule, room, steps)
+    spec = cfg.modalities[cfg.modality]
+    return datamodule(cfg, spec.datamodule, room, steps, modality=cfg.modality,
+                      sense=instantiate(spec.sense))
 
 
 def run_stage(cfg: DictConfig) -> dict:
@@ -75,7 +87,7 @@ def _run_stage(cfg: DictConfig) -> dict:
         log.info("resuming stage %s from %s", name, resume)
 
     room = instantiate(cfg.room)
-    data = datamodule(cfg, cfg.modality.datamodule, room, cfg.schedule[cfg.stage.schedule_key].steps)
+    data = stage_datamodule(cfg, room)
     net = instantiate(cfg.model.net)
     if cfg.init_from:
         for part in load_into(net, cfg.init_from, cfg.stage.requires,

@@ -4,10 +4,12 @@ defaults:
   - _self_
   - room: paper
   - model: cogmap
-  - modality: vision
+  # The run's modalities, each one unit (conf/modalities/<m>.yaml: its sense, encoder, decoder,
+  # data and schedule entry); their order is the pipeline's within a stage kind and the reports'.
+  - modalities: [vision, hearing, touch, map]
   - stage: pretrain
   - method: cogmap      # cogmap's method; method=paper: the paper's exactly (conf/method/)
-  - pretraining: sequential   # or joint: vision, hearing and touch at once (cogmap-pipeline)
+  - pretraining: sequential   # or joint: the pretrain and extend modalities at once (cogmap-pipeline)
   - ablation: none
   - diagnostic: none    # a research probe on top of the method (conf/diagnostic/)
   - trainer: cpu
@@ -18,6 +20,13 @@ defaults:
   - experiment: quick
 
 seed: 0
+# The modality the stage learns: a key of `modalities` (a stage config sets its own: stage=map
+# learns map); cogmap-train stage=extend modality=touch picks one of the stage's.
+modality: vision
+# The pipeline's steps, [summary key, stage, modality], in order: the pretrain modality, each
+# extend modality, the map, navigation; with pretraining=joint one joint stage replaces the
+# pretrain and extend steps. Derived from the modalities' learnt_by (cogmap/config.py).
+pipeline: ${cogmap_pipeline:${pretraining.name}}
 # The schedule's name, as reports show it (each experiment sets its own).
 schedule_name: paper
 # Weights from an earlier stage (a model.pt that stage wrote). Not the same as resuming:
@@ -35,12 +44,9 @@ share_stages_dir: null
 
 # Per pipeline stage (the keys of summary.json): epochs, training sequences, their length and
 # Adam's learning rate. The paper's schedule (Sections 3.3, 4.3, 5.2: lr 0.001 throughout);
-# experiments override it. A stage config names its entry (stage.schedule_key).
+# experiments override it. A stage config names its entry (stage.schedule_key). Each modality's
+# file adds the entry of the stage that learns it (pretrain, extend_<m>, map).
 schedule:
-  pretrain: {epochs: 100, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.001}
-  extend_hearing: {epochs: 300, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.001}
-  extend_touch: {epochs: 300, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.001}
-  map: {epochs: 100, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.001}
   navigate: {epochs: 100, n_train: "${data.n_nav_train}", steps: "${data.steps}", lr: 0.001}
 
 # How often a step's input is hidden from the shared LSTM, per stage (Sections 3.3, 4.3): the

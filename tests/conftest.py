@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
+from hydra.utils import instantiate
 
 from cogmap.pipeline import run_pipeline
 from hydra.core.global_hydra import GlobalHydra
@@ -44,6 +45,15 @@ def make_cfg(tmp_path, data_dir):
 
     yield make
     GlobalHydra.instance().clear()
+
+
+def paper_network(*overrides: str):
+    """The paper's network (method=paper) exactly as a run's config builds it."""
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        cfg = compose("config", overrides=["method=paper", *overrides])
+    GlobalHydra.instance().clear()
+    return instantiate(cfg.model.net)
 
 
 def run_smoke_pipeline(run: Path, data_dir: Path, *overrides: str,

@@ -39,7 +39,7 @@ def test_quick_holds_out_400_walks_and_validates_each_epoch_on_100(make_cfg):
     quick = make_cfg("experiment=quick")
     assert quick.data.n_val == 400 and quick.data.n_nav_val == 100
     assert quick.trainer.limit_val_batches * quick.data.batch_size == 100
-    assert make_cfg("experiment=quick", "stage=extend", "modality=touch").modality.datamodule.n_val == 400
+    assert make_cfg("experiment=quick", "stage=extend", "modality=touch").modalities.touch.datamodule.n_val == 400
     assert make_cfg("experiment=paper").trainer.get("limit_val_batches") is None
 
 
@@ -50,7 +50,7 @@ def test_hearing_and_touch_encode_every_frame_and_the_paper_experiment_vision_to
         assert make_cfg("stage=extend", f"modality={modality}").stage.module.encode_all is True
     assert make_cfg("stage=pretrain").stage.module.encode_all is False
     assert make_cfg("stage=pretrain", "experiment=paper").stage.module.encode_all is True
-    assert make_cfg("stage=pretrain", "modality.encode_all=true").stage.module.encode_all is True
+    assert make_cfg("stage=pretrain", "modalities.vision.encode_all=true").stage.module.encode_all is True
 
 
 def test_extend_takes_its_modalitys_schedule(make_cfg):
@@ -61,7 +61,7 @@ def test_extend_takes_its_modalitys_schedule(make_cfg):
                      "schedule.extend_touch.lr=0.01")
     assert (hearing.stage.epochs, hearing.stage.module.lr) == (10, 0.003)
     assert (touch.stage.epochs, touch.stage.module.lr) == (40, 0.01)
-    assert touch.modality.datamodule.n_train == touch.schedule.extend_touch.n_train == 1000
+    assert touch.modalities.touch.datamodule.n_train == touch.schedule.extend_touch.n_train == 1000
 
 
 @pytest.mark.parametrize("overrides, message", [
@@ -72,7 +72,17 @@ def test_extend_takes_its_modalitys_schedule(make_cfg):
     (["stage=extend", "modality=vision"], "modality=vision: stage=extend takes modality hearing or touch"),
     (["stage=map", "modality=touch"], "modality=touch: stage=map takes modality map"),
     (["stage.module.lr=0"], "stage.module.lr=0: must be a number > 0"),
-    (["modality.encode_all=yes"], "modality.encode_all='yes': must be true or false"),
+    (["modalities.vision.encode_all=yes"], "modalities.vision.encode_all='yes': must be true or false"),
+    (["stage=extend", "modality=touch", "modalities.touch.encoder.in_size=15"],
+     "modalities.touch.encoder does not take what modalities.touch.sense gives: frames of shape (16,)"),
+    (["stage=extend", "modality=touch", "modalities.touch.decoder.out_size=15"],
+     "modalities.touch.decoder gives frames of shape (15,); modalities.touch.sense gives (16,)"),
+    (["~modalities.hearing.sense"], "modalities.hearing: sense missing (each modality declares "
+                                    "sense, learnt_by, encoder, decoder, datamodule; conf/modalities/)"),
+    (["modalities.touch.learnt_by=pretrain"],
+     "modalities: vision and touch are both learnt by pretrain; one modality is (its summary key is `pretrain`)"),
+    (["stage=extend", "modalities=[vision,map]"],
+     "stage=extend: none of this run's modalities is learnt by it (their learnt_by, conf/modalities/)"),
     (["stage=navigate", "diagnostic.goal_source=touch"],
      "stage.module.goal_source=touch: must be one of map, vision"),
     (["mask.map=1.2", "stage=map"], "mask.map=1.2: must be a number in [0, 1]"),
@@ -191,8 +201,8 @@ def test_cli_error_raised_inside_a_stage_constructor_is_one_line(tmp_path):
 
 
 @pytest.mark.parametrize("arg, message", [
-    ("modality=smell", "modality=smell: unknown modality; choose one of hearing, joint, map, navigation, touch, "
-     "vision"),
+    ("modalities=[vision,smell]", "modalities=[vision,smell]: unknown modalities smell; choose from "
+     "hearing, map, touch, vision"),
     ("stage=fly", "stage=fly: unknown stage; choose one of extend, map, navigate, pretrain, "
      "pretrain_joint"),
     ("ablation=nope", "ablation=nope: unknown ablation; choose one of no_corr, none, random_lstm"),

@@ -8,10 +8,9 @@ import numpy as np
 import pytest
 import torch
 
-from cogmap.data import (HearingDataModule, MapDataModule, NavigationDataModule,
-                         TouchDataModule, VisionDataModule)
+from cogmap.data import MapDataModule, NavigationDataModule, SequenceDataModule
 from cogmap.data.cache import CorruptCacheWarning, cached
-from cogmap.sim import Room
+from cogmap.sim import Room, senses
 
 ROOM = Room()
 
@@ -83,38 +82,58 @@ def test_concurrent_processes_generate_once(tmp_path):
     assert marker.read_text() == "x"
 
 
-SHAPES = {VisionDataModule: (3, 16, 64), HearingDataModule: (4,), TouchDataModule: (16,),
-          MapDataModule: (3, 64, 64)}
+SHAPES = {"vision": (3, 16, 64), "hearing": (4,), "touch": (16,), "map": (3, 64, 64)}
+SENSES = {"vision": senses.vision, "hearing": senses.hearing, "touch": senses.touch,
+          "map": senses.external_map}
 
 
-@pytest.mark.parametrize("cls", list(SHAPES))
-def test_sequence_batch(cls, tmp_path):
-    dm = cls(ROOM, data_dir=tmp_path, n_train=4, n_val=2, steps=6, seed=1, batch_size=3)
+def sequences(modality: str, **kw) -> SequenceDataModule:
+    """The data module of one of the paper's modalities, set as its config sets it."""
+    cls = MapDataModule if modality == "map" else SequenceDataModule
+    start = "bump" if modality == "touch" else "uniform"
+    return cls(ROOM, modality=modality, sense=SENSES[modality], start=start, **kw)
+
+
+@pytest.mark.parametrize("modality", list(SHAPES))
+def test_sequence_batch(modality, tmp_path):
+    dm = sequences(modality, data_dir=tmp_path, n_train=4, n_val=2, steps=6, seed=1, batch_size=3)
     dm.prepare_data()
     dm.setup("fit")
     batch = next(iter(dm.train_dataloader()))
-    assert batch["obs"].shape == (3, 7, *SHAPES[cls])
+    assert batch["obs"].shape == (3, 7, *SHAPES[modality])
     assert batch["obs"].dtype == torch.float32
     assert 0.0 <= batch["obs"].min() and batch["obs"].max() <= 1.0
     assert batch["motions"].shape == (3, 6, 2) and batch["positions"].shape == (3, 7, 2)
     np.testing.assert_allclose(batch["motions"].norm(dim=-1), 1.0, atol=1e-5)
     torch.testing.assert_close(batch["positions"][:, 1:] - batch["positions"][:, :-1],
                                batch["motions"], atol=1e-5, rtol=0)
-    # the observations are the room's senses at the stored positions
-    modality = {MapDataModule: "map"}.get(cls, cls.modality)
+    # the observations are the modality's sense at the stored positions
     p = batch["positions"][0].numpy()
-    expected = ROOM.sense(modality, p)
-    tol = 1 / 255 if len(SHAPES[cls]) == 3 else 1e-6
+    expected = SENSES[modality](ROOM, ROOM.inside(p))
+    tol = 1 / 255 if len(SHAPES[modality]) == 3 else 1e-6
     np.testing.assert_allclose(batch["obs"][0].numpy(), expected, atol=tol + 1e-6)
     assert len(next(iter(dm.val_dataloader()))["obs"]) == 2
+
+
+def test_the_cache_tells_senses_and_modalities_apart(tmp_path):
+    """A data set is the modality's and its sense's: another sense under the same name, or the
+    same sense under another name, is generated afresh."""
+    kw = dict(data_dir=tmp_path, n_train=3, n_val=2, steps=4, seed=1)
+    hearing = SequenceDataModule(ROOM, modality="hearing", sense=senses.hearing, **kw)
+    renamed = SequenceDataModule(ROOM, modality="echo", sense=senses.hearing, **kw)
+    resensed = SequenceDataModule(ROOM, modality="hearing", sense=senses.touch, **kw)
+    assert len({dm.spec("train")["sense"] for dm in (hearing, resensed)}) == 2
+    assert hearing.load("train")["obs"].shape[-1] == 4
+    assert resensed.load("train")["obs"].shape[-1] == 16   # not the cached hearing
+    assert renamed.spec("train") != hearing.spec("train")
 
 
 def test_rendered_frames_are_the_stored_ones_unrounded(tmp_path):
     """render_frames stores the walks only; items are the same walks and frames, without the
     uint8 rounding, and nothing frame-sized is kept."""
     kw = dict(n_train=4, n_val=2, steps=6, seed=3, batch_size=4)
-    stored = MapDataModule(ROOM, data_dir=tmp_path / "s", **kw)
-    rendered = MapDataModule(ROOM, data_dir=tmp_path / "r", render_frames=True, **kw)
+    stored = sequences("map", data_dir=tmp_path / "s", **kw)
+    rendered = sequences("map", data_dir=tmp_path / "r", render_frames=True, **kw)
     assert "obs" not in rendered.load("train")
     a, b = next(iter(stored.train_dataloader())), next(iter(rendered.train_dataloader()))
     torch.testing.assert_close(a["positions"], b["positions"], rtol=0, atol=0)
@@ -124,7 +143,7 @@ def test_rendered_frames_are_the_stored_ones_unrounded(tmp_path):
 
 
 def test_touch_walks_start_on_a_bump(tmp_path):
-    dm = TouchDataModule(ROOM, data_dir=tmp_path, n_train=50, n_val=2, steps=3)
+    dm = sequences("touch", data_dir=tmp_path, n_train=50, n_val=2, steps=3)
     start = dm.load("train")["positions"][:, 0]
     bumps = np.asarray(ROOM.bumps)
     d = np.linalg.norm(start[:, None] - bumps[None], axis=-1).min(1)
@@ -143,13 +162,13 @@ def test_navigation_pairs(tmp_path):
 
 
 def test_correspondence_pairs(tmp_path):
-    pairs = MapDataModule(ROOM, data_dir=tmp_path).correspondence()
+    pairs = sequences("map", data_dir=tmp_path).correspondence()
     assert sorted(map(tuple, pairs["positions"].tolist())) == [(-5, -5), (-5, 5), (5, -5), (5, 5)]
     assert pairs["vision"].shape == (4, 3, 16, 64) and pairs["map"].shape == (4, 3, 64, 64)
 
 
 def test_alignment_grid_covers_the_walkable_room(tmp_path):
-    grid = MapDataModule(ROOM, data_dir=tmp_path).alignment_grid(4)
+    grid = sequences("map", data_dir=tmp_path).alignment_grid(4)
     reach = ROOM.half_size - ROOM.walk_margin
     assert grid["positions"].shape == (16, 2)
     assert grid["positions"].min() == -reach and grid["positions"].max() == reach
@@ -158,9 +177,9 @@ def test_alignment_grid_covers_the_walkable_room(tmp_path):
 
 
 def test_data_depends_on_seed_only(tmp_path):
-    a = VisionDataModule(ROOM, data_dir=tmp_path / "a", n_train=3, n_val=2, steps=5, seed=7)
-    b = VisionDataModule(ROOM, data_dir=tmp_path / "b", n_train=3, n_val=2, steps=5, seed=7)
-    c = VisionDataModule(ROOM, data_dir=tmp_path / "a", n_train=3, n_val=2, steps=5, seed=8)
+    a = sequences("vision", data_dir=tmp_path / "a", n_train=3, n_val=2, steps=5, seed=7)
+    b = sequences("vision", data_dir=tmp_path / "b", n_train=3, n_val=2, steps=5, seed=7)
+    c = sequences("vision", data_dir=tmp_path / "a", n_train=3, n_val=2, steps=5, seed=8)
     np.testing.assert_array_equal(a.load("train")["obs"], b.load("train")["obs"])
     assert not np.array_equal(a.load("train")["positions"], c.load("train")["positions"])
     assert not np.array_equal(a.load("train")["positions"][:2], a.load("val")["positions"])
@@ -168,8 +187,8 @@ def test_data_depends_on_seed_only(tmp_path):
 
 def test_batches_do_not_depend_on_workers(tmp_path):
     def batches(workers):
-        dm = HearingDataModule(ROOM, data_dir=tmp_path, n_train=8, n_val=2, steps=4, seed=3,
-                               batch_size=4, num_workers=workers)
+        dm = sequences("hearing", data_dir=tmp_path, n_train=8, n_val=2, steps=4, seed=3,
+                       batch_size=4, num_workers=workers)
         return [b["obs"] for b in dm.train_dataloader()]
     for x, y in zip(batches(0), batches(2)):
         torch.testing.assert_close(x, y)

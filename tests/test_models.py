@@ -14,12 +14,12 @@ from cogmap.models import (
     MotionGenerator,
     NavigationModule,
     SharedLSTM,
-    build_cogmap,
     conv3x3,
     sample_keep_mask,
 )
 from cogmap.models.layers import loop_pad_width, max_pool2x2, upsample_conv3x3
 from cogmap.models.runtime import configure_runtime, release_memory, reuse_freed_memory
+from tests.conftest import paper_network
 
 SHAPES = {"vision": (3, 16, 64), "hearing": (4,), "touch": (16,), "map": (3, 64, 64)}
 FEATURE, HIDDEN, MOTION = 64, 128, 2
@@ -38,7 +38,7 @@ def one_thread():
 @pytest.fixture(scope="module")
 def net() -> CogMap:
     torch.manual_seed(0)
-    return build_cogmap()
+    return paper_network()
 
 
 def randomise_batchnorm_statistics(module: nn.Module, generator: torch.Generator) -> None:
@@ -349,7 +349,8 @@ def test_state_displacement_generator_reads_how_the_one_step_state_moved():
     """m_t = A (h_p(f_{t+1}) - h_p(f_t)) with h_p the shared LSTM's one-step state: CogMap hands
     the generator those states, so each motion sees only its two frames, through the LSTM."""
     torch.manual_seed(7)
-    net = build_cogmap(FEATURE, HIDDEN, MOTION)
+    net = paper_network(f"model.feature_size={FEATURE}", f"model.hidden_size={HIDDEN}",
+                        f"model.motion_size={MOTION}")
     net.motion_generator = StateDisplacementMotionGenerator(FEATURE, HIDDEN, MOTION)
     features = torch.randn(3, 7, FEATURE)
     motions = net.generate_motions(features)
@@ -513,8 +514,9 @@ def test_predict_reads_only_the_first_T_frames_and_checks_shapes(net):
         net.predict("hearing", obs, motions[:, :-1], keep)
 
 
-# --- construction from a Hydra config ----------------------------------------------
+# --- construction from the config ------------------------------------------------
 
+# The paper's network written out (Figures 3, 7, 10; Sections 3.3, 4.3, 5.2).
 CONFIG = """
 _target_: cogmap.models.CogMap
 lstm: {_target_: cogmap.models.SharedLSTM, feature_size: 64, motion_size: 2, hidden_size: 128}
@@ -533,7 +535,9 @@ navigator: {_target_: cogmap.models.NavigationModule, hidden_size: 128, motion_s
 """
 
 
-def test_hydra_config_builds_the_same_network_as_build_cogmap(net):
+def test_the_config_builds_the_papers_network(net):
+    """The network a run builds from its modalities' files and conf/model/ is the paper's, part
+    for part and shape for shape."""
     hydra_utils = pytest.importorskip("hydra.utils")
     omegaconf = pytest.importorskip("omegaconf")
     built = hydra_utils.instantiate(omegaconf.OmegaConf.create(CONFIG))

@@ -16,8 +16,7 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.utils import instantiate
 
 from cogmap.checkpoints import read_state_dict
-from cogmap.models import build_cogmap
-from tests.conftest import CONF
+from tests.conftest import CONF, paper_network
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -105,7 +104,7 @@ def test_a_smoke_stage_trains_on_the_gpu_with_mixed_precision(make_cfg):
 def test_networks_create_nothing_on_the_cpu_behind_the_callers_back():
     """Every modality's encoder and decoder, the shared LSTM, Gen^m and Gen^nav run on the meta
     device: a tensor made on the CPU inside a forward pass would fail there, as on a GPU."""
-    net = build_cogmap().to("meta").eval()
+    net = paper_network().to("meta").eval()
     shapes = {"vision": (3, 16, 64), "hearing": (4,), "touch": (16,), "map": (3, 64, 64)}
     for modality, shape in shapes.items():
         f = net.encode(modality, torch.empty(2, *shape, device="meta"))

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from cogmap.sim import Room, location_colors, random_destination_walk
+from cogmap.sim import Room, location_colors, random_destination_walk, senses
 
 ROOM = Room()
 POSITIONS = np.array([[0.0, 0.0], [8.5, -3.0], [-9.9, 9.9], [3.3, 7.1], [-5.0, -5.0]])
@@ -17,32 +17,30 @@ def rng():
 # --- every sensor -----------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("modality", ["vision", "hearing", "touch", "map"])
+SENSES = {"vision": senses.vision, "hearing": senses.hearing, "touch": senses.touch,
+          "map": senses.external_map}
+
+
+@pytest.mark.parametrize("modality", SENSES)
 def test_sensor_shape_dtype_range(modality):
-    obs = ROOM.sense(modality, POSITIONS)
-    assert obs.shape == (len(POSITIONS), *ROOM.observation_shape(modality))
+    obs = SENSES[modality](ROOM, POSITIONS)
+    assert obs.ndim in (2, 4) and len(obs) == len(POSITIONS)
     assert obs.dtype == np.float32
     assert np.all(np.isfinite(obs))
     assert obs.min() >= 0.0 and obs.max() <= 1.0
 
 
 def test_observation_shapes_match_the_paper():
-    assert ROOM.observation_shape("vision") == (3, 16, 64)
-    assert ROOM.observation_shape("hearing") == (4,)
-    assert ROOM.observation_shape("touch") == (16,)
-    assert ROOM.observation_shape("map") == (3, 64, 64)
+    shapes = {m: sense(ROOM, POSITIONS).shape[1:] for m, sense in SENSES.items()}
+    assert shapes == {"vision": (3, 16, 64), "hearing": (4,), "touch": (16,), "map": (3, 64, 64)}
 
 
-def test_unknown_modality_lists_the_allowed_names():
-    with pytest.raises(ValueError, match="vision.*hearing.*touch.*map"):
-        ROOM.sense("smell", POSITIONS)
-    with pytest.raises(ValueError, match="vision"):
-        ROOM.observation_shape("smell")
-
-
-def test_sense_dispatches_to_the_named_sensor():
-    np.testing.assert_array_equal(ROOM.sense("map", POSITIONS), ROOM.external_map(POSITIONS))
-    np.testing.assert_array_equal(ROOM.sense("touch", POSITIONS), ROOM.touch(POSITIONS))
+def test_the_rooms_sensor_methods_are_the_senses_inside_the_walls():
+    outside = np.array([[12.0, 0.0], [0.0, -30.0]])
+    for method, sense in [(ROOM.vision, senses.vision), (ROOM.hearing, senses.hearing),
+                          (ROOM.touch, senses.touch), (ROOM.external_map, senses.external_map)]:
+        np.testing.assert_array_equal(method(POSITIONS), sense(ROOM, POSITIONS))
+        np.testing.assert_array_equal(method(outside), sense(ROOM, ROOM.inside(outside)))
 
 
 def test_sensors_accept_a_single_position_as_list():

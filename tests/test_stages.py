@@ -16,7 +16,8 @@ from omegaconf import OmegaConf
 from cogmap.checkpoints import read_state_dict
 from cogmap.errors import CogmapError
 from cogmap.quiet import RANK_ZERO_LOGGERS
-from cogmap.train import datamodule, run_stage
+from cogmap.sim import senses
+from cogmap.train import run_stage, stage_datamodule
 from tests.conftest import run_smoke_pipeline
 
 STAGES = ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
@@ -149,12 +150,14 @@ def test_frozen_lstm_runs_in_train_mode_wherever_gradients_pass_it(
 
 
 def test_modality_swap_is_one_override(make_cfg):
-    assert make_cfg("stage=extend").modality.name == "hearing"
+    assert make_cfg("stage=extend").modality == "hearing"
     cfg = make_cfg("stage=extend", "modality=touch")
-    assert cfg.stage.module.modality == "touch"
-    assert cfg.modality.datamodule._target_.endswith("TouchDataModule")
-    assert make_cfg("stage=map").modality.name == "map"
-    assert make_cfg("stage=navigate").modality.name == "navigation"
+    assert cfg.stage.module.modality == "touch" and cfg.stage.schedule_key == "extend_touch"
+    assert cfg.stage.module.trainable == ["encoders.touch", "decoders.touch"]
+    data = stage_datamodule(cfg, instantiate(cfg.room))
+    assert (data.modality, data.start, data.sense.func) == ("touch", "bump", senses.touch)
+    assert make_cfg("stage=map").modality == "map"
+    assert make_cfg("stage=navigate").modality == "navigation"
 
 
 def train_map_variant(pipeline_dir, make_cfg, out_dir, *overrides):
@@ -188,7 +191,7 @@ def test_map_unit_motions_and_grid_correspondence(pipeline_dir, make_cfg, tmp_pa
     overrides = ["stage.module.unit_motion=true", "stage.module.corr_grid=3"]
     cfg = make_cfg("stage=map", *overrides)
     module = instantiate(cfg.stage.module, net=instantiate(cfg.model.net))
-    data = datamodule(cfg, cfg.modality.datamodule, instantiate(cfg.room), cfg.schedule.map.steps)
+    data = stage_datamodule(cfg, instantiate(cfg.room))
     module._trainer = SimpleNamespace(datamodule=data)   # setup() reads only the data module
     module.setup("fit")
     assert module.corr_map.shape[0] == module.corr_vision.shape[0] == 9
@@ -436,11 +439,11 @@ def test_map_stage_draws_its_correspondence_pairs_per_step():
     """corr_batch k: L_corr reads k of the pairs each step, the same k for the same (seed, step)
     (a resumed run draws what an uninterrupted one would), others at other steps; without it,
     every pair at every step (the paper's)."""
-    from cogmap.models import build_cogmap
     from cogmap.stages import MapStage
+    from tests.conftest import paper_network
 
     def stage(corr_batch):
-        module = MapStage(build_cogmap(), ["encoders.map"], prob_mask=0.8, lr=1e-3, seed=3,
+        module = MapStage(paper_network(), ["encoders.map"], prob_mask=0.8, lr=1e-3, seed=3,
                           corr_batch=corr_batch)
         module.corr_vision = torch.arange(20.0)[:, None]
         module.corr_map = -torch.arange(20.0)[:, None]

@@ -4,8 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from cogmap.analysis.claims import get
-
-MODALITIES = ("vision", "hearing", "touch", "map")
+from cogmap.analysis.rundir import MODALITIES
 
 # (row label, path into a modality's measures)
 MODALITY_ROWS = [
@@ -22,12 +21,24 @@ MODALITY_ROWS = [
     ("vision-fitted probe, error (units)", ("vision_probe", "error")),
 ]
 
-# (row label, path into an analyse_run dict) for the sweep's aggregate table
-AGGREGATE_ROWS = [
-    *[(f"{m}: {label}", ("modalities", m, *keys)) for m in MODALITIES
-      for label, keys in MODALITY_ROWS
-      if not (m == "vision" and keys[0] in ("vision_ica_axes", "vision_probe"))
-      and not (m != "vision" and keys[0] == "untrained")],
+
+
+def modalities_of(analyses: list[dict]) -> list[str]:
+    """The modalities the runs measured, in the runs' order (each run lists its own); the
+    paper's where there are no runs."""
+    return list(dict.fromkeys(m for a in analyses for m in a["modalities"])) or list(MODALITIES)
+
+
+def aggregate_rows(modalities: list[str]) -> list[tuple[str, tuple]]:
+    """(row label, path into an analyse_run dict) for the sweep's aggregate table."""
+    return [*[(f"{m}: {label}", ("modalities", m, *keys)) for m in modalities
+              for label, keys in MODALITY_ROWS
+              if not (m == "vision" and keys[0] in ("vision_ica_axes", "vision_probe"))
+              and not (m != "vision" and keys[0] == "untrained")],
+            *NAVIGATION_ROWS]
+
+
+NAVIGATION_ROWS = [
     ("navigation: mean error (units)", ("navigation", "error_mean")),
     ("navigation: std of error", ("navigation", "error_std")),
     ("navigation: share within 2 units", ("navigation", "within_2")),
@@ -53,8 +64,8 @@ def table(header: list[str], rows: list[list[str]]) -> str:
 
 def modality_table(analysis: dict) -> str:
     mods = analysis["modalities"]
-    header = ["", *(m if mods.get(m) is not None else f"{m} (not run)" for m in MODALITIES)]
-    rows = [[label, *(fmt(get(mods.get(m), *keys)) for m in MODALITIES)]
+    header = ["", *(m if mods.get(m) is not None else f"{m} (not run)" for m in mods)]
+    rows = [[label, *(fmt(get(mods.get(m), *keys)) for m in mods)]
             for label, keys in MODALITY_ROWS]
     text = table(header, rows)
     missing = get(mods, "vision", "untrained", "unavailable")
@@ -62,7 +73,8 @@ def modality_table(analysis: dict) -> str:
 
 
 def steps_table(analysis: dict) -> str:
-    curves = {m: get(analysis["modalities"], m, "error_by_steps_since_input") for m in MODALITIES}
+    curves = {m: get(analysis["modalities"], m, "error_by_steps_since_input")
+              for m in analysis["modalities"]}
     curves = {m: c for m, c in curves.items() if c}
     if not curves:
         return "_not run_"
@@ -181,11 +193,14 @@ def map_learning_lines(metrics: dict | None) -> str:
     return "\n".join(lines)
 
 
+def result_rows(modalities: list[str]) -> list[tuple[str, tuple]]:
+    """(row label, path into an analyse_run dict): each modality's probe error, then the map's
+    and navigation's figures."""
+    return [*[(f"{m} probe error", ("modalities", m, "probe", "error")) for m in modalities],
+            *RESULT_ROWS]
+
+
 RESULT_ROWS = [
-    ("vision probe error", ("modalities", "vision", "probe", "error")),
-    ("hearing probe error", ("modalities", "hearing", "probe", "error")),
-    ("touch probe error", ("modalities", "touch", "probe", "error")),
-    ("map probe error", ("modalities", "map", "probe", "error")),
     ("map via the vision probe", ("modalities", "map", "vision_probe", "error")),
     ("goal error (one-step map states, vision probe)", ("metrics", "map", "goal_error")),
     ("**navigation** (paper: 2.2 ± 0.9)", ("navigation", "error_mean")),
@@ -209,8 +224,9 @@ def results_table(methods: list[tuple[str, list[dict], list[str]]]) -> str:
     one seed, or mean ± std over seeds."""
     header = ["", *(f"method {m} ({', '.join(sched)}; {len(runs)} seed{'s' * (len(runs) != 1)})"
                     for m, runs, sched in methods)]
+    modalities = modalities_of([a for _, runs, _ in methods for a in runs])
     rows = [[label, *(mean_std([v for a in runs if (v := get(a, *keys)) is not None])
-                      for _, runs, _ in methods)] for label, keys in RESULT_ROWS]
+                      for _, runs, _ in methods)] for label, keys in result_rows(modalities)]
     return table(header, rows)
 
 
@@ -218,7 +234,8 @@ def aggregate_table(by_ablation: dict[str, list[dict]]) -> str:
     """Rows of numbers, one column per ablation: mean ± std over its seeds (n seeds)."""
     header = ["", *(f"{ab} (n={len(runs)})" for ab, runs in by_ablation.items())]
     rows = []
-    for label, keys in AGGREGATE_ROWS:
+    for label, keys in aggregate_rows(modalities_of([a for runs in by_ablation.values()
+                                                     for a in runs])):
         cells = []
         for runs in by_ablation.values():
             values = [v for a in runs if (v := get(a, *keys)) is not None]

@@ -3,7 +3,7 @@ two-dimensional the states are, cross-modal alignment, and navigation. Missing s
 None, so a partial run is measured as far as it got.
 
 The reference space of a modality is the vision states of the same network: pretrain's for
-vision, hearing and touch (the LSTM is frozen after pretraining), the map stage's own vision
+vision and every modality learnt after it (the LSTM is frozen after pretraining), the map stage's own vision
 states for map (the same LSTM, except with ablation=random_lstm, where it was retrained)."""
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from cogmap.analysis.ica import ICASpace, fit_ica
 from cogmap.analysis.network import navigation_endpoint_states, untrained_vision_states
 from cogmap.measures.probe import (cross_probe, error_by_steps_since_input, fit_probe, halves,
                                    score_probe, shuffled_probe, split_probe)
-from cogmap.analysis.rundir import MODALITIES, STAGES, Run
+from cogmap.analysis.rundir import Run
 
 log = logging.getLogger("cogmap")
 
@@ -112,14 +112,14 @@ def analyse_run(run: Run, endpoints: dict | None = None, controls: bool = True) 
     """All numbers of one run, JSON-ready. endpoints: the navigation trials' start and goal
     states (nav_endpoints(run)), without which the state-distance ratio is left out;
     controls=False skips the untrained network."""
-    vision = measure_modality(run, "vision")
+    vision = measure_modality(run, "vision") if "vision" in run.modalities else None
     if vision is not None and controls:
         vision["untrained"] = measure_untrained(run)
     return {
         "run": {"path": str(run.path), "name": run.name, "ablation": run.ablation, "seed": run.seed},
-        "stages": {s: ("done" if run.done(s) else "not run") for s in STAGES},
-        "metrics": {s: run.metrics(s) for s in STAGES},
-        "modalities": {"vision": vision,
-                       **{m: measure_modality(run, m) for m in MODALITIES if m != "vision"}},
+        "stages": {s: ("done" if run.done(s) else "not run") for s in run.stages},
+        "metrics": {s: run.metrics(s) for s in run.stages},
+        "modalities": {m: vision if m == "vision" else measure_modality(run, m)
+                       for m in run.modalities},
         "navigation": measure_navigation(run, endpoints),
     }

@@ -11,8 +11,9 @@ from omegaconf import OmegaConf
 
 from cogmap.analysis.rundir import Run
 from cogmap.checkpoints import load_into
+from cogmap.data import SequenceDataModule
+from cogmap.sim import senses
 from cogmap.stages.prediction import held_out_states  # the stages' own definition of h_t
-from cogmap.train import datamodule
 
 
 def _network(run: Run, stage: str, trained: bool) -> torch.nn.Module | None:
@@ -36,7 +37,14 @@ def untrained_vision_states(run: Run) -> dict[str, np.ndarray] | None:
         return None
     # the sequence length the stage trained and evaluated on (a schedule may shorten it)
     steps = OmegaConf.select(cfg, "schedule.pretrain.steps", default=cfg.data.steps)
-    data = datamodule(cfg, cfg.modality.datamodule, run.room, steps)
+    # the held-out walks the stage was evaluated on (its config names vision's sense, but a
+    # run's config of any age holds the data's settings)
+    sense = OmegaConf.select(cfg, "modalities.vision.sense")
+    data = SequenceDataModule(run.room, modality="vision",
+                              sense=instantiate(sense) if sense is not None else senses.vision,
+                              data_dir=cfg.paths.data_dir, n_val=cfg.data.n_val, steps=steps,
+                              seed=cfg.data.seed, batch_size=cfg.data.batch_size,
+                              num_workers=cfg.data.num_workers)
     generator = torch.Generator().manual_seed(run.seed)
     states = held_out_states(net, "vision", data.val_dataloader(), cfg.stage.module.prob_mask,
                              generator, "cpu")

@@ -26,14 +26,19 @@ def figure4(run: Run) -> tuple[Figure | None, str]:
     space = reference_space(run, "vision")
     if space is None:
         return None, "Figure 4: not run (no pretrain states)."
-    panels = [panel(space, s, f"({letter}) {m}") for letter, m in zip("bcd", ("vision", "hearing", "touch"))
-              if (s := run.modality(m)) is not None]
-    missing = [m for m in ("hearing", "touch") if run.modality(m) is None]
+    # vision and every modality learnt on its LSTM (the paper's hearing and touch); the map's
+    # states are Figure 8's
+    shown = [m for m in run.modalities if m != "map"]
+    panels = [panel(space, s, f"({chr(ord('b') + i)}) {m}")
+              for i, m in enumerate(shown) if (s := run.modality(m)) is not None]
+    others = [m for m in shown if m != "vision"]
+    missing = [m for m in others if run.modality(m) is None]
     fig = figures.figure_states(run.room, panels, "Figure 4: internal states in the vision ICA space")
-    return fig, (f"Figure 4. (a) location color map; (b-d) held-out internal states h_t of vision, "
-                 f"hearing and touch (all steps, masked as in training), each point colored by "
-                 f"the robot's position, in the 2 components of FastICA fitted on the vision "
-                 f"states; hearing and touch are projected into that same space. {ORIENTED}."
+    return fig, (f"Figure 4. (a) location color map; (b-{chr(ord('a') + len(shown))}) held-out "
+                 f"internal states h_t of {', '.join(shown)} (all steps, masked as in training), "
+                 f"each point colored by the robot's position, in the 2 components of FastICA "
+                 f"fitted on the vision states; {' and '.join(others) or 'nothing else'} "
+                 f"projected into that same space. {ORIENTED}."
                  + (f" Not run: {', '.join(missing)}." if missing else "")
                  + f" Run {run.name} (ablation {run.ablation}, seed {run.seed}).")
 
@@ -104,7 +109,7 @@ def figure11(run: Run | None, endpoints: dict | None, trials: int = 5) -> tuple[
 
 def prediction_figures(run: Run) -> dict[str, tuple[Figure | None, str]]:
     out = {}
-    for m in ("vision", "hearing", "touch", "map"):
+    for m in run.modalities:
         s = run.modality(m)
         name = f"predictions_{m}"
         if s is None or "actual" not in s:

@@ -17,7 +17,8 @@ from cogmap.config import method_label
 from cogmap.errors import CogmapError
 from cogmap.sim import Room
 
-# The pipeline's stage directories (summary keys), in order (conf/pretraining/).
+# The paper's stage directories (summary keys) and modalities, in order: what a run reads as
+# when its config does not list its own (runs made before modalities were configurable).
 STAGES = ("pretrain", "extend_hearing", "extend_touch", "map", "navigate")
 MODALITIES = ("vision", "hearing", "touch", "map")
 
@@ -38,11 +39,31 @@ class Run:
         a start with another config is refused before it can change), else Hydra's copy, else
         the first stage's resolved one."""
         candidates = [self.path / "run_config.yaml", self.path / ".hydra" / "config.yaml",
-                      *(self.path / s / "config.yaml" for s in STAGES)]
+                      *(self.path / s / "config.yaml" for s in STAGES),
+                      *sorted(self.path.glob("*/config.yaml"))]
         for path in candidates:
             if path.is_file():
                 return OmegaConf.load(path)
         return OmegaConf.create({})
+
+    @cached_property
+    def modalities(self) -> list[str]:
+        """The run's modalities, in its config's order."""
+        node = OmegaConf.select(self.config, "modalities")
+        return [str(m) for m in node] if isinstance(node, DictConfig) else list(MODALITIES)
+
+    @cached_property
+    def stages(self) -> list[str]:
+        """The run's stage directories (summary keys), in pipeline order: its config's pipeline,
+        else what summary.json lists, else the paper's."""
+        steps = OmegaConf.select(self.config, "pipeline")
+        if steps:
+            return [str(step[0]) for step in steps]
+        summary = self.path / "summary.json"
+        try:
+            return list(json.loads(summary.read_text()))
+        except (OSError, ValueError, TypeError):
+            return list(STAGES)
 
     @property
     def ablation(self) -> str:
@@ -113,7 +134,7 @@ class Run:
         # the first stage that learnt it: pretrain for vision (and for hearing and touch when
         # they were learnt jointly), else its own (the map stage also keeps vision's, as a
         # reference)
-        states = next((s for stage in STAGES if (s := self.states(stage)) is not None
+        states = next((s for stage in self.stages if (s := self.states(stage)) is not None
                        and f"{prefix}h" in s), None)
         if states is None:
             return None

@@ -33,7 +33,7 @@ def embedding(run: Run, seed: int = 0) -> tuple[np.ndarray, list[list[str]]] | N
     rows [x, y, modality]."""
     rng = np.random.default_rng(seed)
     chunks, meta = [], []
-    sources = {m: run.modality(m) for m in ("vision", "hearing", "touch", "map")}
+    sources = {m: run.modality(m) for m in run.modalities}
     nav = run.states("navigate")
     if nav is not None:
         sources["navigation"] = {"h": nav["nav_h"], "positions": nav["nav_path"][:, 1:]}

@@ -1,6 +1,4 @@
 from cogmap.data.joint import JointDataModule
-from cogmap.data.modules import (HearingDataModule, MapDataModule, NavigationDataModule,
-                                 SequenceDataModule, TouchDataModule, VisionDataModule)
+from cogmap.data.modules import MapDataModule, NavigationDataModule, SequenceDataModule
 
-__all__ = ["VisionDataModule", "HearingDataModule", "TouchDataModule", "MapDataModule",
-           "NavigationDataModule", "SequenceDataModule", "JointDataModule"]
+__all__ = ["MapDataModule", "NavigationDataModule", "SequenceDataModule", "JointDataModule"]

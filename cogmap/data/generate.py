@@ -3,6 +3,7 @@ destination walk (Sections 3.3, 4.3) and navigation pairs (Section 5.2)."""
 from __future__ import annotations
 
 import dataclasses
+from typing import Callable
 
 import numpy as np
 
@@ -15,8 +16,26 @@ CHUNK = 50
 SPLITS = {"train": 0, "val": 1}
 
 
-def is_image(room: Room, modality: str) -> bool:
-    return len(room.observation_shape(modality)) == 3
+# A modality's sense (cogmap/sim/senses.py): (room, positions (N, 2) float64) -> (N, *shape).
+Sense = Callable[[Room, np.ndarray], np.ndarray]
+
+
+def sense_at(sense: Sense, room: Room, positions) -> np.ndarray:
+    """What `sense` gives at any positions: handed over as senses take them, (N, 2) float64
+    inside the walls."""
+    return sense(room, room.inside(positions))
+
+
+def sense_name(sense: Sense) -> str:
+    """The sense function's qualified name (through a partial), for cache keys: a changed sense
+    is a new data set."""
+    func = getattr(sense, "func", sense)
+    return f"{func.__module__}.{func.__qualname__}"
+
+
+def is_image(frames: np.ndarray) -> bool:
+    """Frames (N, *shape) of images (C, H, W), as against vectors (N, K)."""
+    return frames.ndim == 4
 
 
 def to_storage(frames: np.ndarray, image: bool) -> np.ndarray:
@@ -46,19 +65,21 @@ def room_spec(room: Room) -> dict:
     return {"version": GENERATOR_VERSION, "room": dataclasses.asdict(room)}
 
 
-def sequences(room: Room, modality: str, n: int, steps: int, rng: np.random.Generator,
+def sequences(room: Room, sense: Sense, n: int, steps: int, rng: np.random.Generator,
               start: str = "uniform") -> dict[str, np.ndarray]:
-    """n walks of `steps` steps and what `modality` senses along them.
+    """n walks of `steps` steps and what `sense` senses along them.
 
     Returns obs (n, steps+1, *shape), positions (n, steps+1, 2), motions (n, steps, 2)."""
     walk = walks(room, n, steps, rng, start)
     positions = walk["positions"]
-    image = is_image(room, modality)
-    shape = room.observation_shape(modality)
-    obs = np.empty((n, steps + 1, *shape), np.uint8 if image else np.float32)
+    obs = None
     for lo in range(0, n, CHUNK):
-        chunk = positions[lo:lo + CHUNK].reshape(-1, 2)
-        frames = room.sense(modality, chunk).reshape(-1, steps + 1, *shape)
+        chunk = positions[lo:lo + CHUNK]
+        frames = sense_at(sense, room, chunk.reshape(-1, 2))
+        image = is_image(frames)
+        frames = frames.reshape(len(chunk), steps + 1, *frames.shape[1:])
+        if obs is None:  # the shape and kind of frames are what the sense gives
+            obs = np.empty((n, *frames.shape[1:]), np.uint8 if image else np.float32)
         obs[lo:lo + CHUNK] = to_storage(frames, image)
     return {"obs": obs, **walk}
 

@@ -12,16 +12,17 @@ from cogmap.sim import Room
 
 
 class JointDataModule(L.LightningDataModule):
-    def __init__(self, room: Room, parts: dict, data_dir: str | Path = "data", steps: int = 100,
-                 seed: int = 0, batch_size: int = 10, num_workers: int = 0):
-        """parts: {modality: its data module's config} (conf/modality/<m>.yaml's datamodule),
-        each built with the same room, cache, sequence length, seed and batch size."""
+    def __init__(self, room: Room, parts: dict, senses: dict, data_dir: str | Path = "data",
+                 steps: int = 100, seed: int = 0, batch_size: int = 10, num_workers: int = 0):
+        """parts: {modality: its data module's config}, senses: {modality: its sense's config}
+        (conf/modalities/<m>.yaml), each part built with the same room, cache, sequence length,
+        seed and batch size."""
         super().__init__()
         self.room = room
         # partial first: the Room object itself cannot be merged into a config
         self.parts = {m: instantiate(node, _partial_=True)(
-                          room=room, data_dir=data_dir, steps=steps, seed=seed,
-                          batch_size=batch_size, num_workers=num_workers)
+                          room=room, modality=m, sense=instantiate(senses[m]), data_dir=data_dir,
+                          steps=steps, seed=seed, batch_size=batch_size, num_workers=num_workers)
                       for m, node in parts.items()}
 
     def prepare_data(self) -> None:

@@ -1,10 +1,11 @@
-"""One LightningDataModule per modality, each wrapping the simulator through the dataset cache.
-
-`modality=touch` (the config group) picks `TouchDataModule`; nothing else changes."""
+"""The data modules, each wrapping the simulator through the dataset cache: one for any sensing
+modality (its sense function and where its walks start come from its config,
+conf/modalities/<m>.yaml), the external map's (with its correspondence pairs), navigation's."""
 from __future__ import annotations
 
 from functools import partial
 from pathlib import Path
+from typing import Callable
 
 import lightning as L
 import numpy as np
@@ -70,16 +71,17 @@ class CogmapDataModule(L.LightningDataModule):
 
 
 class SequenceDataModule(CogmapDataModule):
-    """Sensorimotor sequences of the random-destination walk (Section 3.3): each item holds
-    obs (steps+1, *shape), positions (steps+1, 2) and motions (steps, 2)."""
+    """Sensorimotor sequences of the random-destination walk (Section 3.3) and what `sense`
+    (cogmap/sim/senses.py) senses along them: each item holds obs (steps+1, *shape), positions
+    (steps+1, 2) and motions (steps, 2)."""
 
-    modality: str = ""
-    start: str = "uniform"
-
-    def __init__(self, room: Room, *args, render_frames: bool = False, **kwargs):
-        """render_frames: store only the walks and draw each item's frames when it is read
-        (the same walks, so the same data up to the uint8 rounding of stored frames)."""
+    def __init__(self, room: Room, *args, modality: str, sense: Callable, start: str = "uniform",
+                 render_frames: bool = False, **kwargs):
+        """start: where walks start, "uniform" or "bump" (on a floor bump); render_frames: store
+        only the walks and draw each item's frames when it is read (the same walks, so the same
+        data up to the uint8 rounding of stored frames)."""
         super().__init__(room, *args, **kwargs)
+        self.modality, self.sense, self.start = modality, sense, start
         self.render_frames = render_frames
 
     @property
@@ -87,41 +89,28 @@ class SequenceDataModule(CogmapDataModule):
         return self.modality
 
     def spec(self, split: str) -> dict:
-        return {**super().spec(split), "modality": self.modality, "start": self.start,
+        return {**super().spec(split), "modality": self.modality,
+                "sense": generate.sense_name(self.sense), "start": self.start,
                 "render_frames": self.render_frames}
 
     def generate(self, split: str) -> dict[str, np.ndarray]:
         rng = generate.rng_for(self.seed, self.modality, split)
         if self.render_frames:
             return generate.walks(self.room, self.n[split], self.steps, rng, start=self.start)
-        return generate.sequences(self.room, self.modality, self.n[split], self.steps, rng,
+        return generate.sequences(self.room, self.sense, self.n[split], self.steps, rng,
                                   start=self.start)
 
     def dataset(self, split: str) -> ArrayDataset:
         if self.render_frames:
-            # A partial of the room, not a bound method: workers get the room, not the data.
-            return RenderedDataset(self.load(split), sense=partial(self.room.sense, self.modality))
+            # A partial of the sense and room, not a bound method: workers get no data.
+            return RenderedDataset(self.load(split),
+                                   sense=partial(generate.sense_at, self.sense, self.room))
         return super().dataset(split)
-
-
-class VisionDataModule(SequenceDataModule):
-    modality = "vision"
-
-
-class HearingDataModule(SequenceDataModule):
-    modality = "hearing"
-
-
-class TouchDataModule(SequenceDataModule):
-    modality = "touch"
-    start = "bump"  # "the robot is placed in one of the bump regions at the initial step"
 
 
 class MapDataModule(SequenceDataModule):
     """The gray square's virtual walk on the external map (Section 4.3), plus the four
     (vision, map) correspondence pairs of Section 4.2.1."""
-
-    modality = "map"
 
     def correspondence(self) -> dict[str, np.ndarray]:
         p = np.asarray(self.room.correspondence_positions, np.float32)

@@ -1,5 +1,5 @@
 """Neural networks of the cognitive-map model (plain torch modules)."""
-from .cogmap_net import CogMap, build_cogmap
+from .cogmap_net import CogMap
 from .conv import ConvDecoder, ConvEncoder
 from .displacement_generator import DisplacementMotionGenerator
 from .layers import LoopPadConv2d, conv3x3
@@ -11,7 +11,6 @@ from .state_displacement_generator import StateDisplacementMotionGenerator
 
 __all__ = [
     "CogMap",
-    "build_cogmap",
     "ConvEncoder",
     "ConvDecoder",
     "DisplacementMotionGenerator",

@@ -17,7 +17,8 @@ from .shared_lstm import SharedLSTM, State
 
 
 class CogMap(nn.Module):
-    """Encoders and decoders are keyed by modality ('vision', 'hearing', 'touch', 'map').
+    """Encoders and decoders are keyed by modality ('vision', 'hearing', 'touch', 'map', any
+    other the config declares: conf/modalities/).
 
     BatchNorm caveat: in training mode `predict` runs the encoder on the kept
     frames only, so the encoder's batch statistics are those of the kept frames;
@@ -27,7 +28,7 @@ class CogMap(nn.Module):
     (running statistics) all three are the same function. The kept frames are
     about half first steps, never masked: fine where a walk's first frame is
     like any other (vision), not where it is not (touch walks start on a bump),
-    hence `encode_all` (conf/modality). Training-mode BN also needs more than one
+    hence `encode_all` (conf/modalities). Training-mode BN also needs more than one
     kept frame per batch, which step 0 guarantees for batch size > 1.
     """
 
@@ -183,50 +184,3 @@ class CogMap(nn.Module):
             motions.append(motion)
         return dict(h=torch.stack(hs, dim=1), motions=torch.stack(motions, dim=1))
 
-
-def build_cogmap(
-    feature_size: int = 64,
-    hidden_size: int = 128,
-    motion_size: int = 2,
-    fc_size: int = 64,
-    vision_shape: tuple[int, int, int] = (3, 16, 64),
-    vision_encoder_channels: tuple[int, ...] = (16, 32, 64),
-    vision_decoder_channels: tuple[int, ...] = (32, 16, 16, 3),
-    map_shape: tuple[int, int, int] = (3, 64, 64),
-    map_encoder_channels: tuple[int, ...] = (16, 32, 64, 64),
-    map_decoder_channels: tuple[int, ...] = (64, 32, 16, 16, 3),
-    hearing_size: int = 4,
-    touch_size: int = 16,
-) -> CogMap:
-    """The paper's network (Secs. 3.3, 4.3, 5.2) from plain sizes, for tests and scripts.
-
-    Runs build the same network from a Hydra config instead; this wires the
-    sizes that must agree: encoders end in `feature_size`, decoders start from
-    `hidden_size`, each image decoder starts from its encoder's last channels.
-    """
-    from .conv import ConvDecoder, ConvEncoder
-    from .mlp import MLPDecoder, MLPEncoder
-
-    encoder_fc = (fc_size, feature_size)
-    decoder_fc = (fc_size, fc_size)
-    encoders = dict(
-        vision=ConvEncoder(vision_shape, vision_encoder_channels, encoder_fc, loop=True),
-        hearing=MLPEncoder(hearing_size, (fc_size, fc_size, feature_size)),
-        touch=MLPEncoder(touch_size, (fc_size, fc_size, feature_size)),
-        map=ConvEncoder(map_shape, map_encoder_channels, encoder_fc, loop=False),
-    )
-    decoders = dict(
-        vision=ConvDecoder(vision_shape, decoder_fc, vision_decoder_channels, loop=True,
-                           in_size=hidden_size, start_channels=vision_encoder_channels[-1]),
-        hearing=MLPDecoder(hearing_size, decoder_fc, in_size=hidden_size),
-        touch=MLPDecoder(touch_size, decoder_fc, in_size=hidden_size),
-        map=ConvDecoder(map_shape, decoder_fc, map_decoder_channels, loop=False,
-                        in_size=hidden_size, start_channels=map_encoder_channels[-1]),
-    )
-    return CogMap(
-        lstm=SharedLSTM(feature_size, motion_size, hidden_size),
-        encoders=encoders,
-        decoders=decoders,
-        motion_generator=MotionGenerator(feature_size, hidden_size, motion_size),
-        navigator=NavigationModule(hidden_size, motion_size),
-    )

@@ -4,7 +4,9 @@ Every number is a field, so a config can override it; the defaults are the paper
 with our own choices where the paper gives no number (marked "ours"). The room is a
 20 x 20 square centred at the origin, walls at +-half_size.
 
-Sensor methods take positions (N, 2) and return float32 arrays in [0, 1].
+The sensor methods are conveniences for analysis and figures: take positions (N, 2), return
+float32 arrays in [0, 1]. What a modality senses is its sense function (cogmap/sim/senses.py,
+named by its config), so a new modality needs nothing here.
 """
 
 from __future__ import annotations
@@ -13,15 +15,10 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from cogmap.sim import colors
-from cogmap.sim.external_map import render_external_map
-from cogmap.sim.senses import hearing, touch
-from cogmap.sim.vision import render_vision
+from cogmap.sim import colors, senses
 
 Point = tuple[float, float]
 Color = tuple[float, float, float]
-
-MODALITIES = ("vision", "hearing", "touch", "map")
 
 
 @dataclass(frozen=True)
@@ -93,43 +90,19 @@ class Room:
     # --- sensors ---
     def vision(self, pos, azimuth_offset: float = 0.0) -> np.ndarray:
         """Omnidirectional camera images (N, 3, image_height, image_width)."""
-        return render_vision(self, self._inside(pos), azimuth_offset)
+        return senses.vision(self, self.inside(pos), azimuth_offset)
 
     def hearing(self, pos) -> np.ndarray:
         """Sound intensity of each source (N, len(sound_sources))."""
-        return hearing(self, self._inside(pos))
+        return senses.hearing(self, self.inside(pos))
 
     def touch(self, pos) -> np.ndarray:
         """Bump intensity of each bump (N, len(bumps))."""
-        return touch(self, self._inside(pos))
+        return senses.touch(self, self.inside(pos))
 
     def external_map(self, pos) -> np.ndarray:
         """Top view with the gray square at each position (N, 3, map_size, map_size)."""
-        return render_external_map(self, self._inside(pos))
-
-    def sense(self, modality: str, pos) -> np.ndarray:
-        """The sensor of a modality by name: 'vision', 'hearing', 'touch' or 'map'."""
-        if modality == "vision":
-            return self.vision(pos)
-        if modality == "hearing":
-            return self.hearing(pos)
-        if modality == "touch":
-            return self.touch(pos)
-        if modality == "map":
-            return self.external_map(pos)
-        raise ValueError(f"unknown modality {modality!r}; allowed: {', '.join(MODALITIES)}")
-
-    def observation_shape(self, modality: str) -> tuple[int, ...]:
-        """Shape of one observation of a modality, e.g. (3, 16, 64) for vision."""
-        shapes = {
-            "vision": (3, self.image_height, self.image_width),
-            "hearing": (len(self.sound_sources),),
-            "touch": (len(self.bumps),),
-            "map": (3, self.map_size, self.map_size),
-        }
-        if modality not in shapes:
-            raise ValueError(f"unknown modality {modality!r}; allowed: {', '.join(MODALITIES)}")
-        return shapes[modality]
+        return senses.external_map(self, self.inside(pos))
 
     # --- positions and motion ---
     def sample_positions(self, rng: np.random.Generator, n: int) -> np.ndarray:
@@ -146,7 +119,7 @@ class Room:
         radius = self.bump_radius * np.sqrt(rng.uniform(0.0, 1.0, size=n))
         angle = rng.uniform(0.0, 2 * np.pi, size=n)
         offset = radius[:, None] * np.stack([np.cos(angle), np.sin(angle)], axis=1)
-        return self._inside(bumps[which] + offset).astype(np.float64)
+        return self.inside(bumps[which] + offset).astype(np.float64)
 
     def move(self, pos, motion) -> np.ndarray:
         """Physically execute a displacement: the walls stop the robot. Returns (N, 2) float32."""
@@ -155,7 +128,7 @@ class Room:
         reach = self.half_size - self.wall_clearance
         return np.clip(target, -reach, reach).astype(np.float32)
 
-    def _inside(self, pos) -> np.ndarray:
+    def inside(self, pos) -> np.ndarray:
         """Positions as an (N, 2) float64 array, pulled inside the walls so sensors stay defined."""
         reach = self.half_size - self.wall_clearance
         return np.clip(np.asarray(pos, dtype=np.float64).reshape(-1, 2), -reach, reach)

@@ -1,4 +1,10 @@
-"""Hearing and touch (Section 3.2, Figure 2(c), (e), (f)).
+"""What each modality senses: one function per modality, (room, positions (N, 2) float64, inside
+the walls) -> frames (N, *shape) float32 in [0, 1]. A modality's config names its function
+(conf/modalities/<m>.yaml: `sense`); the frames' shape is the modality's shape, and 3-D frames
+are images (stored as uint8).
+
+Vision and the external map draw the room (Section 3.2, 4.1; cogmap/sim/vision.py,
+external_map.py).
 
 Hearing: one channel per audio source (each has its own frequency, so the robot tells
 them apart). Sound pressure decays exponentially with distance, so every channel
@@ -15,8 +21,21 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from cogmap.sim.external_map import render_external_map
+from cogmap.sim.vision import render_vision
+
 if TYPE_CHECKING:
     from cogmap.sim.room import Room
+
+
+def vision(room: Room, pos: np.ndarray, azimuth_offset: float = 0.0) -> np.ndarray:
+    """Omnidirectional camera images (N, 3, image_height, image_width)."""
+    return render_vision(room, pos, azimuth_offset)
+
+
+def external_map(room: Room, pos: np.ndarray) -> np.ndarray:
+    """Top view with the gray square at each position (N, 3, map_size, map_size)."""
+    return render_external_map(room, pos)
 
 
 def hearing(room: Room, pos: np.ndarray) -> np.ndarray:

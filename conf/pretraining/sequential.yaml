@@ -1,9 +1,3 @@
-# @package _global_
 # The paper's order (Section 3.3): vision trains the shared LSTM, then hearing and touch learn
-# on it frozen. The pipeline's stages: [summary key, stage, modality], in order.
-pipeline:
-  - [pretrain, pretrain, vision]
-  - [extend_hearing, extend, hearing]
-  - [extend_touch, extend, touch]
-  - [map, map, map]
-  - [navigate, navigate, navigation]
+# on it frozen, each in its own extend stage (the pipeline's steps: `pipeline` in config.yaml).
+name: sequential

@@ -1,17 +1,16 @@
 # @package _global_
 # Section 3.3.1: hearing or touch with the pretrained LSTM frozen; only the new Enc/Dec train.
-defaults:
-  - override /modality: hearing
+modality: hearing   # cogmap-train stage=extend alone; the pipeline runs each extend modality
 stage:
   name: extend
-  modalities: [hearing, touch]
+  modalities: ${cogmap_modalities:extend}   # modalities this stage can take (their learnt_by)
   requires: pretrain
-  schedule_key: extend_${modality.name}   # hearing and touch each have their own schedule
+  schedule_key: extend_${modality}   # each extend modality has its own schedule
   epochs: ${schedule.${stage.schedule_key}.epochs}
   module:
     _target_: cogmap.stages.PredictionStage
-    modality: ${modality.name}
-    trainable: ["encoders.${modality.name}", "decoders.${modality.name}"]
+    modality: ${modality}
+    trainable: ["encoders.${modality}", "decoders.${modality}"]
     prob_mask: ${mask.extend}
-    encode_all: ${modality.encode_all}   # encode every frame, not only the kept ones (conf/modality)
+    encode_all: ${modalities.${modality}.encode_all}   # encode every frame, not only the kept ones (conf/modalities)
     lr: ${schedule.${stage.schedule_key}.lr}

@@ -1,10 +1,9 @@
 # @package _global_
 # Section 4: external-map prediction with the motion generator and the correspondence loss.
-defaults:
-  - override /modality: map
+modality: map
 stage:
   name: map
-  modalities: [map]
+  modalities: ${cogmap_modalities:map}   # modalities this stage can take (their learnt_by)
   requires: pretrain
   schedule_key: map
   # Parts this stage trains from scratch: where init_from's version of one does not fit (e.g.
@@ -28,6 +27,8 @@ stage:
     alignment_grid: 20              # ours: 20 x 20 places at which one-step map and vision states are compared (> 128 + 1, the probe's parameters per axis)
   # Held-out vision sequences for the cross-modal probe (a vision-fitted probe read out on map states).
   reference:
-    _target_: cogmap.data.VisionDataModule
+    _target_: cogmap.data.SequenceDataModule
+    modality: vision
+    sense: ${modalities.vision.sense}
     n_train: ${data.n_train}
     n_val: ${data.n_val}

@@ -1,13 +1,17 @@
 # @package _global_
 # Section 5: navigation by internal simulation; only Gen^nav trains. Then the test in the room.
-defaults:
-  - override /modality: navigation
+modality: navigation   # not a sensing modality: the stage's own data below
 stage:
   name: navigate
   modalities: [navigation]
   requires: map
   schedule_key: navigate
   epochs: ${schedule.${stage.schedule_key}.epochs}
+  # Navigation pairs: a start vision and a goal map drawn independently (Section 5.2).
+  datamodule:
+    _target_: cogmap.data.NavigationDataModule
+    n_train: ${data.n_nav_train}
+    n_val: ${data.n_nav_val}
   module:
     _target_: cogmap.stages.NavigateStage
     trainable: [navigator]
@@ -22,6 +26,8 @@ stage:
     reference_prob_mask: ${mask.pretrain}
     steering_gain: 1.0
   reference:
-    _target_: cogmap.data.VisionDataModule
+    _target_: cogmap.data.SequenceDataModule
+    modality: vision
+    sense: ${modalities.vision.sense}
     n_train: ${data.n_train}
     n_val: ${data.n_val}

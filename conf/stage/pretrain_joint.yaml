@@ -1,20 +1,25 @@
 # @package _global_
 # Footnote 1 of Section 3.3: the shared LSTM learns vision, hearing and touch simultaneously,
 # instead of vision first and hearing and touch on the frozen LSTM. In a pipeline it replaces
-# the pretrain and both extend stages: cogmap-pipeline pretraining=joint.
-defaults:
-  - override /modality: joint
+# the pretrain and all extend stages: cogmap-pipeline pretraining=joint. Its modalities are those
+# learnt by pretrain and extend (conf/modalities/), each with its own settings.
+modality: joint
 stage:
   name: pretrain_joint
   modalities: [joint]
   requires: null
   schedule_key: pretrain
   epochs: ${schedule.${stage.schedule_key}.epochs}
+  # Each batch holds one batch of each modality's walks.
+  datamodule:
+    _target_: cogmap.data.JointDataModule
+    _recursive_: false   # JointDataModule builds each part with the shared room, cache and seed
+    parts: ${cogmap_each:datamodule,pretrain,extend}
+    senses: ${cogmap_each:sense,pretrain,extend}
   module:
     _target_: cogmap.stages.JointPredictionStage
-    modalities: ${modality.modalities}
-    trainable: [lstm, encoders.vision, decoders.vision, encoders.hearing, decoders.hearing,
-                encoders.touch, decoders.touch]
+    modalities: ${cogmap_modalities:pretrain,extend}
+    trainable: [lstm]   # and each of its modalities' encoder and decoder
     prob_mask: ${mask.pretrain}
-    encode_all: ${modality.encode_all}
+    encode_all: ${cogmap_each:encode_all,pretrain,extend}
     lr: ${schedule.${stage.schedule_key}.lr}

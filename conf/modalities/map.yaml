@@ -1,0 +1,30 @@
+# @package _global_
+# The external map: a 64x64 top view with the gray square on a virtual walk (Section 4.1).
+modalities:
+  map:
+    sense: {_target_: cogmap.sim.senses.external_map, _partial_: true}
+    learnt_by: map        # the pipeline stage that learns it: pretrain, extend or map
+    encoder:   # Figure 7 (b): four convs (16, 32, 64, 64), zero padding
+      _target_: cogmap.models.ConvEncoder
+      in_shape: [3, 64, 64]
+      channels: [16, 32, 64, 64]
+      fc: [64, "${model.feature_size}"]
+      loop: false
+    decoder:   # Figure 7 (c): five convs (64, 32, 16, 16, 3)
+      _target_: cogmap.models.ConvDecoder
+      out_shape: [3, 64, 64]
+      fc: [64, 64]
+      channels: [64, 32, 16, 16, 3]
+      start_channels: 64
+      loop: false
+      in_size: ${model.hidden_size}
+    datamodule:
+      _target_: cogmap.data.MapDataModule   # the walks and the correspondence pairs (Section 4.2.1)
+      n_train: ${schedule.${stage.schedule_key}.n_train}
+      n_val: ${data.n_val}
+      # ours: only the walks are stored; each item's maps are drawn when read (under 1 ms for
+      # 101 maps, while the paper-scale data set would hold 1.2 GB as uint8)
+      render_frames: true
+# Its pipeline stage's schedule entry (the paper's: Section 4.3).
+schedule:
+  map: {epochs: 100, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.001}
