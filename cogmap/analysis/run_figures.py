@@ -22,6 +22,11 @@ def panel(space, states: dict, title: str, pair=(0, 1)) -> StatePanel:
                       f"IC {pair[1] + 1}" + (" (y-like)" if pair[1] == 1 else ""))
 
 
+def words(names: list[str]) -> str:
+    """["vision", "hearing", "touch"] -> "vision, hearing and touch"."""
+    return " and ".join([", ".join(names[:-1]), names[-1]] if len(names) > 1 else names)
+
+
 def figure4(run: Run) -> tuple[Figure | None, str]:
     space = reference_space(run, "vision")
     if space is None:
@@ -34,11 +39,12 @@ def figure4(run: Run) -> tuple[Figure | None, str]:
     others = [m for m in shown if m != "vision"]
     missing = [m for m in others if run.modality(m) is None]
     fig = figures.figure_states(run.room, panels, "Figure 4: internal states in the vision ICA space")
+    projected = (f"; {words(others)} {'is' if len(others) == 1 else 'are'} projected into "
+                 "that same space") if others else ""
     return fig, (f"Figure 4. (a) location color map; (b-{chr(ord('a') + len(shown))}) held-out "
-                 f"internal states h_t of {', '.join(shown)} (all steps, masked as in training), "
+                 f"internal states h_t of {words(shown)} (all steps, masked as in training), "
                  f"each point colored by the robot's position, in the 2 components of FastICA "
-                 f"fitted on the vision states; {' and '.join(others) or 'nothing else'} "
-                 f"projected into that same space. {ORIENTED}."
+                 f"fitted on the vision states{projected}. {ORIENTED}."
                  + (f" Not run: {', '.join(missing)}." if missing else "")
                  + f" Run {run.name} (ablation {run.ablation}, seed {run.seed}).")
 
