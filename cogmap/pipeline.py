@@ -1,5 +1,5 @@
-"""cogmap-pipeline: pretrain -> extend hearing -> extend touch -> map -> navigate, into one run
-directory, each stage starting from the previous stage's weights.
+"""cogmap-pipeline: pretrain -> extend (hearing, touch: each extend modality) -> map -> navigate,
+into one run directory, each stage starting from the previous stage's weights.
 
 Each stage's config is composed exactly as `cogmap-train stage=... modality=...` would compose
 it with the same overrides, so a pipeline stage and a lone stage are the same thing. Started again
@@ -118,7 +118,9 @@ def main(cfg: DictConfig) -> dict:
     hc = HydraConfig.get()
     # Resolved here, in the job, so that every stage's config gets the same absolute path.
     share = cfg.get("share_stages_dir")
-    return run_pipeline(Path(hc.runtime.output_dir), list(hc.overrides.task),
+    # More config directories (a modality of one's own) hold for every stage's config too.
+    searchpath = [o for o in hc.overrides.hydra if o.startswith("hydra.searchpath=")]
+    return run_pipeline(Path(hc.runtime.output_dir), [*hc.overrides.task, *searchpath],
                         str(Path(share).resolve()) if share else None)
 
 

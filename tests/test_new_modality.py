@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 import math
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +16,7 @@ from cogmap.checkpoints import read_state_dict
 from cogmap.errors import CogmapError
 from tests.conftest import run_smoke_pipeline
 
+REPO = Path(__file__).resolve().parent.parent
 SOURCES = np.array([[6.0, -4.0], [-7.0, 5.0]])   # where the two smells come from
 
 
@@ -91,3 +94,17 @@ def test_new_modality_whose_encoder_does_not_fit_its_sense_is_refused(tmp_path, 
     assert str(err.value) == ("modalities.smell.encoder does not take what modalities.smell.sense "
                               "gives: frames of shape (2,)")
     assert not (tmp_path / "run" / "pretrain").exists()
+
+
+@pytest.mark.slow
+def test_new_modality_from_the_command_line_reaches_every_stage(tmp_path):
+    """cogmap-pipeline hands the extra config directory to each stage's config: the smell that
+    does not fit is found there (in its extend stage's config) and refused in one line."""
+    overrides = smell_config(tmp_path / "conf", in_size=3)
+    result = subprocess.run([sys.executable, "-m", "cogmap.pipeline", "experiment=smoke",
+                             *overrides, f"hydra.run.dir={tmp_path / 'run'}"],
+                            capture_output=True, text=True, cwd=REPO, timeout=300)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.strip().splitlines() == [
+        "cogmap: error: modalities.smell.encoder does not take what modalities.smell.sense "
+        "gives: frames of shape (2,)"]
