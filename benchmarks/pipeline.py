@@ -39,7 +39,8 @@ REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / "benchmarks"))
 
 from machine import yardsticks  # noqa: E402
-STAGES = ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
+
+from cogmap.analysis.rundir import Run  # noqa: E402  (the run's stages, in pipeline order)
 
 
 def pipeline_command(run_dir: Path, args) -> list[str]:
@@ -54,12 +55,12 @@ def pipeline_command(run_dir: Path, args) -> list[str]:
 
 
 def stage_times(run_dir: Path, started: float) -> list[dict]:
-    rows, previous = [], started
+    rows, previous, stages = [], started, Run(run_dir).stages
     hydra_cfg = run_dir / ".hydra" / "config.yaml"  # written when Hydra hands over to the job
     if hydra_cfg.exists():
         previous = hydra_cfg.stat().st_mtime
         rows.append({"stage": "startup", "wall_s": round(previous - started, 1)})
-    for key in STAGES:
+    for key in stages:
         done = run_dir / key / "metrics.json"
         if not done.exists():
             break
@@ -68,9 +69,9 @@ def stage_times(run_dir: Path, started: float) -> list[dict]:
         previous = end
     # cogmap-pipeline ends with the reproduction report (cogmap.report.write_report)
     written = [f.stat().st_mtime for f in run_dir.rglob("*") if f.is_file()
-               and f.relative_to(run_dir).parts[0] not in (*STAGES, ".hydra")
+               and f.relative_to(run_dir).parts[0] not in (*stages, ".hydra")
                and f.name != "summary.json" and not f.name.endswith(".log")]
-    if written and len(rows) > len(STAGES):
+    if written and len(rows) > len(stages):
         rows.append({"stage": "report", "wall_s": round(max(written) - previous, 1)})
     return rows
 
@@ -110,7 +111,7 @@ def main(argv=None) -> list[dict]:
                               env={**os.environ, "HYDRA_FULL_ERROR": "1"})
         total = time.perf_counter() - t0
         rows = stage_times(run_dir, started)
-        done = sum(r["stage"] in STAGES for r in rows)
+        done = sum(r["stage"] not in ("startup", "report") for r in rows)
         accounted = sum(r["wall_s"] for r in rows)
         rows.append({"stage": "exit", "wall_s": round(max(total - accounted, 0.0), 1)})
         peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
