@@ -99,12 +99,12 @@ def check_group_choices(argv: list[str], conf_dir: str | Path) -> None:
         else:
             chosen = [value]
         options = sorted({p.stem for d in dirs for p in (d / key).glob("*.yaml")})
-        for choice in chosen:
-            if choice not in options:
-                raise CogmapError(f"{key}={value}: unknown {key} {choice}; choose from "
-                                  f"{', '.join(options)}" if key == "modalities" else
-                                  f"{key}={value}: unknown {key}; choose one of "
-                                  f"{', '.join(options)}")
+        unknown = [c for c in chosen if c not in options]
+        if unknown and value.startswith("["):
+            raise CogmapError(f"{key}={value}: unknown {key} {', '.join(unknown)}; choose from "
+                              f"{', '.join(options)}")
+        if unknown:
+            raise CogmapError(f"{key}={value}: unknown {key}; choose one of {', '.join(options)}")
 
 
 def check_output_dir(argv: list[str]) -> None:

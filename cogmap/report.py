@@ -62,7 +62,9 @@ def seed_groups(runs: list[Run], analyses: list[dict], method: str) -> dict[int,
 
 
 def run_lines(runs: list[Run], analyses: list[dict]) -> str:
-    stages = list(dict.fromkeys(s for r in runs for s in r.stages))
+    # every run's stages, in the order of the run that has most (a joint run has no extends)
+    by_length = sorted((r.stages for r in runs), key=len, reverse=True)
+    stages = list(dict.fromkeys(s for run_stages in by_length for s in run_stages))
     rows = [[r.name, r.method, r.schedule, r.ablation, r.seed,
              *("✓" if a["stages"].get(s) == "done" else "not run" for s in stages)]
             for r, a in zip(runs, analyses)]
