@@ -11,7 +11,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hydra.utils import instantiate
 
+from cogmap.analysis.rundir import Run
 from cogmap.checkpoints import read_state_dict
 from cogmap.errors import CogmapError
 from tests.conftest import run_smoke_pipeline
@@ -108,3 +110,23 @@ def test_new_modality_from_the_command_line_reaches_every_stage(tmp_path):
     assert result.stderr.strip().splitlines() == [
         "cogmap: error: modalities.smell.encoder does not take what modalities.smell.sense "
         "gives: frames of shape (2,)"]
+
+
+def test_the_pipeline_follows_the_modalities_list(make_cfg):
+    """The pretrain modality first, then one extend stage per extend modality in list order,
+    the map and navigation; joint pretraining learns the pretrain and extend ones at once."""
+    cfg = make_cfg("modalities=[touch,map,vision,hearing]")
+    assert [step[0] for step in cfg.pipeline] == ["pretrain", "extend_touch", "extend_hearing",
+                                                  "map", "navigate"]
+    assert list(instantiate(cfg.model.net).encoders) == ["touch", "map", "vision", "hearing"]
+    joint = make_cfg("stage=pretrain_joint", "modalities=[vision,touch,map]")
+    assert list(joint.stage.module.modalities) == ["vision", "touch"]
+    assert list(joint.stage.datamodule.parts) == ["vision", "touch"]
+
+
+def test_runs_made_before_modalities_were_listed_read_as_the_papers():
+    """A run directory whose config has no `modalities` (docs/runs/) has the paper's four and
+    the stages its config's pipeline lists."""
+    run = Run(REPO / "docs" / "runs" / "cogmap_quick_seed0")
+    assert run.modalities == ["vision", "hearing", "touch", "map"]
+    assert run.stages == ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]

@@ -21,5 +21,5 @@ stage:
     modalities: ${cogmap_modalities:pretrain,extend}
     trainable: [lstm]   # and each of its modalities' encoder and decoder
     prob_mask: ${mask.pretrain}
-    encode_all: ${cogmap_each:encode_all,pretrain,extend}
+    encode_all: ${cogmap_each:encode_all,pretrain,extend}   # as each modality's file sets it (and says why)
     lr: ${schedule.${stage.schedule_key}.lr}
