@@ -11,6 +11,7 @@ from pathlib import Path
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from cogmap.errors import CogmapError
+from cogmap.modalities import LEARNT_BY, check_shapes, learnt_by  # (and the resolvers)
 
 # Job directories of a sweep are named after the overrides that the sweep varies; with many
 # overrides that name passes the file system's 255 bytes. Long names keep their start and get a
@@ -30,19 +31,37 @@ if not OmegaConf.has_resolver("cogmap_dirname"):
 
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 
-GROUPS = ("stage", "modality", "method", "pretraining", "ablation", "diagnostic", "experiment",
+GROUPS = ("stage", "modalities", "method", "pretraining", "ablation", "diagnostic", "experiment",
           "trainer", "room", "model", "logger", "callbacks", "paths")
 
 
 def check_group_choices(argv: list[str], conf_dir: str | Path) -> None:
-    """Refuse `modality=smell` in one line before Hydra composes anything (Hydra's own message
-    for an unknown option is a paragraph)."""
+    """Refuse `stage=fly` or `modalities=[vision,smell]` without a smell.yaml in one line before
+    Hydra composes anything (Hydra's own message for an unknown option is a paragraph)."""
+    dirs = [Path(conf_dir)]
+    for arg in argv:
+        key, _, value = arg.lstrip("+~").partition("=")
+        if key == "hydra.searchpath":  # more config directories (file://...)
+            paths = [p.strip() for p in value.strip("[]").split(",") if p.strip()]
+            if any(not p.startswith("file://") for p in paths):
+                return  # a package's configs: Hydra alone can tell what they hold
+            dirs += [Path(p.removeprefix("file://")) for p in paths]
     for arg in argv:
         key, sep, value = arg.lstrip("+~").partition("=")
-        if not sep or key not in GROUPS or "," in value or value in ("null", ""):
-            continue  # not a group choice, or a sweep list that Hydra expands itself
-        options = sorted(p.stem for p in (Path(conf_dir) / key).glob("*.yaml"))
-        if value not in options:
+        if not sep or key not in GROUPS or value in ("null", "", "[]"):
+            continue
+        if value.startswith("[") and value.endswith("]") and "],[" not in value:
+            chosen = [v.strip() for v in value[1:-1].split(",")]   # a list of options
+        elif "," in value:
+            continue  # a sweep list that Hydra expands itself
+        else:
+            chosen = [value]
+        options = sorted({p.stem for d in dirs for p in (d / key).glob("*.yaml")})
+        unknown = [c for c in chosen if c not in options]
+        if unknown and value.startswith("["):
+            raise CogmapError(f"{key}={value}: unknown {key} {', '.join(unknown)}; choose from "
+                              f"{', '.join(options)}")
+        if unknown:
             raise CogmapError(f"{key}={value}: unknown {key}; choose one of {', '.join(options)}")
 
 
@@ -97,8 +116,12 @@ def _choice(cfg, key, choices):
 
 
 def validate(cfg: DictConfig) -> None:
-    stage, modality = cfg.stage.name, cfg.modality.name
+    validate_modalities(cfg)
+    stage, modality = cfg.stage.name, cfg.modality
     allowed = list(cfg.stage.modalities)
+    if not allowed:
+        raise CogmapError(f"stage={stage}: none of this run's modalities is learnt by it "
+                          f"(their learnt_by, conf/modalities/)")
     if modality not in allowed:
         raise CogmapError(f"modality={modality}: stage={stage} takes modality "
                           f"{' or '.join(allowed)}")
@@ -122,9 +145,6 @@ def validate(cfg: DictConfig) -> None:
                                              "cogmap.models.DisplacementMotionGenerator",
                                              "cogmap.models.StateDisplacementMotionGenerator"))
     _number(cfg, "stage.module.goal_settle_steps", lo=0, integer=True)
-    encode_all = _get(cfg, "modality.encode_all")
-    for key in (encode_all if isinstance(encode_all, DictConfig) else [None]):
-        _boolean(cfg, "modality.encode_all" + (f".{key}" if key else ""))
     _boolean(cfg, "stage.module.unit_motion")
     _number(cfg, f"schedule.{cfg.stage.schedule_key}.n_train", lo=1, integer=True)
     _number(cfg, f"schedule.{cfg.stage.schedule_key}.steps", lo=1, integer=True)
@@ -141,6 +161,35 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "stage.module.steering_gain", lo=0)
     _number(cfg, "stage.module.alignment_grid", lo=2, integer=True)
     validate_trainer(cfg)
+
+
+MODALITY_KEYS = ("sense", "learnt_by", "encoder", "decoder", "datamodule")
+
+
+def validate_modalities(cfg: DictConfig) -> None:
+    """Each modality is complete, and its encoder and decoder fit what its sense gives."""
+    modalities = cfg.get("modalities") or {}
+    if not modalities:
+        raise CogmapError("modalities=[]: a run needs at least one modality (conf/modalities/)")
+    for m, spec in modalities.items():
+        missing = [k for k in MODALITY_KEYS if not isinstance(spec, DictConfig) or k not in spec]
+        if missing:
+            raise CogmapError(f"modalities.{m}: {', '.join(missing)} missing (each modality "
+                              f"declares {', '.join(MODALITY_KEYS)}; conf/modalities/)")
+        _choice(cfg, f"modalities.{m}.learnt_by", LEARNT_BY)
+        _boolean(cfg, f"modalities.{m}.encode_all")
+        if spec.learnt_by in ("pretrain", "extend") and "encode_all" not in spec:
+            raise CogmapError(f"modalities.{m}.encode_all missing: a modality learnt by "
+                              f"{spec.learnt_by} says whether its encoder sees every frame")
+    for stage in ("pretrain", "map"):
+        found = learnt_by(modalities, stage)
+        if len(found) > 1:
+            raise CogmapError(f"modalities: {' and '.join(found)} are both learnt by {stage}; "
+                              f"one modality is (its summary key is `{stage}`)")
+    learnt = learnt_by(modalities, "pretrain", "extend") if cfg.modality == "joint" else \
+        [m for m in modalities if m == cfg.modality]
+    for m in learnt:  # the stage's own: a pipeline checks each stage before the first trains
+        check_shapes(cfg, m)
 
 
 def validate_trainer(cfg: DictConfig) -> None:
@@ -203,13 +252,14 @@ def method_label(cfg: DictConfig) -> str:
                          measures_only=tuple(k.removeprefix("diagnostic.") for k in RESULT_FREE
                                              if k.startswith("diagnostic.")))
     probe = probe.removeprefix("none+") if probe != "none" else ""
-    steps = OmegaConf.select(cfg, "pipeline") or []
+    steps = OmegaConf.select(cfg, "pipeline") or []   # (runs of any age keep their steps)
     joint = any(list(step)[1] == "pretrain_joint" for step in steps)
     return "+".join([method, *([probe] if probe else []), *(["joint_pretraining"] if joint else [])])
 
 
 # What one stage's result depends on, besides its schedule entry and its starting weights.
-STAGE_RESULT_KEYS = ("seed", "room", "model", "modality", "stage", "data", "trainer")
+STAGE_RESULT_KEYS = ("seed", "room", "model", "modality", "modalities", "stage", "data",
+                     "trainer")
 
 
 def stage_result_keys(cfg: DictConfig) -> tuple[str, ...]:
