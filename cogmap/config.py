@@ -12,6 +12,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from cogmap.errors import CogmapError
 from cogmap.modalities import LEARNT_BY, check_shapes, learnt_by  # (and the resolvers)
+from cogmap.room_config import validate_room  # (and the room/fields config node)
 
 # Job directories of a sweep are named after the overrides that the sweep varies; with many
 # overrides that name passes the file system's 255 bytes. Long names keep their start and get a
@@ -116,6 +117,7 @@ def _choice(cfg, key, choices):
 
 
 def validate(cfg: DictConfig) -> None:
+    validate_room(cfg)
     validate_modalities(cfg)
     stage, modality = cfg.stage.name, cfg.modality
     allowed = list(cfg.stage.modalities)

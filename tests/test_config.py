@@ -7,19 +7,42 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
 from cogmap.config import validate
 from cogmap.errors import CogmapError
-from cogmap.sim import Room
+from cogmap.sim import Room, random_destination_walk
 from tests.conftest import CONF
 
 
-def test_room_config_is_the_paper_room(make_cfg):
+def test_the_room_config_builds_the_paper_room_and_its_data(make_cfg):
+    # conf/room/paper.yaml names the dataclass and restates nothing: same room, same frames
+    def data(room):
+        pos, motions = random_destination_walk(room, np.random.default_rng(5), 3, 20)
+        bump, _ = random_destination_walk(room, np.random.default_rng(5), 3, 20, start="bump")
+        return [pos, motions, bump, room.vision(pos[0]), room.hearing(pos[0]),
+                room.touch(bump[0]), room.external_map(pos[0])]
+
     room = instantiate(make_cfg().room)
-    assert dataclasses.asdict(room) == dataclasses.asdict(Room())
+    assert room == Room()
+    for got, want in zip(data(room), data(Room())):
+        np.testing.assert_array_equal(got, want)
+
+
+def test_the_large_room_config(make_cfg):
+    room = instantiate(make_cfg("room=large").room)
+    assert room.half_size == 15.0
+    assert room.corners == ((-15.0, 15.0), (15.0, 15.0), (-15.0, -15.0), (15.0, -15.0))
+    assert room.sound_sources == ((15.0, 0.0), (0.0, 15.0), (-15.0, 0.0), (0.0, -15.0))
+    assert len(room.bumps) == 16 and min(min(abs(x), abs(y)) for x, y in room.bumps) == 10.5
+    assert room.correspondence_positions == ((7.5, 7.5), (7.5, -7.5), (-7.5, 7.5), (-7.5, -7.5))
+    # what large.yaml does not set is the paper's
+    same = {f.name for f in dataclasses.fields(Room)} - {
+        "half_size", "corners", "sound_sources", "sound_decay", "bumps", "correspondence_positions"}
+    assert {k: getattr(room, k) for k in same} == {k: getattr(Room(), k) for k in same}
 
 
 def test_paper_schedule_and_sizes(make_cfg):
@@ -88,6 +111,16 @@ def test_extend_takes_its_modalitys_schedule(make_cfg):
     (["mask.map=1.2", "stage=map"], "mask.map=1.2: must be a number in [0, 1]"),
     (["stage=navigate", "method.goal_settle_steps=-3"],
      "stage.module.goal_settle_steps=-3: must be an integer >= 0"),
+    (["room.half_size=0"], "room.half_size=0: must be a number > 0"),
+    (["room=large", "room.corners=[[-10,10],[10,10],[-10,-10],[10,-10]]"],
+     "room.corners=[[-10, 10], [10, 10], [-10, -10], [10, -10]]: must be the room's four corners "
+     "(+-15, +-15), each once; leave it unset for (-h, h), (h, h), (-h, -h), (h, -h)"),
+    (["room.bumps=[[9,9],[9,11]]"], "room.bumps: [9, 11] is outside the room (|x|, |y| <= half_size = 10)"),
+    (["room.sound_sources=[[0,10.5]]"],
+     "room.sound_sources: [0, 10.5] is outside the room (|x|, |y| <= half_size = 10)"),
+    (["room.correspondence_positions=[5,5]"],
+     "room.correspondence_positions=[5, 5]: must be a list of [x, y] points"),
+    (["+room.doors=2"], "room: Room.__init__() got an unexpected keyword argument 'doors'"),
 ])
 def test_bad_values_are_refused(make_cfg, overrides, message):
     with pytest.raises(CogmapError) as err:
@@ -103,6 +136,8 @@ def test_every_group_option_composes(make_cfg):
         for method in ["paper", "cogmap"]:
             validate(make_cfg(f"experiment={experiment}", f"method={method}"))
     validate(make_cfg("stage=pretrain_joint"))
+    for room in sorted(p.stem for p in (Path(CONF) / "room").glob("*.yaml")):
+        validate(make_cfg(f"room={room}"))
     for pretraining in ["sequential", "joint"]:
         assert list(make_cfg(f"pretraining={pretraining}").pipeline[-1]) == \
             ["navigate", "navigate", "navigation"]
@@ -178,6 +213,16 @@ def test_cli_error_is_one_line(tmp_path):
     errors = [line for line in result.stderr.splitlines() if line.strip()]
     assert errors == ["cogmap: error: stage.module.prob_mask=1.5: must be a number in [0, 1]"]
     assert not (tmp_path / "data").exists()  # refused before any work
+
+
+@pytest.mark.slow
+def test_cli_refuses_a_room_with_a_bump_outside_in_one_line(tmp_path):
+    # The room's own checks (cogmap.sim.Room) reach the user as one line too
+    result = run_cli("experiment=smoke", "room.bumps=[[0,12]]", f"hydra.run.dir={tmp_path / 'run'}",
+                     cwd=tmp_path)
+    assert result.returncode == 2
+    assert [line for line in result.stderr.splitlines() if line.strip()] == [
+        "cogmap: error: room.bumps: [0, 12] is outside the room (|x|, |y| <= half_size = 10)"]
 
 
 @pytest.mark.slow

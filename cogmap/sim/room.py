@@ -1,8 +1,15 @@
 """The simulated room (Section 3.2, Figure 2(b), (c)): geometry, landmarks and every sensor setting.
 
-Every number is a field, so a config can override it; the defaults are the paper's room,
-with our own choices where the paper gives no number (marked "ours"). The room is a
-20 x 20 square centred at the origin, walls at +-half_size.
+Every number is a field, so a config can override it (conf/room/<name>.yaml, `room=<name>`);
+the defaults are the paper's room, with our own choices where the paper gives no number
+(marked "ours"), and nothing restates them. The room is a square centred at the origin, walls
+at +-half_size (20 x 20 in the paper).
+
+Positions are in room units. The landmarks stand at the room's corners; the audio sources,
+the bumps and the correspondence positions, when a room leaves them unset, are the paper's
+layout in proportion to its half_size (the paper's room gets the paper's numbers exactly), so a
+larger room with the same layout is one field. Lengths (bump radius, sound decay, steps,
+margins) stay in room units: a bump is as small and a step as long in any room.
 
 The sensor methods are conveniences for analysis and figures: take positions (N, 2), return
 float32 arrays in [0, 1]. What a modality senses is its sense function (cogmap/sim/senses.py,
@@ -15,10 +22,42 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from cogmap.errors import CogmapError
 from cogmap.sim import colors, senses
 
 Point = tuple[float, float]
 Color = tuple[float, float, float]
+
+# The paper's layout, in the units of its room (half_size 10); scaled to a room's half_size where
+# the room leaves the field unset.
+PAPER_HALF_SIZE = 10.0
+# Hearing (Section 3.2, Figure 2(c), (e)): one audio source per corner. The Figure 2 caption
+# lists (-10, 10) twice; the text puts one source on each corner.
+PAPER_SOUND_SOURCES = ((10.0, 10.0), (10.0, -10.0), (-10.0, 10.0), (-10.0, -10.0))
+# Touch (Section 3.2, Figure 2(c), (f)): 16 bumps, four near each corner.
+PAPER_BUMPS = (
+    (9.0, 9.0), (7.0, 9.0), (9.0, 7.0), (7.0, 7.0),
+    (-9.0, 9.0), (-7.0, 9.0), (-9.0, 7.0), (-7.0, 7.0),
+    (-9.0, -9.0), (-7.0, -9.0), (-9.0, -7.0), (-7.0, -7.0),
+    (9.0, -9.0), (7.0, -9.0), (9.0, -7.0), (7.0, -7.0),
+)  # fmt: skip
+# Correspondence pairs (Section 4.2.1, Figure 6): halfway from the centre to each corner.
+PAPER_CORRESPONDENCE_POSITIONS = ((5.0, 5.0), (5.0, -5.0), (-5.0, 5.0), (-5.0, -5.0))
+PAPER_LAYOUT = {"sound_sources": PAPER_SOUND_SOURCES, "bumps": PAPER_BUMPS,
+                "correspondence_positions": PAPER_CORRESPONDENCE_POSITIONS}
+# The fields a room that leaves them unset gets from its half_size (default_layout).
+LAYOUT_FIELDS = ("corners", *PAPER_LAYOUT)
+
+
+def default_layout(name: str, half_size: float) -> tuple[Point, ...]:
+    """Where a room of this half_size puts its corners, audio sources, bumps or correspondence
+    positions when it leaves the field unset: the corners of its walls, and the paper's layout in
+    proportion to its size (exactly the paper's numbers at half_size 10, the scale being 1.0)."""
+    h = float(half_size)
+    if name == "corners":
+        return ((-h, h), (h, h), (-h, -h), (h, -h))
+    scale = h / PAPER_HALF_SIZE
+    return tuple((x * scale, y * scale) for x, y in PAPER_LAYOUT[name])
 
 
 @dataclass(frozen=True)
@@ -39,25 +78,22 @@ class Room:
     corner_width: float = 3.0  # ours: length of wall from each corner painted in its landmark color
     wall_shading: float = 0.4  # ours: fraction of wall brightness lost at the room's diagonal (depth cue)
     # Corner landmarks, in the order of `corners` (Figure 4(a): red, blue, green, yellow).
-    corners: tuple[Point, ...] = ((-10.0, 10.0), (10.0, 10.0), (-10.0, -10.0), (10.0, -10.0))
+    # Unset: (-h, h), (h, h), (-h, -h), (h, -h); set, a reordering of those (which color where).
+    corners: tuple[Point, ...] | None = None
     corner_colors: tuple[Color, ...] = (colors.RED, colors.BLUE, colors.GREEN, colors.YELLOW)
     wall_color: Color = colors.WALL
     floor_color: Color = colors.FLOOR
     sky_color: Color = colors.SKY
 
-    # --- hearing (Section 3.2, Figure 2(c), (e): one audio source per corner) ---
-    # The Figure 2 caption lists (-10, 10) twice; the text puts one source on each corner.
-    sound_sources: tuple[Point, ...] = ((10.0, 10.0), (10.0, -10.0), (-10.0, 10.0), (-10.0, -10.0))
-    sound_decay: float = 10.0  # ours: intensity exp(-d / sound_decay), 0.06 across the diagonal
+    # --- hearing (Section 3.2, Figure 2(c), (e)); unset: the paper's, to scale ---
+    sound_sources: tuple[Point, ...] | None = None
+    sound_decay: float = 10.0  # ours: intensity exp(-d / sound_decay), 0.06 across the paper's diagonal
 
-    # --- touch (Section 3.2, Figure 2(c), (f): 16 bumps, four near each corner) ---
-    bumps: tuple[Point, ...] = (
-        (9.0, 9.0), (7.0, 9.0), (9.0, 7.0), (7.0, 7.0),
-        (-9.0, 9.0), (-7.0, 9.0), (-9.0, 7.0), (-7.0, 7.0),
-        (-9.0, -9.0), (-7.0, -9.0), (-9.0, -7.0), (-7.0, -7.0),
-        (9.0, -9.0), (7.0, -9.0), (9.0, -7.0), (7.0, -7.0),
-    )  # fmt: skip
-    bump_radius: float = 3.0  # ours (the paper: "small"); conf/room/paper.yaml says why
+    # --- touch (Section 3.2, Figure 2(c), (f)); unset: the paper's, to scale ---
+    bumps: tuple[Point, ...] | None = None
+    # ours (the paper: "small"): at the paper's lr 0.001 touch stalls at radius 1.0, creeps at
+    # 2.0 and learns at 3.0 (docs/findings.md, "Touch").
+    bump_radius: float = 3.0
 
     # --- external map (Section 4.1, Figure 5(a): 64 x 64 RGB top view with a gray square) ---
     map_size: int = 64
@@ -73,19 +109,54 @@ class Room:
     step_length: float = 1.0
     wall_clearance: float = 1e-3  # ours: how close `move` (and any sensed position) gets to a wall
 
-    # --- correspondence pairs (Section 4.2.1, Figure 6) ---
-    correspondence_positions: tuple[Point, ...] = ((5.0, 5.0), (5.0, -5.0), (-5.0, 5.0), (-5.0, -5.0))
+    # --- correspondence pairs (Section 4.2.1, Figure 6); unset: the paper's, to scale ---
+    correspondence_positions: tuple[Point, ...] | None = None
 
     def __post_init__(self):
         # Configs hand over lists; store tuples so the room stays hashable and immutable.
         for f in fields(self):
-            if isinstance(f.default, tuple):
-                object.__setattr__(self, f.name, _to_tuple(getattr(self, f.name)))
-        if len(self.corners) != 4 or len(self.corner_colors) != 4:
-            raise ValueError("the room has exactly four corners, each with one landmark color")
-        if not self.step_length < self.half_size - self.walk_margin:
+            value = getattr(self, f.name)
+            if hasattr(value, "__len__") and not isinstance(value, str):
+                try:
+                    object.__setattr__(self, f.name, _to_tuple(value))
+                except (TypeError, ValueError):
+                    raise CogmapError(f"room.{f.name}={list(value)}: must be numbers") from None
+        if isinstance(self.half_size, bool) or not isinstance(self.half_size, (int, float)) \
+                or not self.half_size > 0:
+            raise CogmapError(f"room.half_size={self.half_size!r}: must be a number > 0")
+        h = float(self.half_size)
+        object.__setattr__(self, "half_size", h)
+        for name in LAYOUT_FIELDS:
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, default_layout(name, h))
+        self._check()
+
+    def _check(self) -> None:
+        """Refuse a room the sensors would draw wrongly, in one line naming the field."""
+        h = self.half_size
+        for name in ("corners", "sound_sources", "bumps", "correspondence_positions"):
+            points = getattr(self, name)
+            if not isinstance(points, tuple) or not points \
+                    or any(not isinstance(p, tuple) or len(p) != 2 for p in points):
+                raise CogmapError(f"room.{name}={_show(points)}: must be a list of [x, y] points")
+            outside = [p for p in points if max(abs(p[0]), abs(p[1])) > h]
+            if outside:
+                raise CogmapError(f"room.{name}: {_show(outside[0])} is outside the room "
+                                  f"(|x|, |y| <= half_size = {h:g})")
+        if not isinstance(self.corner_colors, tuple) or len(self.corner_colors) != 4 \
+                or any(not isinstance(c, tuple) or len(c) != 3 for c in self.corner_colors):
+            raise CogmapError(f"room.corner_colors={_show(self.corner_colors)}: must be four "
+                              f"[r, g, b] colors, one per corner")
+        # Vision and the external map paint each corner's walls by the signs of its x and y.
+        if len(self.corners) != 4 or any(abs(x) != h or abs(y) != h for x, y in self.corners) \
+                or len(set(self.corners)) != 4:
+            raise CogmapError(f"room.corners={_show(self.corners)}: must be the room's four "
+                              f"corners (+-{h:g}, +-{h:g}), each once; leave it unset for "
+                              f"(-h, h), (h, h), (-h, -h), (h, -h)")
+        if not self.step_length < h - self.walk_margin:
             # Otherwise a walk could wait forever for a destination more than one step away.
-            raise ValueError("the area inside walk_margin must be wider than two steps")
+            raise CogmapError(f"room.walk_margin={self.walk_margin:g}: the area inside it must be "
+                              f"wider than two steps (half_size - walk_margin > step_length)")
 
     # --- sensors ---
     def vision(self, pos, azimuth_offset: float = 0.0) -> np.ndarray:
@@ -132,6 +203,13 @@ class Room:
         """Positions as an (N, 2) float64 array, pulled inside the walls so sensors stay defined."""
         reach = self.half_size - self.wall_clearance
         return np.clip(np.asarray(pos, dtype=np.float64).reshape(-1, 2), -reach, reach)
+
+
+def _show(value) -> str:
+    """Points as a config writes them: (1.0, 2.0) -> [1, 2]."""
+    if isinstance(value, tuple):
+        return "[" + ", ".join(_show(v) for v in value) + "]"
+    return f"{value:g}" if isinstance(value, float) else repr(value)
 
 
 def _to_tuple(value):
