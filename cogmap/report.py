@@ -97,7 +97,7 @@ def render(out: Path, kind: str, runs: list[Run], analyses: list[dict],
         "## Results beside the baselines",
         "Probe errors in room units, read on the held-out walks; navigation: the robot's final "
         "distance to the goal in the room, on the held-out pairs, beside controllers that need "
-        "no map on the same pairs (walking to the centre ends about 7 units off in this room; "
+        "no map on the same pairs (walking to the centre ends about 7 units off in the paper's room; "
         "walking straight to the goal is what a perfect map reader reaches). Mean ± std over "
         "seeds where there are several; full model (ablation none) only.",
         md.results_table([(m, [a for r, a in zip(runs, analyses)
