@@ -1,6 +1,6 @@
 """cogmap-world: pictures of the simulated world (Figure 2 (b)-(f), Figure 4(a), Figure 5 (a)/(b), Figure 6).
 
-    cogmap-world --out outputs/world
+    cogmap-world --out outputs/world [--room large]
 
 Draws the room from above with its landmarks and an example walk, the robot's
 omnidirectional views at a few labelled places, the hearing and touch intensities
@@ -17,13 +17,22 @@ import argparse
 from pathlib import Path
 
 import numpy as np
+from hydra import compose, initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from hydra.utils import instantiate
 from matplotlib.figure import Figure
 
+from cogmap.errors import CogmapError
 from cogmap.plotting import plot_heatmap, plot_room, plot_walk, room_grid, show_image
+from cogmap.room_config import validate_room
 from cogmap.sim import Room, location_colors, random_destination_walk
 
-# Places whose views Figure 2(d) shows: centre, near each wall, near a corner.
-VIEW_POSITIONS = ((0.0, 0.0), (7.0, 0.0), (0.0, -7.0), (-7.0, 7.0), (4.0, 4.0))
+CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
+# Places whose views Figure 2(d) shows, in units of half_size (the paper's room: (7, 0), ...):
+# centre, near each wall, near a corner.
+VIEW_POSITIONS = ((0.0, 0.0), (0.7, 0.0), (0.0, -0.7), (-0.7, 0.7), (0.4, 0.4))
+# Where Figure 5(a) puts the gray square, in units of half_size ((5, -5) in the paper's room).
+MAP_EXAMPLE = (0.5, -0.5)
 
 
 def figure_room_and_walk(room: Room, rng: np.random.Generator) -> Figure:
@@ -43,7 +52,7 @@ def figure_room_and_walk(room: Room, rng: np.random.Generator) -> Figure:
 
 def figure_views(room: Room) -> Figure:
     """Figure 2 (d): omnidirectional views at labelled places, and where those places are."""
-    pos = np.asarray(VIEW_POSITIONS)
+    pos = np.asarray(VIEW_POSITIONS) * room.half_size
     views = room.vision(pos)
     fig = Figure(figsize=(10, 1.4 * len(pos)))
     grid = fig.add_gridspec(len(pos), 2, width_ratios=(4, 5.5))
@@ -80,13 +89,14 @@ def figure_hearing(room: Room, resolution: int = 101) -> Figure:
 
 
 def figure_touch(room: Room, resolution: int = 201) -> Figure:
-    """Figure 2 (f): bump heights over the room: one bump, and all sixteen together."""
+    """Figure 2 (f): bump heights over the room: one bump, and all of them together."""
     grid, _ = room_grid(room, resolution)
     intensity = room.touch(grid)
     fig = Figure(figsize=(7.5, 3.4), layout="constrained")
     ax_one, ax_all = fig.subplots(1, 2)
     plot_heatmap(ax_one, room, intensity[:, 0], resolution, f"(f) bump 0 at {room.bumps[0]}", 1.0)
-    im = plot_heatmap(ax_all, room, intensity.max(axis=1), resolution, "(f) all 16 bumps (max)", 1.0)
+    im = plot_heatmap(ax_all, room, intensity.max(axis=1), resolution,
+                      f"(f) all {len(room.bumps)} bumps (max)", 1.0)
     fig.colorbar(im, ax=[ax_one, ax_all], shrink=0.8)
     return fig
 
@@ -105,7 +115,9 @@ def figure_location_colors(room: Room, resolution: int = 101) -> Figure:
 def figure_external_maps(room: Room, rng: np.random.Generator, n_frames: int = 10) -> tuple[Figure, Figure]:
     """Figure 5 (a): one external map; (b): the external maps along a virtual walk."""
     fig_a = Figure(figsize=(3.5, 3.7))
-    show_image(fig_a.subplots(), room.external_map([(5.0, -5.0)])[0], "(5a) external map, square at (5, -5)")
+    x, y = np.asarray(MAP_EXAMPLE) * room.half_size
+    show_image(fig_a.subplots(), room.external_map([(x, y)])[0],
+               f"(5a) external map, square at ({x:g}, {y:g})")
 
     positions, _ = random_destination_walk(room, rng, n_sequences=1, n_steps=n_frames - 1)
     maps = room.external_map(positions[0])
@@ -155,12 +167,30 @@ def draw_world(room: Room, out_dir: Path, seed: int = 0) -> list[Path]:
     return paths
 
 
+def load_room(name: str) -> Room:
+    """The room of conf/room/<name>.yaml, as a run with room=<name> builds it."""
+    rooms = sorted(p.stem for p in (CONF_DIR / "room").glob("*.yaml"))
+    if name not in rooms:
+        raise CogmapError(f"--room {name}: unknown room; choose one of {', '.join(rooms)}")
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = compose("config", overrides=[f"room={name}"])
+    GlobalHydra.instance().clear()
+    validate_room(cfg)
+    return instantiate(cfg.room)
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("outputs/world"), help="directory for the PNGs")
     parser.add_argument("--seed", type=int, default=0, help="seed of the example walks")
+    parser.add_argument("--room", default="paper", help="the room: conf/room/<ROOM>.yaml")
     args = parser.parse_args(argv)
-    for path in draw_world(Room(), args.out, args.seed):
+    try:
+        room = load_room(args.room)
+    except CogmapError as err:
+        parser.exit(2, f"cogmap: error: {err}\n")
+    for path in draw_world(room, args.out, args.seed):
         print(path)
 
 

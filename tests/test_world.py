@@ -1,9 +1,10 @@
 """cogmap-world draws the simulated world's figures."""
 
 import numpy as np
+import pytest
 from matplotlib.image import imread
 
-from cogmap.world import main
+from cogmap.world import load_room, main
 
 EXPECTED = [
     "fig2bc_room.png",
@@ -30,3 +31,13 @@ def test_world_writes_nontrivial_pngs(tmp_path, capsys):
         rgb = image[..., :3].reshape(-1, 3)
         assert len(np.unique(np.round(rgb * 255), axis=0)) > 20
         assert np.mean(rgb.min(axis=1) < 0.9) > 0.05
+
+
+def test_world_draws_a_room_file_and_refuses_an_unknown_one_in_one_line(capsys):
+    room = load_room("large")  # conf/room/large.yaml, as room=large builds it
+    assert room.half_size == 15.0 and room.sound_sources[0] == (15.0, 0.0)
+    with pytest.raises(SystemExit) as exit_:
+        main(["--room", "nope"])
+    assert exit_.value.code == 2
+    assert capsys.readouterr().err.strip().splitlines() == [
+        "cogmap: error: --room nope: unknown room; choose one of large, paper"]
