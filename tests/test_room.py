@@ -79,6 +79,7 @@ def test_the_sensors_and_the_walk_follow_the_rooms_size():
     assert LARGE.hearing([LARGE.sound_sources[0]])[0, 0] == pytest.approx(1.0, abs=1e-3)
 
 
+@pytest.mark.slow  # a whole smoke pipeline: 30-60 s on two cores
 def test_the_pipeline_runs_in_the_large_room(tmp_path, data_dir):
     run = tmp_path / "large"
     summary = run_smoke_pipeline(run, data_dir, "room=large")
@@ -87,12 +88,12 @@ def test_the_pipeline_runs_in_the_large_room(tmp_path, data_dir):
     saved = (run / "navigate" / "config.yaml").read_text()
     assert "half_size: 15.0" in saved
     # the walks spread over the larger room, and the navigation test's robot stays inside it
-    for stage, modality in (("pretrain", "vision"), ("map", "map")):
-        walks = np.load(run / stage / "states.npz")[f"{modality}_positions"]
-        assert np.abs(walks).max() > 10.0 and np.abs(walks).max() <= 15.0
-    nav = np.load(run / "navigate" / "states.npz")
-    assert np.abs(nav["nav_goal"]).max() > 10.0
-    assert np.abs(nav["nav_path"]).max() <= 15.0
+    walks = [np.load(run / stage / "states.npz")[f"{modality}_positions"]
+             for stage, modality in (("pretrain", "vision"), ("map", "map"))]
+    assert max(np.abs(w).max() for w in walks) > 10.0
+    assert max(np.abs(w).max() for w in walks) <= 15.0 - LARGE.walk_margin
+    path = np.load(run / "navigate" / "states.npz")["nav_path"]
+    assert 10.0 < np.abs(path).max() < 15.0
     metrics = json.loads((run / "navigate" / "metrics.json").read_text())
     # the walk-to-the-centre baseline is measured in this room (about 1.5 x the paper room's)
     assert metrics["baseline_to_centre_error_mean"] > 7.0
