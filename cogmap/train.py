@@ -119,6 +119,10 @@ def _run_stage(cfg: DictConfig) -> dict:
     extra = {}
     if "reference" in cfg.stage:
         extra["reference"] = datamodule(cfg, cfg.stage.reference, room, cfg.data.steps)
+    # The figures of the trained network: in eval mode throughout, batch norm on its running
+    # statistics. (In train mode a one-step state read a single batch's statistics and moved the
+    # running ones, even those of frozen parts, before the measures that came after it.)
+    module.eval()
     metrics, arrays = module.evaluate(data, **extra)
     np.savez(stage_dir / "states.npz", **arrays)
     logger.log_metrics({f"final/{k}": v for k, v in metrics.items()}, trainer.global_step)
