@@ -138,13 +138,9 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "stage.module.steps", lo=1, integer=True)
     _number(cfg, "stage.module.corr_weight", lo=0)
     _number(cfg, "stage.module.corr_grid", lo=2, integer=True)
-    _number(cfg, "stage.module.corr_batch", lo=1, integer=True)
-    _choice(cfg, "stage.module.motion_source", ("gen", "zero", "walk"))
-    _choice(cfg, "stage.module.goal_source", ("map", "vision"))
     _choice(cfg, "method.motion_generator", ("cogmap.models.MotionGenerator",
                                              "cogmap.models.DisplacementMotionGenerator",
                                              "cogmap.models.StateDisplacementMotionGenerator"))
-    _number(cfg, "stage.module.goal_settle_steps", lo=0, integer=True)
     _boolean(cfg, "stage.module.unit_motion")
     _number(cfg, f"schedule.{cfg.stage.schedule_key}.n_train", lo=1, integer=True)
     _number(cfg, f"schedule.{cfg.stage.schedule_key}.steps", lo=1, integer=True)
@@ -161,6 +157,24 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "stage.module.steering_gain", lo=0)
     _number(cfg, "stage.module.alignment_grid", lo=2, integer=True)
     validate_trainer(cfg)
+    check_stage_arguments(cfg)
+
+
+def check_stage_arguments(cfg: DictConfig) -> None:
+    """What the stage's constructor refuses (an unknown trainable part, an unknown motion
+    source, ...): it is built once on the run's network, so that a pipeline refuses a bad value
+    of its last stage before the first trains. The global random state is left as it was."""
+    import torch   # (here: reading a config needs no torch)
+    from hydra.errors import InstantiationException
+    from hydra.utils import instantiate
+
+    with torch.random.fork_rng(devices=[]):
+        try:
+            instantiate(cfg.stage.module, net=instantiate(cfg.model.net), seed=cfg.seed)
+        except InstantiationException as err:
+            if isinstance(err.__cause__, CogmapError):
+                raise err.__cause__ from None
+            raise
 
 
 MODALITY_KEYS = ("sense", "learnt_by", "encoder", "decoder", "datamodule")

@@ -43,13 +43,17 @@ def datamodule(cfg: DictConfig, node: DictConfig, room, steps: int, **given):
 def stage_datamodule(cfg: DictConfig, room):
     """The stage's data: its own where it has some (stage.datamodule: the navigation pairs, the
     joint stage's walks), else its modality's (modalities.<m>.datamodule, given the modality's
-    name and sense)."""
+    name and sense); with the held-out vision walks of stage.reference, where the stage has one,
+    for its final evaluation."""
     steps = cfg.schedule[cfg.stage.schedule_key].steps
+    given = {}
+    if "reference" in cfg.stage:
+        given["reference"] = datamodule(cfg, cfg.stage.reference, room, cfg.data.steps)
     if "datamodule" in cfg.stage:
-        return datamodule(cfg, cfg.stage.datamodule, room, steps)
+        return datamodule(cfg, cfg.stage.datamodule, room, steps, **given)
     spec = cfg.modalities[cfg.modality]
     return datamodule(cfg, spec.datamodule, room, steps, modality=cfg.modality,
-                      sense=instantiate(spec.sense))
+                      sense=instantiate(spec.sense), **given)
 
 
 def run_stage(cfg: DictConfig) -> dict:
@@ -116,14 +120,9 @@ def _run_stage(cfg: DictConfig) -> dict:
     if not trainer.is_global_zero:  # under DDP, one process saves and evaluates
         return {}
     save_model(net, stage_dir / "model.pt", name)
-    extra = {}
-    if "reference" in cfg.stage:
-        extra["reference"] = datamodule(cfg, cfg.stage.reference, room, cfg.data.steps)
-    # The figures of the trained network: in eval mode throughout, batch norm on its running
-    # statistics. (In train mode a one-step state read a single batch's statistics and moved the
-    # running ones, even those of frozen parts, before the measures that came after it.)
-    module.eval()
-    metrics, arrays = module.evaluate(data, **extra)
+    # Lightning's test loop: eval mode throughout, batch norm on its running statistics
+    evaluation_trainer(trainer).test(module, datamodule=data, verbose=False)
+    metrics, arrays = module.figures, module.arrays
     np.savez(stage_dir / "states.npz", **arrays)
     logger.log_metrics({f"final/{k}": v for k, v in metrics.items()}, trainer.global_step)
     logger.log_hyperparams(flat_params(cfg), {f"final/{k}": v for k, v in metrics.items()})
@@ -131,6 +130,19 @@ def _run_stage(cfg: DictConfig) -> dict:
     write_json(done, metrics)
     log.info("stage %s: %s", name, ", ".join(f"{k}={v:.4g}" for k, v in metrics.items()))
     return metrics
+
+
+def evaluation_trainer(trainer: L.Trainer) -> L.Trainer:
+    """The trainer of a stage's final evaluation (its test loop): one process on the device that
+    trained, every held-out batch, in full precision whatever the training's, without the
+    training's logger and checkpoints (train.py logs the figures). Not in inference mode: a
+    diagnostic of the map stage takes gradients (the loop still runs without them)."""
+    device = trainer.strategy.root_device
+    double = str(trainer.precision).startswith("64")
+    return L.Trainer(accelerator=device.type, devices=[device.index or 0] if device.type == "cuda"
+                     else 1, precision="64-true" if double else "32-true", logger=False,
+                     enable_checkpointing=False, enable_progress_bar=False,
+                     enable_model_summary=False, inference_mode=False)
 
 
 def check_resumable(path: str) -> None:

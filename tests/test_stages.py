@@ -14,6 +14,8 @@ from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
 from cogmap.checkpoints import read_state_dict
+from cogmap.measures.probe import split_probe
+from cogmap.stages.prediction import held_out_states
 from cogmap.errors import CogmapError
 from cogmap.quiet import RANK_ZERO_LOGGERS
 from cogmap.sim import senses
@@ -220,7 +222,7 @@ def test_map_with_another_motion_generator_starts_it_fresh(pipeline_dir, make_cf
 
 def test_map_stage_refuses_an_unknown_motion_source(make_cfg):
     cfg = make_cfg("stage=map", "stage.module.motion_source=robot")
-    with pytest.raises(Exception, match="motion_source must be one of"):   # used directly too
+    with pytest.raises(Exception, match="motion_source=robot: must be one of gen, zero, walk"):   # used directly too
         instantiate(cfg.stage.module, net=instantiate(cfg.model.net))
 
 
@@ -239,7 +241,7 @@ def test_navigation_with_the_vision_goal(pipeline_dir, make_cfg, tmp_path):
     goal = torch.tensor([[5.0, -5.0], [-2.0, 3.0]])
     x = module.goal_input({"goal": goal, "goal_map": torch.zeros(2, 3, 64, 64)})
     np.testing.assert_allclose(x.numpy(), room.vision(goal.numpy()))
-    with pytest.raises(Exception, match="goal_source must be one of"):
+    with pytest.raises(Exception, match="goal_source=touch: must be one of map, vision"):
         instantiate(make_cfg("stage=navigate", "stage.module.goal_source=touch").stage.module,
                     net=instantiate(cfg.model.net))
 
@@ -272,13 +274,86 @@ def test_a_settled_goal_is_the_one_step_goal_run_on_without_input_or_motion(make
 def test_final_evaluation_reads_every_held_out_walk_whatever_the_validation_limit(
         pipeline_dir, make_cfg, tmp_path):
     """trainer.limit_val_batches shortens only the per-epoch curves (quick: 100 of 400 walks);
-    the stage's figures come from all held-out walks."""
-    run_stage(make_cfg("stage=extend", "modality=hearing", "data.n_val=6",
-                       "trainer.limit_val_batches=1",
-                       f"init_from={pipeline_dir / 'pretrain' / 'model.pt'}",
-                       stage_dir=tmp_path / "hear"))
-    states = np.load(tmp_path / "hear" / "states.npz")
-    assert states["hearing_h"].shape[0] == 6
+    the stage's figures come from all held-out walks (5: batches of 2, 2 and 1), read in the
+    trainer's test loop exactly as one plain loop over them reads them, in eval mode, the masks
+    drawn batch after batch from the evaluation's stream."""
+    cfg = make_cfg("stage=extend", "modality=hearing", "data.n_val=5",
+                   "trainer.limit_val_batches=1",
+                   f"init_from={pipeline_dir / 'pretrain' / 'model.pt'}",
+                   stage_dir=tmp_path / "hear")
+    metrics = run_stage(cfg)
+    saved = np.load(tmp_path / "hear" / "states.npz")
+    assert saved["hearing_h"].shape[0] == 5
+
+    net = trained_network(cfg, tmp_path / "hear" / "model.pt")
+    module = instantiate(cfg.stage.module, net=net, seed=cfg.seed)
+    data = stage_datamodule(cfg, instantiate(cfg.room))
+    states = held_out_states(net, "hearing", data.val_dataloader(), cfg.stage.module.prob_mask,
+                             module.mask_generator(0, "eval"), "cpu")
+    for key in ("h", "positions", "keep", "actual", "predicted"):
+        np.testing.assert_array_equal(saved[f"hearing_{key}"], states[key])
+    probe = split_probe(states["h"], states["positions"])
+    assert (metrics["pred_loss"], metrics["probe_r2"], metrics["probe_error"]) == (
+        states["pred_loss"], probe["r2"], probe["error"])
+
+
+def trained_network(cfg, model_pt: Path):
+    net = instantiate(cfg.model.net)
+    net.load_state_dict(weights(model_pt))
+    return net.eval()
+
+
+@torch.no_grad()
+def test_map_figures_read_the_map_walks_and_the_vision_walks_as_plain_loops_do(pipeline_dir):
+    """The map stage's test loop reads the reference vision walks (mask stream 1) and its own map
+    walks (stream 0), each batch after batch, as one plain loop over each would."""
+    cfg = OmegaConf.load(pipeline_dir / "map" / "config.yaml")
+    net = trained_network(cfg, pipeline_dir / "map" / "model.pt")
+    module = instantiate(cfg.stage.module, net=net, seed=cfg.seed).eval()
+    data = stage_datamodule(cfg, instantiate(cfg.room))
+    module._trainer = SimpleNamespace(datamodule=data)
+    module.setup("test")
+    saved = np.load(pipeline_dir / "map" / "states.npz")
+    metrics = json.loads((pipeline_dir / "map" / "metrics.json").read_text())
+
+    vision = held_out_states(net, "vision", data.reference.val_dataloader(),
+                             cfg.stage.module.reference_prob_mask, module.mask_generator(1, "eval"),
+                             "cpu")
+    np.testing.assert_array_equal(saved["vision_h"], vision["h"])
+    assert metrics["vision_probe_error"] == split_probe(vision["h"], vision["positions"])["error"]
+    generator, h, losses = module.mask_generator(0, "eval"), [], []
+    for batch in data.val_dataloader():
+        out = module(batch, generator)
+        h.append(out["h"].numpy())
+        losses.append(out["pred_loss"].item() * len(batch["obs"]))
+    np.testing.assert_array_equal(saved["map_h"], np.concatenate(h))
+    assert metrics["pred_loss"] == float(np.sum(losses) / len(saved["map_h"]))
+    assert metrics["goal_error"] == module.goal_alignment()["goal_error"]   # in eval mode
+
+
+def test_a_stages_arguments_are_in_its_checkpoint_as_plain_data_and_it_resumes(
+        pipeline_dir, make_cfg, tmp_path):
+    """Each stage keeps its constructor's arguments (not the network) in its checkpoint, as plain
+    lists and dicts: the checkpoint loads with weights_only=True, a stage can be rebuilt from
+    them, and a longer run resumes from it."""
+    for key in STAGES:
+        ckpt = torch.load(pipeline_dir / key / "checkpoints" / "last.ckpt", weights_only=True)
+        assert "net" not in ckpt["hyper_parameters"]
+    arguments = torch.load(pipeline_dir / "map" / "checkpoints" / "last.ckpt",
+                           weights_only=True)["hyper_parameters"]
+    assert arguments["trainable"] == ["encoders.map", "decoders.map", "motion_generator"]
+    assert type(arguments["trainable"]) is list and arguments["diagnostics"] is True
+    cfg = make_cfg("stage=map")
+    rebuilt = type(instantiate(cfg.stage.module, net=instantiate(cfg.model.net)))(
+        net=instantiate(cfg.model.net), **arguments)
+    assert rebuilt.hparams == arguments
+
+    first = pipeline_dir / "pretrain" / "checkpoints" / "last.ckpt"
+    run_stage(make_cfg("schedule.pretrain.epochs=2", f"ckpt_path={first}",
+                       stage_dir=tmp_path / "longer"))
+    resumed = torch.load(tmp_path / "longer" / "checkpoints" / "last.ckpt", weights_only=True)
+    assert resumed["epoch"] == 1
+    assert resumed["global_step"] == 2 * torch.load(first, weights_only=True)["global_step"]
 
 
 def test_a_stage_keeps_lightnings_noise_out_of_the_log(pipeline_dir, make_cfg, tmp_path,
@@ -389,6 +464,9 @@ def test_joint_pretraining_trains_one_lstm_on_vision_hearing_and_touch(make_cfg,
     assert metrics["probe_error"] == metrics["vision_probe_error"]
     states = np.load(tmp_path / "joint" / "states.npz")
     assert {"vision_h", "hearing_h", "touch_h"} <= set(states.files)
+    arguments = torch.load(tmp_path / "joint" / "checkpoints" / "last.ckpt",
+                           weights_only=True)["hyper_parameters"]
+    assert type(arguments["encode_all"]) is dict   # Hydra's DictConfig, kept as a plain dict
     import lightning as L
     L.seed_everything(0, verbose=False)  # as run_stage does before it builds the network
     fresh = instantiate(make_cfg("stage=pretrain_joint").model.net).state_dict()
@@ -457,7 +535,7 @@ def test_map_stage_draws_its_correspondence_pairs_per_step():
     assert torch.equal(maps, -vision)                     # pairs stay pairs
     assert torch.equal(stage(5).corr_pairs(7)[0], vision)  # drawn from (seed, step) alone
     assert not torch.equal(some.corr_pairs(8)[0], vision)
-    with pytest.raises(CogmapError, match="corr_batch must be >= 1"):
+    with pytest.raises(CogmapError, match="corr_batch=0: must be an integer >= 1"):
         stage(0)
 
 
@@ -492,5 +570,5 @@ def test_cosine_lr_schedule_decays_the_map_stages_lr_to_zero_and_is_checkpointed
 
 def test_an_unknown_lr_schedule_is_refused(make_cfg):
     cfg = make_cfg("stage=map", "+schedule.map.lr_schedule=linear")
-    with pytest.raises(Exception, match="lr_schedule must be one of"):   # Hydra wraps it
+    with pytest.raises(Exception, match="lr_schedule=linear: must be one of constant, cosine"):   # Hydra wraps it
         instantiate(cfg.stage.module, net=instantiate(cfg.model.net))

@@ -40,3 +40,7 @@ class JointDataModule(L.LightningDataModule):
     def val_dataloader(self) -> CombinedLoader:
         return CombinedLoader({m: p.val_dataloader() for m, p in self.parts.items()},
                               mode="min_size")
+
+    def test_dataloader(self) -> list:
+        """The final evaluation's: every held-out walk of each modality, one loader each."""
+        return [p.val_dataloader() for p in self.parts.values()]

@@ -24,8 +24,11 @@ class CogmapDataModule(L.LightningDataModule):
 
     def __init__(self, room: Room, data_dir: str | Path = "data", n_train: int = 1000,
                  n_val: int = 100, steps: int = 100, seed: int = 0, batch_size: int = 10,
-                 num_workers: int = 0):
+                 num_workers: int = 0, reference: CogmapDataModule | None = None):
+        """reference: held-out walks of another modality that the stage's final evaluation reads
+        besides its own (the map's and navigation's vision walks)."""
         super().__init__()
+        self.reference = reference
         self.room, self.data_dir = room, Path(data_dir)
         self.n = {"train": n_train, "val": n_val}
         self.steps, self.seed = steps, seed
@@ -68,6 +71,12 @@ class CogmapDataModule(L.LightningDataModule):
     def val_dataloader(self) -> DataLoader:
         return DataLoader(self.dataset("val"), batch_size=self.batch_size,
                           num_workers=self.num_workers, shuffle=False)
+
+    def test_dataloader(self) -> list[DataLoader]:
+        """The final evaluation's: every held-out walk (trainer.limit_val_batches shortens only
+        the per-epoch validation), after the reference's, if there is one."""
+        own = [self.val_dataloader()]
+        return own if self.reference is None else [self.reference.val_dataloader(), *own]
 
 
 class SequenceDataModule(CogmapDataModule):

@@ -2,9 +2,13 @@
 optimizer, deterministic masks, and the hooks that log what a stage learnt."""
 from __future__ import annotations
 
+import inspect
+from numbers import Integral
+
 import lightning as L
 import numpy as np
 import torch
+from omegaconf import DictConfig, ListConfig, OmegaConf
 from torch import nn
 
 from cogmap.measures.probe import split_probe
@@ -45,6 +49,19 @@ def same_in_both_modes(module: nn.Module) -> bool:
 LR_SCHEDULES = ("constant", "cosine")
 
 
+def check_choice(key: str, value, choices: tuple) -> None:
+    """A stage argument that must be one of `choices`, refused in the words of cogmap.config."""
+    if value not in choices:
+        raise CogmapError(f"stage.module.{key}={value}: must be one of {', '.join(choices)}")
+
+
+def check_at_least(key: str, value: int | None, lo: int) -> None:
+    """An integer stage argument (None: unset) that must be at least `lo`."""
+    if value is not None and (not isinstance(value, Integral) or isinstance(value, bool)
+                              or value < lo):
+        raise CogmapError(f"stage.module.{key}={value!r}: must be an integer >= {lo}")
+
+
 class Stage(L.LightningModule):
     """A stage trains the parts named in `trainable` and freezes every other part of `net`.
 
@@ -60,8 +77,8 @@ class Stage(L.LightningModule):
         """lr_schedule: 'constant' (the paper's Adam at lr throughout) or 'cosine' (from lr down
         to 0 over the stage's training steps, stepped every batch)."""
         super().__init__()
-        if lr_schedule not in LR_SCHEDULES:
-            raise CogmapError(f"lr_schedule must be one of {LR_SCHEDULES}, got '{lr_schedule}'")
+        self.keep_hyperparameters(inspect.currentframe())
+        check_choice("lr_schedule", lr_schedule, LR_SCHEDULES)
         self.net = net
         self.lr = lr
         self.lr_schedule = lr_schedule
@@ -79,6 +96,20 @@ class Stage(L.LightningModule):
         for name, module in available.items():
             module.requires_grad_(name in self.trainable)
         self.train()
+
+    def keep_hyperparameters(self, frame) -> None:
+        """The arguments of the stage's own constructor as self.hparams, and so in the
+        checkpoint. The network is kept out (its weights are the state dict). A checkpoint is
+        read back with weights_only=True, which refuses OmegaConf's containers: Hydra hands lists
+        and dicts over as those, so they are kept as plain ones."""
+        self.save_hyperparameters(ignore=["net"], frame=frame, logger=False)
+        own = inspect.signature(type(self).__init__).parameters   # not what it passes on to Stage
+        for hparams in (self.hparams, self._hparams_initial):
+            for key in [k for k in hparams if k not in own]:
+                del hparams[key]
+            for key, value in hparams.items():
+                if isinstance(value, (DictConfig, ListConfig)):
+                    hparams[key] = OmegaConf.to_container(value, resolve=True)
 
     def train(self, mode: bool = True):
         super().train(mode)
@@ -153,3 +184,15 @@ class Stage(L.LightningModule):
             self.log("val/probe_error", probe["error"])
             self.log("val/probe_r2", probe["r2"])
         self.val_states.clear()
+
+    # The final evaluation runs in the trainer's test loop, over the datamodule's test_dataloader
+    # (every held-out walk): test_step gathers what the figures need, on_test_epoch_end leaves
+    # them in `figures` (metrics.json) and `arrays` (states.npz).
+    REFERENCE = 0   # the dataloader_idx of the reference walks, where a stage has them
+
+    def check_reference(self) -> None:
+        """Stages whose figures read held-out vision walks too get them as the first test
+        dataloader (the datamodule's reference), their own walks as the second."""
+        if len(self.trainer.num_test_batches) != 2:
+            raise CogmapError(f"{type(self).__name__}'s evaluation reads held-out vision walks "
+                              f"besides its own: its datamodule needs a reference (stage.reference)")

@@ -6,8 +6,10 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+from cogmap.errors import CogmapError
 from cogmap.stages.base import Stage
-from cogmap.stages.prediction import held_out_figures, predict_batch
+from cogmap.stages.held_out import Gathered, gather_memory_inputs
+from cogmap.stages.prediction import gather_states, modality_figures, predict_batch
 
 
 class JointPredictionStage(Stage):
@@ -45,15 +47,27 @@ class JointPredictionStage(Stage):
         first = self.modalities[0]  # the per-epoch probe curve is the first modality's
         self.collect_val_states(outs[first]["h"], batch[first]["positions"][:, 1:])
 
-    def evaluate(self, datamodule) -> tuple[dict, dict]:
+    # The final evaluation: each modality's held-out walks, one test dataloader per modality.
+    def on_test_epoch_start(self) -> None:
+        if list(self.trainer.datamodule.parts) != self.modalities:
+            raise CogmapError(f"stage.module.modalities {self.modalities} are not the "
+                              f"datamodule's parts {list(self.trainer.datamodule.parts)}")
+        self.held_out = {m: (Gathered(self.mask_generator(i, "eval")), Gathered())
+                         for i, m in enumerate(self.modalities)}
+
+    def test_step(self, batch, batch_idx, dataloader_idx=0):
+        m = self.modalities[dataloader_idx]
+        states, memory = self.held_out[m]
+        gather_states(self.net, m, batch, self.prob_mask, states)
+        gather_memory_inputs(self.net, m, batch, memory)
+
+    def on_test_epoch_end(self) -> None:
         """Each modality's figures on its held-out walks, as a stage that learnt it alone
         reports them, under the modality's prefix (the first modality's also unprefixed)."""
-        metrics, arrays = {}, {}
+        self.figures, self.arrays = {}, {}
         for i, m in enumerate(self.modalities):
-            mine, states = held_out_figures(self, m, datamodule.parts[m], self.prob_mask,
-                                            self.mask_generator(i, "eval"))
-            metrics.update({f"{m}_{k}": v for k, v in mine.items()})
+            mine, states = modality_figures(self.net, m, *self.held_out[m])
+            self.figures.update({f"{m}_{k}": v for k, v in mine.items()})
             if i == 0:
-                metrics.update(mine)
-            arrays.update(states)
-        return metrics, arrays
+                self.figures.update(mine)
+            self.arrays.update(states)

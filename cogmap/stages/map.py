@@ -5,22 +5,23 @@ from __future__ import annotations
 import numpy as np
 import torch
 import torch.nn.functional as F
+from sklearn.linear_model import LinearRegression
 from torch import nn
 
 from cogmap.measures.alignment import sheet_alignment
 from cogmap.measures.probe import cross_probe, flat, split_probe
-from cogmap.errors import CogmapError
 from cogmap.models import sample_keep_mask
-from cogmap.stages.base import Stage
+from cogmap.stages.base import Stage, check_at_least, check_choice
+from cogmap.stages.held_out import Gathered
 from cogmap.stages.images import log_comparison
 from cogmap.stages.losses import prediction_loss
 from cogmap.stages.map_diagnostics import MapDiagnostics, motion_r2, motion_position_r2
-from cogmap.stages.prediction import held_out_states, state_arrays
+from cogmap.stages.prediction import gather_states, state_arrays, states_of
 
 MOTION_SOURCES = ("gen", "zero", "walk")
 
 
-class MapStage(MapDiagnostics, Stage):
+class MapStage(Stage):
     def __init__(self, net: nn.Module, trainable: list[str], prob_mask: float, lr: float,
                  corr_weight: float = 1.0, reset_lstm: bool = False,
                  reference_prob_mask: float = 0.99, alignment_grid: int = 20, seed: int = 0,
@@ -32,14 +33,12 @@ class MapStage(MapDiagnostics, Stage):
         motion_source and unit_motion are research probes, not the method: 'walk' drives the
         LSTM with the walk's own displacements instead of Gen^m's; unit_motion scales Gen^m's
         motions to unit length (as the robot's are). diagnostics: the final evaluation also
-        measures how Gen^m's motions were learnt (MapDiagnostics), at five more passes over the
-        held-out walks."""
-        if motion_source not in MOTION_SOURCES:
-            raise CogmapError(f"stage.module.motion_source must be one of {MOTION_SOURCES}, "
-                              f"got '{motion_source}'")
-        trainable = [*trainable, "lstm"] if reset_lstm else list(trainable)
-        super().__init__(net, trainable, lr, reset=["lstm"] if reset_lstm else [], seed=seed,
-                         lr_schedule=lr_schedule)
+        measures how Gen^m's motions were learnt (cogmap.stages.map_diagnostics), at five more
+        runs of the network on each held-out walk."""
+        super().__init__(net, [*trainable, "lstm"] if reset_lstm else list(trainable), lr,
+                         reset=["lstm"] if reset_lstm else [], seed=seed, lr_schedule=lr_schedule)
+        check_choice("motion_source", motion_source, MOTION_SOURCES)
+        check_at_least("corr_batch", corr_batch, 1)
         self.prob_mask = prob_mask
         self.corr_weight = corr_weight
         self.reference_prob_mask = reference_prob_mask
@@ -47,8 +46,6 @@ class MapStage(MapDiagnostics, Stage):
         self.motion_source = motion_source
         self.unit_motion = unit_motion
         self.corr_grid = corr_grid
-        if corr_batch is not None and corr_batch < 1:
-            raise CogmapError(f"stage.module.corr_batch must be >= 1, got {corr_batch}")
         self.corr_batch = corr_batch
         self.diagnostics = diagnostics
         self.val_motions: list[tuple[np.ndarray, np.ndarray]] = []
@@ -149,63 +146,53 @@ class MapStage(MapDiagnostics, Stage):
         self.log("val/goal_error", self.goal_alignment()["goal_error"])
 
     @torch.no_grad()
-    def map_states(self, loader) -> dict[str, np.ndarray]:
-        was_training = self.training
-        self.eval()
-        generator = self.mask_generator(0, "eval")
-        h, p, m, am, keep, losses, example = [], [], [], [], [], [], None
-        for batch in loader:
-            batch = {k: v.to(self.device) for k, v in batch.items()}
-            out = self(batch, generator)
-            h.append(out["h"].cpu().numpy())
-            m.append(out["motions"].cpu().numpy())
-            am.append(batch["motions"].cpu().numpy())
-            keep.append(out["keep"].cpu().numpy())
-            p.append(batch["positions"][:, 1:].cpu().numpy())
-            losses.append(out["pred_loss"].item() * len(batch["obs"]))
-            corr = out["corr_loss"].item()
-            if example is None:
-                example = (batch["obs"][0, 1:].cpu().numpy(), out["pred"][0].cpu().numpy())
-        self.train(was_training)
-        h = np.concatenate(h)
-        return {"h": h, "positions": np.concatenate(p), "motions": np.concatenate(m),
-                "actual_motions": np.concatenate(am),
-                "keep": np.concatenate(keep), "actual": example[0], "predicted": example[1],
-                "pred_loss": float(np.sum(losses) / len(h)), "corr_loss": corr}
+    def goal_alignment(self) -> dict[str, float]:
+        """One-step states h = LSTM(Enc(x_p), 0) of vision and map on a grid of places p: a probe
+        fitted on the vision states, read out on the map states (the goal states of navigation)."""
+        h_vision = self.net.state_of("vision", self.grid_vision)[0].float().cpu().numpy()
+        h_map = self.net.state_of("map", self.grid_map)[0].float().cpu().numpy()
+        probe = LinearRegression().fit(h_vision, self.grid_positions)
+        error = np.linalg.norm(probe.predict(h_map) - self.grid_positions, axis=1)
+        return {"goal_error": float(error.mean())}
 
-    def evaluate(self, datamodule, reference) -> tuple[dict, dict]:
+    def configure_callbacks(self):
+        return [MapDiagnostics()] if self.diagnostics else []
+
+    # The final evaluation: the reference vision walks (dataloader 0), then the map walks.
+    def on_test_epoch_start(self) -> None:
+        self.check_reference()
+        self.vision = Gathered(self.mask_generator(1, "eval"))
+        self.walks = Gathered(self.mask_generator(0, "eval"))
+
+    def test_step(self, batch, batch_idx, dataloader_idx=0):
+        if dataloader_idx == self.REFERENCE:
+            gather_states(self.net, "vision", batch, self.reference_prob_mask, self.vision)
+            return
+        out = self(batch, self.walks.generator)
+        self.walks.add(h=out["h"], motions=out["motions"], actual_motions=batch["motions"],
+                       keep=out["keep"], positions=batch["positions"][:, 1:])
+        self.walks.add_loss(out["pred_loss"], len(batch["obs"]))
+        self.walks.corr_loss = out["corr_loss"].item()   # the same pairs for every batch
+        self.walks.show(batch["obs"][0, 1:], out["pred"][0])
+
+    def on_test_epoch_end(self) -> None:
         """Map states probed on their own, and read out with the probe fitted on vision states
         (the cross-modal alignment that the correspondence loss should bring)."""
-        states = self.map_states(datamodule.val_dataloader())
-        vision = held_out_states(self.net, "vision", reference.val_dataloader(),
-                                 self.reference_prob_mask, self.mask_generator(1, "eval"),
-                                 self.device)
+        walks, vision = self.walks, states_of(self.vision)
+        states = {"h": walks.cat("h"), "positions": walks.cat("positions"),
+                  "motions": walks.cat("motions"), "keep": walks.cat("keep"),
+                  "actual": walks.example[0], "predicted": walks.example[1]}
         own, cross = (split_probe(states["h"], states["positions"]),
                       cross_probe(vision["h"], vision["positions"], states["h"], states["positions"]))
         steps = states["h"].shape[1]
         generated = flat(states["motions"])
-        metrics = {**self.goal_alignment(),
-                   "motion_r2": motion_r2(generated, flat(states["actual_motions"])),
-                   "motion_position_r2": motion_position_r2(generated, flat(states["positions"])),
-                   **(self.diagnose(datamodule, reference) if self.diagnostics else {}),
-                   "pred_loss": states["pred_loss"], "pred_mse": states["pred_loss"] / steps,
-                   "corr_loss": states["corr_loss"], "probe_r2": own["r2"],
-                   "probe_error": own["error"], "cross_modal_r2": cross["r2"],
-                   "cross_modal_error": cross["error"],
-                   **sheet_alignment(vision["h"], vision["positions"], states["h"],
-                                     states["positions"]),
-                   **(self.same_mask_baseline(vision, reference) if self.diagnostics else {}),
-                   "vision_probe_error": split_probe(vision["h"], vision["positions"])["error"]}
-        return metrics, {**state_arrays("map", states), **state_arrays("vision", vision)}
-
-    def same_mask_baseline(self, vision: dict, reference) -> dict[str, float]:
-        """The cross-modal figures of vision itself at the map's mask rate: the floor that the
-        map's can be held to. States that saw their input a step ago sit off the sheet of states
-        trained at 0.99 masking, so even vision, read at 0.8, is not read perfectly."""
-        same = held_out_states(self.net, "vision", reference.val_dataloader(), self.prob_mask,
-                               self.mask_generator(2, "eval"), self.device)
-        cross = cross_probe(vision["h"], vision["positions"], same["h"], same["positions"])
-        sheet = sheet_alignment(vision["h"], vision["positions"], same["h"], same["positions"])
-        return {"vision_at_map_mask_cross_error": cross["error"],
-                "vision_at_map_mask_readout_r2": sheet["vision_readout_affine_r2"],
-                "vision_at_map_mask_off_sheet_ratio": sheet["off_sheet_ratio"]}
+        self.figures = {
+            **self.goal_alignment(),
+            "motion_r2": motion_r2(generated, flat(walks.cat("actual_motions"))),
+            "motion_position_r2": motion_position_r2(generated, flat(states["positions"])),
+            "pred_loss": walks.mean_loss(), "pred_mse": walks.mean_loss() / steps,
+            "corr_loss": walks.corr_loss, "probe_r2": own["r2"], "probe_error": own["error"],
+            "cross_modal_r2": cross["r2"], "cross_modal_error": cross["error"],
+            **sheet_alignment(vision["h"], vision["positions"], states["h"], states["positions"]),
+            "vision_probe_error": split_probe(vision["h"], vision["positions"])["error"]}
+        self.arrays = {**state_arrays("map", states), **state_arrays("vision", vision)}

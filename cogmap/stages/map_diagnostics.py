@@ -1,90 +1,101 @@
 """What the map stage measures about how the map was learnt, beyond the probes: whether
 Gen^m's motions are displacements or a code of place, whether the prediction uses them, whether
-the loss could teach them, whether map states keep their place, and whether a one-step map
-state means the place its vision means. Mixed into MapStage, which provides forward()."""
+the loss could teach them, whether map states keep their place, and whether map states are read
+as vision's would be at the map's mask rate. A callback of the final evaluation, which MapStage
+adds with diagnostics=True: it runs the stage's network on each held-out walk as the test loop
+hands it over, and adds its figures to the stage's."""
 from __future__ import annotations
 
+import lightning as L
 import numpy as np
 import torch
 from sklearn.linear_model import LinearRegression
 from sklearn.preprocessing import PolynomialFeatures
 
-from cogmap.measures.probe import flat
-from cogmap.stages.prediction import walk_memory
+from cogmap.measures.alignment import sheet_alignment
+from cogmap.measures.probe import cross_probe, flat
+from cogmap.stages.held_out import Gathered, gather_memory_inputs, walk_memory
+from cogmap.stages.prediction import gather_states, states_of
+
+SOURCES = ("gen", "zero", "walk")
 
 
-class MapDiagnostics:
-    @torch.no_grad()
-    def goal_alignment(self) -> dict[str, float]:
-        """One-step states h = LSTM(Enc(x_p), 0) of vision and map on a grid of places p: a probe
-        fitted on the vision states, read out on the map states (the goal states of navigation)."""
-        h_vision = self.net.state_of("vision", self.grid_vision)[0].float().cpu().numpy()
-        h_map = self.net.state_of("map", self.grid_map)[0].float().cpu().numpy()
-        probe = LinearRegression().fit(h_vision, self.grid_positions)
-        error = np.linalg.norm(probe.predict(h_map) - self.grid_positions, axis=1)
-        return {"goal_error": float(error.mean())}
+class MapDiagnostics(L.Callback):
+    def on_test_epoch_start(self, trainer, stage) -> None:
+        # Each measure masks the walks as the stage's own figures do (the evaluation's stream 0
+        # on map walks; the vision baseline at the map's mask rate reads stream 2).
+        self.masked = {source: stage.mask_generator(0, "eval") for source in SOURCES}
+        self.masked_sums = {source: [0.0, 0] for source in SOURCES}
+        self.gradients = Gathered(stage.mask_generator(0, "eval"))
+        self.same_mask = Gathered(stage.mask_generator(2, "eval"))
+        self.map_memory, self.vision_memory = Gathered(), Gathered()
 
-    def diagnose(self, datamodule, reference) -> dict[str, float]:
-        """How Gen^m's motions were learnt: carry they information, could the loss teach
-        them, do the states keep their place."""
-        loader = datamodule.val_dataloader()
-        return {**self.masked_step_errors(loader),
-                "motion_gradient_r2": self.motion_gradient_r2(loader),
-                **self.memories(datamodule, reference)}
+    def on_test_batch_end(self, trainer, stage, outputs, batch, batch_idx,
+                          dataloader_idx=0) -> None:
+        if dataloader_idx == stage.REFERENCE:
+            gather_memory_inputs(stage.net, "vision", batch, self.vision_memory)
+            gather_states(stage.net, "vision", batch, stage.prob_mask, self.same_mask)
+            return
+        for source in SOURCES:
+            total, count = masked_step_errors(stage, batch, source, self.masked[source])
+            self.masked_sums[source][0] += total
+            self.masked_sums[source][1] += count
+        motion_gradients(stage, batch, self.gradients)
+        gather_memory_inputs(stage.net, "map", batch, self.map_memory,
+                             motions_from=stage.generate_motions)
 
-    @torch.no_grad()
-    def masked_step_errors(self, loader) -> dict[str, float]:
-        """Per-frame MSE of the predictions after masked inputs, the LSTM driven by Gen^m's
-        motions, by none, and by the walk's own displacements (same masks). Gen^m's below none:
-        its motions carry information. The walk's below none: the map states path-integrate real
-        displacements the way vision states do (so Gen^m could learn them)."""
-        was_training = self.training
-        self.eval()
-        errors = {}
-        for source in ("gen", "zero", "walk"):
-            generator, total, count = self.mask_generator(0, "eval"), 0.0, 0
-            for batch in loader:
-                batch = {k: v.to(self.device) for k, v in batch.items()}
-                out = self(batch, generator, motion_source=source)
-                err = (out["pred"].float() - batch["obs"][:, 1:]).pow(2).flatten(2).mean(-1)
-                total += err[~out["keep"]].sum().item()
-                count += int((~out["keep"]).sum())
-            errors[f"masked_mse_{source}_motion"] = total / max(count, 1)
-        self.train(was_training)
-        return errors
+    def on_test_end(self, trainer, stage) -> None:
+        """Added after the stage's own figures (on_test_epoch_end has made them by now)."""
+        masked = {f"masked_mse_{source}_motion": total / max(count, 1)
+                  for source, (total, count) in self.masked_sums.items()}
+        memories = {"state_memory": walk_memory(stage.net, self.map_memory),
+                    "vision_state_memory": walk_memory(stage.net, self.vision_memory)}
+        stage.figures.update({
+            **masked,
+            "motion_gradient_r2": motion_r2(self.gradients.cat("displacements"),
+                                            self.gradients.cat("pushes")),
+            **{k: v for k, v in memories.items() if v is not None},
+            **same_mask_baseline(states_of(stage.vision), states_of(self.same_mask))})
 
-    def motion_gradient_r2(self, loader) -> float:
-        """R² of -dL_pred/dm_t, the direction the prediction loss pushes Gen^m's motions, read
-        linearly from the walk's displacement d_t (steps t >= 2, eval mode). Near 0: the loss
-        gives Gen^m no signal towards the displacement, so it cannot learn it; the map states
-        then do not path-integrate the way the frozen LSTM integrates motion."""
-        was_training = self.training
-        self.eval()
-        # the gradient passes the shared LSTM, which cuDNN differentiates in train mode only
-        # (and which computes the same in both modes)
-        self.net.lstm.train()
-        generator, pushes, displacements = self.mask_generator(0, "eval"), [], []
-        for batch in loader:
-            batch = {k: v.to(self.device) for k, v in batch.items()}
-            with torch.enable_grad():
-                out = self(batch, generator, motion_source="gen", motions_leaf=True)
-                (grad,) = torch.autograd.grad(out["pred_loss"], out["motions"])
-            pushes.append(-flat(grad[:, 1:].float().cpu().numpy()))
-            displacements.append(flat(batch["motions"][:, 1:].float().cpu().numpy()))
-        self.train(was_training)
-        return motion_r2(np.concatenate(displacements), np.concatenate(pushes))
 
-    def memories(self, datamodule, reference) -> dict[str, float]:
-        """The swap test on map walks driven by Gen^m's motions, and on vision walks driven by
-        the robot's: near 1, a state keeps its place over masked steps (path integration)."""
-        was_training = self.training
-        self.eval()
-        found = {"state_memory": walk_memory(self.net, "map", datamodule.val_dataloader(),
-                                             self.device, motions_from=self.generate_motions),
-                 "vision_state_memory": walk_memory(self.net, "vision", reference.val_dataloader(),
-                                                    self.device)}
-        self.train(was_training)
-        return {k: v for k, v in found.items() if v is not None}
+def masked_step_errors(stage, batch: dict, source: str,
+                       generator: torch.Generator) -> tuple[float, int]:
+    """Per-frame MSE of the predictions after masked inputs, the LSTM driven by Gen^m's motions,
+    by none, or by the walk's own displacements (same masks). Gen^m's below none: its motions
+    carry information. The walk's below none: the map states path-integrate real displacements
+    the way vision states do (so Gen^m could learn them). Of one batch: the errors' sum over its
+    masked steps, and their count."""
+    out = stage(batch, generator, motion_source=source)
+    err = (out["pred"].float() - batch["obs"][:, 1:]).pow(2).flatten(2).mean(-1)
+    return err[~out["keep"]].sum().item(), int((~out["keep"]).sum())
+
+
+def motion_gradients(stage, batch: dict, gathered: Gathered) -> None:
+    """-dL_pred/dm_t, the direction the prediction loss pushes Gen^m's motions, beside the walk's
+    displacement d_t (steps t >= 2), for motion_gradient_r2: the R² of the first read linearly
+    from the second. Near 0: the loss gives Gen^m no signal towards the displacement, so it
+    cannot learn it; the map states then do not path-integrate the way the frozen LSTM
+    integrates motion."""
+    # the gradient passes the shared LSTM, which cuDNN differentiates in train mode only (and
+    # which computes the same in both modes)
+    stage.net.lstm.train()
+    with torch.enable_grad():
+        out = stage(batch, gathered.generator, motion_source="gen", motions_leaf=True)
+        (grad,) = torch.autograd.grad(out["pred_loss"], out["motions"])
+    stage.net.lstm.eval()
+    gathered.arrays["pushes"].append(-flat(grad[:, 1:].float().cpu().numpy()))
+    gathered.arrays["displacements"].append(flat(batch["motions"][:, 1:].float().cpu().numpy()))
+
+
+def same_mask_baseline(vision: dict, same: dict) -> dict[str, float]:
+    """The cross-modal figures of vision itself at the map's mask rate: the floor that the map's
+    can be held to. States that saw their input a step ago sit off the sheet of states trained at
+    0.99 masking, so even vision, read at 0.8, is not read perfectly."""
+    cross = cross_probe(vision["h"], vision["positions"], same["h"], same["positions"])
+    sheet = sheet_alignment(vision["h"], vision["positions"], same["h"], same["positions"])
+    return {"vision_at_map_mask_cross_error": cross["error"],
+            "vision_at_map_mask_readout_r2": sheet["vision_readout_affine_r2"],
+            "vision_at_map_mask_off_sheet_ratio": sheet["off_sheet_ratio"]}
 
 
 def motion_r2(generated: np.ndarray, actual: np.ndarray) -> float:

@@ -10,10 +10,10 @@ from torch import nn
 from cogmap.measures.navigation import navigation_baselines
 from cogmap.measures.probe import fit_probe, split_probe
 from cogmap.measures.steering import probe_steering
-from cogmap.errors import CogmapError
-from cogmap.stages.base import Stage
+from cogmap.stages.base import Stage, check_at_least, check_choice
+from cogmap.stages.held_out import Gathered
 from cogmap.stages.losses import state_loss
-from cogmap.stages.prediction import held_out_states
+from cogmap.stages.prediction import gather_states, states_of
 
 
 GOAL_SOURCES = ("map", "vision")
@@ -30,14 +30,11 @@ class NavigateStage(Stage):
         with no input and no motion before it is compared (see `settle`).
         reference_prob_mask and steering_gain set up the probe-steered reference controller of
         the evaluation (cogmap.measures.steering)."""
-        if goal_source not in GOAL_SOURCES:
-            raise CogmapError(f"stage.module.goal_source must be one of {GOAL_SOURCES}, "
-                              f"got '{goal_source}'")
         super().__init__(net, trainable, lr, seed=seed)
+        check_choice("goal_source", goal_source, GOAL_SOURCES)
+        check_at_least("goal_settle_steps", goal_settle_steps, 0)
         self.steps = steps
         self.goal_source = goal_source
-        if goal_settle_steps < 0:
-            raise CogmapError(f"stage.module.goal_settle_steps must be >= 0, got {goal_settle_steps}")
         self.goal_settle_steps = goal_settle_steps
         self.reference_prob_mask = reference_prob_mask
         self.steering_gain = steering_gain
@@ -79,58 +76,58 @@ class NavigateStage(Stage):
         out = self(batch["start_vision"], self.goal_input(batch))
         self.log_losses("val", {"loss": out["loss"]}, len(batch["start"]))
 
-    @torch.no_grad()
-    def trials(self, datamodule, navigator: nn.Module | None = None) -> dict[str, np.ndarray]:
-        """Internal simulation on every held-out pair: states, motions, starts, goals, L_nav."""
-        was_training = self.training
-        self.eval()
-        found = {"h": [], "motions": [], "start": [], "goal": []}
-        total = 0.0
-        for batch in datamodule.val_dataloader():
-            batch = {k: v.to(self.device) for k, v in batch.items()}
-            out = self(batch["start_vision"], self.goal_input(batch), navigator)
-            for key, value in (("h", out["h"]), ("motions", out["motions"]),
-                               ("start", batch["start"]), ("goal", batch["goal"])):
-                found[key].append(value.cpu().numpy())
-            total += out["loss"].item() * len(batch["start"])
-        self.train(was_training)
-        found = {k: np.concatenate(v) for k, v in found.items()}
-        return {**found, "nav_loss": total / len(found["h"])}
+    # The final evaluation: the reference vision walks (dataloader 0), then the held-out pairs,
+    # each navigated by the trained Gen^nav and by the probe-steered reference controller.
+    def on_test_epoch_start(self) -> None:
+        self.check_reference()
+        self.vision = Gathered(self.mask_generator(1, "eval"))
+        self.trained, self.steered, self.steering = Gathered(), Gathered(), None
 
-    def evaluate(self, datamodule, reference=None) -> tuple[dict, dict]:
+    def test_step(self, batch, batch_idx, dataloader_idx=0):
+        if dataloader_idx == self.REFERENCE:
+            gather_states(self.net, "vision", batch, self.reference_prob_mask, self.vision)
+            return
+        if self.steering is None:  # every reference walk has been read
+            self.steering = self.steering_by_probe(states_of(self.vision))
+        self.trial(batch, None, self.trained)
+        self.trial(batch, self.steering, self.steered)
+
+    def trial(self, batch: dict, navigator: nn.Module | None, gathered: Gathered) -> None:
+        """Internal simulation on a batch of pairs: states, motions, starts, goals, L_nav."""
+        out = self(batch["start_vision"], self.goal_input(batch), navigator)
+        gathered.add(h=out["h"], motions=out["motions"], start=batch["start"], goal=batch["goal"])
+        gathered.add_loss(out["loss"], len(batch["start"]))
+
+    def steering_by_probe(self, vision: dict[str, np.ndarray]) -> nn.Module:
+        """A Gen^nav that steers by the vision probe (fitted on held-out vision walks, masked as
+        in pretraining), to set beside the trained one."""
+        probe = fit_probe(vision["h"], vision["positions"])
+        return probe_steering(probe.coef_, self.steering_gain).to(self.device)
+
+    def on_test_epoch_end(self) -> None:
         """The paper's test: the robot starts at the start in the room and executes the
-        generated motions (the walls stop it); the error is its final distance to the goal.
-        With `reference` (held-out vision walks), also the probe-steered reference controller."""
-        run = self.trials(datamodule)
-        path = execute(datamodule.room, run["start"], run["motions"])
+        generated motions (the walls stop it); the error is its final distance to the goal. Then
+        L_nav and error in the room of the probe-steered reference controller."""
+        room = self.trainer.datamodule.room
+        run = {k: self.trained.cat(k) for k in ("h", "motions", "start", "goal")}
+        path = execute(room, run["start"], run["motions"])
         error = np.linalg.norm(path[:, -1] - run["goal"], axis=1)
         probe = split_probe(run["h"], path[:, 1:])
-        metrics = {"nav_loss": run["nav_loss"],
-                   "error_mean": float(error.mean()), "error_std": float(error.std()),
-                   "error_median": float(np.median(error)),
-                   "start_distance_mean": float(np.linalg.norm(run["start"] - run["goal"],
-                                                               axis=1).mean()),
-                   **{f"within_{r}": float((error <= r).mean()) for r in (1, 2, 3)},
-                   "probe_r2": probe["r2"], "probe_error": probe["error"],
-                   **navigation_baselines(datamodule.room, run["start"], run["goal"], self.steps)}
-        if reference is not None:
-            metrics.update(self.probe_steered(datamodule, reference))
-        return metrics, {"nav_h": run["h"], "nav_path": path, "nav_goal": run["goal"],
-                         "nav_motions": run["motions"], "nav_error": error}
-
-    def probe_steered(self, datamodule, reference) -> dict[str, float]:
-        """L_nav and error in the room of a Gen^nav that steers by the vision probe (fitted on
-        held-out vision walks, masked as in pretraining), to set beside the trained one's."""
-        vision = held_out_states(self.net, "vision", reference.val_dataloader(),
-                                 self.reference_prob_mask, self.mask_generator(1, "eval"),
-                                 self.device)
-        probe = fit_probe(vision["h"], vision["positions"])
-        navigator = probe_steering(probe.coef_, self.steering_gain).to(self.device)
-        run = self.trials(datamodule, navigator)
-        path = execute(datamodule.room, run["start"], run["motions"])
-        error = np.linalg.norm(path[:, -1] - run["goal"], axis=1)
-        return {"steered_nav_loss": run["nav_loss"], "steered_error_mean": float(error.mean()),
-                "steered_error_std": float(error.std())}
+        steered = execute(room, self.steered.cat("start"), self.steered.cat("motions"))
+        steered_error = np.linalg.norm(steered[:, -1] - self.steered.cat("goal"), axis=1)
+        self.figures = {
+            "nav_loss": self.trained.total / self.trained.walks,
+            "error_mean": float(error.mean()), "error_std": float(error.std()),
+            "error_median": float(np.median(error)),
+            "start_distance_mean": float(np.linalg.norm(run["start"] - run["goal"], axis=1).mean()),
+            **{f"within_{r}": float((error <= r).mean()) for r in (1, 2, 3)},
+            "probe_r2": probe["r2"], "probe_error": probe["error"],
+            **navigation_baselines(room, run["start"], run["goal"], self.steps),
+            "steered_nav_loss": self.steered.total / self.steered.walks,
+            "steered_error_mean": float(steered_error.mean()),
+            "steered_error_std": float(steered_error.std())}
+        self.arrays = {"nav_h": run["h"], "nav_path": path, "nav_goal": run["goal"],
+                       "nav_motions": run["motions"], "nav_error": error}
 
 
 def execute(room, start: np.ndarray, motions: np.ndarray) -> np.ndarray:

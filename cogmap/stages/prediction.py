@@ -6,10 +6,10 @@ import numpy as np
 import torch
 from torch import nn
 
-from cogmap.measures.memory import state_memory
 from cogmap.measures.probe import split_probe
 from cogmap.models import sample_keep_mask
 from cogmap.stages.base import Stage
+from cogmap.stages.held_out import Gathered, gather_memory_inputs, walk_memory
 from cogmap.stages.images import log_comparison
 from cogmap.stages.losses import prediction_loss
 
@@ -24,56 +24,60 @@ def predict_batch(net: nn.Module, modality: str, batch: dict, prob_mask: float,
     return {**out, "keep": keep}, prediction_loss(out["pred"], obs[:, 1:])
 
 
+def gather_states(net: nn.Module, modality: str, batch: dict, prob_mask: float,
+                  gathered: Gathered) -> None:
+    """Internal states h_t of a batch of held-out sequences, masked as in training (Section 3.3:
+    "the input masking is applied not only during training but also during analysis"). h_t is
+    the state that predicts x_{t+1}, so it is paired with the position p_{t+1}."""
+    out, loss = predict_batch(net, modality, batch, prob_mask, gathered.generator)
+    gathered.add(h=out["h"], keep=out["keep"], positions=batch["positions"][:, 1:])
+    gathered.add_loss(loss, len(batch["obs"]))
+    gathered.show(batch["obs"][0, 1:], out["pred"][0])
+
+
+def states_of(gathered: Gathered) -> dict[str, np.ndarray]:
+    """What gather_states gathered: h (N, T, H), positions (N, T, 2), keep (N, T) (which steps
+    saw their input), actual and predicted (T, *shape) of the first sequence, and the mean
+    prediction loss."""
+    return {"h": gathered.cat("h"), "positions": gathered.cat("positions"),
+            "keep": gathered.cat("keep"), "actual": gathered.example[0],
+            "predicted": gathered.example[1], "pred_loss": gathered.mean_loss()}
+
+
 @torch.no_grad()
 def held_out_states(net: nn.Module, modality: str, loader, prob_mask: float,
                     generator: torch.Generator, device) -> dict[str, np.ndarray]:
-    """Internal states h_t on held-out sequences, masked as in training (Section 3.3: "the
-    input masking is applied not only during training but also during analysis"). h_t is the
-    state that predicts x_{t+1}, so it is paired with the position p_{t+1}.
-
-    Returns h (N, T, H), positions (N, T, 2), keep (N, T) (which steps saw their input),
-    actual and predicted (T, *shape) of the first sequence, and the mean prediction loss."""
+    """states_of every sequence of `loader`, outside a trainer (the analyses' h_t: the stages'
+    own definition)."""
     was_training = net.training
     net.eval()
-    states, positions, keeps, losses, example = [], [], [], [], None
+    gathered = Gathered(generator)
     for batch in loader:
-        batch = {k: v.to(device) for k, v in batch.items()}
-        out, loss = predict_batch(net, modality, batch, prob_mask, generator)
-        states.append(out["h"].cpu().numpy())
-        keeps.append(out["keep"].cpu().numpy())
-        positions.append(batch["positions"][:, 1:].cpu().numpy())
-        losses.append(loss.item() * len(batch["obs"]))
-        if example is None:
-            example = (batch["obs"][0, 1:].cpu().numpy(), out["pred"][0].cpu().numpy())
+        gather_states(net, modality, {k: v.to(device) for k, v in batch.items()}, prob_mask,
+                      gathered)
     net.train(was_training)
-    h = np.concatenate(states)
-    return {"h": h, "positions": np.concatenate(positions), "keep": np.concatenate(keeps),
-            "actual": example[0], "predicted": example[1],
-            "pred_loss": float(np.sum(losses) / len(h))}
-
-
-@torch.no_grad()
-def walk_memory(net: nn.Module, modality: str, loader, device, motions_from=None) -> float | None:
-    """The swap test (cogmap.measures.memory) on held-out walks: does a state keep an offset
-    in place over masked steps? Features are the encoded frames x_1 .. x_T; the motions are the
-    walk's, or motions_from(features of x_1 .. x_{T+1}) (the map stage's Gen^m)."""
-    features, motions, positions = [], [], []
-    for batch in loader:
-        batch = {k: v.to(device) for k, v in batch.items()}
-        obs = batch["obs"]
-        f = net.encode(modality, obs.flatten(0, 1)).view(*obs.shape[:2], -1)
-        T = obs.shape[1] - 1
-        motions.append(batch["motions"] if motions_from is None else motions_from(f))
-        features.append(f[:, :T])
-        positions.append(batch["positions"][:, 1:].float().cpu().numpy())
-    return state_memory(net.lstm, torch.cat(features), torch.cat(motions).to(features[0].dtype),
-                        np.concatenate(positions))
+    return states_of(gathered)
 
 
 def state_arrays(modality: str, states: dict) -> dict[str, np.ndarray]:
     """What states.npz keeps of held-out states, under the modality's prefix."""
     return {f"{modality}_{k}": v for k, v in states.items()
             if k in ("h", "positions", "keep", "actual", "predicted", "motions")}
+
+
+def modality_figures(net: nn.Module, modality: str, states: Gathered,
+                     memory: Gathered) -> tuple[dict, dict]:
+    """A modality's figures on its held-out sequences (prediction loss, position probe, the
+    swap test of state memory), and the states behind them under the modality's prefix."""
+    found = states_of(states)
+    probe = split_probe(found["h"], found["positions"])
+    steps = found["h"].shape[1]
+    metrics = {"pred_loss": found["pred_loss"], "pred_mse": found["pred_loss"] / steps,
+               "probe_r2": probe["r2"], "probe_error": probe["error"]}
+    remembered = walk_memory(net, memory)
+    if remembered is not None:
+        metrics["state_memory"] = remembered
+    return metrics, state_arrays(modality, found)
 
 
 class PredictionStage(Stage):
@@ -101,26 +105,13 @@ class PredictionStage(Stage):
             log_comparison(self.logger, f"predictions/{self.modality}", batch["obs"][0, 1:],
                            out["pred"][0], self.current_epoch)
 
-    def evaluate(self, datamodule) -> tuple[dict, dict]:
-        """Metrics on the held-out sequences, and the states behind them."""
-        return held_out_figures(self, self.modality, datamodule, self.prob_mask,
-                                self.mask_generator(0, "eval"))
+    def on_test_epoch_start(self) -> None:
+        self.states, self.memory = Gathered(self.mask_generator(0, "eval")), Gathered()
 
+    def test_step(self, batch, batch_idx, dataloader_idx=0):
+        gather_states(self.net, self.modality, batch, self.prob_mask, self.states)
+        gather_memory_inputs(self.net, self.modality, batch, self.memory)
 
-def held_out_figures(stage: Stage, modality: str, datamodule, prob_mask: float,
-                     generator: torch.Generator) -> tuple[dict, dict]:
-    """A modality's figures on its held-out sequences (prediction loss, position probe, the
-    swap test of state memory), and the states behind them under the modality's prefix."""
-    states = held_out_states(stage.net, modality, datamodule.val_dataloader(), prob_mask,
-                             generator, stage.device)
-    probe = split_probe(states["h"], states["positions"])
-    steps = states["h"].shape[1]
-    metrics = {"pred_loss": states["pred_loss"], "pred_mse": states["pred_loss"] / steps,
-               "probe_r2": probe["r2"], "probe_error": probe["error"]}
-    was_training = stage.training
-    stage.eval()
-    memory = walk_memory(stage.net, modality, datamodule.val_dataloader(), stage.device)
-    stage.train(was_training)
-    if memory is not None:
-        metrics["state_memory"] = memory
-    return metrics, state_arrays(modality, states)
+    def on_test_epoch_end(self) -> None:
+        self.figures, self.arrays = modality_figures(self.net, self.modality, self.states,
+                                                     self.memory)
