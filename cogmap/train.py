@@ -119,6 +119,9 @@ def _run_stage(cfg: DictConfig) -> dict:
 
     if not trainer.is_global_zero:  # under DDP, one process saves and evaluates
         return {}
+    if torch.distributed.is_initialized():
+        # the evaluation is this process's alone: Lightning would wait on the others there
+        torch.distributed.destroy_process_group()
     save_model(net, stage_dir / "model.pt", name)
     # Lightning's test loop: eval mode throughout, batch norm on its running statistics
     evaluation_trainer(trainer).test(module, datamodule=data, verbose=False)
