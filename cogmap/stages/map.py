@@ -156,6 +156,7 @@ class MapStage(Stage):
         return {"goal_error": float(error.mean())}
 
     def configure_callbacks(self):
+        # (the trainer of the final evaluation gets it too; only its test hooks do anything)
         return [MapDiagnostics()] if self.diagnostics else []
 
     # The final evaluation: the reference vision walks (dataloader 0), then the map walks.
