@@ -2,6 +2,7 @@
 that names the key, the value and what is allowed."""
 from __future__ import annotations
 
+import functools
 import hashlib
 import math
 import os
@@ -234,6 +235,11 @@ def validate_trainer(cfg: DictConfig) -> None:
 def option_values(group: str, name: str) -> dict:
     """The keys of conf/<group>/<name>.yaml, with those of the options it builds on (its
     defaults list) beneath them; {} for an option that does not exist (any more)."""
+    return dict(_option_values(group, name))
+
+
+@functools.cache  # the package's own files: a report labels every run with them
+def _option_values(group: str, name: str) -> dict:
     path = CONF_DIR / group / f"{name}.yaml"
     if not path.is_file():
         return {}
@@ -241,7 +247,7 @@ def option_values(group: str, name: str) -> dict:
     values = {}
     for base in raw.pop("defaults", []):
         if isinstance(base, str) and base != "_self_":
-            values.update(option_values(group, base))
+            values.update(_option_values(group, base))
     return {**values, **raw}
 
 

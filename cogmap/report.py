@@ -201,7 +201,7 @@ def write_report(path: str | Path) -> Path:
     text = render(out, kind, runs, analyses, checks, captions, main, swept)
     write_text(report, text)
 
-    drawn = {n: f for n, (f, _) in figures.items() if f is not None}
+    drawn = {n: paths[png] for n, (png, _) in captions.items() if png}
     scratch = Path(tempfile.mkdtemp(prefix=".cogmap-tb-", dir=out))
     try:
         if kind == "run":

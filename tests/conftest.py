@@ -2,7 +2,12 @@
 at temporary directories."""
 from __future__ import annotations
 
+import contextlib
+import io
+import logging
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -76,3 +81,41 @@ def smoke_pipeline(tmp_path_factory, data_dir) -> Path:
     run = tmp_path_factory.mktemp("pipeline")
     run_smoke_pipeline(run, data_dir, "diagnostic.map_diagnostics=true")
     return run
+
+
+def run_command(main, *args: str, cwd: Path) -> subprocess.CompletedProcess:
+    """A console command (its `main`: cogmap.train.main, cogmap.pipeline.main, ...) run with
+    these arguments from `cwd`, in this process: its exit status and what it printed. Tests of
+    what a user sees take this path; a fresh interpreter would spend seconds importing torch and
+    Lightning for every one-line error (a few tests still start one, for what only a shell sees)."""
+    out, err = io.StringIO(), io.StringIO()
+    argv, cwd_before, handlers = sys.argv, os.getcwd(), logging.root.handlers[:]
+    level, threads = logging.root.level, torch.get_num_threads()
+    code = 0
+    sys.argv = [main.__module__, *args]
+    os.chdir(cwd)
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            main()
+    except SystemExit as exit_:
+        code = exit_.code if isinstance(exit_.code, int) else int(exit_.code is not None)
+    finally:
+        sys.argv = argv
+        os.chdir(cwd_before)
+        for handler in logging.root.handlers[:]:  # Hydra's job logging, set up by the command
+            if handler not in handlers:
+                logging.root.removeHandler(handler)
+                handler.close()
+        logging.root.handlers[:] = handlers
+        logging.root.setLevel(level)
+        torch.set_num_threads(threads)  # a command's threads=N is its own
+        GlobalHydra.instance().clear()
+    return subprocess.CompletedProcess(sys.argv, code, out.getvalue(), err.getvalue())
+
+
+def pytest_collection_modifyitems(items):
+    """A test that reads the session's smoke pipeline is slow, as the pipeline tests are: the
+    quick loop (-m "not slow") then never has to make one."""
+    for item in items:
+        if "smoke_pipeline" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.slow)

@@ -15,7 +15,8 @@ from omegaconf import OmegaConf
 from cogmap.config import validate
 from cogmap.errors import CogmapError
 from cogmap.sim import Room, random_destination_walk
-from tests.conftest import CONF
+from cogmap.train import main as train_main
+from tests.conftest import CONF, run_command
 
 
 def test_the_room_config_builds_the_paper_room_and_its_data(make_cfg):
@@ -201,21 +202,21 @@ def test_a_probe_is_one_override_and_changes_only_what_it_names(make_cfg):
 
 
 def run_cli(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "cogmap.train", *args], capture_output=True,
-                          text=True, cwd=cwd, timeout=120)
+    return run_command(train_main, *args, cwd=cwd)
 
 
 @pytest.mark.slow
 def test_cli_error_is_one_line(tmp_path):
-    result = run_cli("experiment=smoke", "stage.module.prob_mask=1.5",
-                     f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path)
+    # in a fresh interpreter, as from a shell: nothing else reaches stderr (no library warning)
+    result = subprocess.run([sys.executable, "-m", "cogmap.train", "experiment=smoke",
+                             "stage.module.prob_mask=1.5", f"hydra.run.dir={tmp_path / 'run'}"],
+                            capture_output=True, text=True, cwd=tmp_path, timeout=120)
     assert result.returncode == 2
     errors = [line for line in result.stderr.splitlines() if line.strip()]
     assert errors == ["cogmap: error: stage.module.prob_mask=1.5: must be a number in [0, 1]"]
     assert not (tmp_path / "data").exists()  # refused before any work
 
 
-@pytest.mark.slow
 def test_cli_refuses_a_room_with_a_bump_outside_in_one_line(tmp_path):
     # The room's own checks (cogmap.sim.Room) reach the user as one line too
     result = run_cli("experiment=smoke", "room.bumps=[[0,12]]", f"hydra.run.dir={tmp_path / 'run'}",
@@ -225,7 +226,6 @@ def test_cli_refuses_a_room_with_a_bump_outside_in_one_line(tmp_path):
         "cogmap: error: room.bumps: [0, 12] is outside the room (|x|, |y| <= half_size = 10)"]
 
 
-@pytest.mark.slow
 def test_cli_refuses_an_unknown_map_motion_source_in_one_line(tmp_path):
     result = run_cli("experiment=smoke", "stage=map", "stage.module.motion_source=robot",
                      f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path)
@@ -234,7 +234,6 @@ def test_cli_refuses_an_unknown_map_motion_source_in_one_line(tmp_path):
         "cogmap: error: stage.module.motion_source=robot: must be one of gen, zero, walk"]
 
 
-@pytest.mark.slow
 def test_cli_error_raised_inside_a_stage_constructor_is_one_line(tmp_path):
     # Hydra wraps what a constructor raises; the user still gets the one line
     result = run_cli("experiment=smoke", "stage.module.trainable=[lstm,wings]",
@@ -257,11 +256,8 @@ def test_cli_error_raised_inside_a_stage_constructor_is_one_line(tmp_path):
     ("experiment=targets", "experiment=targets: unknown experiment; choose one of ablations, "
      "paper, quick, smoke"),
 ])
-@pytest.mark.slow
 def test_cli_unknown_group_option_is_one_line(tmp_path, arg, message):
-    result = subprocess.run([sys.executable, "-c", "import sys; from cogmap.train import main; "
-                             f"sys.argv = ['cogmap-train', '{arg}']; main()"],
-                            capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    result = run_cli(arg, cwd=tmp_path)
     assert result.returncode == 2
     assert result.stderr.strip().splitlines() == [f"cogmap: error: {message}"]
 

@@ -76,7 +76,7 @@ def _ask(path: str, marker: str) -> float:
 
 def test_concurrent_processes_generate_once(tmp_path):
     marker = tmp_path / "calls.txt"
-    with mp.get_context("spawn").Pool(3) as pool:
+    with mp.get_context("fork").Pool(3) as pool:  # (spawn: seconds of imports per process)
         sums = pool.starmap(_ask, [(str(tmp_path / "cache"), str(marker))] * 3)
     assert sums == [600000.0] * 3
     assert marker.read_text() == "x"

@@ -13,15 +13,15 @@ import pytest
 import torch
 
 from cogmap.errors import CogmapError
-from cogmap.train import run_stage
+from cogmap.train import main as train_main, run_stage
+from tests.conftest import run_command
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def train_cmd(run: Path, data: Path, *extra: str) -> list[str]:
-    return [sys.executable, "-m", "cogmap.train", "experiment=smoke", "threads=1",
-            "schedule.pretrain.epochs=25", "data.n_train=8", f"paths.data_dir={data}",
-            f"hydra.run.dir={run}", *extra]
+def train_args(run: Path, data: Path) -> list[str]:
+    return ["experiment=smoke", "threads=1", "schedule.pretrain.epochs=25", "data.n_train=8",
+            f"paths.data_dir={data}", f"hydra.run.dir={run}"]
 
 
 def env():
@@ -31,8 +31,9 @@ def env():
 @pytest.mark.slow
 def test_sigkill_mid_stage_then_resume_matches_uninterrupted(tmp_path, data_dir):
     killed, clean = tmp_path / "killed", tmp_path / "clean"
-    proc = subprocess.Popen(train_cmd(killed, data_dir), cwd=tmp_path, env=env(),
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen([sys.executable, "-m", "cogmap.train", *train_args(killed, data_dir)],
+                            cwd=tmp_path, env=env(), stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
     last = killed / "checkpoints" / "last.ckpt"
     deadline = time.time() + 120
     while not last.exists() and proc.poll() is None and time.time() < deadline:
@@ -43,12 +44,11 @@ def test_sigkill_mid_stage_then_resume_matches_uninterrupted(tmp_path, data_dir)
     epoch_at_kill = torch.load(last, weights_only=False)["epoch"]
     assert epoch_at_kill < 24
 
-    resumed = subprocess.run(train_cmd(killed, data_dir), cwd=tmp_path, env=env(),
-                             capture_output=True, text=True, timeout=300)
+    # the same command again (in this process: the kill was what needed a process of its own)
+    resumed = run_command(train_main, *train_args(killed, data_dir), cwd=tmp_path)
     assert resumed.returncode == 0, resumed.stderr[-2000:]
     assert "resuming stage pretrain" in (killed / "train.log").read_text()
-    subprocess.run(train_cmd(clean, data_dir), cwd=tmp_path, env=env(), check=True,
-                   capture_output=True, timeout=300)
+    assert run_command(train_main, *train_args(clean, data_dir), cwd=tmp_path).returncode == 0
     a = json.loads((killed / "metrics.json").read_text())
     b = json.loads((clean / "metrics.json").read_text())
     assert a == b

@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +14,8 @@ from hydra.utils import instantiate
 from cogmap.analysis.rundir import Run
 from cogmap.checkpoints import read_state_dict
 from cogmap.errors import CogmapError
-from tests.conftest import run_smoke_pipeline
+from cogmap.pipeline import main as pipeline_main
+from tests.conftest import run_command, run_smoke_pipeline
 
 REPO = Path(__file__).resolve().parent.parent
 SOURCES = np.array([[6.0, -4.0], [-7.0, 5.0]])   # where the two smells come from
@@ -98,14 +97,12 @@ def test_new_modality_whose_encoder_does_not_fit_its_sense_is_refused(tmp_path, 
     assert not (tmp_path / "run" / "pretrain").exists()
 
 
-@pytest.mark.slow
 def test_new_modality_from_the_command_line_reaches_every_stage(tmp_path):
     """cogmap-pipeline hands the extra config directory to each stage's config: the smell that
     does not fit is found there (in its extend stage's config) and refused in one line."""
     overrides = smell_config(tmp_path / "conf", in_size=3)
-    result = subprocess.run([sys.executable, "-m", "cogmap.pipeline", "experiment=smoke",
-                             *overrides, f"hydra.run.dir={tmp_path / 'run'}"],
-                            capture_output=True, text=True, cwd=REPO, timeout=300)
+    result = run_command(pipeline_main, "experiment=smoke", *overrides,
+                         f"hydra.run.dir={tmp_path / 'run'}", cwd=REPO)
     assert result.returncode == 2, result.stderr
     assert result.stderr.strip().splitlines() == [
         "cogmap: error: modalities.smell.encoder does not take what modalities.smell.sense "

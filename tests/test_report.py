@@ -7,8 +7,6 @@ from __future__ import annotations
 import json
 import re
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +14,8 @@ import pytest
 from matplotlib.image import imread
 
 from cogmap.analysis.markdown import steering_verdict
-from cogmap.report import write_report
+from cogmap.report import main as report_main, write_report
+from tests.conftest import run_command
 
 STAGES = ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
 FIGURES = ["fig4_ica_modalities", "fig8_map_states", "fig11_navigation",
@@ -31,11 +30,11 @@ def smoke_run(smoke_pipeline) -> Path:
 
 @pytest.fixture(scope="module")
 def report(smoke_run) -> Path:
-    return write_report(smoke_run)
+    """The report cogmap-pipeline wrote at its end."""
+    return smoke_run / "report.md"
 
 
 def test_report_lays_the_paper_beside_every_stage(report, smoke_run):
-    assert report == smoke_run / "report.md"
     text = report.read_text()
     assert "2.2 ± 0.9" in text
     for stage in STAGES:
@@ -89,8 +88,15 @@ def test_analysis_json_holds_the_numbers(report, smoke_run):
 
 
 def test_tensorboard_gets_figures_scalars_and_the_embedding(report, smoke_run):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
     tb = smoke_run / "tb_report"
-    assert any(tb.glob("events.out.tfevents.*"))
+    events = EventAccumulator(str(tb), size_guidance={"images": 0})
+    events.Reload()
+    for name in FIGURES:  # each figure as the report saved it
+        (image,) = events.Images(f"report/{name}")
+        height, width = imread(smoke_run / "figures" / f"{name}.png").shape[:2]
+        assert (image.height, image.width) == (height, width), name
+    assert "navigation/error_mean" in events.Tags()["scalars"]
     assert (tb / "projector_config.pbtxt").is_file()  # add_embedding wrote its projector data
 
 
@@ -113,11 +119,9 @@ def test_a_partial_run_reports_not_run(smoke_run, tmp_path, removed):
 
 @pytest.mark.parametrize("make", [lambda tmp: tmp / "missing", lambda tmp: tmp],
                          ids=["missing", "not-a-run"])
-@pytest.mark.slow
 def test_user_errors_are_one_line_and_exit_2(tmp_path, make):
     target = make(tmp_path)
-    result = subprocess.run([sys.executable, "-m", "cogmap.report", str(target)],
-                            capture_output=True, text=True, timeout=120)
+    result = run_command(report_main, str(target), cwd=tmp_path)
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("cogmap-report: error: ")

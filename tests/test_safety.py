@@ -20,10 +20,11 @@ from cogmap.analysis.rundir import Run
 from cogmap.data.cache import CorruptCacheWarning, cache_key, cached
 from cogmap.errors import CogmapError
 from cogmap.io import write_json
-from cogmap.report import write_report
+from cogmap.pipeline import main as pipeline_main
+from cogmap.report import main as report_main, write_report
 from cogmap.run_lock import holding
-from cogmap.train import run_stage
-from tests.conftest import run_smoke_pipeline
+from cogmap.train import main as train_main, run_stage
+from tests.conftest import run_command, run_smoke_pipeline
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -52,7 +53,16 @@ def one_line(stderr: str) -> str:
     return lines[0]
 
 
-def cli(*args: str, cwd: Path, module: str = "cogmap.train") -> subprocess.CompletedProcess:
+COMMANDS = {"cogmap.train": train_main, "cogmap.pipeline": pipeline_main,
+            "cogmap.report": report_main}
+
+
+def cli(*args: str, cwd: Path, module: str = "cogmap.train",
+        fresh: bool = False) -> subprocess.CompletedProcess:
+    """The command `python -m module args` as a user runs it: in this process, or in a fresh
+    interpreter (`fresh`: what a shell shows, any library's warnings on stderr included)."""
+    if not fresh:
+        return run_command(COMMANDS[module], *args, cwd=cwd)
     env = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONPATH": str(ROOT)}
     return subprocess.run([sys.executable, "-m", module, *args], cwd=cwd, env=env,
                           capture_output=True, text=True, timeout=300)
@@ -60,7 +70,6 @@ def cli(*args: str, cwd: Path, module: str = "cogmap.train") -> subprocess.Compl
 
 # --- no file is ever unpickled -------------------------------------------------------------------
 
-@pytest.mark.slow
 def test_crafted_ckpt_path_is_refused_without_running_it(tmp_path, data_dir):
     marker = tmp_path / "payload-ran"
     ckpt = crafted_checkpoint(tmp_path / "evil.ckpt", marker)
@@ -213,7 +222,6 @@ def test_pipeline_refuses_a_bad_value_before_the_first_stage(tmp_path, data_dir,
     assert not (run / "pretrain").exists()
 
 
-@pytest.mark.slow
 def test_nan_and_infinity_are_refused_through_the_entry_point(tmp_path, data_dir):
     for bad in ("stage.module.prob_mask=nan", "schedule.pretrain.lr=inf"):
         result = cli("experiment=smoke", f"paths.data_dir={data_dir}",
@@ -235,13 +243,12 @@ def test_unwritable_output_directory_is_one_line(tmp_path):
     blocker = tmp_path / "a-file"
     blocker.write_text("")
     result = cli("experiment=smoke", f"hydra.run.dir={blocker / 'run'}", cwd=tmp_path,
-                 module="cogmap.pipeline")
+                 module="cogmap.pipeline", fresh=True)
     assert result.returncode == 2
     assert "is not a writable directory" in one_line(result.stderr)
 
 
 @pytest.mark.parametrize("damage", ["metrics", "states"])
-@pytest.mark.slow
 def test_report_on_a_corrupt_run_file_is_one_line(run_copy, tmp_path, damage):
     target = run_copy / "map" / ("metrics.json" if damage == "metrics" else "states.npz")
     target.write_bytes(target.read_bytes()[: len(target.read_bytes()) // 2])

@@ -481,12 +481,10 @@ def test_joint_pretraining_trains_one_lstm_on_vision_hearing_and_touch(make_cfg,
 def test_pipeline_with_joint_pretraining_reports_every_modality(tmp_path, data_dir):
     """pretraining=joint: the joint stage replaces pretrain and both extend stages; the map
     and navigation stages follow, and the report finds hearing and touch in the joint stage."""
-    from cogmap.report import write_report
     run = tmp_path / "joint"
-    summary = run_smoke_pipeline(run, data_dir, "pretraining=joint")
+    summary = run_smoke_pipeline(run, data_dir, "pretraining=joint")  # and its report
     assert list(summary) == ["pretrain", "map", "navigate"]
     assert OmegaConf.load(run / "pretrain" / "config.yaml").stage.name == "pretrain_joint"
-    write_report(run)
     analysis = json.loads((run / "analysis.json").read_text())["runs"][0]
     for m in ("vision", "hearing", "touch", "map"):
         assert analysis["modalities"][m] is not None, m

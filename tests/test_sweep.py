@@ -1,12 +1,12 @@
 """A multirun of cogmap-pipeline: one directory per job, and the sweep's report at its end."""
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+
+from cogmap.pipeline import main as pipeline_main
+from tests.conftest import run_command
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -14,12 +14,9 @@ ROOT = Path(__file__).resolve().parent.parent
 @pytest.mark.slow
 def test_multirun_gives_each_job_a_directory_and_ends_with_the_sweep_report(tmp_path, data_dir):
     sweep = tmp_path / "sweep"
-    result = subprocess.run(
-        [sys.executable, "-c", "from cogmap.pipeline import main; main()", "-m",
-         "experiment=smoke", "seed=0,1", "threads=1", f"paths.data_dir={data_dir}",
-         f"hydra.sweep.dir={sweep}"],
-        cwd=tmp_path, capture_output=True, text=True, timeout=600,
-        env={**os.environ, "OMP_NUM_THREADS": "1", "PYTHONPATH": str(ROOT)})
+    # Hydra's basic launcher runs the jobs one after another in this process
+    result = run_command(pipeline_main, "-m", "experiment=smoke", "seed=0,1", "threads=1",
+                         f"paths.data_dir={data_dir}", f"hydra.sweep.dir={sweep}", cwd=tmp_path)
     assert result.returncode == 0, result.stderr[-3000:]
     jobs = sorted(p.name for p in sweep.iterdir() if (p / "summary.json").exists())
     assert jobs == ["0_experiment=smoke,seed=0", "1_experiment=smoke,seed=1"]

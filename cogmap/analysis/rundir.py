@@ -28,6 +28,7 @@ class Run:
         self.path = Path(path)
         self.name = name or self.path.name  # a sweep names its jobs by their sub-path
         self._states: dict[str, dict] = {}  # states.npz contents, loaded on first use
+        self._stage_configs: dict[str, DictConfig | None] = {}  # a YAML parse each is slow
 
     def __repr__(self) -> str:
         return f"Run({str(self.path)!r})"
@@ -86,8 +87,11 @@ class Run:
         return int(OmegaConf.select(self.config, "seed", default=0))
 
     def stage_config(self, stage: str) -> DictConfig | None:
-        path = self.path / stage / "config.yaml"
-        return OmegaConf.load(path) if path.is_file() else None
+        """The stage's resolved config (read once; callers only read it)."""
+        if stage not in self._stage_configs:
+            path = self.path / stage / "config.yaml"
+            self._stage_configs[stage] = OmegaConf.load(path) if path.is_file() else None
+        return self._stage_configs[stage]
 
     @cached_property
     def room(self) -> Room:

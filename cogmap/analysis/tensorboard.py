@@ -7,7 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from matplotlib.figure import Figure
+from matplotlib.image import imread
 from torch.utils.tensorboard import SummaryWriter
 
 from cogmap.measures.probe import flat
@@ -47,13 +47,15 @@ def embedding(run: Run, seed: int = 0) -> tuple[np.ndarray, list[list[str]]] | N
     return (np.concatenate(chunks), meta) if chunks else None
 
 
-def log_report(log_dir: Path, figures: dict[str, Figure], analysis: dict,
+def log_report(log_dir: Path, figures: dict[str, Path], analysis: dict,
                run: Run | None = None, text: str | None = None) -> None:
+    """`figures`: the report's PNG files by name (shown as saved: drawing a figure again for
+    TensorBoard would cost as much as drawing it the first time)."""
     with SummaryWriter(str(log_dir)) as writer:
         if text:
             writer.add_text("report", text, 0)
-        for name, fig in figures.items():
-            writer.add_figure(f"report/{name}", fig, global_step=0, close=False)
+        for name, png in figures.items():
+            writer.add_image(f"report/{name}", imread(png)[..., :3], 0, dataformats="HWC")
         for tag, value in scalars({k: analysis[k] for k in ("modalities", "navigation")
                                    if analysis.get(k)}).items():
             writer.add_scalar(tag, value, 0)
