@@ -566,6 +566,17 @@ def test_cosine_lr_schedule_decays_the_map_stages_lr_to_zero_and_is_checkpointed
     assert state["_last_lr"][0] == pytest.approx(0.0, abs=1e-12)
 
 
+@pytest.mark.parametrize("stage, key", [("pretrain", "pretrain"), ("extend", "extend_touch"),
+                                        ("navigate", "navigate"), ("pretrain_joint", "pretrain")])
+def test_every_stage_takes_its_schedule_entrys_lr_schedule(make_cfg, stage, key):
+    extra = ["modality=touch"] if stage == "extend" else []
+    assert make_cfg(f"stage={stage}", *extra).stage.module.lr_schedule == "constant"
+    cfg = make_cfg(f"stage={stage}", *extra, f"+schedule.{key}.lr_schedule=cosine")
+    module = instantiate(cfg.stage.module, net=instantiate(cfg.model.net))
+    module._trainer = SimpleNamespace(estimated_stepping_batches=10)
+    assert module.configure_optimizers()["lr_scheduler"]["scheduler"].T_max == 10
+
+
 def test_an_unknown_lr_schedule_is_refused(make_cfg):
     cfg = make_cfg("stage=map", "+schedule.map.lr_schedule=linear")
     with pytest.raises(Exception, match="lr_schedule=linear: must be one of constant, cosine"):   # Hydra wraps it

@@ -15,11 +15,11 @@ from cogmap.stages.prediction import gather_states, modality_figures, predict_ba
 class JointPredictionStage(Stage):
     def __init__(self, net: nn.Module, modalities: list[str], trainable: list[str],
                  prob_mask: float, lr: float, encode_all: dict[str, bool] | None = None,
-                 seed: int = 0):
+                 seed: int = 0, lr_schedule: str = "constant"):
         # the shared LSTM (as `trainable` says) and each modality's encoder and decoder
         own = [f"{part}.{m}" for m in modalities for part in ("encoders", "decoders")]
         super().__init__(net, [*trainable, *(p for p in own if p not in trainable)], lr,
-                         seed=seed)
+                         seed=seed, lr_schedule=lr_schedule)
         self.modalities = list(modalities)
         self.prob_mask = prob_mask
         self.encode_all = dict(encode_all or {})

@@ -22,7 +22,8 @@ GOAL_SOURCES = ("map", "vision")
 class NavigateStage(Stage):
     def __init__(self, net: nn.Module, trainable: list[str], steps: int, lr: float,
                  seed: int = 0, goal_source: str = "map", goal_settle_steps: int = 0,
-                 reference_prob_mask: float = 0.99, steering_gain: float = 1.0):
+                 reference_prob_mask: float = 0.99, steering_gain: float = 1.0,
+                 lr_schedule: str = "constant"):
         """goal_source 'vision' is a diagnostic, not the paper's method: the goal state comes
         from the robot's own vision at the goal instead of the map, which takes the map stage
         out of the picture (does navigation work when the goal state is on vision's sheet?).
@@ -30,7 +31,7 @@ class NavigateStage(Stage):
         with no input and no motion before it is compared (see `settle`).
         reference_prob_mask and steering_gain set up the probe-steered reference controller of
         the evaluation (cogmap.measures.steering)."""
-        super().__init__(net, trainable, lr, seed=seed)
+        super().__init__(net, trainable, lr, seed=seed, lr_schedule=lr_schedule)
         check_choice("goal_source", goal_source, GOAL_SOURCES)
         check_at_least("goal_settle_steps", goal_settle_steps, 0)
         self.steps = steps

@@ -82,8 +82,9 @@ def modality_figures(net: nn.Module, modality: str, states: Gathered,
 
 class PredictionStage(Stage):
     def __init__(self, net: nn.Module, modality: str, trainable: list[str], prob_mask: float,
-                 lr: float, reset: list[str] = (), seed: int = 0, encode_all: bool = False):
-        super().__init__(net, trainable, lr, reset, seed)
+                 lr: float, reset: list[str] = (), seed: int = 0, encode_all: bool = False,
+                 lr_schedule: str = "constant"):
+        super().__init__(net, trainable, lr, reset, seed, lr_schedule)
         self.modality = modality
         self.prob_mask = prob_mask
         self.encode_all = encode_all

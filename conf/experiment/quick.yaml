@@ -7,10 +7,11 @@ schedule:
   # The map stage needs a well-pretrained LSTM (its sheet of place is what the map is fitted
   # to); at 3x the paper's lr, 20 epochs get most of the way that 100 at the paper's take.
   pretrain: {epochs: 20, lr: 0.003}
-  # The new encoders and decoders alone train, on a frozen LSTM: a higher lr is stable. Hearing
-  # is learnt in a few epochs; touch can sit on a plateau at lower rates.
-  extend_hearing: {epochs: 10, lr: 0.003}
-  extend_touch: {epochs: 40, lr: 0.01}
+  # The new encoders and decoders alone train, on a frozen LSTM: a higher lr is stable, and
+  # decayed to 0 it settles in half the epochs that a constant one needs. Hearing is learnt in a
+  # few epochs; touch can sit on a plateau at lower rates.
+  extend_hearing: {epochs: 5, lr: 0.003, lr_schedule: cosine}
+  extend_touch: {epochs: 20, lr: 0.01, lr_schedule: cosine}
   # 25-step walks: a map step costs ~10x a vision step, and with 20 % of its inputs given the
   # LSTM rarely integrates over more.
   map: {epochs: 10, steps: 25}

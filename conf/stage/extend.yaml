@@ -14,3 +14,4 @@ stage:
     prob_mask: ${mask.extend}
     encode_all: ${modalities.${modality}.encode_all}   # encode every frame, not only the kept ones (conf/modalities)
     lr: ${schedule.${stage.schedule_key}.lr}
+    lr_schedule: ${oc.select:schedule.${stage.schedule_key}.lr_schedule,constant}   # constant (the paper's) or cosine

@@ -17,6 +17,7 @@ stage:
     trainable: [navigator]
     steps: 30                       # T_nav (Section 5.2)
     lr: ${schedule.${stage.schedule_key}.lr}
+    lr_schedule: ${oc.select:schedule.${stage.schedule_key}.lr_schedule,constant}   # constant (the paper's) or cosine
     goal_settle_steps: ${method.goal_settle_steps}   # 0: the paper's one-step goal state (conf/method/)
     # map (the method); vision, a probe (diagnostic=vision_goal): the goal state from the
     # robot's own vision at the goal instead of the map (the map stage out of the picture).

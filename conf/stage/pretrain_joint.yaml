@@ -23,3 +23,4 @@ stage:
     prob_mask: ${mask.pretrain}
     encode_all: ${cogmap_each:encode_all,pretrain,extend}   # as each modality's file sets it (and says why)
     lr: ${schedule.${stage.schedule_key}.lr}
+    lr_schedule: ${oc.select:schedule.${stage.schedule_key}.lr_schedule,constant}   # constant (the paper's) or cosine
