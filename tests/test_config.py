@@ -79,12 +79,18 @@ def test_hearing_and_touch_encode_every_frame_and_the_paper_experiment_vision_to
 
 def test_extend_takes_its_modalitys_schedule(make_cfg):
     """Hearing and touch are separate pipeline stages with their own schedules (quick: hearing
-    is learnt in a few epochs, touch needs ~100); an override of one leaves the other alone."""
-    hearing = make_cfg("experiment=quick", "stage=extend", "modality=hearing")
-    touch = make_cfg("experiment=quick", "stage=extend", "modality=touch",
-                     "schedule.extend_touch.lr=0.01")
-    assert (hearing.stage.epochs, hearing.stage.module.lr) == (10, 0.003)
-    assert (touch.stage.epochs, touch.stage.module.lr) == (40, 0.01)
+    is learnt in a few epochs, touch needs more); an override of one leaves the other alone."""
+    def stage(modality, *overrides):
+        cfg = make_cfg("experiment=quick", "stage=extend", f"modality={modality}", *overrides)
+        return cfg.stage.epochs, cfg.stage.module.lr, cfg.stage.module.lr_schedule
+    quick = make_cfg("experiment=quick").schedule
+    hearing, touch = stage("hearing"), stage("touch")
+    assert hearing == tuple(quick.extend_hearing[k] for k in ("epochs", "lr", "lr_schedule"))
+    assert touch == tuple(quick.extend_touch[k] for k in ("epochs", "lr", "lr_schedule"))
+    assert hearing[0] < touch[0]
+    assert stage("touch", "schedule.extend_touch.lr=0.5")[1] == 0.5
+    assert stage("hearing", "schedule.extend_touch.lr=0.5") == hearing
+    touch = make_cfg("experiment=quick", "stage=extend", "modality=touch")
     assert touch.modalities.touch.datamodule.n_train == touch.schedule.extend_touch.n_train == 1000
 
 
