@@ -155,6 +155,7 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "data.steps", lo=1, integer=True)
     _number(cfg, "data.num_workers", lo=0, integer=True)
     _number(cfg, "threads", lo=1, integer=True)
+    _boolean(cfg, "report")
     _number(cfg, "model.hidden_size", lo=1, integer=True)
     _number(cfg, "model.feature_size", lo=1, integer=True)
     _number(cfg, "stage.module.steering_gain", lo=0)
@@ -299,9 +300,10 @@ def stage_result_free(cfg: DictConfig) -> tuple[str, ...]:
 
 
 # What a run's results do not depend on: where it writes, how it logs and shows progress, how
-# many threads and which devices compute it, where its starting weights lie, and whether the map
-# stage also measures how its motions were learnt (more figures, the same results).
-RESULT_FREE = ("paths", "hydra", "logger", "callbacks", "threads", "share_stages_dir",
+# many threads and which devices compute it, where its starting weights lie, whether the map
+# stage also measures how its motions were learnt (more figures, the same results), and whether
+# the pipeline ends with the report.
+RESULT_FREE = ("paths", "hydra", "logger", "callbacks", "threads", "share_stages_dir", "report",
                "init_from", "ckpt_path", "trainer.accelerator", "trainer.devices",
                "trainer.strategy", "trainer.num_nodes", "diagnostic.map_diagnostics",
                "stage.module.diagnostics")

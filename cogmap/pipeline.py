@@ -6,6 +6,7 @@ it with the same overrides, so a pipeline stage and a lone stage are the same th
 on the same run directory, finished stages are skipped and an interrupted one resumes."""
 from __future__ import annotations
 
+import functools
 import logging
 import os
 from pathlib import Path
@@ -57,13 +58,12 @@ def stage_config(overrides: list[str], stage: str, modality: str, stage_dir: Pat
     return cfg
 
 
-def plan(run_dir: Path, overrides: list[str], share_stages_dir: str | None = None
-         ) -> list[tuple[str, DictConfig]]:
+def plan(run_dir: Path, run_cfg: DictConfig, overrides: list[str],
+         share_stages_dir: str | None = None) -> list[tuple[str, DictConfig]]:
     """Every stage's config, each checked, before any stage trains: a bad value for the last
     stage is refused before the first has spent minutes."""
     configs, previous = [], None
-    steps = compose("config", overrides=own_overrides(overrides)).pipeline  # conf/pretraining/
-    for key, stage, modality in steps:
+    for key, stage, modality in run_cfg.pipeline:  # conf/pretraining/
         cfg = stage_config(overrides, stage, modality, run_dir / key, previous, share_stages_dir)
         validate(cfg)
         configs.append((key, cfg))
@@ -71,7 +71,7 @@ def plan(run_dir: Path, overrides: list[str], share_stages_dir: str | None = Non
     return configs
 
 
-def claim_run_dir(run_dir: Path, overrides: list[str]) -> None:
+def claim_run_dir(run_dir: Path, run_cfg: DictConfig) -> None:
     """The run directory is this config's: refuse one that holds a run of another config (its
     finished stages would be reported under this config's name), else record the config."""
     try:
@@ -82,9 +82,8 @@ def claim_run_dir(run_dir: Path, overrides: list[str]) -> None:
     except OSError as err:
         raise CogmapError(f"cannot write to the run directory {run_dir} ({err.strerror}); "
                           f"choose another with hydra.run.dir=...") from None
-    cfg = compose("config", overrides=own_overrides(overrides))
-    check_same_run(run_dir / RUN_CONFIG, cfg, "run")
-    write_text(run_dir / RUN_CONFIG, OmegaConf.to_yaml(result_config(cfg)))
+    check_same_run(run_dir / RUN_CONFIG, run_cfg, "run")
+    write_text(run_dir / RUN_CONFIG, OmegaConf.to_yaml(result_config(run_cfg)))
 
 
 def summary_table(summary: dict) -> Table:
@@ -98,16 +97,22 @@ def summary_table(summary: dict) -> Table:
 
 
 def run_pipeline(run_dir: Path, overrides: list[str], share_stages_dir: str | None = None) -> dict:
-    configs = plan(run_dir, overrides, share_stages_dir)
+    run_cfg = compose("config", overrides=own_overrides(overrides))
+    configs = plan(run_dir, run_cfg, overrides, share_stages_dir)
+    # (each stage was checked above, before the first trained)
+    train = functools.partial(run_stage, validated=True)
     with holding(run_dir):
-        claim_run_dir(run_dir, overrides)
+        claim_run_dir(run_dir, run_cfg)
         summary = {}
         for key, cfg in configs:
             log.info("== %s ==", key)
-            summary[key] = run_shared(cfg, run_stage)
+            summary[key] = run_shared(cfg, train)
             write_json(run_dir / "summary.json", summary)
         Console(width=140).print(summary_table(summary))
-        log.info("report: %s", write_report(run_dir))
+        if run_cfg.report:
+            log.info("report: %s", write_report(run_dir))
+        else:
+            log.info("no report (report=false): cogmap-report %s writes it", run_dir)
     return summary
 
 

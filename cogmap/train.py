@@ -56,11 +56,13 @@ def stage_datamodule(cfg: DictConfig, room):
                       sense=instantiate(spec.sense), **given)
 
 
-def run_stage(cfg: DictConfig) -> dict:
+def run_stage(cfg: DictConfig, validated: bool = False) -> dict:
     """Train one stage into cfg.paths.stage_dir, evaluate it, return its metrics. A finished
     stage (metrics.json present) is not trained again; an interrupted one resumes from its
-    last checkpoint. One job at a time in a stage directory."""
-    validate(cfg)
+    last checkpoint. One job at a time in a stage directory. validated: cfg has passed
+    config.validate already (cogmap-pipeline checks every stage before the first)."""
+    if not validated:
+        validate(cfg)
     with holding(Path(cfg.paths.stage_dir)):
         return _run_stage(cfg)
 

@@ -37,6 +37,9 @@ ckpt_path: null
 # Threads for torch on this process (null: torch's default). Sweeps set it so that parallel jobs
 # do not oversubscribe the cores.
 threads: null
+# Whether cogmap-pipeline ends with the run's report (report.md, figures/, tb_report/); with
+# false, `cogmap-report <run dir>` writes it later. A multirun's sweep report is written either way.
+report: true
 # Where cogmap-pipeline publishes finished stages for other runs with the identical stage (same
 # config, seed and starting weights) to copy instead of training again; null: no sharing.
 # experiment=ablations shares the pretrain and extend stages across the three ablations of a seed.

@@ -75,11 +75,18 @@ def run_smoke_pipeline(run: Path, data_dir: Path, *overrides: str,
 
 
 @pytest.fixture(scope="session")
-def smoke_pipeline(tmp_path_factory, data_dir) -> Path:
+def shared_stages(tmp_path_factory) -> Path:
+    """The session's share_stages_dir: the smoke pipeline publishes its stages there."""
+    return tmp_path_factory.mktemp("shared_stages")
+
+
+@pytest.fixture(scope="session")
+def smoke_pipeline(tmp_path_factory, data_dir, shared_stages) -> Path:
     """One smoke pipeline run (all five stages and the report, every measurement on) for the whole
-    session. Tests only read it; a test that needs to change it copies it first."""
+    session, its stages published to `shared_stages` for a run that would train them identically.
+    Tests only read it; a test that needs to change it copies it first."""
     run = tmp_path_factory.mktemp("pipeline")
-    run_smoke_pipeline(run, data_dir, "diagnostic.map_diagnostics=true")
+    run_smoke_pipeline(run, data_dir, "diagnostic.map_diagnostics=true", share=shared_stages)
     return run
 
 

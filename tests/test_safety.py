@@ -127,16 +127,14 @@ def users_files(root: Path) -> dict[Path, bytes]:
 
 def test_report_keeps_the_users_files_in_its_folders(run_copy):
     files = users_files(run_copy)
-    write_report(run_copy)
-    write_report(run_copy)  # a rewrite replaces its own files only
+    write_report(run_copy)  # over the pipeline's own report: a rewrite replaces its files only
     assert {p: p.read_bytes() for p in files} == files
     assert (run_copy / "figures" / "fig4_ica_modalities.png").is_file()
     assert any((run_copy / "tb_report").glob("events.out.tfevents.*"))
 
 
 def test_report_removes_its_own_stale_files(run_copy):
-    write_report(run_copy)
-    stale = run_copy / "figures" / "fig11_navigation.png"
+    stale = run_copy / "figures" / "fig11_navigation.png"  # the pipeline's report drew it
     assert stale.is_file()
     shutil.rmtree(run_copy / "navigate")
     write_report(run_copy)
@@ -173,7 +171,8 @@ def test_pipeline_refuses_a_directory_of_another_config(run_copy, data_dir):
         run_smoke_pipeline(run_copy, data_dir, "seed=5")
     assert (run_copy / "summary.json").read_text() == before
     assert Run(run_copy).seed == 0
-    run_smoke_pipeline(run_copy, data_dir, "threads=1")  # what does not change results may
+    # what does not change results may (nor does report=false)
+    run_smoke_pipeline(run_copy, data_dir, "threads=1", "report=false")
 
 
 def test_stage_refuses_a_directory_of_another_config(make_cfg, tmp_path):
@@ -214,6 +213,7 @@ def test_a_second_pipeline_in_a_busy_run_directory_is_refused(tmp_path, data_dir
     ("trainer.log_every_n_steps=0", "trainer.log_every_n_steps"),
     ("trainer.precision=12", "trainer.precision"),
     ("trainer.limit_val_batches=1.5", "trainer.limit_val_batches"),
+    ("report=maybe", "report"),
 ], ids=lambda v: v if "=" in v else "")
 def test_pipeline_refuses_a_bad_value_before_the_first_stage(tmp_path, data_dir, override, key):
     run = tmp_path / "run"

@@ -3,7 +3,6 @@ them identically, and exactly what those runs would have computed."""
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import pytest
 
@@ -13,29 +12,29 @@ from tests.conftest import run_smoke_pipeline
 SHARED = ["pretrain", "extend_hearing", "extend_touch"]
 
 
-def pipeline(run: Path, data_dir: Path, share: Path, *overrides: str) -> dict:
-    return run_smoke_pipeline(run, data_dir, *overrides, share=share)
-
-
 @pytest.mark.slow
-def test_ablations_share_the_stages_before_map(tmp_path, data_dir, smoke_pipeline):
-    share = tmp_path / "shared"
-    full = pipeline(tmp_path / "none", data_dir, share)
-    ablated = pipeline(tmp_path / "no_corr", data_dir, share, "ablation=no_corr")
-    published = sorted(p.name.split("-")[0] for p in share.iterdir() if not p.name.startswith("."))
+def test_ablations_share_the_stages_before_map(tmp_path, data_dir, smoke_pipeline, shared_stages):
+    """The session's smoke pipeline published its stages to `shared_stages`; an ablation of the
+    same seed copies the stages before the map and trains its own map and navigation."""
+    ablated = run_smoke_pipeline(tmp_path / "no_corr", data_dir, "ablation=no_corr",
+                                 "report=false", share=shared_stages)
+    published = sorted(p.name.split("-")[0] for p in shared_stages.iterdir()
+                       if not p.name.startswith("."))
     # every stage is published once; the two maps (and so the navigations) differ
     assert published == sorted(["pretrain", "extend", "extend", "map", "map", "navigate",
                                 "navigate"])
     for key in SHARED:
         assert (tmp_path / "no_corr" / key / "shared_from.txt").is_file()
-        assert not (tmp_path / "none" / key / "shared_from.txt").exists()
-        assert ablated[key] == full[key]
-        # and it is what a run without sharing computes
-        assert full[key] == json.loads((smoke_pipeline / key / "metrics.json").read_text())
+        assert not (smoke_pipeline / key / "shared_from.txt").exists()
+        # and the copy is what the run that trained it computed
+        assert ablated[key] == json.loads((smoke_pipeline / key / "metrics.json").read_text())
     assert not (tmp_path / "no_corr" / "map" / "shared_from.txt").exists()
-    assert ablated["map"] != full["map"]
+    full_map = json.loads((smoke_pipeline / "map" / "metrics.json").read_text())
+    assert any(ablated["map"][k] != full_map[k] for k in ablated["map"].keys() & full_map.keys())
     # the default leaves out the map stage's extra diagnostics (the session's smoke run has them)
-    assert "masked_mse_gen_motion" not in full["map"] and "motion_r2" in full["map"]
+    assert "masked_mse_gen_motion" not in ablated["map"] and "motion_r2" in ablated["map"]
+    assert "masked_mse_gen_motion" in full_map
+    assert not (tmp_path / "no_corr" / "report.md").exists()  # report=false
 
 
 def test_stage_key_follows_what_changes_the_stage(make_cfg, tmp_path):

@@ -432,7 +432,7 @@ def test_method_paper_runs_as_a_whole_pipeline_and_is_reported_beside_cogmap(
     both = tmp_path / "both"
     shutil.copytree(smoke_pipeline, both / "cogmap")
     summary = run_smoke_pipeline(both / "paper", data_dir, "method=paper",
-                                 "diagnostic.map_diagnostics=true")
+                                 "diagnostic.map_diagnostics=true", "report=false")
     assert list(summary) == STAGES and np.isfinite(summary["navigate"]["error_mean"])
     for key in STAGES:
         cfg = OmegaConf.load(both / "paper" / key / "config.yaml")

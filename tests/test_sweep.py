@@ -15,8 +15,10 @@ ROOT = Path(__file__).resolve().parent.parent
 def test_multirun_gives_each_job_a_directory_and_ends_with_the_sweep_report(tmp_path, data_dir):
     sweep = tmp_path / "sweep"
     # Hydra's basic launcher runs the jobs one after another in this process
+    # (report=false: each job leaves its report to the sweep's)
     result = run_command(pipeline_main, "-m", "experiment=smoke", "seed=0,1", "threads=1",
-                         f"paths.data_dir={data_dir}", f"hydra.sweep.dir={sweep}", cwd=tmp_path)
+                         "report=false", f"paths.data_dir={data_dir}",
+                         f"hydra.sweep.dir={sweep}", cwd=tmp_path)
     assert result.returncode == 0, result.stderr[-3000:]
     jobs = sorted(p.name for p in sweep.iterdir() if (p / "summary.json").exists())
     assert jobs == ["0_experiment=smoke,seed=0", "1_experiment=smoke,seed=1"]
@@ -24,6 +26,7 @@ def test_multirun_gives_each_job_a_directory_and_ends_with_the_sweep_report(tmp_
     assert "2 runs, seeds 0, 1" in report and "2.2 ± 0.9" in report
     for job in jobs:
         assert f"| {job} |" in report
+        assert not (sweep / job / "report.md").exists()
     assert (sweep / "analysis.json").is_file()
 
 

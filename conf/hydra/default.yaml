@@ -8,7 +8,7 @@ job:
   chdir: false
   config:
     override_dirname:   # job directory names: what the sweep varies, not where data lives
-      exclude_keys: [paths.data_dir, threads, share_stages_dir]
+      exclude_keys: [paths.data_dir, threads, share_stages_dir, report]
 callbacks:
   sweep_report:   # a multirun of cogmap-pipeline ends with DIR/report.md over all its jobs
     _target_: cogmap.sweep.SweepReport
