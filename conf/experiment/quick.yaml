@@ -5,8 +5,9 @@
 schedule_name: quick
 schedule:
   # The map stage needs a well-pretrained LSTM (its sheet of place is what the map is fitted
-  # to); at 3x the paper's lr, 20 epochs get most of the way that 100 at the paper's take.
-  pretrain: {epochs: 20, lr: 0.003}
+  # to). At 3x the paper's lr the place code forms in a few epochs; decaying the lr to 0 then
+  # lets it settle as the paper's 100 epochs at a constant lr do, in an eighth of the epochs.
+  pretrain: {epochs: 12, lr: 0.003, lr_schedule: cosine}
   # The new encoders and decoders alone train, on a frozen LSTM: a higher lr is stable, and
   # decayed to 0 it settles in half the epochs that a constant one needs. Hearing is learnt in a
   # few epochs; touch can sit on a plateau at lower rates.
