@@ -36,8 +36,9 @@ def test_ablation_experiment_is_one_multirun_over_three_seeds(make_cfg):
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
         cfg = compose("config", overrides=["experiment=ablations"], return_hydra_config=True)
+        quick = compose("config", overrides=["experiment=quick"])
     assert str(cfg.hydra.mode) == "RunMode.MULTIRUN"
     assert dict(cfg.hydra.sweeper.params) == {"ablation": "none,no_corr,random_lstm",
                                               "seed": "0,1,2"}
     assert cfg.hydra.launcher._target_.endswith("JoblibLauncher") and cfg.threads == 1
-    assert cfg.schedule.map.epochs == 10  # the quick schedule
+    assert cfg.schedule == quick.schedule and cfg.schedule_name == "quick"
