@@ -124,7 +124,7 @@ def test_the_pipeline_follows_the_modalities_list(make_cfg):
 def test_runs_made_before_modalities_were_listed_read_as_the_papers():
     """A run directory whose config has no `modalities` (docs/runs/) has the paper's four and
     the stages its config's pipeline lists."""
-    run = Run(REPO / "docs" / "runs" / "cogmap_quick_seed1")
+    run = Run(REPO / "docs" / "runs" / "cogmap_quick_pre20_seed1")
     assert "modalities" not in run.config
     assert run.modalities == ["vision", "hearing", "touch", "map"]
     assert run.stages == ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
