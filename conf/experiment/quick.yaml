@@ -14,10 +14,10 @@ schedule:
   extend_hearing: {epochs: 5, lr: 0.003, lr_schedule: cosine}
   extend_touch: {epochs: 20, lr: 0.01, lr_schedule: cosine}
   # 25-step walks: a map step costs ~10x a vision step, and with 20 % of its inputs given the
-  # LSTM rarely integrates over more. On the LSTM pretrained as above, 8 epochs lay the map on
-  # vision's sheet as closely as more do (the goal error moves by about 0.2 from epoch to epoch
-  # at the paper's constant lr from there on).
-  map: {epochs: 8, steps: 25}
+  # LSTM rarely integrates over more. On the LSTM pretrained as above, 4 epochs lay the map on
+  # vision's sheet closely enough to navigate as well as more do (from there on the goal error
+  # moves by about 0.2 from epoch to epoch at the paper's constant lr).
+  map: {epochs: 4, steps: 25}
   navigate: {epochs: 20}
 # 400 held-out walks (the paper: 100) for every stage's figures: with 100, which walks are held
 # out moves a probe's error noticeably for one and the same model. Navigation keeps the paper's
