@@ -9,7 +9,7 @@ import torch
 from cogmap.measures.alignment import sheet_alignment
 from cogmap.analysis.claims import navigation_error, verdict
 from cogmap.analysis.dimensionality import best_axes, participation_ratio
-from cogmap.analysis.ica import fit_ica
+from cogmap.analysis.ica import fit_ica, non_gaussianity
 from cogmap.measures.navigation import (approach, error_histogram, navigation_baselines,
                                        navigation_stats)
 from cogmap.sim import Room
@@ -89,6 +89,21 @@ def test_ica_of_embedded_positions_finds_x_and_y(walk):
     # ... and a modality that maps the room mirrored lands mirrored in the same space
     mirrored = space.axis_correlations(embed(walk * np.array([-1.0, 1.0])), walk)
     assert mirrored["corr_x"] < -0.9 and mirrored["corr_y"] > 0.9
+
+
+def test_ica_keeps_the_most_independent_of_its_starts():
+    """On a cross (not a product of independent coordinates) FastICA's starts end at different
+    optima, its arms or its diagonals: fit_ica returns the one FastICA's contrast scores highest."""
+    rng = np.random.default_rng(0)
+    u = rng.uniform(-10, 10, size=(4000, 2))
+    cross = np.where(rng.random((4000, 1)) < 0.5, u * [1, 0.1], u * [0.1, 1])
+    states = embed(cross)
+    singles = [fit_ica(states, cross, seed=k, restarts=1) for k in range(4)]
+    scores = [non_gaussianity(space.project(states)) for space in singles]
+    assert max(scores) > 1.1 * min(scores)                               # the starts differ ...
+    assert len({round(space.axes["corr_x"], 2) for space in singles}) > 1   # ... in what they find
+    chosen = fit_ica(states, cross, seed=0, restarts=4)
+    assert non_gaussianity(chosen.project(states)) == pytest.approx(max(scores), rel=1e-6)
 
 
 def test_four_component_ica_still_finds_the_pair(walk):
