@@ -1,30 +1,50 @@
 seed: 0
+modality: vision
+pipeline:
+- - pretrain
+  - pretrain
+  - vision
+- - extend_hearing
+  - extend
+  - hearing
+- - extend_touch
+  - extend
+  - touch
+- - map
+  - map
+  - map
+- - navigate
+  - navigate
+  - navigation
 schedule_name: quick
 schedule:
-  pretrain:
-    epochs: 20
-    n_train: 1000
-    steps: 100
-    lr: 0.003
-  extend_hearing:
-    epochs: 10
-    n_train: 1000
-    steps: 100
-    lr: 0.003
-  extend_touch:
-    epochs: 40
-    n_train: 1000
-    steps: 100
-    lr: 0.01
-  map:
-    epochs: 10
-    n_train: 1000
-    steps: 25
-    lr: 0.001
   navigate:
     epochs: 20
     n_train: 1000
     steps: 100
+    lr: 0.001
+  pretrain:
+    epochs: 12
+    n_train: 1000
+    steps: 100
+    lr: 0.003
+    lr_schedule: cosine
+  extend_hearing:
+    epochs: 5
+    n_train: 1000
+    steps: 100
+    lr: 0.003
+    lr_schedule: cosine
+  extend_touch:
+    epochs: 20
+    n_train: 1000
+    steps: 100
+    lr: 0.01
+    lr_schedule: cosine
+  map:
+    epochs: 4
+    n_train: 1000
+    steps: 25
     lr: 0.001
 mask:
   pretrain: 0.99
@@ -271,20 +291,147 @@ model:
       _target_: cogmap.models.NavigationModule
       hidden_size: 128
       motion_size: 2
-modality:
-  name: vision
-  encode_all: false
-  datamodule:
-    _target_: cogmap.data.VisionDataModule
-    n_train: 1000
-    n_val: 400
+modalities:
+  vision:
+    sense:
+      _target_: cogmap.sim.senses.vision
+      _partial_: true
+    learnt_by: pretrain
+    encode_all: false
+    encoder:
+      _target_: cogmap.models.ConvEncoder
+      in_shape:
+      - 3
+      - 16
+      - 64
+      channels:
+      - 16
+      - 32
+      - 64
+      fc:
+      - 64
+      - 64
+      loop: true
+    decoder:
+      _target_: cogmap.models.ConvDecoder
+      out_shape:
+      - 3
+      - 16
+      - 64
+      fc:
+      - 64
+      - 64
+      channels:
+      - 32
+      - 16
+      - 16
+      - 3
+      start_channels: 64
+      loop: true
+      in_size: 128
+    datamodule:
+      _target_: cogmap.data.SequenceDataModule
+      n_train: 1000
+      n_val: 400
+  hearing:
+    sense:
+      _target_: cogmap.sim.senses.hearing
+      _partial_: true
+    learnt_by: extend
+    encode_all: true
+    encoder:
+      _target_: cogmap.models.MLPEncoder
+      in_size: 4
+      hidden:
+      - 64
+      - 64
+      - 64
+    decoder:
+      _target_: cogmap.models.MLPDecoder
+      out_size: 4
+      hidden:
+      - 64
+      - 64
+      in_size: 128
+    datamodule:
+      _target_: cogmap.data.SequenceDataModule
+      n_train: 1000
+      n_val: 400
+  touch:
+    sense:
+      _target_: cogmap.sim.senses.touch
+      _partial_: true
+    learnt_by: extend
+    encode_all: true
+    encoder:
+      _target_: cogmap.models.MLPEncoder
+      in_size: 16
+      hidden:
+      - 64
+      - 64
+      - 64
+    decoder:
+      _target_: cogmap.models.MLPDecoder
+      out_size: 16
+      hidden:
+      - 64
+      - 64
+      in_size: 128
+    datamodule:
+      _target_: cogmap.data.SequenceDataModule
+      start: bump
+      n_train: 1000
+      n_val: 400
+  map:
+    sense:
+      _target_: cogmap.sim.senses.external_map
+      _partial_: true
+    learnt_by: map
+    encoder:
+      _target_: cogmap.models.ConvEncoder
+      in_shape:
+      - 3
+      - 64
+      - 64
+      channels:
+      - 16
+      - 32
+      - 64
+      - 64
+      fc:
+      - 64
+      - 64
+      loop: false
+    decoder:
+      _target_: cogmap.models.ConvDecoder
+      out_shape:
+      - 3
+      - 64
+      - 64
+      fc:
+      - 64
+      - 64
+      channels:
+      - 64
+      - 32
+      - 16
+      - 16
+      - 3
+      start_channels: 64
+      loop: false
+      in_size: 128
+    datamodule:
+      _target_: cogmap.data.MapDataModule
+      n_train: 1000
+      n_val: 400
+      render_frames: true
 stage:
   name: pretrain
   modalities:
   - vision
   requires: null
   schedule_key: pretrain
-  epochs: 20
+  epochs: 12
   module:
     _target_: cogmap.stages.PredictionStage
     modality: vision
@@ -295,27 +442,15 @@ stage:
     prob_mask: 0.99
     encode_all: false
     lr: 0.003
+    lr_schedule: cosine
 method:
   name: paper
   motion_generator: cogmap.models.MotionGenerator
   corr_grid: null
+  corr_batch: null
   goal_settle_steps: 0
-pipeline:
-- - pretrain
-  - pretrain
-  - vision
-- - extend_hearing
-  - extend
-  - hearing
-- - extend_touch
-  - extend
-  - touch
-- - map
-  - map
-  - map
-- - navigate
-  - navigate
-  - navigation
+pretraining:
+  name: sequential
 ablation:
   name: none
   corr_weight: 1.0
@@ -328,7 +463,7 @@ diagnostic:
 trainer:
   _target_: lightning.Trainer
   precision: 32-true
-  max_epochs: 20
+  max_epochs: 12
   deterministic: true
   log_every_n_steps: 10
   check_val_every_n_epoch: 1

@@ -1,34 +1,55 @@
 seed: 0
+modality: vision
+pipeline:
+- - pretrain
+  - pretrain
+  - vision
+- - extend_hearing
+  - extend
+  - hearing
+- - extend_touch
+  - extend
+  - touch
+- - map
+  - map
+  - map
+- - navigate
+  - navigate
+  - navigation
 schedule_name: quick
 init_from: null
 ckpt_path: null
-threads: 1
+threads: null
+report: true
 share_stages_dir: null
 schedule:
-  pretrain:
-    epochs: 20
-    n_train: 1000
-    steps: 100
-    lr: 0.003
-  extend_hearing:
-    epochs: 10
-    n_train: 1000
-    steps: 100
-    lr: 0.003
-  extend_touch:
-    epochs: 40
-    n_train: 1000
-    steps: 100
-    lr: 0.01
-  map:
-    epochs: 10
-    n_train: 1000
-    steps: 25
-    lr: 0.001
   navigate:
     epochs: 20
     n_train: 1000
     steps: 100
+    lr: 0.001
+  pretrain:
+    epochs: 12
+    n_train: 1000
+    steps: 100
+    lr: 0.003
+    lr_schedule: cosine
+  extend_hearing:
+    epochs: 5
+    n_train: 1000
+    steps: 100
+    lr: 0.003
+    lr_schedule: cosine
+  extend_touch:
+    epochs: 20
+    n_train: 1000
+    steps: 100
+    lr: 0.01
+    lr_schedule: cosine
+  map:
+    epochs: 4
+    n_train: 1000
+    steps: 25
     lr: 0.001
 mask:
   pretrain: 0.99
@@ -267,7 +288,7 @@ model:
         loop: false
         in_size: 128
     motion_generator:
-      _target_: cogmap.models.MotionGenerator
+      _target_: cogmap.models.StateDisplacementMotionGenerator
       feature_size: 64
       hidden_size: 128
       motion_size: 2
@@ -275,20 +296,147 @@ model:
       _target_: cogmap.models.NavigationModule
       hidden_size: 128
       motion_size: 2
-modality:
-  name: vision
-  encode_all: false
-  datamodule:
-    _target_: cogmap.data.VisionDataModule
-    n_train: 1000
-    n_val: 400
+modalities:
+  vision:
+    sense:
+      _target_: cogmap.sim.senses.vision
+      _partial_: true
+    learnt_by: pretrain
+    encode_all: false
+    encoder:
+      _target_: cogmap.models.ConvEncoder
+      in_shape:
+      - 3
+      - 16
+      - 64
+      channels:
+      - 16
+      - 32
+      - 64
+      fc:
+      - 64
+      - 64
+      loop: true
+    decoder:
+      _target_: cogmap.models.ConvDecoder
+      out_shape:
+      - 3
+      - 16
+      - 64
+      fc:
+      - 64
+      - 64
+      channels:
+      - 32
+      - 16
+      - 16
+      - 3
+      start_channels: 64
+      loop: true
+      in_size: 128
+    datamodule:
+      _target_: cogmap.data.SequenceDataModule
+      n_train: 1000
+      n_val: 400
+  hearing:
+    sense:
+      _target_: cogmap.sim.senses.hearing
+      _partial_: true
+    learnt_by: extend
+    encode_all: true
+    encoder:
+      _target_: cogmap.models.MLPEncoder
+      in_size: 4
+      hidden:
+      - 64
+      - 64
+      - 64
+    decoder:
+      _target_: cogmap.models.MLPDecoder
+      out_size: 4
+      hidden:
+      - 64
+      - 64
+      in_size: 128
+    datamodule:
+      _target_: cogmap.data.SequenceDataModule
+      n_train: 1000
+      n_val: 400
+  touch:
+    sense:
+      _target_: cogmap.sim.senses.touch
+      _partial_: true
+    learnt_by: extend
+    encode_all: true
+    encoder:
+      _target_: cogmap.models.MLPEncoder
+      in_size: 16
+      hidden:
+      - 64
+      - 64
+      - 64
+    decoder:
+      _target_: cogmap.models.MLPDecoder
+      out_size: 16
+      hidden:
+      - 64
+      - 64
+      in_size: 128
+    datamodule:
+      _target_: cogmap.data.SequenceDataModule
+      start: bump
+      n_train: 1000
+      n_val: 400
+  map:
+    sense:
+      _target_: cogmap.sim.senses.external_map
+      _partial_: true
+    learnt_by: map
+    encoder:
+      _target_: cogmap.models.ConvEncoder
+      in_shape:
+      - 3
+      - 64
+      - 64
+      channels:
+      - 16
+      - 32
+      - 64
+      - 64
+      fc:
+      - 64
+      - 64
+      loop: false
+    decoder:
+      _target_: cogmap.models.ConvDecoder
+      out_shape:
+      - 3
+      - 64
+      - 64
+      fc:
+      - 64
+      - 64
+      channels:
+      - 64
+      - 32
+      - 16
+      - 16
+      - 3
+      start_channels: 64
+      loop: false
+      in_size: 128
+    datamodule:
+      _target_: cogmap.data.MapDataModule
+      n_train: 1000
+      n_val: 400
+      render_frames: true
 stage:
   name: pretrain
   modalities:
   - vision
   requires: null
   schedule_key: pretrain
-  epochs: 20
+  epochs: 12
   module:
     _target_: cogmap.stages.PredictionStage
     modality: vision
@@ -299,27 +447,15 @@ stage:
     prob_mask: 0.99
     encode_all: false
     lr: 0.003
+    lr_schedule: cosine
 method:
-  name: paper
-  motion_generator: cogmap.models.MotionGenerator
-  corr_grid: null
-  goal_settle_steps: 0
-pipeline:
-- - pretrain
-  - pretrain
-  - vision
-- - extend_hearing
-  - extend
-  - hearing
-- - extend_touch
-  - extend
-  - touch
-- - map
-  - map
-  - map
-- - navigate
-  - navigate
-  - navigation
+  name: cogmap
+  motion_generator: cogmap.models.StateDisplacementMotionGenerator
+  corr_grid: 20
+  corr_batch: 100
+  goal_settle_steps: 30
+pretraining:
+  name: sequential
 ablation:
   name: none
   corr_weight: 1.0
@@ -328,13 +464,14 @@ diagnostic:
   name: none
   motion_source: gen
   unit_motion: false
+  map_diagnostics: false
   goal_source: map
 trainer:
   _target_: lightning.Trainer
   accelerator: cpu
   devices: 1
   precision: 32-true
-  max_epochs: 20
+  max_epochs: 12
   deterministic: true
   log_every_n_steps: 10
   check_val_every_n_epoch: 1
@@ -343,14 +480,14 @@ trainer:
   enable_model_summary: false
 logger:
   _target_: lightning.pytorch.loggers.TensorBoardLogger
-  save_dir: /work/runs/paper_quick_s0/pretrain
+  save_dir: /tmp/cogmap-bench-q0kmh3di/run/pretrain
   name: tb
   version: ''
   default_hp_metric: false
 callbacks:
   last:
     _target_: lightning.pytorch.callbacks.ModelCheckpoint
-    dirpath: /work/runs/paper_quick_s0/pretrain/checkpoints
+    dirpath: /tmp/cogmap-bench-q0kmh3di/run/pretrain/checkpoints
     filename: last
     monitor: null
     save_top_k: 1
@@ -358,7 +495,7 @@ callbacks:
     enable_version_counter: false
   best:
     _target_: lightning.pytorch.callbacks.ModelCheckpoint
-    dirpath: /work/runs/paper_quick_s0/pretrain/checkpoints
+    dirpath: /tmp/cogmap-bench-q0kmh3di/run/pretrain/checkpoints
     filename: best
     monitor: val/loss
     mode: min
@@ -369,6 +506,6 @@ callbacks:
     _target_: lightning.pytorch.callbacks.TQDMProgressBar
     refresh_rate: 10
 paths:
-  data_dir: /work/main/data
-  output_dir: /work/runs/paper_quick_s0
-  stage_dir: /work/runs/paper_quick_s0/pretrain
+  data_dir: /tmp/cogmap-bench-q0kmh3di/data
+  output_dir: /tmp/cogmap-bench-q0kmh3di/run
+  stage_dir: /tmp/cogmap-bench-q0kmh3di/run/pretrain
