@@ -56,10 +56,10 @@ def fit_ica(states: np.ndarray, positions: np.ndarray, n_components: int = 2,
             seed: int = 0, restarts: int = 4) -> ICASpace:
     """FastICA on (…, 128) states, oriented by their positions (see module docstring).
 
-    From one random start FastICA can stop at a poor optimum: on a map's states it has returned
-    the sheet's two diagonals (|r| 0.72 and 0.70 with x and y) where other starts find its sides
-    (0.99). So it starts `restarts` times on the same whitened states and keeps the most
-    independent solution by its own contrast, never by the positions, which only orient it."""
+    From one random start FastICA can stop at a poor optimum, such as a sheet's two diagonals
+    where other starts find its sides (docs/findings.md). So it starts `restarts` times on the
+    same whitened states and keeps the most independent solution by its own contrast, never by
+    the positions, which only orient it."""
     x = flat(states)
     whitening = PCA(n_components, whiten=True, random_state=seed).fit(x)
     z = whitening.transform(x)
