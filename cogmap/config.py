@@ -152,6 +152,8 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "data.n_val", lo=2, integer=True)   # the probes need two halves
     _number(cfg, "data.n_nav_train", lo=1, integer=True)
     _number(cfg, "data.n_nav_val", lo=2, integer=True)
+    _number(cfg, "data.n_test", lo=2, integer=True)
+    _number(cfg, "data.n_nav_test", lo=2, integer=True)
     _number(cfg, "data.steps", lo=1, integer=True)
     _number(cfg, "data.num_workers", lo=0, integer=True)
     _number(cfg, "threads", lo=1, integer=True)

@@ -62,10 +62,12 @@ mask:
 # Dataset sizes (Sections 3.3, 4.3, 5.2).
 data:
   n_train: 1000       # sequences per modality
-  n_val: 100          # held-out sequences for analysis
+  n_val: 100          # held-out sequences: per-epoch monitoring (what a choice may look at)
+  n_test: 400         # ours: test sequences, read only by each stage's final figures
   steps: 100          # steps per sequence (101 frames)
   n_nav_train: 1000   # navigation (start vision, goal map) pairs
-  n_nav_val: 100
+  n_nav_val: 100      # held-out navigation pairs: per-epoch monitoring
+  n_nav_test: 1000    # ours: test pairs for the final navigation figures (standard error ~0.02)
   batch_size: 10
   seed: ${seed}       # the simulated walks; set apart from `seed` to tell data noise from training noise
   num_workers: 0

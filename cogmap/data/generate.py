@@ -13,7 +13,7 @@ from cogmap.sim import Room, random_destination_walk
 GENERATOR_VERSION = 1
 # Sequences rendered at once: bounds the float32 frames held before they are quantised.
 CHUNK = 50
-SPLITS = {"train": 0, "val": 1}
+SPLITS = {"train": 0, "val": 1, "test": 2}
 
 
 # A modality's sense (cogmap/sim/senses.py): (room, positions (N, 2) float64) -> (N, *shape).

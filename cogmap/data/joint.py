@@ -42,5 +42,5 @@ class JointDataModule(L.LightningDataModule):
                               mode="min_size")
 
     def test_dataloader(self) -> list:
-        """The final evaluation's: every held-out walk of each modality, one loader each."""
-        return [p.val_dataloader() for p in self.parts.values()]
+        """The final evaluation's: every test walk of each modality, one loader each."""
+        return [p.held_out_dataloader("test") for p in self.parts.values()]

@@ -23,14 +23,18 @@ class CogmapDataModule(L.LightningDataModule):
     name: str = ""
 
     def __init__(self, room: Room, data_dir: str | Path = "data", n_train: int = 1000,
-                 n_val: int = 100, steps: int = 100, seed: int = 0, batch_size: int = 10,
-                 num_workers: int = 0, reference: CogmapDataModule | None = None):
-        """reference: held-out walks of another modality that the stage's final evaluation reads
-        besides its own (the map's and navigation's vision walks)."""
+                 n_val: int = 100, n_test: int = 100, steps: int = 100, seed: int = 0,
+                 batch_size: int = 10, num_workers: int = 0,
+                 reference: CogmapDataModule | None = None):
+        """Three splits, each drawn from its own stream: train; val, read by the per-epoch
+        monitoring (and so by every choice made on its curves); test, read only by a stage's
+        final evaluation, which no choice has seen. reference: held-out walks of another
+        modality that the stage's final evaluation reads besides its own (the map's and
+        navigation's vision walks)."""
         super().__init__()
         self.reference = reference
         self.room, self.data_dir = room, Path(data_dir)
-        self.n = {"train": n_train, "val": n_val}
+        self.n = {"train": n_train, "val": n_val, "test": n_test}
         self.steps, self.seed = steps, seed
         self.batch_size, self.num_workers = batch_size, num_workers
         self.splits: dict[str, dict[str, np.ndarray]] = {}
@@ -68,15 +72,18 @@ class CogmapDataModule(L.LightningDataModule):
                           sampler=EpochShuffle(len(data), self.seed), drop_last=False,
                           persistent_workers=self.num_workers > 0)
 
-    def val_dataloader(self) -> DataLoader:
-        return DataLoader(self.dataset("val"), batch_size=self.batch_size,
+    def held_out_dataloader(self, split: str) -> DataLoader:
+        return DataLoader(self.dataset(split), batch_size=self.batch_size,
                           num_workers=self.num_workers, shuffle=False)
 
+    def val_dataloader(self) -> DataLoader:
+        return self.held_out_dataloader("val")
+
     def test_dataloader(self) -> list[DataLoader]:
-        """The final evaluation's: every held-out walk (trainer.limit_val_batches shortens only
-        the per-epoch validation), after the reference's, if there is one."""
-        own = [self.val_dataloader()]
-        return own if self.reference is None else [self.reference.val_dataloader(), *own]
+        """The final evaluation's: every test walk, after the reference's test walks, if there is
+        one."""
+        own = [self.held_out_dataloader("test")]
+        return own if self.reference is None else [self.reference.held_out_dataloader("test"), *own]
 
 
 class SequenceDataModule(CogmapDataModule):

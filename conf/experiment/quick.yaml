@@ -19,12 +19,3 @@ schedule:
   # moves by about 0.2 from epoch to epoch at the paper's constant lr).
   map: {epochs: 4, steps: 25}
   navigate: {epochs: 20}
-# 400 held-out walks (the paper: 100) for every stage's figures: with 100, which walks are held
-# out moves a probe's error noticeably for one and the same model. Navigation keeps the paper's
-# 100 pairs.
-data:
-  n_val: 400
-# The per-epoch validation curves read the first 10 batches: 100 walks (and all 100 navigation
-# pairs), so that the larger held-out set costs only the final evaluation.
-trainer:
-  limit_val_batches: 10

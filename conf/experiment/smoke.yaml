@@ -10,9 +10,11 @@ schedule:
 data:
   n_train: 4
   n_val: 4
+  n_test: 4
   steps: 10
   n_nav_train: 4
   n_nav_val: 4
+  n_nav_test: 4
   batch_size: 2
 trainer:
   log_every_n_steps: 1

@@ -22,6 +22,7 @@ modalities:
       _target_: cogmap.data.MapDataModule   # the walks and the correspondence pairs (Section 4.2.1)
       n_train: ${schedule.${stage.schedule_key}.n_train}
       n_val: ${data.n_val}
+      n_test: ${data.n_test}
       # ours: only the walks are stored; each item's maps are drawn when read (under 1 ms for
       # 101 maps, while the paper-scale data set would hold 1.2 GB as uint8)
       render_frames: true

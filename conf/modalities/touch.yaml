@@ -23,6 +23,7 @@ modalities:
       start: bump   # "the robot is placed in one of the bump regions at the initial step"
       n_train: ${schedule.${stage.schedule_key}.n_train}
       n_val: ${data.n_val}
+      n_test: ${data.n_test}
 # Its pipeline stage's schedule entry (the paper's: Section 3.3).
 schedule:
   extend_touch: {epochs: 300, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.001}

@@ -27,6 +27,7 @@ modalities:
       _target_: cogmap.data.SequenceDataModule
       n_train: ${schedule.${stage.schedule_key}.n_train}
       n_val: ${data.n_val}
+      n_test: ${data.n_test}
 # Its pipeline stage's schedule entry (the paper's: Section 3.3).
 schedule:
   pretrain: {epochs: 100, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.001}

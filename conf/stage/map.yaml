@@ -33,3 +33,4 @@ stage:
     sense: ${modalities.vision.sense}
     n_train: ${data.n_train}
     n_val: ${data.n_val}
+    n_test: ${data.n_test}

@@ -12,6 +12,7 @@ stage:
     _target_: cogmap.data.NavigationDataModule
     n_train: ${data.n_nav_train}
     n_val: ${data.n_nav_val}
+    n_test: ${data.n_nav_test}
   module:
     _target_: cogmap.stages.NavigateStage
     trainable: [navigator]
@@ -32,3 +33,4 @@ stage:
     sense: ${modalities.vision.sense}
     n_train: ${data.n_train}
     n_val: ${data.n_val}
+    n_test: ${data.n_test}
