@@ -161,7 +161,7 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "model.hidden_size", lo=1, integer=True)
     _number(cfg, "model.feature_size", lo=1, integer=True)
     _number(cfg, "stage.module.steering_gain", lo=0)
-    _number(cfg, "stage.module.alignment_grid", lo=2, integer=True)
+    _number(cfg, "stage.module.goal_places", lo=2, integer=True)
     validate_trainer(cfg)
     check_stage_arguments(cfg)
 

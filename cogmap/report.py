@@ -65,10 +65,11 @@ def run_lines(runs: list[Run], analyses: list[dict]) -> str:
     # every run's stages, in the order of the run that has most (a joint run has no extends)
     by_length = sorted((r.stages for r in runs), key=len, reverse=True)
     stages = list(dict.fromkeys(s for run_stages in by_length for s in run_stages))
-    rows = [[r.name, r.method, r.schedule, r.ablation, r.seed,
+    rows = [[r.name, r.method, r.schedule, r.ablation, r.seed, md.fmt_places(a.get("corr_places")),
              *("✓" if a["stages"].get(s) == "done" else "not run" for s in stages)]
             for r, a in zip(runs, analyses)]
-    return md.table(["run", "method", "schedule", "ablation", "seed", *stages], rows)
+    return md.table(["run", "method", "schedule", "ablation", "seed", "correspondence places",
+                     *stages], rows)
 
 
 def method_note(method: str) -> str:
@@ -143,6 +144,8 @@ def render(out: Path, kind: str, runs: list[Run], analyses: list[dict],
         md.steps_table(main_analysis),
         "### How the map was learnt", md.map_learning_lines(get(main_analysis, "metrics", "map")),
         "### Navigation", md.navigation_lines(main_analysis["navigation"]),
+        "#### Against the goal's distance to the nearest correspondence place",
+        md.corr_distance_lines(main_analysis["navigation"], main_analysis.get("corr_places")),
         f"## Figures (method {main.method})",
     ]
     for name, (png, caption) in captions.items():

@@ -74,17 +74,11 @@ def _run_stage(cfg: DictConfig) -> dict:
     check_same_run(stage_dir / "config.yaml", cfg, f"stage {name}", stage_result_keys(cfg),
                    stage_result_free(cfg))
     if done.exists():
+        if (stage_dir / "model.pt").is_file() and not (stage_dir / "states.npz").is_file():
+            return evaluate_again(cfg)   # e.g. a run restored from a snapshot
         log.info("stage %s already finished in %s", name, stage_dir)
         return json.loads(done.read_text())
-    silence_library_noise()
-    if cfg.threads:
-        torch.set_num_threads(cfg.threads)
-    # Real frames hold many exact zeros, and the gradients through them become subnormal
-    # floats, which x86 CPUs process up to ~20x slower: measured 6.6 s vs 0.4 s per pretrain
-    # batch. Flushing them to zero changes nothing visible in the losses.
-    torch.set_flush_denormal(True)
-    # (cogmap/__init__.py also asks torch for huge pages: 2.2x on the map stage.)
-    L.seed_everything(cfg.seed, workers=True, verbose=False)
+    set_up_process(cfg)
 
     last = stage_dir / "checkpoints" / "last.ckpt"
     resume = cfg.ckpt_path or (str(last) if last.exists() else None)
@@ -125,9 +119,7 @@ def _run_stage(cfg: DictConfig) -> dict:
         # the evaluation is this process's alone: Lightning would wait on the others there
         torch.distributed.destroy_process_group()
     save_model(net, stage_dir / "model.pt", name)
-    # Lightning's test loop: eval mode throughout, batch norm on its running statistics
-    evaluation_trainer(trainer).test(module, datamodule=data, verbose=False)
-    metrics, arrays = module.figures, module.arrays
+    metrics, arrays = evaluate(module, data, trainer)
     np.savez(stage_dir / "states.npz", **arrays)
     logger.log_metrics({f"final/{k}": v for k, v in metrics.items()}, trainer.global_step)
     logger.log_hyperparams(flat_params(cfg), {f"final/{k}": v for k, v in metrics.items()})
@@ -135,6 +127,51 @@ def _run_stage(cfg: DictConfig) -> dict:
     write_json(done, metrics)
     log.info("stage %s: %s", name, ", ".join(f"{k}={v:.4g}" for k, v in metrics.items()))
     return metrics
+
+
+def set_up_process(cfg: DictConfig) -> None:
+    silence_library_noise()
+    if cfg.threads:
+        torch.set_num_threads(cfg.threads)
+    # Real frames hold many exact zeros, and the gradients through them become subnormal
+    # floats, which x86 CPUs process up to ~20x slower: measured 6.6 s vs 0.4 s per pretrain
+    # batch. Flushing them to zero changes nothing visible in the losses.
+    torch.set_flush_denormal(True)
+    # (cogmap/__init__.py also asks torch for huge pages: 2.2x on the map stage.)
+    L.seed_everything(cfg.seed, workers=True, verbose=False)
+
+
+def evaluate(module: L.LightningModule, data, trainer: L.Trainer) -> tuple[dict, dict]:
+    """The stage's final figures and held-out arrays, from Lightning's test loop: eval mode
+    throughout, batch norm on its running statistics."""
+    evaluation_trainer(trainer).test(module, datamodule=data, verbose=False)
+    return module.figures, module.arrays
+
+
+def evaluate_again(cfg: DictConfig) -> dict:
+    """A finished stage whose states.npz is missing (a snapshot carries none: they are the
+    largest files, and a deterministic evaluation gives them back): its model.pt evaluated
+    again, states.npz written, and the figures checked against its metrics.json."""
+    stage_dir = Path(cfg.paths.stage_dir)
+    recorded = json.loads((stage_dir / "metrics.json").read_text())
+    log.info("stage %s: finished; evaluating its model.pt again for states.npz", cfg.stage.name)
+    set_up_process(cfg)
+    data = stage_datamodule(cfg, instantiate(cfg.room))
+    module = instantiate(cfg.stage.module, net=instantiate(cfg.model.net), seed=cfg.seed)
+    load_into(module.net, stage_dir / "model.pt")   # after the stage's own re-initialisations
+    trainer = instantiate(cfg.trainer, logger=False, callbacks=[], enable_checkpointing=False,
+                          default_root_dir=str(stage_dir))
+    metrics, arrays = evaluate(module, data, trainer)
+    off = {k: (recorded[k], v) for k, v in metrics.items()
+           if isinstance(v, float) and k in recorded and not np.isclose(v, recorded[k], rtol=1e-4,
+                                                                        atol=1e-6, equal_nan=True)}
+    if off:
+        key, (was, now) = next(iter(off.items()))
+        log.warning("stage %s evaluated again: %d figures differ from metrics.json (%s: %.6g "
+                    "recorded, %.6g now); metrics.json is kept", cfg.stage.name, len(off), key,
+                    was, now)
+    np.savez(stage_dir / "states.npz", **arrays)
+    return recorded
 
 
 def evaluation_trainer(trainer: L.Trainer) -> L.Trainer:

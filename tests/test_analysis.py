@@ -7,10 +7,11 @@ import pytest
 import torch
 
 from cogmap.measures.alignment import sheet_alignment
-from cogmap.analysis.claims import navigation_error, verdict
+from cogmap.analysis.claims import CLAIMS, claims, navigation_error, verdict
 from cogmap.analysis.dimensionality import best_axes, participation_ratio
 from cogmap.analysis.ica import fit_ica, non_gaussianity
-from cogmap.measures.navigation import (approach, error_histogram, navigation_baselines,
+from cogmap.measures.navigation import (approach, error_by_distance, error_histogram,
+                                       nearest_distance, navigation_baselines,
                                        navigation_stats)
 from cogmap.sim import Room
 from cogmap.measures.probe import (cross_probe, error_by_steps_since_input, fit_probe,
@@ -157,6 +158,20 @@ def test_navigation_stats_and_histogram():
     assert (stats["within_1"], stats["within_2"], stats["within_3"]) == (0.25, 0.5, 0.75)
     hist = error_histogram(errors, bin_width=1.0)
     assert hist["edges"] == [0.0, 1.0, 2.0, 3.0, 4.0] and hist["counts"] == [1, 1, 1, 1]
+    assert stats["n"] == 4
+    assert stats["error_sem"] == pytest.approx(np.std(errors, ddof=1) / 2)
+
+
+def test_navigation_error_by_the_goals_distance_to_the_nearest_correspondence_place():
+    places = np.array([[5.0, 5.0], [-5.0, -5.0]])
+    goals = np.array([[5.0, 5.5], [-5.0, -4.0], [0.0, 5.0], [5.0, 2.5], [-9.0, -5.0]])
+    d = nearest_distance(goals, places)
+    np.testing.assert_allclose(d, [0.5, 1.0, 5.0, 2.5, 4.0])
+    binned = error_by_distance(np.array([0.2, 0.4, 3.0, 1.0, 2.0]), d, width=2.0)
+    assert [(b["from"], b["to"], b["n"]) for b in binned["bins"]] == [
+        (0.0, 2.0, 2), (2.0, 4.0, 1), (4.0, 6.0, 2)]   # 1.0 falls in [0, 2), 4.0 in [4, 6)
+    np.testing.assert_allclose([b["error_mean"] for b in binned["bins"]], [0.3, 1.0, 2.5])
+    assert binned["distance_mean"] == pytest.approx(d.mean())
 
 
 def test_approach_measures_robot_and_state():
@@ -263,3 +278,34 @@ def test_state_memory_needs_two_walks_and_two_steps():
     from cogmap.measures.memory import state_memory
     f, m = torch.zeros(1, 5, 64), torch.zeros(1, 5, 2)
     assert state_memory(ToyLSTM(1.0), f, m, np.zeros((1, 5, 2))) is None
+
+
+def passing_group(places: int | None) -> dict:
+    """A full-model run whose map and navigation meet every criterion, told `places`
+    correspondence places."""
+    sheet = {"probe": {"r2": 0.95, "error": 0.5}, "shuffled_probe": {"r2": 0.0},
+             "own_ica_axes": {"corr_x": 0.9, "corr_y": 0.9}, "participation_ratio": 2.0,
+             "vision_probe": {"error": 0.9}, "vision_ica_axes": {"corr_x": 0.9, "corr_y": 0.9}}
+    nav = {"error_mean": 1.0, "error_std": 0.5, "error_median": 0.9, "n": 1000,
+           "within_1": 0.6, "within_2": 0.9, "within_3": 1.0, "share_closer_at_end": 0.99,
+           "state_distance_ratio": 0.2, "baselines": {"baseline_to_centre_error_mean": 6.9}}
+    return {"none": {"corr_places": places, "modalities": {"map": sheet}, "navigation": nav}}
+
+
+@pytest.mark.parametrize("places, expected", [
+    (4, "reproduced"), (400, "met with 400 places (the paper: 4)"),
+    (16, "met with 16 places (the paper: 4)")])
+def test_the_four_pairs_claims_are_reproduced_only_with_the_papers_four(places, expected):
+    rows = {r["name"]: r["status"] for r in claims({0: passing_group(places)})}
+    four_pairs = {c.name for c in CLAIMS if c.on_four_pairs}
+    assert {"same space: map, with L_corr (Fig. 8 a)", "navigation error (Sec. 5.2.1)"} <= four_pairs
+    assert all(rows[name] == expected for name in four_pairs)
+    # a claim the four pairs do not bear on keeps its verdict
+    assert rows["2-D structure: vision (Fig. 4 b)"] == "not run"
+
+
+def test_a_failed_four_pairs_claim_stays_not_reproduced_whatever_the_places():
+    group = passing_group(400)
+    group["none"]["navigation"]["error_mean"] = 5.0
+    rows = {r["name"]: r["status"] for r in claims({0: group})}
+    assert rows["navigation error (Sec. 5.2.1)"] == "not reproduced"

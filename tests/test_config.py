@@ -59,12 +59,16 @@ def test_paper_schedule_and_sizes(make_cfg):
     assert nav.module.steps == 30 and nav.epochs == 100 and nav.module.lr == 0.001
 
 
-def test_quick_holds_out_400_walks_and_validates_each_epoch_on_100(make_cfg):
-    quick = make_cfg("experiment=quick")
-    assert quick.data.n_val == 400 and quick.data.n_nav_val == 100
-    assert quick.trainer.limit_val_batches * quick.data.batch_size == 100
-    assert make_cfg("experiment=quick", "stage=extend", "modality=touch").modalities.touch.datamodule.n_val == 400
-    assert make_cfg("experiment=paper").trainer.get("limit_val_batches") is None
+def test_final_figures_read_a_test_split_of_their_own_and_validation_only_monitors(make_cfg):
+    for experiment in ("quick", "paper"):
+        cfg = make_cfg(f"experiment={experiment}")
+        assert cfg.data.n_val == 100 and cfg.data.n_nav_val == 100
+        assert cfg.data.n_test == 400 and cfg.data.n_nav_test >= 1000
+        touch = make_cfg(f"experiment={experiment}", "stage=extend", "modality=touch")
+        assert touch.modalities.touch.datamodule.n_test == 400
+        nav = make_cfg(f"experiment={experiment}", "stage=navigate").stage
+        assert nav.datamodule.n_test == cfg.data.n_nav_test and nav.reference.n_test == 400
+        assert make_cfg(f"experiment={experiment}", "stage=map").stage.reference.n_test == 400
 
 
 def test_hearing_and_touch_encode_every_frame_and_the_paper_experiment_vision_too(make_cfg):

@@ -161,19 +161,52 @@ def test_navigation_pairs(tmp_path):
                                ROOM.external_map(batch["goal"][:1].numpy())[0], atol=1 / 255 + 1e-6)
 
 
-def test_correspondence_pairs(tmp_path):
+def test_correspondence_pairs_are_the_rooms_senses_at_their_places(tmp_path):
     pairs = sequences("map", data_dir=tmp_path).correspondence()
     assert sorted(map(tuple, pairs["positions"].tolist())) == [(-5, -5), (-5, 5), (5, -5), (5, 5)]
-    assert pairs["vision"].shape == (4, 3, 16, 64) and pairs["map"].shape == (4, 3, 64, 64)
+    # each pair's two frames are what the robot sees and what the map shows at its own place
+    np.testing.assert_array_equal(pairs["vision"], ROOM.vision(pairs["positions"]))
+    np.testing.assert_array_equal(pairs["map"], ROOM.external_map(pairs["positions"]))
+    # ... and the four places look different, so a misaligned pairing would not match
+    assert all(not np.array_equal(pairs["map"][i], pairs["map"][j])
+               for i in range(4) for j in range(i))
 
 
-def test_alignment_grid_covers_the_walkable_room(tmp_path):
-    grid = sequences("map", data_dir=tmp_path).alignment_grid(4)
+def test_correspondence_grid_covers_the_walkable_room(tmp_path):
+    grid = sequences("map", data_dir=tmp_path).correspondence(4)
     reach = ROOM.half_size - ROOM.walk_margin
     assert grid["positions"].shape == (16, 2)
-    assert grid["positions"].min() == -reach and grid["positions"].max() == reach
-    np.testing.assert_array_equal(grid["map"][5], ROOM.external_map(grid["positions"][5:6])[0])
-    assert grid["vision"].shape == (16, 3, 16, 64)
+    assert sorted(set(grid["positions"][:, 0].tolist())) == pytest.approx(
+        np.linspace(-reach, reach, 4).tolist())
+    np.testing.assert_array_equal(grid["map"], ROOM.external_map(grid["positions"]))
+    np.testing.assert_array_equal(grid["vision"], ROOM.vision(grid["positions"]))
+
+
+def test_goal_places_are_never_correspondence_places_and_test_is_not_val(tmp_path):
+    data = sequences("map", data_dir=tmp_path)
+    val, test = data.goal_places(50, "val"), data.goal_places(50, "test")
+    grid = data.correspondence(20)["positions"]
+    for places in (val, test):
+        reach = ROOM.half_size - ROOM.walk_margin
+        assert np.abs(places["positions"]).max() <= reach
+        d = np.linalg.norm(places["positions"][:, None] - grid[None], axis=-1).min(axis=1)
+        assert d.min() > 1e-3
+        np.testing.assert_array_equal(places["map"], ROOM.external_map(places["positions"]))
+        np.testing.assert_array_equal(places["vision"], ROOM.vision(places["positions"]))
+    assert not np.allclose(val["positions"], test["positions"])
+    np.testing.assert_array_equal(test["positions"], data.goal_places(50, "test")["positions"])
+
+
+def test_the_final_evaluation_reads_the_test_split_and_only_it(tmp_path):
+    data = sequences("vision", data_dir=tmp_path, n_train=3, n_val=2, n_test=5, steps=4, seed=3)
+    data.setup()
+    [loader] = data.test_dataloader()
+    served = np.concatenate([b["positions"].numpy() for b in loader])
+    np.testing.assert_array_equal(served, data.load("test")["positions"])
+    assert len(served) == 5
+    for split in ("train", "val"):   # a stream of its own, not a slice of another split
+        other = data.load(split)["positions"]
+        assert not any(np.allclose(w, o) for w in served for o in other)
 
 
 def test_data_depends_on_seed_only(tmp_path):

@@ -24,6 +24,7 @@ NAV_PAPER_BOUND = PAPER_ERROR_MEAN + PAPER_ERROR_STD   # as good as the paper, w
 CENTRE_FACTOR = 0.5   # "clearly" better than walking to the centre: at most half its error
 CLOSER_SHARE = 0.9      # Figure 11: the robot ends nearer the goal in >= 90 % of trials
 STATE_RATIO_MAX = 0.5   # ... and h_T is at most half as far from h_goal as h_0 was
+PAPER_PAIRS = 4         # Section 4.2.1: the map is grounded by four correspondence pairs
 
 Group = dict[str, dict]
 Outcome = tuple[bool | None, str]  # (holds? None = not run, what was measured)
@@ -129,10 +130,13 @@ def at_most(a: dict | None, limit: float, *keys) -> Outcome:
 
 @dataclass
 class Check:
+    """on_four_pairs: the claim is about a map grounded by the paper's four correspondences, so
+    a run told more places can meet its criterion but not reproduce it."""
     name: str
     paper: str
     criterion: str
     evaluate: Callable[[Group], Outcome]
+    on_four_pairs: bool = False
 
 
 TWO_D = (f"probe R² ≥ {R2_MIN}, both own-ICA |r| ≥ {IC_R_MIN}, R² ≥ controls + {CONTROL_MARGIN}"
@@ -151,9 +155,9 @@ CLAIMS = [
     Check("same space: touch (Fig. 4 d)", "mapped onto the same ICA space as vision", SAME,
           lambda g: same_space(base(g), "touch")),
     Check("2-D structure: map, with L_corr (Fig. 8 a)", "two-dimensional structure", TWO_D,
-          lambda g: two_d(g.get("none"), "map")),
+          lambda g: two_d(g.get("none"), "map"), on_four_pairs=True),
     Check("same space: map, with L_corr (Fig. 8 a)", "almost the same arrangement as vision", SAME,
-          lambda g: same_space(g.get("none"), "map")),
+          lambda g: same_space(g.get("none"), "map"), on_four_pairs=True),
     Check("2-D structure: map, without L_corr (Fig. 8 b)", "a 2-D structure can be observed", TWO_D,
           lambda g: two_d(g.get("no_corr"), "map")),
     Check("alignment only with L_corr (Fig. 8 b)", "arrangement does not correspond to vision's",
@@ -165,10 +169,10 @@ CLAIMS = [
     Check("navigation error (Sec. 5.2.1)", f"{PAPER_ERROR_MEAN} ± {PAPER_ERROR_STD} units (20 × 20 room)",
           f"mean ≤ {NAV_PAPER_BOUND:.1f} (paper mean + paper std) and ≤ {CENTRE_FACTOR}× the "
           f"walk-to-centre baseline's",
-          lambda g: navigation_error(g.get("none"))),
+          lambda g: navigation_error(g.get("none")), on_four_pairs=True),
     Check("robot and state approach the goal (Fig. 11)", "robot approaches the goal; h_t approaches h_goal",
           f"≥ {CLOSER_SHARE:.0%} of trials end closer than they start; state ratio ≤ {STATE_RATIO_MAX}",
-          lambda g: approaches_goal(g.get("none"))),
+          lambda g: approaches_goal(g.get("none")), on_four_pairs=True),
 ]
 
 TARGETS = [
@@ -199,12 +203,30 @@ def verdict(outcomes: list[Outcome], yes: str, no: str, every_seed: bool = False
     return yes if sum(evaluated) >= need else no
 
 
+def places_told(groups: dict[int, Group]) -> list[int]:
+    """How many correspondence places the full model's map stage was told, on each seed that
+    ran it."""
+    return sorted({n for g in groups.values() if (n := get(g.get("none"), "corr_places"))})
+
+
+def on_places(status: str, yes: str, places: list[int]) -> str:
+    """A four-pairs claim met with other than the paper's four places is not reproduced: it is
+    met with that many."""
+    if status != yes or not places or places == [PAPER_PAIRS]:
+        return status
+    return f"met with {'/'.join(map(str, places))} places (the paper: {PAPER_PAIRS})"
+
+
 def evaluate(checks: list[Check], groups: dict[int, Group], yes: str, no: str,
              every_seed: bool = False) -> list[dict]:
     """Each check over the seeds' groups: its verdict and what was measured per seed."""
     rows = []
+    places = places_told(groups)
     for check in checks:
         outcomes = {seed: check.evaluate(group) for seed, group in groups.items()}
+        status = verdict(list(outcomes.values()), yes, no, every_seed)
+        if check.on_four_pairs:
+            status = on_places(status, yes, places)
         if len(groups) == 1:
             measured = next(iter(outcomes.values()))[1]
         else:
@@ -212,7 +234,7 @@ def evaluate(checks: list[Check], groups: dict[int, Group], yes: str, no: str,
                                  for s, (ok, text) in outcomes.items())
         rows.append({"name": check.name, "paper": check.paper, "criterion": check.criterion,
                      "measured": measured,
-                     "status": verdict(list(outcomes.values()), yes, no, every_seed),
+                     "status": status,
                      "per_seed": {str(s): ok for s, (ok, _) in outcomes.items()}})
     return rows
 

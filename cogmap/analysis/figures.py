@@ -176,6 +176,32 @@ def figure_error_histogram(errors: np.ndarray, paper_mean: float, paper_std: flo
     return fig
 
 
+def figure_error_by_corr_distance(distances: np.ndarray, errors: np.ndarray, binned: dict,
+                                  places: np.ndarray, room: Room, goals: np.ndarray) -> Figure:
+    """(a) each trial's final error against its goal's distance to the nearest correspondence
+    place, with the binned means; (b) where the places and the goals lie, each goal colored by
+    its trial's error."""
+    fig = Figure(figsize=(9, 3.6), layout="constrained")
+    ax, where = fig.subplots(1, 2, width_ratios=[1.4, 1])
+    ax.scatter(distances, errors, s=5, color="C0", alpha=0.4, label="trials")
+    mids = [(b["from"] + b["to"]) / 2 for b in binned["bins"]]
+    ax.errorbar(mids, [b["error_mean"] for b in binned["bins"]],
+                yerr=[b["error_sem"] for b in binned["bins"]], color="k", marker="o",
+                label="mean per unit of distance (± standard error)")
+    ax.set_xlabel("goal's distance to the nearest correspondence place (room units)")
+    ax.set_ylabel("final distance to goal (room units)")
+    ax.set_title("(a) navigation error against the labelled places", fontsize=10)
+    ax.legend(fontsize=8)
+    plot_room(where, room)
+    dots = where.scatter(goals[:, 0], goals[:, 1], c=errors, s=6, cmap="viridis", zorder=3)
+    where.scatter(places[:, 0], places[:, 1], marker="x", color="C3", s=30,
+                  label=f"{len(places)} correspondence places")
+    fig.colorbar(dots, ax=where, label="final error")
+    where.legend(fontsize=7, loc="upper right")
+    where.set_title("(b) goals, colored by their error", fontsize=10)
+    return fig
+
+
 def figure_error_vs_steps(curves: dict[str, dict]) -> Figure:
     """Position probe error against steps since the last unmasked input, one line per modality
     (curves from error_by_steps_since_input): how long the states keep track without sensation."""

@@ -122,7 +122,8 @@ def navigation_lines(nav: dict | None) -> str:
                          nav["histogram"]["counts"]))
     return "\n".join([
         f"- final error: **{nav['error_mean']:.2f} ± {nav['error_std']:.2f}** units "
-        f"(median {nav['error_median']:.2f}, n = {nav['n']}); paper: 2.2 ± 0.9",
+        f"(standard error {fmt(nav.get('error_sem'))}, median {nav['error_median']:.2f}, "
+        f"n = {nav['n']} test pairs); paper: 2.2 ± 0.9",
         f"- within 1 / 2 / 3 units: {nav['within_1']:.0%} / {nav['within_2']:.0%} / {nav['within_3']:.0%}",
         *([baseline_line(nav["baselines"])] if nav.get("baselines") else []),
         f"- mean start distance {nav['start_distance_mean']:.2f}; ends closer than it started in "
@@ -138,6 +139,24 @@ def navigation_lines(nav: dict | None) -> str:
            f"{fmt(nav['nav_loss'])} ({steering_verdict(nav)})"]
           if "steered_error_mean" in nav else []),
         f"- histogram (units: trials): {hist}"])
+
+
+def fmt_places(n: int | None) -> str:
+    return "—" if n is None else f"{n}" + (" (the paper's)" if n == 4 else "")
+
+
+def corr_distance_lines(nav: dict | None, places: int | None) -> str:
+    """Navigation error binned by how far the goal lies from the nearest place L_corr was told:
+    a map that is read gives a flat row; one interpolated between labelled places, a rising one."""
+    bins = get(nav, "by_corr_distance", "bins")
+    if not bins:
+        return "_not run_"
+    rows = [[f"[{b['from']:g}, {b['to']:g})", b["n"], f"{b['error_mean']:.2f} ± {fmt(b['error_sem'])}"]
+            for b in bins]
+    return (f"{fmt_places(places)} correspondence places; goals lie "
+            f"{nav['by_corr_distance']['distance_mean']:.2f} units from the nearest on average.\n\n"
+            + table(["goal's distance to the nearest place", "pairs", "final error (± standard error)"],
+                    rows))
 
 
 def map_learning_lines(metrics: dict | None) -> str:
@@ -201,6 +220,7 @@ def result_rows(modalities: list[str]) -> list[tuple[str, tuple]]:
 
 
 RESULT_ROWS = [
+    ("correspondence places L_corr was told (the paper: 4)", ("corr_places",)),
     ("map via the vision probe", ("modalities", "map", "vision_probe", "error")),
     ("goal error (one-step map states, vision probe)", ("metrics", "map", "goal_error")),
     ("**navigation** (paper: 2.2 ± 0.9)", ("navigation", "error_mean")),
@@ -215,6 +235,8 @@ RESULT_ROWS = [
 def mean_std(values: list[float]) -> str:
     if not values:
         return "—"
+    if all(isinstance(v, int) for v in values) and len(set(values)) == 1:  # a count
+        return str(values[0])
     return f"{values[0]:.2f}" if len(values) == 1 else \
         f"{np.mean(values):.2f} ± {np.std(values):.2f}"
 

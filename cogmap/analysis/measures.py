@@ -80,8 +80,11 @@ def measure_navigation(run: Run, endpoints: dict | None) -> dict | None:
     if s is None:
         return None
     e = endpoints or {}
+    places = run.correspondence_places()
     out = {**navigation.navigation_stats(s["nav_error"]),
            "histogram": navigation.error_histogram(s["nav_error"]),
+           "by_corr_distance": None if places is None else navigation.error_by_distance(
+               s["nav_error"], navigation.nearest_distance(s["nav_goal"], places)),
            **navigation.approach(s["nav_path"], s["nav_goal"], s["nav_h"], e.get("h_start"),
                                  e.get("h_goal"))}
     out["goal_source"] = e.get("goal_source", "map")
@@ -118,6 +121,7 @@ def analyse_run(run: Run, endpoints: dict | None = None, controls: bool = True) 
     return {
         "run": {"path": str(run.path), "name": run.name, "ablation": run.ablation, "seed": run.seed},
         "stages": {s: ("done" if run.done(s) else "not run") for s in run.stages},
+        "corr_places": None if (places := run.correspondence_places()) is None else len(places),
         "metrics": {s: run.metrics(s) for s in run.stages},
         "modalities": {m: vision if m == "vision" else measure_modality(run, m)
                        for m in run.modalities},

@@ -8,7 +8,8 @@ from matplotlib.figure import Figure
 from cogmap.analysis import figures
 from cogmap.analysis.figures import StatePanel
 from cogmap.analysis.measures import reference_space, reference_vision
-from cogmap.measures.navigation import PAPER_ERROR_MEAN, PAPER_ERROR_STD
+from cogmap.analysis.claims import get
+from cogmap.measures.navigation import PAPER_ERROR_MEAN, PAPER_ERROR_STD, nearest_distance
 from cogmap.analysis.rundir import Run
 
 ORIENTED = ("ICs ordered and signed once, on the vision states, so that IC 1 follows x and IC 2 "
@@ -141,6 +142,21 @@ def navigation_histogram(run: Run | None) -> tuple[Figure | None, str]:
             f"trials; shaded: the paper's {PAPER_ERROR_MEAN} ± {PAPER_ERROR_STD}. Run {run.name}.")
 
 
+def error_by_corr_distance(run: Run | None, analysis: dict) -> tuple[Figure | None, str]:
+    nav = run.states("navigate") if run is not None else None
+    places = run.correspondence_places() if run is not None else None
+    binned = get(analysis, "navigation", "by_corr_distance")
+    if nav is None or places is None or not binned:
+        return None, "Navigation error against the correspondence places: not run."
+    distances = nearest_distance(nav["nav_goal"], places)
+    return (figures.figure_error_by_corr_distance(distances, nav["nav_error"], binned, places,
+                                                  run.room, nav["nav_goal"]),
+            f"Final error of the {len(distances)} test navigation trials against the distance "
+            f"from each goal to the nearest of the {len(places)} correspondence places that "
+            f"L_corr was told (the paper: 4). A map that is read leaves the error flat; goal "
+            f"states interpolated between labelled places make it rise. Run {run.name}.")
+
+
 def error_vs_steps(analysis: dict) -> tuple[Figure | None, str]:
     curves = {m: a["error_by_steps_since_input"] for m, a in analysis["modalities"].items()
               if a is not None and "error_by_steps_since_input" in a}
@@ -168,5 +184,6 @@ def all_figures(shown: dict[str, Run], analyses: dict[str, dict],
             "fig9_random_lstm": figure9(shown.get("random_lstm")),
             "fig11_navigation": figure11(main, endpoints.get(key)),
             "navigation_error_histogram": navigation_histogram(main),
+            "navigation_error_by_corr_distance": error_by_corr_distance(main, analyses[key]),
             "probe_error_vs_steps": error_vs_steps(analyses[key]),
             **prediction_figures(main)}

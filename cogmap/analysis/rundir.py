@@ -14,6 +14,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 from cogmap.config import method_label
+from cogmap.data.modules import correspondence_places
 from cogmap.errors import CogmapError
 from cogmap.sim import Room
 
@@ -97,6 +98,17 @@ class Run:
     def room(self) -> Room:
         node = OmegaConf.select(self.config, "room")
         return instantiate(node) if node is not None else Room()
+
+    def correspondence_places(self) -> np.ndarray | None:
+        """Where the map stage's L_corr was told that map and vision agree (K, 2): what its
+        states.npz recorded, else what its config implies; None before the map stage ran."""
+        states = self.states("map")
+        if states is not None and "corr_positions" in states:
+            return states["corr_positions"]
+        cfg = self.stage_config("map")
+        if cfg is None:
+            return None
+        return correspondence_places(self.room, OmegaConf.select(cfg, "stage.module.corr_grid"))
 
     # --- what each stage left ----------------------------------------------------------------
     def done(self, stage: str) -> bool:

@@ -17,6 +17,21 @@ from cogmap.data.datasets import ArrayDataset, EpochShuffle, RenderedDataset
 from cogmap.sim import Room
 
 
+def grid_places(room: Room, n: int) -> np.ndarray:
+    """An n x n grid of positions (n*n, 2) within the walk's margin."""
+    reach = room.half_size - room.walk_margin
+    g = np.linspace(-reach, reach, n, dtype=np.float32)
+    return np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
+
+
+def correspondence_places(room: Room, corr_grid: int | None) -> np.ndarray:
+    """Where L_corr is told the map and vision agree: the room's four pairs (the paper's), or an
+    n x n grid with corr_grid n."""
+    if corr_grid is None:
+        return np.asarray(room.correspondence_positions, np.float32)
+    return grid_places(room, corr_grid)
+
+
 class CogmapDataModule(L.LightningDataModule):
     """Shared plumbing: sizes, cache location, loaders. Subclasses say what one split holds."""
 
@@ -125,21 +140,26 @@ class SequenceDataModule(CogmapDataModule):
 
 
 class MapDataModule(SequenceDataModule):
-    """The gray square's virtual walk on the external map (Section 4.3), plus the four
-    (vision, map) correspondence pairs of Section 4.2.1."""
+    """The gray square's virtual walk on the external map (Section 4.3), plus the
+    (vision, map) correspondence pairs of Section 4.2.1 and the places the goal error is read at."""
 
-    def correspondence(self) -> dict[str, np.ndarray]:
-        p = np.asarray(self.room.correspondence_positions, np.float32)
-        return {"positions": p, "vision": self.room.vision(p), "map": self.room.external_map(p)}
+    def correspondence(self, corr_grid: int | None = None) -> dict[str, np.ndarray]:
+        """Positions, vision and map frames of the correspondence places: the paper's four
+        pairs (Section 4.2.1), or an n x n grid with corr_grid n."""
+        return self.frames_at(correspondence_places(self.room, corr_grid))
 
-    def alignment_grid(self, n: int) -> dict[str, np.ndarray]:
-        """Vision and map frames on an n x n grid of positions (within the walk's margin): the
-        one-step states of the two, read by one probe, show whether a map frame means the place
-        that the robot's vision means (what navigation reads its goal from)."""
+    def goal_places(self, n: int, split: str) -> dict[str, np.ndarray]:
+        """Vision and map frames at n places drawn uniformly within the walk's margin, from the
+        split's own stream: the one-step states of the two, read by one probe, show whether a
+        map frame means the place that the robot's vision means (what navigation reads its
+        goal from). Drawn, not on a grid, so that they are never the correspondence places."""
         reach = self.room.half_size - self.room.walk_margin
-        g = np.linspace(-reach, reach, n, dtype=np.float32)
-        p = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
-        return {"positions": p, "vision": self.room.vision(p), "map": self.room.external_map(p)}
+        rng = generate.rng_for(self.seed, "goal_places", split)
+        return self.frames_at(rng.uniform(-reach, reach, (n, 2)).astype(np.float32))
+
+    def frames_at(self, positions: np.ndarray) -> dict[str, np.ndarray]:
+        return {"positions": positions, "vision": self.room.vision(positions),
+                "map": self.room.external_map(positions)}
 
 
 class NavigationDataModule(CogmapDataModule):

@@ -8,11 +8,18 @@ PAPER_ERROR_MEAN, PAPER_ERROR_STD = 2.2, 0.9
 WITHIN = (1, 2, 3)  # room units
 
 
+def standard_error(values: np.ndarray) -> float:
+    """The standard error of the mean of independent trials (sample std / sqrt(n))."""
+    v = np.asarray(values, dtype=np.float64).ravel()
+    return float(v.std(ddof=1) / np.sqrt(v.size)) if v.size > 1 else float("nan")
+
+
 def navigation_stats(errors: np.ndarray) -> dict:
-    """Mean ± std (population std, as numpy's default), median and the share of trials that end
-    within 1, 2 and 3 units of the goal."""
+    """Mean ± std (population std, as numpy's default), the mean's standard error, median and
+    the share of trials that end within 1, 2 and 3 units of the goal."""
     e = np.asarray(errors, dtype=np.float64).ravel()
     return {"n": int(e.size), "error_mean": float(e.mean()), "error_std": float(e.std()),
+            "error_sem": standard_error(e),
             "error_median": float(np.median(e)),
             **{f"within_{r}": float((e <= r).mean()) for r in WITHIN}}
 
@@ -61,3 +68,28 @@ def navigation_baselines(room, start: np.ndarray, goal: np.ndarray, steps: int) 
         out[f"baseline_{name}_error_mean"] = float(error.mean())
         out[f"baseline_{name}_error_std"] = float(error.std())
     return out
+
+
+def nearest_distance(points: np.ndarray, places: np.ndarray) -> np.ndarray:
+    """Each point's (N, 2) distance to the nearest of `places` (K, 2): how far a goal lies from
+    the correspondence places that L_corr was told."""
+    p = np.asarray(points, np.float64).reshape(-1, 2)
+    q = np.asarray(places, np.float64).reshape(-1, 2)
+    return np.linalg.norm(p[:, None] - q[None], axis=-1).min(axis=1)
+
+
+def error_by_distance(errors: np.ndarray, distances: np.ndarray, width: float = 1.0) -> dict:
+    """Mean final error (with its standard error and count) in bins of the goal's distance to the
+    nearest correspondence place: flat, the map is read everywhere; rising, the goal states are
+    interpolated between labelled places."""
+    e, d = np.asarray(errors, np.float64).ravel(), np.asarray(distances, np.float64).ravel()
+    top = max(width, np.ceil(d.max() / width) * width) if d.size else width
+    edges = np.arange(0.0, top + width / 2, width)
+    which = np.clip(np.digitize(d, edges) - 1, 0, len(edges) - 2)
+    rows = []
+    for i in range(len(edges) - 1):
+        sel = e[which == i]
+        if sel.size:
+            rows.append({"from": float(edges[i]), "to": float(edges[i + 1]), "n": int(sel.size),
+                         "error_mean": float(sel.mean()), "error_sem": standard_error(sel)})
+    return {"bins": rows, "distance_mean": float(d.mean()) if d.size else float("nan")}

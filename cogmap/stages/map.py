@@ -2,6 +2,8 @@
 on map prediction through the frozen shared LSTM, plus the correspondence loss (Eq. 5)."""
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import torch
 import torch.nn.functional as F
@@ -24,7 +26,7 @@ MOTION_SOURCES = ("gen", "zero", "walk")
 class MapStage(Stage):
     def __init__(self, net: nn.Module, trainable: list[str], prob_mask: float, lr: float,
                  corr_weight: float = 1.0, reset_lstm: bool = False,
-                 reference_prob_mask: float = 0.99, alignment_grid: int = 20, seed: int = 0,
+                 reference_prob_mask: float = 0.99, goal_places: int = 400, seed: int = 0,
                  motion_source: str = "gen", unit_motion: bool = False,
                  corr_grid: int | None = None, corr_batch: int | None = None,
                  diagnostics: bool = False, lr_schedule: str = "constant"):
@@ -42,7 +44,7 @@ class MapStage(Stage):
         self.prob_mask = prob_mask
         self.corr_weight = corr_weight
         self.reference_prob_mask = reference_prob_mask
-        self.alignment_grid = alignment_grid
+        self.goal_places = goal_places
         self.motion_source = motion_source
         self.unit_motion = unit_motion
         self.corr_grid = corr_grid
@@ -52,14 +54,14 @@ class MapStage(Stage):
 
     def setup(self, stage: str) -> None:
         datamodule = self.trainer.datamodule
-        pairs = (datamodule.correspondence() if self.corr_grid is None
-                 else datamodule.alignment_grid(self.corr_grid))
+        pairs = datamodule.correspondence(self.corr_grid)
+        self.corr_positions = pairs["positions"]
         self.register_buffer("corr_vision", torch.as_tensor(pairs["vision"]), persistent=False)
         self.register_buffer("corr_map", torch.as_tensor(pairs["map"]), persistent=False)
-        grid = datamodule.alignment_grid(self.alignment_grid)
-        self.grid_positions = grid["positions"]
-        self.register_buffer("grid_vision", torch.as_tensor(grid["vision"]), persistent=False)
-        self.register_buffer("grid_map", torch.as_tensor(grid["map"]), persistent=False)
+        # the goal error's places: the validation stream's for the per-epoch curve, the test
+        # stream's for the final figure
+        self.goals = {split: datamodule.goal_places(self.goal_places, split)
+                      for split in ("val", "test")}
 
     def corr_pairs(self, step: int, split: str = "train") -> tuple[torch.Tensor, torch.Tensor]:
         """The correspondence pairs (vision, map) L_corr reads at this step: all of them, or
@@ -143,16 +145,19 @@ class MapStage(Stage):
             actual = np.concatenate([a for _, a in self.val_motions]).reshape(-1, 2)
             self.log("val/motion_r2", motion_r2(generated, actual))
             self.val_motions.clear()
-        self.log("val/goal_error", self.goal_alignment()["goal_error"])
+        self.log("val/goal_error", self.goal_alignment("val")["goal_error"])
 
     @torch.no_grad()
-    def goal_alignment(self) -> dict[str, float]:
-        """One-step states h = LSTM(Enc(x_p), 0) of vision and map on a grid of places p: a probe
-        fitted on the vision states, read out on the map states (the goal states of navigation)."""
-        h_vision = self.net.state_of("vision", self.grid_vision)[0].float().cpu().numpy()
-        h_map = self.net.state_of("map", self.grid_map)[0].float().cpu().numpy()
-        probe = LinearRegression().fit(h_vision, self.grid_positions)
-        error = np.linalg.norm(probe.predict(h_map) - self.grid_positions, axis=1)
+    def goal_alignment(self, split: str = "test") -> dict[str, float]:
+        """One-step states h = LSTM(Enc(x_p), 0) of vision and map at the split's goal places p
+        (none of them a correspondence place): a probe fitted on the vision states, read out on
+        the map states (the goal states of navigation)."""
+        places = self.goals[split]
+        as_tensor = functools.partial(torch.as_tensor, device=self.device)
+        h_vision = self.net.state_of("vision", as_tensor(places["vision"]))[0].float().cpu().numpy()
+        h_map = self.net.state_of("map", as_tensor(places["map"]))[0].float().cpu().numpy()
+        probe = LinearRegression().fit(h_vision, places["positions"])
+        error = np.linalg.norm(probe.predict(h_map) - places["positions"], axis=1)
         return {"goal_error": float(error.mean())}
 
     def configure_callbacks(self):
@@ -188,7 +193,7 @@ class MapStage(Stage):
         steps = states["h"].shape[1]
         generated = flat(states["motions"])
         self.figures = {
-            **self.goal_alignment(),
+            **self.goal_alignment("test"), "corr_places": len(self.corr_positions),
             "motion_r2": motion_r2(generated, flat(walks.cat("actual_motions"))),
             "motion_position_r2": motion_position_r2(generated, flat(states["positions"])),
             "pred_loss": walks.mean_loss(), "pred_mse": walks.mean_loss() / steps,
@@ -196,4 +201,5 @@ class MapStage(Stage):
             "cross_modal_r2": cross["r2"], "cross_modal_error": cross["error"],
             **sheet_alignment(vision["h"], vision["positions"], states["h"], states["positions"]),
             "vision_probe_error": split_probe(vision["h"], vision["positions"])["error"]}
-        self.arrays = {**state_arrays("map", states), **state_arrays("vision", vision)}
+        self.arrays = {**state_arrays("map", states), **state_arrays("vision", vision),
+                       "corr_positions": self.corr_positions}

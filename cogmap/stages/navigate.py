@@ -7,7 +7,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from cogmap.measures.navigation import navigation_baselines
+from cogmap.measures.navigation import navigation_baselines, standard_error
 from cogmap.measures.probe import fit_probe, split_probe
 from cogmap.measures.steering import probe_steering
 from cogmap.stages.base import Stage, check_at_least, check_choice
@@ -118,7 +118,8 @@ class NavigateStage(Stage):
         steered_error = np.linalg.norm(steered[:, -1] - self.steered.cat("goal"), axis=1)
         self.figures = {
             "nav_loss": self.trained.total / self.trained.walks,
-            "error_mean": float(error.mean()), "error_std": float(error.std()),
+            "n_pairs": len(error), "error_mean": float(error.mean()),
+            "error_std": float(error.std()), "error_sem": standard_error(error),
             "error_median": float(np.median(error)),
             "start_distance_mean": float(np.linalg.norm(run["start"] - run["goal"], axis=1).mean()),
             **{f"within_{r}": float((error <= r).mean()) for r in (1, 2, 3)},

@@ -25,7 +25,7 @@ stage:
     motion_source: ${diagnostic.motion_source}   # gen (the method), walk, zero
     unit_motion: ${diagnostic.unit_motion}
     diagnostics: ${diagnostic.map_diagnostics}
-    alignment_grid: 20              # ours: 20 x 20 places at which one-step map and vision states are compared (> 128 + 1, the probe's parameters per axis)
+    goal_places: 400                # ours: places (none a correspondence place) at which one-step map and vision states are compared (> 128 + 1, the probe's parameters per axis)
   # Held-out vision sequences for the cross-modal probe (a vision-fitted probe read out on map states).
   reference:
     _target_: cogmap.data.SequenceDataModule
