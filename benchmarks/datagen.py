@@ -66,7 +66,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--sequences", type=int, default=1100)
     parser.add_argument("--steps", type=int, default=100)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--smoke", action="store_true",
+                        help="2 walks of 3 steps: checks that the script runs")
     args = parser.parse_args(argv)
+    if args.smoke:
+        args.sequences, args.steps = 2, 3
 
     room = Room()
     results = []

@@ -61,10 +61,19 @@ def lstm_step_ms(threads: int | None = None, repeats: int = 20) -> float:
     return round(1e3 * statistics.median(times), 2)
 
 
-def yardsticks(threads: int | None = None) -> dict[str, float]:
+def yardsticks(threads: int | None = None, smoke: bool = False) -> dict[str, float]:
+    """smoke: one tiny repeat of each, to check that a script runs (the figures mean nothing)."""
+    if smoke:
+        return {"matmul_gflops": matmul_gflops(threads, size=64, repeats=1),
+                "lstm_step_ms": lstm_step_ms(threads, repeats=1)}
     return {"matmul_gflops": matmul_gflops(threads), "lstm_step_ms": lstm_step_ms(threads)}
 
 
 if __name__ == "__main__":
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--smoke", action="store_true", help="tiny yardsticks: checks the script")
+    smoke = parser.parse_args().smoke
     for n in sorted({1, torch.get_num_threads()}):
-        print(f"{n} thread(s): {yardsticks(n)}")
+        print(f"{n} thread(s): {yardsticks(n, smoke)}")

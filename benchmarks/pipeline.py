@@ -101,7 +101,7 @@ def main(argv=None) -> list[dict]:
     run_dir = tmp / "run"
     args.data_dir = str(tmp / "data") if args.fresh_data else None
     cmd = pipeline_command(run_dir, args)
-    yardstick = yardsticks(args.threads)
+    yardstick = yardsticks(args.threads, smoke=args.experiment == "smoke")
     print("# " + " ".join(cmd) + f"  (machine: {yardstick})", file=sys.stderr)
     log = open(args.log, "w") if args.log else subprocess.DEVNULL
     started = time.time()

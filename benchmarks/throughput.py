@@ -108,6 +108,8 @@ def compose(stage: str, modality: str, overrides: list[str]):
     from hydra import initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
 
+    import cogmap.config  # noqa: F401  (registers the room/fields node and the config's resolvers)
+
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
         cfg = hydra_compose("config", overrides=[*overrides, f"stage={stage}",
@@ -180,9 +182,11 @@ def fast_loss(module, batch: dict) -> torch.Tensor:
 
 def make_step(module, batch: dict, loss_fn=fast_loss):
     if getattr(module, "lr_schedule", "constant") != "constant":
-        # an lr schedule reads the stage's length from its trainer; the scheduler is not timed
+        # an lr schedule reads the stage's length from its trainer; the scheduler is not timed.
+        # Only while it is built: the step itself runs without a trainer (step 0, no logging).
         module._trainer = SimpleNamespace(estimated_stepping_batches=1000)
     optimizer = module.configure_optimizers()
+    module._trainer = None
     if isinstance(optimizer, dict):
         optimizer = optimizer["optimizer"]
 
@@ -377,7 +381,13 @@ def parse(argv=None):
                    help="instead: torch.compile of the encoders and decoders against eager")
     p.add_argument("--override", action="append", default=[],
                    help="extra Hydra override for the composed configs (repeatable)")
-    return p.parse_args(argv)
+    p.add_argument("--smoke", action="store_true",
+                   help="the smallest sizes (2 sequences of 3 steps, one step timed, tiny "
+                        "yardsticks): checks that the script runs; its figures mean nothing")
+    args = p.parse_args(argv)
+    if args.smoke:
+        args.batch, args.steps, args.warmup, args.repeats = 2, 3, 0, 1
+    return args
 
 
 def main(argv=None) -> list[dict]:
@@ -388,7 +398,7 @@ def main(argv=None) -> list[dict]:
     unknown = [k for k in keys if k not in STAGES]
     if unknown:
         raise SystemExit(f"unknown stage(s) {unknown}; choose from {list(STAGES)}")
-    yardstick = yardsticks()
+    yardstick = yardsticks(smoke=args.smoke)
     print(f"# torch {torch.__version__}, {runtime}, cpus {os.cpu_count()}, "
           f"machine {yardstick} (benchmarks/machine.py)", file=sys.stderr)
     t0 = time.perf_counter()
