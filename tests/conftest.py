@@ -9,13 +9,16 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
 from hydra.utils import instantiate
+from lightning.pytorch.callbacks import Callback
 
 from cogmap.pipeline import run_pipeline
+from cogmap.train import stage_datamodule
 from hydra.core.global_hydra import GlobalHydra
 from omegaconf import open_dict
 
@@ -88,6 +91,63 @@ def smoke_pipeline(tmp_path_factory, data_dir, shared_stages) -> Path:
     run = tmp_path_factory.mktemp("pipeline")
     run_smoke_pipeline(run, data_dir, "diagnostic.map_diagnostics=true", share=shared_stages)
     return run
+
+
+def stage_on_smoke_data(cfg, seed: int = 0):
+    """The stage module `cfg` builds (its network drawn after torch.manual_seed(seed)), set up
+    on the stage's data as a trainer would set it up, and the stage's data module; the module is
+    left without a trainer, so that its steps can be called directly."""
+    torch.manual_seed(seed)
+    module = instantiate(cfg.stage.module, net=instantiate(cfg.model.net), seed=cfg.seed)
+    data = stage_datamodule(cfg, instantiate(cfg.room))
+    module._trainer = SimpleNamespace(datamodule=data)   # setup() reads only the data module
+    module.setup("fit")
+    module._trainer = None
+    return module, data
+
+
+class Cut(Exception):
+    """A run stopped from outside (the machine taken away)."""
+
+
+class CutAtEpoch(Callback):
+    """Stops a stage (any, or the one named by its class) as its epoch `epoch` starts, after the
+    previous epoch's last.ckpt was written. Callbacks do not change a run's identity, so the same
+    run started again without it resumes."""
+
+    def __init__(self, epoch: int = 1, stage: str | None = None):
+        self.epoch, self.stage = epoch, stage
+
+    def on_train_epoch_start(self, trainer, pl_module):
+        if trainer.current_epoch == self.epoch and self.stage in (None, type(pl_module).__name__):
+            raise Cut(f"{type(pl_module).__name__} at epoch {self.epoch}")
+
+
+class TrainedSteps(Callback):
+    """Which stage trained which global steps in this process (a test empties `steps` first)."""
+    steps: list[tuple[str, int]] = []
+
+    def on_train_batch_start(self, trainer, pl_module, batch, batch_idx):
+        TrainedSteps.steps.append((type(pl_module).__name__, trainer.global_step))
+
+    @staticmethod
+    def of(stage: str) -> list[int]:
+        return [step for name, step in TrainedSteps.steps if name == stage]
+
+
+class WeightsAtTrainStart(Callback):
+    """The network's state dict as training starts (after a stage's re-initialisations)."""
+    state: dict[str, torch.Tensor] = {}
+
+    def on_train_start(self, trainer, pl_module):
+        WeightsAtTrainStart.state = {k: v.detach().clone()
+                                     for k, v in pl_module.net.state_dict().items()}
+
+
+def callback(name: str, cls: type, **args) -> list[str]:
+    """The overrides that add callback `cls` (one of the above) to a run."""
+    return [f"+callbacks.{name}._target_={__name__}.{cls.__name__}",
+            *(f"+callbacks.{name}.{k}={v}" for k, v in args.items())]
 
 
 def run_command(main, *args: str, cwd: Path) -> subprocess.CompletedProcess:

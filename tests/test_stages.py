@@ -2,6 +2,8 @@
 checkpoint and metrics, hands its weights to the next stage, and leaves frozen parts alone."""
 from __future__ import annotations
 
+import copy
+import functools
 import json
 import logging
 from pathlib import Path
@@ -20,7 +22,8 @@ from cogmap.errors import CogmapError
 from cogmap.quiet import RANK_ZERO_LOGGERS
 from cogmap.sim import senses
 from cogmap.train import run_stage, stage_datamodule
-from tests.conftest import run_smoke_pipeline
+from tests.conftest import (TrainedSteps, WeightsAtTrainStart, callback, paper_network,
+                            run_smoke_pipeline, stage_on_smoke_data)
 
 STAGES = ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
 
@@ -44,8 +47,20 @@ def assert_same(a: dict, b: dict):
         assert torch.equal(a[k], b[k]), f"{k} changed"
 
 
+@functools.cache
+def parameters() -> frozenset[str]:
+    """The names of the network's trainable tensors, its parameters, under either method, as
+    against its buffers (batch-norm statistics, Gen^m's gain), which change without training."""
+    return frozenset(name for net in (paper_network(), paper_network("method=cogmap"))
+                     for name, _ in net.named_parameters())
+
+
 def assert_changed(a: dict, b: dict):
-    assert any(not torch.equal(a[k], b[k]) for k in a if a[k].is_floating_point())
+    """Every parameter of the part moved (it trained): its buffers are not counted."""
+    trained = [k for k in a if k in parameters()]
+    assert trained, f"no parameters among {list(a)}"
+    same = [k for k in trained if torch.equal(a[k], b[k])]
+    assert not same, f"{same} did not train"
 
 
 def test_every_stage_writes_its_outputs(pipeline_dir):
@@ -78,35 +93,47 @@ def test_every_stage_writes_its_outputs(pipeline_dir):
     assert np.isfinite(steered).all() and steered[0] > 0
 
 
+def part_of(key: str) -> str:
+    """The part (cogmap.stages.base.parts) a state-dict key belongs to."""
+    first, *rest = key.split(".")
+    return f"{first}.{rest[0]}" if first in ("encoders", "decoders") else first
+
+
 def test_frozen_parts_are_bit_identical(pipeline_dir):
+    """Each stage after pretraining moves every parameter of the parts it trains, and leaves
+    every other part as the stage before left it, to the bit, buffers included (a frozen
+    encoder's batch-norm statistics do not move)."""
     w = {k: weights(pipeline_dir / k / "model.pt") for k in STAGES}
-    # pretrain trained the LSTM and vision; extend trains only its own encoder and decoder
-    assert_same(part(w["pretrain"], "lstm"), part(w["extend_touch"], "lstm"))
-    assert_same(part(w["pretrain"], "encoders.vision"), part(w["map"], "encoders.vision"))
-    assert_changed(part(w["pretrain"], "encoders.hearing"), part(w["extend_hearing"], "encoders.hearing"))
-    assert_same(part(w["extend_hearing"], "encoders.hearing"), part(w["extend_touch"], "encoders.hearing"))
-    assert_changed(part(w["extend_hearing"], "decoders.touch"), part(w["extend_touch"], "decoders.touch"))
-    # map: only Enc/Dec^map and Gen^m; batch-norm statistics of frozen parts included
-    assert_same(part(w["extend_touch"], "lstm"), part(w["map"], "lstm"))
-    assert_same(part(w["extend_touch"], "decoders.vision"), part(w["map"], "decoders.vision"))
-    assert_changed(part(w["extend_touch"], "motion_generator"), part(w["map"], "motion_generator"))
-    # navigate: only Gen^nav
-    for name in ["lstm", "encoders.map", "encoders.vision", "motion_generator"]:
-        assert_same(part(w["map"], name), part(w["navigate"], name))
-    assert_changed(part(w["map"], "navigator"), part(w["navigate"], "navigator"))
+    for previous, key in zip(STAGES, STAGES[1:]):
+        trainable = OmegaConf.load(pipeline_dir / key / "config.yaml").stage.module.trainable
+        names = sorted({part_of(k) for k in w[key]})
+        assert set(trainable) < set(names), key
+        for name in names:
+            check = assert_changed if name in trainable else assert_same
+            check(part(w[previous], name), part(w[key], name))
     bn = [k for k in part(w["pretrain"], "encoders.vision") if k.endswith("running_mean")]
     assert bn  # the frozen vision encoder has batch norm, and its statistics did not move
 
 
-def test_navigation_test_moves_the_robot_inside_the_room(pipeline_dir):
+def test_navigation_test_moves_the_robot_inside_the_room(pipeline_dir, make_cfg):
+    """The test's robot starts at each held-out pair's start and executes Gen^nav's motions in
+    the room one by one, the walls stopping it; its error is where that leaves it."""
     states = np.load(pipeline_dir / "navigate" / "states.npz")
-    path = states["nav_path"]
-    assert path.shape[1] == 31  # start + T_nav = 30 steps
-    assert np.abs(path).max() <= 10.0  # the walls stop it
-    assert np.linalg.norm(np.diff(path, axis=1), axis=-1).max() > 0  # it moved
+    path, motions = states["nav_path"], states["nav_motions"]
+    cfg = make_cfg("stage=navigate")
+    room = instantiate(cfg.room)
+    pairs = stage_datamodule(cfg, room).load("test")
+    assert path.shape == (len(pairs["start"]), cfg.stage.module.steps + 1, 2)
+    np.testing.assert_array_equal(path[:, 0], pairs["start"])
+    np.testing.assert_array_equal(states["nav_goal"], pairs["goal"])
+    assert motions.shape == (len(path), cfg.stage.module.steps, 2)
+    for t in range(motions.shape[1]):
+        np.testing.assert_array_equal(path[:, t + 1], room.move(path[:, t], motions[:, t]))
+    assert np.abs(motions).max() > 0   # it moved
     metrics = json.loads((pipeline_dir / "navigate" / "metrics.json").read_text())
     err = np.linalg.norm(path[:, -1] - states["nav_goal"], axis=1)
-    assert metrics["error_mean"] == pytest.approx(err.mean(), rel=1e-5)
+    np.testing.assert_array_equal(states["nav_error"], err)
+    assert metrics["error_mean"] == pytest.approx(err.mean(), rel=1e-6)
 
 
 def test_optimizer_gets_only_trainable_parameters(make_cfg):
@@ -171,10 +198,20 @@ def train_map_variant(pipeline_dir, make_cfg, out_dir, *overrides):
 
 
 def test_random_lstm_ablation_trains_a_fresh_lstm(pipeline_dir, make_cfg, tmp_path):
+    """ablation=random_lstm (Figure 9): the map stage starts from a re-initialised LSTM, not
+    the pretrained one, and trains it with the map parts; the full model's LSTM starts and ends
+    as pretrained."""
     before, after = train_map_variant(pipeline_dir, make_cfg, tmp_path / "map_rl",
-                                      "ablation=random_lstm")
-    assert_changed(part(before, "lstm"), part(after, "lstm"))
+                                      "ablation=random_lstm",
+                                      *callback("start", WeightsAtTrainStart))
+    fresh = part(WeightsAtTrainStart.state, "lstm")
+    assert_changed(part(before, "lstm"), fresh)     # re-initialised,
+    assert_changed(fresh, part(after, "lstm"))      # then trained
     assert_same(part(before, "encoders.vision"), part(after, "encoders.vision"))
+    before, after = train_map_variant(pipeline_dir, make_cfg, tmp_path / "map",
+                                      *callback("start", WeightsAtTrainStart))
+    assert_same(part(before, "lstm"), part(WeightsAtTrainStart.state, "lstm"))
+    assert_same(part(before, "lstm"), part(after, "lstm"))
 
 
 def test_map_driven_by_the_walk_leaves_gen_m_untrained(pipeline_dir, make_cfg, tmp_path):
@@ -348,12 +385,17 @@ def test_a_stages_arguments_are_in_its_checkpoint_as_plain_data_and_it_resumes(
         net=instantiate(cfg.model.net), **arguments)
     assert rebuilt.hparams == arguments
 
+    # resumed, not restarted: only the second epoch's steps train, from the first's weights
     first = pipeline_dir / "pretrain" / "checkpoints" / "last.ckpt"
+    per_epoch = torch.load(first, weights_only=True)["global_step"]
+    TrainedSteps.steps = []
     run_stage(make_cfg("schedule.pretrain.epochs=2", f"ckpt_path={first}",
+                       *callback("steps", TrainedSteps), *callback("start", WeightsAtTrainStart),
                        stage_dir=tmp_path / "longer"))
+    assert per_epoch and TrainedSteps.of("PredictionStage") == list(range(per_epoch, 2 * per_epoch))
+    assert_same(weights(pipeline_dir / "pretrain" / "model.pt"), WeightsAtTrainStart.state)
     resumed = torch.load(tmp_path / "longer" / "checkpoints" / "last.ckpt", weights_only=True)
-    assert resumed["epoch"] == 1
-    assert resumed["global_step"] == 2 * torch.load(first, weights_only=True)["global_step"]
+    assert resumed["epoch"] == 1 and resumed["global_step"] == 2 * per_epoch
 
 
 def test_a_stage_keeps_lightnings_noise_out_of_the_log(pipeline_dir, make_cfg, tmp_path,
@@ -381,9 +423,47 @@ def test_a_stage_keeps_lightnings_noise_out_of_the_log(pipeline_dir, make_cfg, t
     assert not [w for w in recwarn if "in eval mode" in str(w.message)]
 
 
-def test_no_corr_ablation_has_no_correspondence_loss(make_cfg):
-    cfg = make_cfg("stage=map", "ablation=no_corr")
-    assert cfg.stage.module.corr_weight == 0.0
+def loss_and_gradients(module, batch, corr) -> dict[str, torch.Tensor]:
+    """The map stage's losses on a batch with these correspondence pairs, and the gradients of
+    its loss and of its prediction loss alone."""
+    out = module(batch, module.mask_generator(0), corr=corr)
+    params = module.trainable_parameters()
+    grads = {}
+    for key in ("loss", "pred_loss"):
+        grads[key] = torch.autograd.grad(out[key], params, retain_graph=True, allow_unused=True)
+    return {**{k: out[k].detach() for k in out if k.endswith("loss")}, **{
+        f"grad_{k}": torch.cat([(g if g is not None else torch.zeros_like(p)).flatten()
+                                for g, p in zip(v, params)]) for k, v in grads.items()}}
+
+
+@pytest.mark.parametrize("method", ["paper", "cogmap"])
+def test_no_corr_ablation_has_no_correspondence_loss(make_cfg, method):
+    """ablation=no_corr (Figure 8 (b)): what the correspondence pairs say reaches neither the
+    map stage's loss nor its gradients (other pairs, the same numbers); with the paper's losses
+    the loss is the prediction loss, gradients and all. The full model's loss is L_pred +
+    L_corr, and other pairs change it."""
+    def run(*overrides):
+        module, data = stage_on_smoke_data(make_cfg("stage=map", f"method={method}", *overrides))
+        batch = next(iter(data.train_dataloader()))
+        pairs = module.corr_pairs(0, "corr")
+        other = (pairs[0].flip(0), pairs[1])     # each map paired with another place's vision
+        return (loss_and_gradients(copy.deepcopy(module), batch, pairs),
+                loss_and_gradients(copy.deepcopy(module), batch, other))
+
+    (ablated, elsewhere) = run("ablation=no_corr")
+    assert ablated["corr_loss"] > 0 and ablated["corr_loss"] != elsewhere["corr_loss"]
+    for key in ("loss", "grad_loss"):
+        assert torch.equal(ablated[key], elsewhere[key]), key
+    if method == "paper":
+        assert torch.equal(ablated["loss"], ablated["pred_loss"])
+        assert torch.equal(ablated["grad_loss"], ablated["grad_pred_loss"])
+
+    full, elsewhere = run()
+    assert not torch.equal(full["loss"], elsewhere["loss"])
+    assert not torch.equal(full["grad_loss"], elsewhere["grad_loss"])
+    if method == "paper":
+        assert full["loss"].item() == pytest.approx(
+            (full["pred_loss"] + full["corr_loss"]).item(), rel=1e-6)
 
 
 def test_stage_without_its_prerequisite_says_what_to_run(make_cfg, tmp_path):
