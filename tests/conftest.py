@@ -37,19 +37,28 @@ def data_dir(tmp_path_factory) -> Path:
     return tmp_path_factory.mktemp("data")
 
 
+def smoke_cfg(data_dir: Path, output_dir: Path, *overrides: str, stage_dir: Path | None = None):
+    """The config cogmap-train experiment=smoke <overrides> composes, writing under output_dir
+    (the stage into stage_dir, default output_dir/run), its data cached in data_dir."""
+    GlobalHydra.instance().clear()
+    try:
+        with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+            cfg = compose("config", overrides=["experiment=smoke", *overrides])
+    finally:
+        GlobalHydra.instance().clear()
+    with open_dict(cfg):
+        cfg.paths.data_dir = str(data_dir)
+        cfg.paths.output_dir = str(output_dir)
+        cfg.paths.stage_dir = str(stage_dir or output_dir / "run")
+    return cfg
+
+
 @pytest.fixture
 def make_cfg(tmp_path, data_dir):
     """make_cfg(*overrides, stage_dir=None) -> a composed smoke config writing under tmp_path."""
 
     def make(*overrides: str, stage_dir: Path | None = None):
-        GlobalHydra.instance().clear()
-        with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-            cfg = compose("config", overrides=["experiment=smoke", *overrides])
-        with open_dict(cfg):
-            cfg.paths.data_dir = str(data_dir)
-            cfg.paths.output_dir = str(tmp_path)
-            cfg.paths.stage_dir = str(stage_dir or tmp_path / "run")
-        return cfg
+        return smoke_cfg(data_dir, tmp_path, *overrides, stage_dir=stage_dir)
 
     yield make
     GlobalHydra.instance().clear()
