@@ -14,7 +14,7 @@ import torch
 
 from cogmap.errors import CogmapError
 from cogmap.train import main as train_main, run_stage
-from tests.conftest import run_command
+from tests.conftest import TrainedSteps, callback, run_command
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -45,9 +45,15 @@ def test_sigkill_mid_stage_then_resume_matches_uninterrupted(tmp_path, data_dir)
     assert epoch_at_kill < 24
 
     # the same command again (in this process: the kill was what needed a process of its own)
-    resumed = run_command(train_main, *train_args(killed, data_dir), cwd=tmp_path)
+    TrainedSteps.steps = []
+    resumed = run_command(train_main, *train_args(killed, data_dir),
+                          *callback("steps", TrainedSteps), cwd=tmp_path)
     assert resumed.returncode == 0, resumed.stderr[-2000:]
     assert "resuming stage pretrain" in (killed / "train.log").read_text()
+    # resumed, not restarted: the epochs after the kept checkpoint's alone trained
+    per_epoch = torch.load(last, weights_only=False)["global_step"] // 25
+    assert TrainedSteps.of("PredictionStage") == list(range((epoch_at_kill + 1) * per_epoch,
+                                                            25 * per_epoch))
     assert run_command(train_main, *train_args(clean, data_dir), cwd=tmp_path).returncode == 0
     a = json.loads((killed / "metrics.json").read_text())
     b = json.loads((clean / "metrics.json").read_text())
@@ -63,6 +69,7 @@ def test_finished_stage_is_not_trained_again(make_cfg, tmp_path):
     assert (tmp_path / "s" / "model.pt").stat().st_mtime_ns == mtime
 
 
+@pytest.mark.slow
 def test_same_seed_same_metrics_other_seed_differs(make_cfg, tmp_path):
     from cogmap.checkpoints import read_state_dict
     previous = None
