@@ -152,13 +152,22 @@ def test_touch_walks_start_on_a_bump(tmp_path):
 
 
 def test_navigation_pairs(tmp_path):
+    """Each pair: the robot's vision at its start and the map shown at its goal (to the 8-bit
+    rounding of stored frames), start and goal drawn apart, within the walk's margin."""
     dm = NavigationDataModule(ROOM, data_dir=tmp_path, n_train=6, n_val=4, batch_size=4)
-    batch = next(iter(dm.train_dataloader()))
-    assert batch["start_vision"].shape == (4, 3, 16, 64)
-    assert batch["goal_map"].shape == (4, 3, 64, 64)
-    assert not torch.allclose(batch["start"], batch["goal"])
-    np.testing.assert_allclose(batch["goal_map"][0].numpy(),
-                               ROOM.external_map(batch["goal"][:1].numpy())[0], atol=1 / 255 + 1e-6)
+    batches = list(dm.train_dataloader())
+    assert batches[0]["start_vision"].shape == (4, 3, 16, 64)
+    assert batches[0]["goal_map"].shape == (4, 3, 64, 64)
+    batch = {k: torch.cat([b[k] for b in batches]).numpy() for k in batches[0]}
+    assert len(batch["start"]) == 6
+    np.testing.assert_allclose(batch["start_vision"], ROOM.vision(batch["start"]), atol=1 / 255 + 1e-6)
+    np.testing.assert_allclose(batch["goal_map"], ROOM.external_map(batch["goal"]), atol=1 / 255 + 1e-6)
+    # (so a pair's frames are not another pair's)
+    assert not np.allclose(batch["goal_map"][0], ROOM.external_map(batch["goal"][1:2])[0],
+                           atol=1 / 255 + 1e-6)
+    assert (np.linalg.norm(batch["start"] - batch["goal"], axis=1) > 1e-3).all()
+    reach = ROOM.half_size - ROOM.walk_margin
+    assert np.abs(batch["start"]).max() <= reach and np.abs(batch["goal"]).max() <= reach
 
 
 def test_correspondence_pairs_are_the_rooms_senses_at_their_places(tmp_path):
@@ -176,8 +185,10 @@ def test_correspondence_grid_covers_the_walkable_room(tmp_path):
     grid = sequences("map", data_dir=tmp_path).correspondence(4)
     reach = ROOM.half_size - ROOM.walk_margin
     assert grid["positions"].shape == (16, 2)
-    assert sorted(set(grid["positions"][:, 0].tolist())) == pytest.approx(
-        np.linspace(-reach, reach, 4).tolist())
+    axis = np.linspace(-reach, reach, 4)
+    # every (x, y) of the 4 x 4 grid once, wall margin to wall margin
+    np.testing.assert_allclose(sorted(map(tuple, grid["positions"].tolist())),
+                               [(x, y) for x in axis for y in axis], atol=1e-5)
     np.testing.assert_array_equal(grid["map"], ROOM.external_map(grid["positions"]))
     np.testing.assert_array_equal(grid["vision"], ROOM.vision(grid["positions"]))
 

@@ -1,5 +1,6 @@
 """Tests of the networks in cogmap.models (paper sizes, small batches)."""
 import math
+import os
 
 import pytest
 import torch
@@ -266,20 +267,63 @@ def test_memory_format_does_not_change_the_function(net, modality):
         assert b.is_contiguous()
 
 
-def test_runtime_settings_apply_and_can_be_undone(monkeypatch):
-    threads = torch.get_num_threads()
-    monkeypatch.setenv("THP_MEM_ALLOC_ENABLE", "1")  # and restored afterwards, as it was
-    settings = configure_runtime(threads=1, reuse_memory=False)
-    assert settings["threads"] == 1 and settings["flush_denormal"] and not settings["reuse_memory"]
-    assert settings["huge_pages"]
-    applied = reuse_freed_memory(True)  # False only off glibc
-    assert isinstance(applied, bool)
-    x = torch.ones(1 << 20)  # a 4 MB tensor through the tuned allocator
-    assert float(x.sum()) == 1 << 20
+def flushes_subnormals() -> bool:
+    """Does this process's torch flush subnormal floats to zero?"""
+    return (torch.tensor([1e-39]) * 1.0).item() == 0.0
+
+
+def mmapped_bytes() -> int | None:
+    """glibc's count of heap memory served by mmap (mallinfo2().hblkhd), None off glibc."""
+    import ctypes
+    import ctypes.util
+
+    class MallInfo2(ctypes.Structure):
+        _fields_ = [(name, ctypes.c_size_t) for name in (
+            "arena", "ordblks", "smblks", "hblks", "hblkhd", "usmblks", "fsmblks", "uordblks",
+            "fordblks", "keepcost")]
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        libc.mallinfo2.restype = MallInfo2
+    except (OSError, AttributeError):
+        return None
+    return libc.mallinfo2().hblkhd
+
+
+def mmapped_while_held(nbytes: int = 1 << 24) -> int:
+    """How much more memory glibc serves by mmap while a tensor of `nbytes` lives."""
+    before = mmapped_bytes()
+    x = torch.ones(nbytes // 4)
+    grown = mmapped_bytes() - before
     del x
-    reuse_freed_memory(False)
-    release_memory()
-    torch.set_num_threads(threads)
+    return grown
+
+
+def test_runtime_settings_apply_and_can_be_undone(monkeypatch):
+    """configure_runtime sets torch's threads, flushes subnormal floats to zero, asks torch for
+    huge pages and (reuse_memory) keeps freed memory for reuse: a large tensor then comes from
+    the heap instead of a fresh mmap. Each is undone: subnormals kept again, glibc's mmap back."""
+    threads, flushing = torch.get_num_threads(), flushes_subnormals()
+    monkeypatch.delenv("THP_MEM_ALLOC_ENABLE", raising=False)  # and restored afterwards
+    try:
+        torch.set_flush_denormal(False)
+        assert not flushes_subnormals()
+        settings = configure_runtime(threads=1, reuse_memory=False)
+        assert torch.get_num_threads() == 1 and flushes_subnormals()
+        assert os.environ["THP_MEM_ALLOC_ENABLE"] == "1" and settings["huge_pages"]
+        torch.set_flush_denormal(False)
+        assert not flushes_subnormals()
+        if mmapped_bytes() is not None:
+            assert mmapped_while_held() >= 1 << 24          # glibc's default: a fresh mmap
+            assert reuse_freed_memory(True)
+            assert mmapped_while_held() == 0                # from the heap, kept for reuse
+            reuse_freed_memory(False)
+            # undone (larger than what the heap kept, which it would otherwise serve again)
+            assert mmapped_while_held(3 << 24) >= 3 << 24
+            release_memory()
+    finally:
+        reuse_freed_memory(False)
+        torch.set_flush_denormal(flushing)
+        torch.set_num_threads(threads)
 
 
 # --- masking ---------------------------------------------------------------------

@@ -55,6 +55,7 @@ def smell_config(conf: Path, in_size: int = 2) -> list[str]:
             "schedule.extend_smell.epochs=1"]   # smoke's one epoch (it names the paper's stages)
 
 
+@pytest.mark.slow   # a whole pipeline and its report
 def test_new_modality_smell_is_learnt_by_extend_and_reported(tmp_path, data_dir):
     run = tmp_path / "run"
     summary = run_smoke_pipeline(run, data_dir, *smell_config(tmp_path / "conf"))

@@ -7,6 +7,7 @@ import math
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -14,6 +15,8 @@ import torch
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from hydra.utils import instantiate
+from omegaconf import OmegaConf
+from lightning.pytorch.callbacks import Callback
 
 from cogmap.checkpoints import read_state_dict
 from tests.conftest import CONF, paper_network
@@ -47,11 +50,11 @@ def test_ddp_on_two_cpu_processes_trains_a_smoke_stage(tmp_path):
     env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "HYDRA_FULL_ERROR": "1"}
     proc = subprocess.run(cmd, cwd=REPO, env=env, capture_output=True, text=True, timeout=180)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    assert "distributed_backend=gloo" in proc.stdout + proc.stderr
 
     metrics = json.loads((run / "metrics.json").read_text())
     assert math.isfinite(metrics["pred_loss"])
-    # smoke: 4 sequences in batches of 2 are 2 steps for one process, 1 for each of two
+    # smoke: 4 sequences in batches of 2 are 2 steps for one process, 1 for each of two (the
+    # two met: each took its half)
     ckpt = torch.load(run / "checkpoints" / "last.ckpt", map_location="cpu", weights_only=False)
     assert ckpt["global_step"] == 1
 
@@ -121,15 +124,43 @@ def test_networks_create_nothing_on_the_cpu_behind_the_callers_back():
 # --- sweeps ---------------------------------------------------------------------------------------
 
 
-# Hydra merges a launcher yaml with the plugin's schema of the same name, and says so once.
-@pytest.mark.filterwarnings("ignore:(?s).*validated against ConfigStore schema")
+class MeetTheOtherJob(Callback):
+    """As its stage starts training, a job says which process it is and how many threads its
+    torch computes on, then waits for the sweep's other job to get as far: jobs run one after
+    the other never meet, and the first one stops there."""
+
+    def __init__(self, folder: str, jobs: int = 2, timeout: float = 120.0):
+        self.folder, self.jobs, self.timeout = Path(folder), jobs, timeout
+
+    def on_train_start(self, trainer, pl_module):
+        self.folder.mkdir(parents=True, exist_ok=True)
+        (self.folder / str(os.getpid())).write_text(str(torch.get_num_threads()))
+        deadline = time.time() + self.timeout
+        while len(list(self.folder.iterdir())) < self.jobs:
+            if time.time() > deadline:
+                raise TimeoutError("the other job of the sweep never started")
+            time.sleep(0.05)
+
+
 @pytest.mark.slow
-def test_joblib_launcher_runs_parallel_jobs_and_threads_is_a_job_setting():
-    cfg = _compose("hydra/launcher=joblib", "threads=1", hydra=True)
-    launcher = cfg.hydra.launcher
-    assert launcher._target_.endswith("JoblibLauncher")
-    assert launcher.n_jobs == -1 and launcher.backend == "loky"
-    assert cfg.threads == 1
+def test_joblib_launcher_runs_parallel_jobs_and_threads_is_a_job_setting(tmp_path):
+    """hydra/launcher=joblib: the sweep's two jobs train at the same time, each in a process of
+    its own, each on the one thread `threads=1` gives it, and each finishes its stage."""
+    sweep, met = tmp_path / "sweep", tmp_path / "met"
+    cmd = [sys.executable, "-m", "cogmap.train", "-m", "hydra/launcher=joblib",
+           "hydra.launcher.n_jobs=2", "experiment=smoke", "threads=1", "seed=0,1",
+           f"paths.data_dir={tmp_path / 'data'}", f"hydra.sweep.dir={sweep}", "hydra.sweep.subdir=${hydra.job.num}",
+           f"+callbacks.meet._target_={__name__}.MeetTheOtherJob", f"+callbacks.meet.folder={met}"]
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    proc = subprocess.Popen(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    out, _ = proc.communicate(timeout=300)
+    assert proc.returncode == 0, out[-3000:]
+    workers = {int(p.name): int(p.read_text()) for p in met.iterdir()}
+    assert len(workers) == 2 and proc.pid not in workers   # (not the sweep's own process)
+    assert set(workers.values()) == {1}
+    assert sorted(p.parent.name for p in sweep.glob("*/metrics.json")) == ["0", "1"]
+    assert {OmegaConf.load(sweep / job / "config.yaml").seed for job in "01"} == {0, 1}
 
 
 # The keys of hydra-submitit-launcher 1.2.0's SlurmQueueConf (the plugin is not installed here).

@@ -3,6 +3,7 @@ them identically, and exactly what those runs would have computed."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -16,15 +17,19 @@ SHARED = ["pretrain", "extend_hearing", "extend_touch"]
 def test_ablations_share_the_stages_before_map(tmp_path, data_dir, smoke_pipeline, shared_stages):
     """The session's smoke pipeline published its stages to `shared_stages`; an ablation of the
     same seed copies the stages before the map and trains its own map and navigation."""
+    def published() -> set[str]:
+        return {p.name for p in shared_stages.iterdir() if not p.name.startswith(".")}
+
+    # (other tests of the session publish stages there too: only this run's are counted)
+    before = published()
     ablated = run_smoke_pipeline(tmp_path / "no_corr", data_dir, "ablation=no_corr",
                                  "report=false", share=shared_stages)
-    published = sorted(p.name.split("-")[0] for p in shared_stages.iterdir()
-                       if not p.name.startswith("."))
-    # every stage is published once; the two maps (and so the navigations) differ
-    assert published == sorted(["pretrain", "extend", "extend", "map", "map", "navigate",
-                                "navigate"])
+    # it publishes its own map and navigation (the maps, so the navigations, differ) and no
+    # other stage: those it copied from the ones the session pipeline published
+    assert sorted(name.split("-")[0] for name in published() - before) == ["map", "navigate"]
     for key in SHARED:
-        assert (tmp_path / "no_corr" / key / "shared_from.txt").is_file()
+        source = Path((tmp_path / "no_corr" / key / "shared_from.txt").read_text().strip())
+        assert source.parent == shared_stages.resolve() and source.name in before
         assert not (smoke_pipeline / key / "shared_from.txt").exists()
         # and the copy is what the run that trained it computed
         assert ablated[key] == json.loads((smoke_pipeline / key / "metrics.json").read_text())
