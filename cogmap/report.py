@@ -15,6 +15,7 @@ import shutil
 import sys
 import tempfile
 from collections import defaultdict
+from contextlib import nullcontext
 from pathlib import Path
 
 import matplotlib
@@ -29,12 +30,15 @@ from cogmap.analysis.rundir import Run, open_dir  # noqa: E402
 from cogmap.analysis.run_figures import all_figures, figure4, lead  # noqa: E402
 from cogmap.analysis.tensorboard import log_report  # noqa: E402
 from cogmap.errors import CogmapError  # noqa: E402
-from cogmap.io import write_json, write_text  # noqa: E402
+from cogmap.io import save_figure, write_json, write_text  # noqa: E402
 from cogmap.owned_files import OwnedFiles  # noqa: E402
+from cogmap.run_lock import serialised  # noqa: E402
 
 log = logging.getLogger("cogmap")
 FIGURE_DIR = "figures"
 TB_DIR = "tb_report"
+OWNED = ("report.md", "analysis.json", FIGURE_DIR, TB_DIR)   # what a report may write
+SCRATCH = ".cogmap-tb-"   # the TensorBoard files are written here first, then moved in
 
 
 def methods_of(runs: list[Run]) -> list[str]:
@@ -156,9 +160,19 @@ def render(out: Path, kind: str, runs: list[Run], analyses: list[dict],
 def write_report(path: str | Path) -> Path:
     """Write DIR/report.md, DIR/analysis.json, DIR/figures/*.png and DIR/tb_report/ for a run or
     a sweep directory; returns the report.md path. Missing stages are reported as "not run";
-    a directory that is neither a run nor a sweep raises CogmapError."""
+    a directory that is neither a run nor a sweep raises CogmapError. Two reports on one
+    directory are written one after the other."""
     out = Path(path)
-    kind, runs = open_dir(out)
+    with serialised(out) if out.is_dir() else nullcontext():  # (open_dir refuses a non-folder)
+        kind, runs = open_dir(out)
+        return _write_report(out, kind, runs)
+
+
+def _write_report(out: Path, kind: str, runs: list[Run]) -> Path:
+    # A report's scratch folder that is there now was left by a report that was stopped.
+    for stale in out.glob(f"{SCRATCH}*"):
+        if stale.is_dir() and not stale.is_symlink():
+            shutil.rmtree(stale, ignore_errors=True)
     endpoints = [nav_endpoints(r) for r in runs]
     analyses = [analyse_run(r, e) for r, e in zip(runs, endpoints)]
     methods = methods_of(runs)
@@ -185,14 +199,16 @@ def write_report(path: str | Path) -> Path:
     # The report's files share the directory with whatever the user keeps there: each is listed
     # as cogmap's, and a rewrite replaces or removes only listed files (no figure or event file
     # of an earlier report, of a run that had fewer stages then, is left behind).
-    owned = OwnedFiles(out)
+    owned = OwnedFiles(out, OWNED)
     captions = {n: (f"{FIGURE_DIR}/{n}.png" if fig is not None else None, caption)
                 for n, (fig, caption) in figures.items()}
     paths = {p: owned.claim(p) for p in ["analysis.json", "report.md",
                                          *(png for png, _ in captions.values() if png)]}
-    for name, (fig, _) in figures.items():  # every path claimed first: nothing half-written
+    # Every path claimed and listed first: an interrupted report leaves only listed files.
+    owned.record()
+    for name, (fig, _) in figures.items():
         if fig is not None:
-            fig.savefig(paths[captions[name][0]], dpi=110)
+            save_figure(paths[captions[name][0]], fig, dpi=110)
 
     write_json(paths["analysis.json"], {
         "kind": kind, "methods": methods,
@@ -205,7 +221,7 @@ def write_report(path: str | Path) -> Path:
     write_text(report, text)
 
     drawn = {n: paths[png] for n, (png, _) in captions.items() if png}
-    scratch = Path(tempfile.mkdtemp(prefix=".cogmap-tb-", dir=out))
+    scratch = Path(tempfile.mkdtemp(prefix=SCRATCH, dir=out))
     try:
         if kind == "run":
             log_report(scratch, drawn, analyses[0], runs[0], text)
@@ -230,11 +246,15 @@ def main(argv: list[str] | None = None) -> None:
     except CogmapError as err:
         print(f"cogmap-report: error: {err}", file=sys.stderr)
         sys.exit(2)
-    except PermissionError as err:
+    except OSError as err:  # a read-only or full disk, ...
         print(f"cogmap-report: error: cannot write the report into {args.dir} "
               f"({err.strerror}: {err.filename}); copy the run somewhere writable and report "
               f"that", file=sys.stderr)
         sys.exit(2)
+    except KeyboardInterrupt:
+        print(f"cogmap-report: interrupted; run cogmap-report {args.dir} again to finish the "
+              f"report", file=sys.stderr)
+        sys.exit(130)
     print(report)
     summary = json.loads((report.parent / "analysis.json").read_text())
     for row in summary["claims"]:

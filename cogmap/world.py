@@ -23,6 +23,8 @@ from hydra.utils import instantiate
 from matplotlib.figure import Figure
 
 from cogmap.errors import CogmapError
+from cogmap.io import save_figure
+from cogmap.owned_files import OwnedFiles
 from cogmap.plotting import plot_heatmap, plot_room, plot_walk, room_grid, show_image
 from cogmap.room_config import validate_room
 from cogmap.sim import Room, location_colors, random_destination_walk
@@ -144,26 +146,30 @@ def figure_correspondence(room: Room) -> Figure:
     return fig
 
 
+FIGURES = ("fig2bc_room.png", "fig2d_vision.png", "fig2e_hearing.png", "fig2f_touch.png",
+           "fig4a_location_colors.png", "fig5a_external_map.png", "fig5b_map_sequence.png",
+           "fig6_correspondence.png")
+
+
 def draw_world(room: Room, out_dir: Path, seed: int = 0) -> list[Path]:
-    """Save every figure as PNG under out_dir; returns the paths."""
-    out_dir.mkdir(parents=True, exist_ok=True)
+    """Save every figure as PNG under out_dir; returns the paths. out_dir may be the user's
+    folder: a file of the same name that cogmap did not write there is refused, not replaced."""
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise CogmapError(f"--out {out_dir}: cannot make it ({err.strerror}); choose another "
+                          f"with --out DIR") from None
+    owned = OwnedFiles(out_dir, FIGURES)
+    paths = [owned.claim(name) for name in FIGURES]   # all refused or claimed before any work
+    owned.record()
     rng = np.random.default_rng(seed)
     map_a, map_b = figure_external_maps(room, rng)
-    figures = {
-        "fig2bc_room.png": figure_room_and_walk(room, rng),
-        "fig2d_vision.png": figure_views(room),
-        "fig2e_hearing.png": figure_hearing(room),
-        "fig2f_touch.png": figure_touch(room),
-        "fig4a_location_colors.png": figure_location_colors(room),
-        "fig5a_external_map.png": map_a,
-        "fig5b_map_sequence.png": map_b,
-        "fig6_correspondence.png": figure_correspondence(room),
-    }
-    paths = []
-    for name, fig in figures.items():
-        path = out_dir / name
-        fig.savefig(path, dpi=120)
-        paths.append(path)
+    figures = [figure_room_and_walk(room, rng), figure_views(room), figure_hearing(room),
+               figure_touch(room), figure_location_colors(room), map_a, map_b,
+               figure_correspondence(room)]
+    for path, fig in zip(paths, figures):
+        save_figure(path, fig, dpi=120)
+    owned.commit()
     return paths
 
 
@@ -187,11 +193,13 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--room", default="paper", help="the room: conf/room/<ROOM>.yaml")
     args = parser.parse_args(argv)
     try:
-        room = load_room(args.room)
+        for path in draw_world(load_room(args.room), args.out, args.seed):
+            print(path)
     except CogmapError as err:
         parser.exit(2, f"cogmap: error: {err}\n")
-    for path in draw_world(room, args.out, args.seed):
-        print(path)
+    except OSError as err:   # a read-only disk, ...
+        parser.exit(2, f"cogmap: error: cannot write the figures into {args.out} "
+                       f"({err.strerror}); choose another with --out DIR\n")
 
 
 if __name__ == "__main__":

@@ -20,9 +20,10 @@ from cogmap.analysis.rundir import Run
 from cogmap.data.cache import CorruptCacheWarning, cache_key, cached
 from cogmap.errors import CogmapError
 from cogmap.io import write_json
+from cogmap.owned_files import MANIFEST, OwnedFiles
 from cogmap.pipeline import main as pipeline_main
-from cogmap.report import main as report_main, write_report
-from cogmap.run_lock import holding
+from cogmap.report import OWNED, main as report_main, write_report
+from cogmap.run_lock import holding, serialised
 from cogmap.train import main as train_main, run_stage
 from tests.conftest import run_command, run_smoke_pipeline
 
@@ -153,6 +154,92 @@ def test_report_refuses_to_overwrite_a_file_it_did_not_write(smoke_pipeline, tmp
     assert not (thesis / "figures" / "fig4_ica_modalities.png").exists()  # nothing half-written
 
 
+def test_report_through_a_hand_edited_list_keeps_a_linked_folders_files(run_copy, tmp_path):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("notes")
+    (run_copy / "figures" / "link").symlink_to(mine)
+    listed = json.loads((run_copy / MANIFEST).read_text())
+    listed["files"] += ["figures/link/notes.txt", "pretrain/model.pt"]
+    (run_copy / MANIFEST).write_text(json.dumps(listed))
+    for _ in range(2):   # and the list it leaves takes the next report too
+        result = cli(str(run_copy), cwd=tmp_path, module="cogmap.report")
+        assert result.returncode == 0, result.stderr
+    assert (mine / "notes.txt").read_text() == "notes" and (run_copy / "figures" / "link").is_symlink()
+    assert (run_copy / "pretrain" / "model.pt").is_file()
+
+
+def without_report(run: Path) -> Path:
+    """The run as the pipeline leaves it with report=false."""
+    for name in ("figures", "tb_report"):
+        shutil.rmtree(run / name)
+    for name in ("report.md", "analysis.json", MANIFEST):
+        (run / name).unlink()
+    return run
+
+
+@pytest.mark.parametrize("where", ["figures", "tensorboard"])
+def test_an_interrupted_report_is_finished_by_the_next_run(run_copy, data_dir, monkeypatch,
+                                                           where):
+    import cogmap.report as report
+    without_report(run_copy)
+    real_save, real_log = report.save_figure, report.log_report
+    saved = []
+
+    def save_then_stop(path, fig, **kwargs):
+        if len(saved) == 2:
+            raise KeyboardInterrupt  # Ctrl-C, SIGTERM or a full disk, mid-report
+        saved.append(path)
+        real_save(path, fig, **kwargs)
+
+    def log_then_stop(scratch, *args):
+        real_log(scratch, *args)
+        raise KeyboardInterrupt
+
+    if where == "figures":
+        monkeypatch.setattr(report, "save_figure", save_then_stop)
+    else:
+        monkeypatch.setattr(report, "log_report", log_then_stop)
+    with pytest.raises(KeyboardInterrupt):
+        write_report(run_copy)
+    monkeypatch.undo()
+    if where == "figures":
+        assert len(saved) == 2 and all(p.is_file() for p in saved)
+        write_report(run_copy)
+    else:
+        killed = run_copy / ".cogmap-tb-k1ll3d"   # what a report killed mid-way leaves
+        killed.mkdir()
+        (killed / "events.out.tfevents.1").write_bytes(b"half")
+        run_smoke_pipeline(run_copy, data_dir)   # the pipeline again: its stages done, the report
+        assert not list(run_copy.glob(".cogmap-tb-*"))
+    assert (run_copy / "figures" / "fig4_ica_modalities.png").is_file()
+    assert any((run_copy / "tb_report").glob("events.out.tfevents.*"))
+
+
+def test_two_reports_at_once_are_written_one_after_the_other(run_copy, monkeypatch):
+    import threading
+
+    import cogmap.report as report
+    before = (run_copy / "report.md").stat().st_mtime_ns
+    outcome, reading = {}, threading.Event()
+    real_open = report.open_dir
+    monkeypatch.setattr(report, "open_dir", lambda path: (reading.set(), real_open(path))[1])
+
+    def second():
+        try:
+            outcome["report"] = write_report(run_copy)
+        except BaseException as err:  # (a thread's exception would be lost)
+            outcome["error"] = err
+
+    with serialised(run_copy):   # as a report being written in another process holds it
+        thread = threading.Thread(target=second)
+        thread.start()
+        assert not reading.wait(1.5)   # the second waits before it reads anything
+    thread.join(300)
+    assert "error" not in outcome and outcome["report"] == run_copy / "report.md"
+    assert (run_copy / "report.md").stat().st_mtime_ns > before
+
+
 @pytest.mark.slow
 def test_pipeline_on_an_existing_directory_keeps_the_users_files(run_copy, data_dir):
     files = users_files(run_copy)
@@ -160,6 +247,93 @@ def test_pipeline_on_an_existing_directory_keeps_the_users_files(run_copy, data_
     run_smoke_pipeline(run_copy, data_dir)
     assert {p: p.read_bytes() for p in files} == files
     assert (run_copy / "pretrain" / "my_notes.txt").read_text() == "notes"
+
+
+def owned_root(tmp_path: Path, listed: list[str]) -> Path:
+    """A folder whose ownership list, as a user or a damaged disk might leave it, names
+    `listed`."""
+    root = tmp_path / "root"
+    root.mkdir()
+    (root / MANIFEST).write_text(json.dumps({"written_by": "cogmap", "files": listed}))
+    return root
+
+
+def test_a_listed_path_through_a_link_is_never_deleted(tmp_path):
+    mine = tmp_path / "mine"          # the user's folder, outside the run
+    mine.mkdir()
+    (mine / "notes.txt").write_text("notes")
+    (mine / "plot.png").write_text("plot")
+    root = owned_root(tmp_path, ["figures/linked/notes.txt", "figures/plot.png",
+                                 "tb_report/notes.txt", "figures/real/gone.png"])
+    (root / "figures" / "real").mkdir(parents=True)
+    (root / "figures" / "real" / "gone.png").write_text("cogmap's")
+    (root / "figures" / "linked").symlink_to(mine)
+    (root / "figures" / "plot.png").symlink_to(mine / "plot.png")
+    (root / "tb_report").symlink_to(mine)
+    OwnedFiles(root, OWNED).commit()   # a report that writes none of them now
+    assert (mine / "notes.txt").read_text() == "notes" and (mine / "plot.png").read_text() == "plot"
+    assert (root / "figures" / "linked").is_symlink() and (root / "tb_report").is_symlink()
+    assert (root / "figures" / "plot.png").is_symlink()
+    assert not (root / "figures" / "real").exists()   # cogmap's own file and its empty folder go
+    assert json.loads((root / MANIFEST).read_text())["files"] == []
+    OwnedFiles(root, OWNED).commit()   # and the next report reads the list it left
+
+
+def test_a_link_whose_target_empties_is_not_removed_as_a_folder(tmp_path):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "x.png").write_text("mine")   # its only file: deleting it would empty the folder
+    root = owned_root(tmp_path, ["figures/link/x.png"])
+    (root / "figures").mkdir()
+    (root / "figures" / "link").symlink_to(mine)
+    OwnedFiles(root, OWNED).commit()   # no NotADirectoryError from removing the link as a folder
+    assert (root / "figures" / "link").is_symlink() and (mine / "x.png").read_text() == "mine"
+    assert json.loads((root / MANIFEST).read_text())["files"] == []
+
+
+@pytest.mark.parametrize("listed", ["thesis.tex", "pretrain/model.pt", "../outside.txt",
+                                    "/etc/hostname", "figures/../thesis.tex", ".", ""])
+def test_a_hand_edited_list_cannot_widen_what_is_deleted(tmp_path, listed):
+    (tmp_path / "outside.txt").write_text("mine")
+    root = owned_root(tmp_path, [listed])
+    (root / "thesis.tex").write_text("tex")
+    (root / "pretrain").mkdir()
+    (root / "pretrain" / "model.pt").write_text("weights")
+    OwnedFiles(root, OWNED).commit()
+    assert (root / "thesis.tex").read_text() == "tex"
+    assert (root / "pretrain" / "model.pt").read_text() == "weights"
+    assert (tmp_path / "outside.txt").read_text() == "mine"
+
+
+def test_nothing_is_written_through_a_link(tmp_path):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "fig4.png").write_text("mine")
+    root = owned_root(tmp_path, ["figures/fig4.png", "tb_report/fig4.png"])
+    (root / "figures").symlink_to(mine)
+    (root / "tb_report").mkdir()
+    (root / "tb_report" / "fig4.png").symlink_to(mine / "fig4.png")
+    owned = OwnedFiles(root, OWNED)
+    with pytest.raises(CogmapError, match=r"root/figures is a symbolic link; cogmap writes only"):
+        owned.claim("figures/fig4.png")
+    with pytest.raises(CogmapError, match=r"fig4.png is not a file cogmap wrote \(a link"):
+        owned.claim("tb_report/fig4.png")
+    assert (mine / "fig4.png").read_text() == "mine"
+
+
+def test_an_interrupted_write_leaves_only_listed_files(tmp_path):
+    root = owned_root(tmp_path, [])
+    first = OwnedFiles(root, OWNED)
+    paths = [first.claim(p) for p in ("report.md", "figures/a.png", "figures/b.png")]
+    first.record()
+    paths[1].write_text("half")   # ... and the process is killed here, before commit
+    again = OwnedFiles(root, OWNED)   # the next report: cogmap's half file is its own
+    again.claim("report.md").write_text("done")
+    again.claim("figures/a.png").write_text("whole")
+    again.record()
+    again.commit()
+    assert json.loads((root / MANIFEST).read_text())["files"] == ["figures/a.png", "report.md"]
+    assert (root / "figures" / "a.png").read_text() == "whole"
 
 
 # --- a run directory belongs to one config ---------------------------------------------------------

@@ -41,3 +41,35 @@ def test_world_draws_a_room_file_and_refuses_an_unknown_one_in_one_line(capsys):
     assert exit_.value.code == 2
     assert capsys.readouterr().err.strip().splitlines() == [
         "cogmap: error: --room nope: unknown room; choose one of large, paper"]
+
+
+@pytest.mark.parametrize("out", ["/proc/cogmap-world", "a-file/world"])
+def test_world_refuses_an_output_directory_it_cannot_make_in_one_line(tmp_path, capsys, out):
+    (tmp_path / "a-file").write_text("")
+    with pytest.raises(SystemExit) as exit_:
+        main(["--out", str(tmp_path / out) if not out.startswith("/") else out])
+    assert exit_.value.code == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("cogmap: error: --out ")
+    assert "cannot make it" in lines[0]
+
+
+def test_world_never_replaces_a_users_file(tmp_path, capsys):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "fig2d_vision.png").write_bytes(b"my figure")
+    with pytest.raises(SystemExit) as exit_:
+        main(["--out", str(mine)])
+    assert exit_.value.code == 2
+    assert "fig2d_vision.png exists and was not written by cogmap" in capsys.readouterr().err
+    assert (mine / "fig2d_vision.png").read_bytes() == b"my figure"
+    assert [p.name for p in mine.iterdir()] == ["fig2d_vision.png"]  # refused before any work
+
+
+@pytest.mark.slow
+def test_world_replaces_its_own_figures(tmp_path):
+    out = tmp_path / "world"
+    main(["--out", str(out)])
+    before = (out / "fig2d_vision.png").read_bytes()
+    main(["--out", str(out)])
+    assert (out / "fig2d_vision.png").read_bytes() == before
