@@ -309,3 +309,184 @@ def test_a_failed_four_pairs_claim_stays_not_reproduced_whatever_the_places():
     group["none"]["navigation"]["error_mean"] = 5.0
     rows = {r["name"]: r["status"] for r in claims({0: group})}
     assert rows["navigation error (Sec. 5.2.1)"] == "not reproduced"
+
+
+# --- every claim and target on both sides of its threshold ------------------------------------
+
+EPS = 1e-9   # "just": far above rounding, far below any criterion's scale
+
+
+def modality(r2=0.95, shuffled=0.0, rx=0.9, ry=0.9, vision_error=0.9, vrx=0.9, vry=0.9,
+             error=0.5, untrained=None) -> dict:
+    """A modality's analysis (analyse_run's "modalities" entry) as the criteria read it."""
+    m = {"probe": {"r2": r2, "error": error}, "shuffled_probe": {"r2": shuffled},
+         "own_ica_axes": {"corr_x": rx, "corr_y": ry}, "participation_ratio": 2.0,
+         "vision_probe": {"error": vision_error}, "vision_ica_axes": {"corr_x": vrx, "corr_y": vry}}
+    if untrained is not None:
+        m["untrained"] = {"probe": {"r2": untrained}}
+    return m
+
+
+def passing() -> dict:
+    """One seed's group in which every claim and every target holds with room to spare: the
+    full model, the no_corr map (a sheet of its own, not vision's) and the random_lstm map (no
+    sheet)."""
+    from cogmap.analysis.claims import CROSS_MAX, NO_CORR_FACTOR
+    nav = {"error_mean": 1.0, "error_std": 0.5, "error_median": 0.9, "n": 1000,
+           "within_1": 0.6, "within_2": 0.9, "within_3": 1.0, "share_closer_at_end": 0.99,
+           "state_distance_ratio": 0.2, "baselines": {"baseline_to_centre_error_mean": 6.9}}
+    full = {"vision": modality(untrained=0.3), "hearing": modality(), "touch": modality(),
+            "map": modality()}
+    return {"none": {"corr_places": 4, "modalities": full, "navigation": nav},
+            "no_corr": {"modalities": {"map": modality(
+                vision_error=2 * max(CROSS_MAX, NO_CORR_FACTOR * 0.9))}},
+            "random_lstm": {"modalities": {"map": modality(r2=0.3)}}}
+
+
+def boundary_cases():
+    """(check name, what is set, its value, holds?) on both sides of every criterion's
+    threshold, from claims.py's constants (a changed threshold moves the cases with it)."""
+    from cogmap.analysis import claims as c
+    cases = []
+    two_d = {"2-D structure: vision (Fig. 4 b)": ("none", "vision"),
+             "2-D structure: hearing (Fig. 4 c)": ("none", "hearing"),
+             "2-D structure: touch (Fig. 4 d)": ("none", "touch"),
+             "2-D structure: map, with L_corr (Fig. 8 a)": ("none", "map"),
+             "2-D structure: map, without L_corr (Fig. 8 b)": ("no_corr", "map")}
+    for name, (run, m) in two_d.items():
+        at = (run, "modalities", m)
+        cases += [(name, (*at, "probe", "r2"), c.R2_MIN, True),
+                  (name, (*at, "probe", "r2"), c.R2_MIN - EPS, False),
+                  (name, (*at, "shuffled_probe", "r2"), 0.95 - c.CONTROL_MARGIN - EPS, True),
+                  (name, (*at, "shuffled_probe", "r2"), 0.95 - c.CONTROL_MARGIN + EPS, False)]
+        for axis in ("corr_x", "corr_y"):
+            cases += [(name, (*at, "own_ica_axes", axis), c.IC_R_MIN, True),
+                      (name, (*at, "own_ica_axes", axis), c.IC_R_MIN - EPS, False)]
+    untrained = ("none", "modalities", "vision", "untrained", "probe", "r2")
+    cases += [("2-D structure: vision (Fig. 4 b)", untrained, 0.95 - c.CONTROL_MARGIN - EPS, True),
+              ("2-D structure: vision (Fig. 4 b)", untrained, 0.95 - c.CONTROL_MARGIN + EPS, False)]
+    same = {"same space: hearing (Fig. 4 c)": "hearing", "same space: touch (Fig. 4 d)": "touch",
+            "same space: map, with L_corr (Fig. 8 a)": "map"}
+    for name, m in same.items():
+        at = ("none", "modalities", m)
+        cases += [(name, (*at, "vision_probe", "error"), c.CROSS_MAX, True),
+                  (name, (*at, "vision_probe", "error"), c.CROSS_MAX + EPS, False)]
+        for axis in ("corr_x", "corr_y"):
+            cases += [(name, (*at, "vision_ica_axes", axis), c.IC_R_MIN, True),
+                      (name, (*at, "vision_ica_axes", axis), c.IC_R_MIN - EPS, False)]
+    # the map without L_corr: at least NO_CORR_FACTOR x the full model's error, and > CROSS_MAX
+    full = ("none", "modalities", "map", "vision_probe", "error")
+    ablated = ("no_corr", "modalities", "map", "vision_probe", "error")
+    for name in ("alignment only with L_corr (Fig. 8 b)",
+                 "map via vision probe, clearly worse with no_corr"):
+        big = 0.9 * c.CROSS_MAX                   # the factor binds: factor x big > CROSS_MAX
+        small = 0.5 * c.CROSS_MAX / c.NO_CORR_FACTOR   # CROSS_MAX binds
+        assert c.NO_CORR_FACTOR * big > c.CROSS_MAX
+        cases += [(name, {full: big, ablated: c.NO_CORR_FACTOR * big}, None, True),
+                  (name, {full: big, ablated: c.NO_CORR_FACTOR * big - EPS}, None, False),
+                  (name, {full: small, ablated: c.CROSS_MAX + EPS}, None, True),
+                  (name, {full: small, ablated: c.CROSS_MAX}, None, False)]
+    name = "distorted without pretrained LSTM (Fig. 9)"
+    random_r2 = ("random_lstm", "modalities", "map", "probe", "r2")
+    cases += [(name, random_r2, c.R2_MIN - EPS, True),    # random_lstm's map: no 2-D sheet
+              (name, random_r2, c.R2_MIN, False),
+              (name, ("none", "modalities", "map", "probe", "r2"), c.R2_MIN - EPS, False)]
+    # navigation: within the paper's mean + std, and clearly better than walking to the centre
+    name = "navigation error (Sec. 5.2.1)"
+    error = ("none", "navigation", "error_mean")
+    centre = ("none", "navigation", "baselines", "baseline_to_centre_error_mean")
+    far = 4 * c.NAV_PAPER_BOUND / c.CENTRE_FACTOR      # the paper's bound binds
+    near = 0.5 * c.NAV_PAPER_BOUND / c.CENTRE_FACTOR   # the centre's binds
+    cases += [(name, {error: c.NAV_PAPER_BOUND, centre: far}, None, True),
+              (name, {error: c.NAV_PAPER_BOUND + EPS, centre: far}, None, False),
+              (name, {error: c.CENTRE_FACTOR * near, centre: near}, None, True),
+              (name, {error: c.CENTRE_FACTOR * near + EPS, centre: near}, None, False),
+              (name, {error: c.NAV_PAPER_BOUND, ("none", "navigation", "baselines"): None}, None,
+               True)]
+    name = "robot and state approach the goal (Fig. 11)"
+    share = ("none", "navigation", "share_closer_at_end")
+    ratio = ("none", "navigation", "state_distance_ratio")
+    cases += [(name, share, c.CLOSER_SHARE, True), (name, share, c.CLOSER_SHARE - EPS, False),
+              (name, ratio, c.STATE_RATIO_MAX, True), (name, ratio, c.STATE_RATIO_MAX + EPS, False),
+              (name, ratio, None, True)]
+    # the targets: at most the limit each one's criterion states
+    limits = {"vision probe error": ("none", "modalities", "vision", "probe", "error"),
+              "hearing probe error": ("none", "modalities", "hearing", "probe", "error"),
+              "touch probe error": ("none", "modalities", "touch", "probe", "error"),
+              "map probe error": ("none", "modalities", "map", "probe", "error"),
+              "map via vision probe, with L_corr": full,
+              "navigation mean error": error}
+    for name, at in limits.items():
+        limit = stated_limit(name)
+        cases += [(name, at, limit, True), (name, at, limit + EPS, False)]
+    return cases
+
+
+def stated_limit(target: str) -> float:
+    """The limit a target's criterion states ("≤ 1.0 unit"): its check must flip there."""
+    import re
+
+    from cogmap.analysis.claims import TARGETS
+    [check] = [t for t in TARGETS if t.name == target]
+    return float(re.fullmatch(r"≤ ([0-9.]+) units?", check.criterion).group(1))
+
+
+def with_values(group: dict, where, value) -> dict:
+    changes = where if isinstance(where, dict) else {where: value}
+    for keys, v in changes.items():
+        d = group
+        for k in keys[:-1]:
+            d = d[k]
+        if v is None:
+            del d[keys[-1]]
+        else:
+            d[keys[-1]] = v
+    return group
+
+
+def check_named(name: str):
+    from cogmap.analysis.claims import TARGETS
+    [check] = [c for c in [*CLAIMS, *TARGETS] if c.name == name]
+    return check
+
+
+def test_the_passing_group_meets_every_check_and_every_check_has_boundary_cases():
+    from cogmap.analysis.claims import TARGETS
+    for check in [*CLAIMS, *TARGETS]:
+        assert check_named(check.name).evaluate(passing())[0] is True, check.name
+    assert {name for name, *_ in boundary_cases()} == {c.name for c in [*CLAIMS, *TARGETS]}
+
+
+@pytest.mark.parametrize("name, where, value, holds", boundary_cases(),
+                         ids=lambda x: x if isinstance(x, str) else None)
+def test_each_check_holds_just_inside_its_threshold_and_not_just_outside(name, where, value,
+                                                                          holds):
+    ok, measured = check_named(name).evaluate(with_values(passing(), where, value))
+    assert ok is holds, measured
+
+
+@pytest.mark.parametrize("passes, expected_claim, expected_target", [
+    ((True, True, False), "reproduced", "not met"),       # 2 of 3 seeds: a claim holds
+    ((True, False, False), "not reproduced", "not met"),
+    ((True, True, True), "reproduced", "met"),           # a target: every seed
+    ((True, True, True, False), "reproduced", "not met"),     # 3 of 4 >= 2/3
+    ((True, True, False, False), "not reproduced", "not met"),  # 2 of 4 < 2/3
+    ((True, None), "reproduced", "met"),   # a seed that could not be evaluated does not count
+])
+def test_over_seeds_a_claim_needs_two_thirds_and_a_target_every_seed(passes, expected_claim,
+                                                                     expected_target):
+    from cogmap.analysis.claims import R2_MIN, targets
+    groups = {}
+    for seed, ok in enumerate(passes):
+        group = passing()
+        vision = group["none"]["modalities"]["vision"]
+        if ok is None:
+            del group["none"]["modalities"]["vision"]
+        elif not ok:   # just outside both the 2-D criterion and the probe-error target
+            vision["probe"]["r2"] = R2_MIN - EPS
+            vision["probe"]["error"] = stated_limit("vision probe error") + EPS
+        groups[seed] = group
+    claim = {r["name"]: r for r in claims(groups)}["2-D structure: vision (Fig. 4 b)"]
+    target = {r["name"]: r for r in targets(groups)}["vision probe error"]
+    assert (claim["status"], target["status"]) == (expected_claim, expected_target)
+    assert claim["per_seed"] == {str(s): ok for s, ok in enumerate(passes)}
