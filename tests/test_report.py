@@ -39,8 +39,20 @@ def test_report_lays_the_paper_beside_every_stage(report, smoke_run):
     assert "2.2 ± 0.9" in text
     for stage in STAGES:
         assert stage in text
-    for verdict in ("reproduced", "not run"):  # Figure 8 (b), 9 need ablation runs
-        assert verdict in text
+    # each claim's row and each target's line carries the verdict claims.py gave it
+    analysis = json.loads((smoke_run / "analysis.json").read_text())
+    lines = text.splitlines()
+    for row in analysis["claims"]:
+        [line] = [l for l in lines if l.startswith(f"| {row['name']} | {row['paper']} |")]
+        assert line.endswith(f"| **{row['status']}** |"), line
+    for row in analysis["targets"]:
+        [line] = [l for l in lines if l.startswith("- [") and f" {row['name']} {row['criterion']}: " in l]
+        assert line.endswith(f"— **{row['status']}**"), line
+    statuses = {row["status"] for row in analysis["claims"]}
+    assert statuses <= {"reproduced", "not reproduced", "not run"} | {
+        s for s in statuses if s.startswith("met with ")}
+    ablations = [r for r in analysis["claims"] if "Fig. 8 b" in r["name"] or "Fig. 9" in r["name"]]
+    assert ablations and all(r["status"] == "not run" for r in ablations)   # need ablation runs
     assert "Stage targets" in text and "tensorboard --logdir" in text
     map_metrics = json.loads((smoke_run / "map" / "metrics.json").read_text())
     assert f"as the walk's displacements: R² {map_metrics['motion_r2']:.3f}" in text

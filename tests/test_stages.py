@@ -6,6 +6,7 @@ import copy
 import functools
 import json
 import logging
+import re
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -19,7 +20,7 @@ from cogmap.checkpoints import read_state_dict
 from cogmap.measures.probe import split_probe
 from cogmap.stages.prediction import held_out_states
 from cogmap.errors import CogmapError
-from cogmap.quiet import RANK_ZERO_LOGGERS
+from cogmap.quiet import EVAL_MODE, RANK_ZERO_LOGGERS, TIP
 from cogmap.sim import senses
 from cogmap.train import run_stage, stage_datamodule
 from tests.conftest import (TrainedSteps, WeightsAtTrainStart, callback, paper_network,
@@ -418,9 +419,9 @@ def test_a_stage_keeps_lightnings_noise_out_of_the_log(pipeline_dir, make_cfg, t
     finally:
         for name in RANK_ZERO_LOGGERS:
             logging.getLogger(name).removeHandler(handler)
-    assert any("GPU available" in m for m in seen)
-    assert not [m for m in seen if "Tip:" in m]
-    assert not [w for w in recwarn if "in eval mode" in str(w.message)]
+    assert seen   # Lightning's other messages (whatever their words)
+    assert not [m for m in seen if m.startswith(TIP)]
+    assert not [w for w in recwarn if re.search(EVAL_MODE, str(w.message))]
 
 
 def loss_and_gradients(module, batch, corr) -> dict[str, torch.Tensor]:
