@@ -20,7 +20,7 @@ from cogmap.stages import MapStage, NavigateStage, PredictionStage
 from cogmap.stages.losses import prediction_loss, state_loss
 from cogmap.stages.navigate import execute
 from cogmap.train import stage_datamodule
-from tests.conftest import stage_on_smoke_data
+from tests.conftest import smoke_cfg, stage_on_smoke_data
 
 ROOM = Room()
 
@@ -391,3 +391,52 @@ def test_navigation_trains_on_the_start_vision_and_the_goal_map_alone(make_cfg):
         a = vision(batch["start_vision"], vision.goal_input(batch))["loss"]
         b = vision(batch["start_vision"], vision.goal_input(noisy))["loss"]
     assert not torch.equal(a, b)
+
+
+# --- any method on any schedule ----------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def smoke_batches(data_dir, tmp_path_factory) -> dict[str, dict]:
+    """A training batch of the smoke map walks and of the smoke navigation pairs."""
+    out = tmp_path_factory.mktemp("batches")
+    batches = {}
+    for stage in ("map", "navigate"):
+        cfg = smoke_cfg(data_dir, out, f"stage={stage}")
+        batches[stage] = next(iter(stage_datamodule(cfg, instantiate(cfg.room)).train_dataloader()))
+    return batches
+
+
+@pytest.mark.parametrize("experiment", ["quick", "paper"])
+@pytest.mark.parametrize("method", ["cogmap", "paper"])
+def test_any_method_trains_its_map_and_navigation_on_any_schedule(make_cfg, smoke_batches,
+                                                                 experiment, method):
+    """Each method's map and navigation stages, built from a schedule's config, train at that
+    schedule's settings: Adam at its lr, the trainer for its epochs, the map masked at its rate;
+    a step of each (on smoke walks) moves exactly the parts the stage trains."""
+    for stage in ("map", "navigate"):
+        cfg = make_cfg(f"experiment={experiment}", f"method={method}", f"stage={stage}")
+        module, _ = stage_on_smoke_data(cfg)
+        assert cfg.method.name == method and cfg.schedule_name == experiment
+        entry = cfg.schedule[cfg.stage.schedule_key]
+        assert instantiate(cfg.trainer, logger=False, enable_checkpointing=False,
+                           enable_progress_bar=False).max_epochs == entry.epochs
+        module._trainer = SimpleNamespace(estimated_stepping_batches=10)   # (a cosine schedule)
+        optimizer = module.configure_optimizers()
+        module._trainer = None
+        optimizer = optimizer["optimizer"] if isinstance(optimizer, dict) else optimizer
+        assert optimizer.param_groups[0]["lr"] == entry.lr
+        if stage == "map":
+            assert module.prob_mask == cfg.mask.map
+            assert type(module.net.motion_generator).__name__ == \
+                cfg.method.motion_generator.rsplit(".", 1)[-1]
+        before = {k: v.clone() for k, v in module.net.state_dict().items()}
+        loss = module.training_step(smoke_batches[stage], 0)
+        assert torch.isfinite(loss)
+        loss.backward()
+        optimizer.step()
+        after = module.net.state_dict()
+        moved = {k.split(".")[0] if not k.startswith(("encoders", "decoders"))
+                 else ".".join(k.split(".")[:2])
+                 for k, _ in module.net.named_parameters() if not torch.equal(before[k], after[k])}
+        assert moved == set(cfg.stage.module.trainable), stage
