@@ -13,6 +13,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from cogmap.errors import CogmapError
 from cogmap.modalities import LEARNT_BY, check_shapes, learnt_by  # (and the resolvers)
+from cogmap.resources import check_fits
 from cogmap.room_config import validate_room  # (and the room/fields config node)
 
 # Job directories of a sweep are named after the overrides that the sweep varies; with many
@@ -163,6 +164,7 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "stage.module.steering_gain", lo=0)
     _number(cfg, "stage.module.goal_places", lo=2, integer=True)
     validate_trainer(cfg)
+    check_fits(cfg)   # before anything is built for real: a network may not fit the memory
     check_stage_arguments(cfg)
 
 

@@ -153,6 +153,14 @@ class Room:
             raise CogmapError(f"room.corners={_show(self.corners)}: must be the room's four "
                               f"corners (+-{h:g}, +-{h:g}), each once; leave it unset for "
                               f"(-h, h), (h, h), (-h, -h), (h, -h)")
+        # The external map draws the floor in map_size pixels less its border: in a larger
+        # room the robot's square would cover less than a pixel and the map show nothing, so
+        # the map stage and every figure after it would be meaningless.
+        largest = self.map_square_size * (self.map_size - 2 * self.map_border_px) / 2
+        if h > largest:
+            raise CogmapError(f"room.half_size={h:g}: at most {largest:g}, or the external map's "
+                              f"square (room.map_square_size={self.map_square_size:g}) covers "
+                              f"less than one of its pixels (room.map_size={self.map_size})")
         if not self.step_length < h - self.walk_margin:
             # Otherwise a walk could wait forever for a destination more than one step away.
             raise CogmapError(f"room.walk_margin={self.walk_margin:g}: the area inside it must be "
