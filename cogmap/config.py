@@ -304,13 +304,13 @@ def stage_result_free(cfg: DictConfig) -> tuple[str, ...]:
 
 
 # What a run's results do not depend on: where it writes, how it logs and shows progress, how
-# many threads and which devices compute it, where its starting weights lie, whether the map
-# stage also measures how its motions were learnt (more figures, the same results), and whether
-# the pipeline ends with the report.
+# many threads and which devices compute it, how checkpoints are written, where its starting
+# weights lie, whether the map stage also measures how its motions were learnt (more figures,
+# the same results), and whether the pipeline ends with the report.
 RESULT_FREE = ("paths", "hydra", "logger", "callbacks", "threads", "share_stages_dir", "report",
                "init_from", "ckpt_path", "trainer.accelerator", "trainer.devices",
-               "trainer.strategy", "trainer.num_nodes", "diagnostic.map_diagnostics",
-               "stage.module.diagnostics")
+               "trainer.strategy", "trainer.num_nodes", "trainer.plugins",
+               "diagnostic.map_diagnostics", "stage.module.diagnostics")
 
 
 def result_config(cfg: DictConfig, keep: tuple[str, ...] | None = None,

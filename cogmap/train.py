@@ -25,7 +25,7 @@ from cogmap.checkpoints import load_into, save_model
 from cogmap.config import (CONF_DIR, check_group_choices, check_output_dir, check_same_run,
                            stage_result_free, stage_result_keys, validate)
 from cogmap.errors import CogmapError
-from cogmap.io import write_json
+from cogmap.io import is_disk_full, save_npz, write_json, write_text
 from cogmap.quiet import silence_library_noise
 from cogmap.run_lock import holding
 
@@ -103,8 +103,7 @@ def _run_stage(cfg: DictConfig) -> dict:
     callbacks = [instantiate(c) for c in cfg.callbacks.values() if c is not None]
     trainer = instantiate(cfg.trainer, logger=logger, callbacks=callbacks,
                           default_root_dir=str(stage_dir))
-    stage_dir.mkdir(parents=True, exist_ok=True)
-    OmegaConf.save(cfg, stage_dir / "config.yaml", resolve=True)
+    write_text(stage_dir / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
     try:
         trainer.fit(module, datamodule=data, ckpt_path=resume, weights_only=True)
     except FloatingPointError as err:
@@ -120,7 +119,7 @@ def _run_stage(cfg: DictConfig) -> dict:
         torch.distributed.destroy_process_group()
     save_model(net, stage_dir / "model.pt", name)
     metrics, arrays = evaluate(module, data, trainer)
-    np.savez(stage_dir / "states.npz", **arrays)
+    save_npz(stage_dir / "states.npz", **arrays)
     logger.log_metrics({f"final/{k}": v for k, v in metrics.items()}, trainer.global_step)
     logger.log_hyperparams(flat_params(cfg), {f"final/{k}": v for k, v in metrics.items()})
     logger.finalize("success")
@@ -170,7 +169,7 @@ def evaluate_again(cfg: DictConfig) -> dict:
         log.warning("stage %s evaluated again: %d figures differ from metrics.json (%s: %.6g "
                     "recorded, %.6g now); metrics.json is kept", cfg.stage.name, len(off), key,
                     was, now)
-    np.savez(stage_dir / "states.npz", **arrays)
+    save_npz(stage_dir / "states.npz", **arrays)
     return recorded
 
 
@@ -249,6 +248,14 @@ def report_errors(fn):
             if not isinstance(err.__cause__, CogmapError):
                 raise
             print(f"cogmap: error: {err.__cause__}", file=sys.stderr)
+            sys.exit(2)
+        except OSError as err:
+            if not is_disk_full(err):
+                raise
+            # (cogmap's own writers say which file and how much: cogmap.io)
+            print(f"cogmap: error: no space left on the device writing {err.filename or 'a file'}"
+                  f"; free some space and run the same command again: it goes on from where it "
+                  f"stopped", file=sys.stderr)
             sys.exit(2)
         except SIGTERMException:
             print("cogmap: interrupted by SIGTERM; run the same command on the same run "

@@ -1,6 +1,7 @@
 """Runs survive interruption, refuse damaged inputs, and reproduce exactly for a seed."""
 from __future__ import annotations
 
+import errno
 import json
 import os
 import signal
@@ -59,6 +60,45 @@ def test_sigkill_mid_stage_then_resume_matches_uninterrupted(tmp_path, data_dir)
     b = json.loads((clean / "metrics.json").read_text())
     assert a == b
     assert torch.load(last, weights_only=False)["epoch"] == 24
+
+
+def fill_the_disk_at(monkeypatch, name: str, call: int) -> None:
+    """The `call`-th write of a file called `name` finds the disk full half-way."""
+    import cogmap.io
+    real, seen = cogmap.io._write_all, {"n": 0}
+
+    def write(path, handle, data):
+        if path.name == name:
+            seen["n"] += 1
+            if seen["n"] == call:
+                handle.write(data[: len(data) // 2])
+                raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        real(path, handle, data)
+
+    monkeypatch.setattr(cogmap.io, "_write_all", write)
+
+
+def test_a_full_disk_while_checkpointing_is_one_line_and_the_run_resumes(tmp_path, data_dir,
+                                                                         monkeypatch):
+    args = [*train_args(tmp_path / "run", data_dir), "schedule.pretrain.epochs=3"]
+    fill_the_disk_at(monkeypatch, "last.ckpt", 2)   # after the first epoch's checkpoint
+    result = run_command(train_main, *args, cwd=tmp_path)
+    assert result.returncode == 2
+    errors = [line for line in result.stderr.splitlines() if line.startswith("cogmap")]
+    assert len(errors) == 1 and "Traceback" not in result.stderr, result.stderr
+    last = tmp_path / "run" / "checkpoints" / "last.ckpt"
+    assert errors[0].startswith(f"cogmap: error: no space left on the device for {last} (it "
+                                f"needs ") and "run the same command again" in errors[0]
+    assert torch.load(last, weights_only=True)["epoch"] == 0   # the previous one, whole
+    assert sorted(p.name for p in last.parent.iterdir()) == ["best.ckpt", "last.ckpt"]
+
+    monkeypatch.undo()   # space again: the same command goes on from the first epoch
+    assert run_command(train_main, *args, cwd=tmp_path).returncode == 0
+    assert "resuming stage pretrain" in (tmp_path / "run" / "train.log").read_text()
+    clean = [*train_args(tmp_path / "clean", data_dir), "schedule.pretrain.epochs=3"]
+    assert run_command(train_main, *clean, cwd=tmp_path).returncode == 0
+    assert json.loads((tmp_path / "run" / "metrics.json").read_text()) == json.loads(
+        (tmp_path / "clean" / "metrics.json").read_text())
 
 
 def test_finished_stage_is_not_trained_again(make_cfg, tmp_path):

@@ -3,6 +3,7 @@ did not write, report one run's numbers under another run's config, start work o
 will refuse later, or keep a checkpoint that is not a number throughout."""
 from __future__ import annotations
 
+import errno
 import json
 import os
 import shutil
@@ -506,3 +507,21 @@ def test_atomic_writes_get_the_usual_permissions(tmp_path):
     finally:
         os.umask(old)
     assert stat.S_IMODE((tmp_path / "a.json").stat().st_mode) == 0o644
+
+
+def test_a_full_disk_leaves_the_previous_file_whole_and_says_what_it_needed(tmp_path,
+                                                                            monkeypatch):
+    import cogmap.io
+    path = tmp_path / "model.pt"
+    cogmap.io.save_torch(path, {"w": torch.zeros(10)})
+    before = path.read_bytes()
+
+    def full(_path, handle, data):
+        handle.write(data[:100])
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(cogmap.io, "_write_all", full)
+    with pytest.raises(CogmapError, match=rf"no space left on the device for {path} \(it needs "
+                                          rf"[\d.]+ MB, [\d.]+ \w+ free there\); free some space"):
+        cogmap.io.save_torch(path, {"w": torch.zeros(1_000_000)})
+    assert path.read_bytes() == before and [p.name for p in tmp_path.iterdir()] == ["model.pt"]

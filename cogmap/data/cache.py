@@ -24,6 +24,8 @@ from typing import Callable
 
 import numpy as np
 
+from cogmap.io import disk_full, is_disk_full
+
 log = logging.getLogger(__name__)
 
 MANIFEST = "manifest.json"
@@ -70,8 +72,10 @@ def _write(entry: Path, arrays: dict[str, np.ndarray], spec: dict) -> None:
                 "shape": list(array.shape), "dtype": str(array.dtype), "crc32": _crc(array)}
         (tmp / MANIFEST).write_text(json.dumps(manifest, indent=1, default=str))
         os.rename(tmp, entry)  # atomic: the entry appears whole or not at all
-    except BaseException:
+    except BaseException as err:
         shutil.rmtree(tmp, ignore_errors=True)
+        if is_disk_full(err):
+            raise disk_full(entry, sum(a.nbytes for a in arrays.values())) from None
         raise
 
 
