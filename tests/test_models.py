@@ -313,12 +313,13 @@ def test_runtime_settings_apply_and_can_be_undone(monkeypatch):
         torch.set_flush_denormal(False)
         assert not flushes_subnormals()
         if mmapped_bytes() is not None:
-            assert mmapped_while_held() >= 1 << 24          # glibc's default: a fresh mmap
+            # each tensor larger than the last, so that the heap has no free block that fits
+            # it (glibc would serve that, and raises its mmap threshold as blocks are freed)
+            assert mmapped_while_held(1 << 24) >= 1 << 24    # glibc's default: a fresh mmap
             assert reuse_freed_memory(True)
-            assert mmapped_while_held() == 0                # from the heap, kept for reuse
+            assert mmapped_while_held(2 << 24) == 0          # from the heap, kept for reuse
             reuse_freed_memory(False)
-            # undone (larger than what the heap kept, which it would otherwise serve again)
-            assert mmapped_while_held(3 << 24) >= 3 << 24
+            assert mmapped_while_held(4 << 24) >= 4 << 24    # undone
             release_memory()
     finally:
         reuse_freed_memory(False)
