@@ -46,7 +46,8 @@ def is_disk_full(err: BaseException) -> bool:
     return isinstance(err, OSError) and err.errno in (errno.ENOSPC, errno.EDQUOT)
 
 
-def _write_all(handle, data: bytes) -> None:
+def _write_all(path: Path, handle, data: bytes) -> None:
+    """Write `data` for `path` to `handle` (its temporary file)."""
     handle.write(data)
 
 
@@ -58,7 +59,7 @@ def write_bytes(path: str | Path, data: bytes) -> None:
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp's file is private; give it the usual mode
         with os.fdopen(fd, "wb") as handle:
-            _write_all(handle, data)
+            _write_all(path, handle, data)
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, path)
