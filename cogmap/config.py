@@ -2,10 +2,12 @@
 that names the key, the value and what is allowed."""
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import math
 import os
+import tempfile
 from numbers import Integral, Real
 from pathlib import Path
 
@@ -13,6 +15,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from cogmap.errors import CogmapError
 from cogmap.modalities import LEARNT_BY, check_shapes, learnt_by  # (and the resolvers)
+from cogmap.override_keys import check_trainer_keys
 from cogmap.resources import check_fits
 from cogmap.room_config import validate_room  # (and the room/fields config node)
 
@@ -83,6 +86,19 @@ def check_output_dir(argv: list[str]) -> None:
     if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
         raise CogmapError(f"{key}={target}: cannot make it, {existing} is not a writable "
                           f"directory; choose another with {key}=...")
+    # Tried, not judged from permissions (which root passes everywhere, /proc included); what
+    # the try made is removed again, since Hydra makes it itself.
+    made = [p for p in [target.absolute(), *target.absolute().parents] if not p.exists()]
+    try:
+        target.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryFile(dir=target).close()
+    except OSError as err:
+        raise CogmapError(f"{key}={target}: cannot make it ({err.strerror}); choose another "
+                          f"with {key}=...") from None
+    finally:
+        for path in made:  # deepest first
+            with contextlib.suppress(OSError):
+                path.rmdir()
 
 
 def _get(cfg: DictConfig, key: str):
@@ -217,6 +233,7 @@ def validate_modalities(cfg: DictConfig) -> None:
 def validate_trainer(cfg: DictConfig) -> None:
     """The trainer.* values the project sets (conf/trainer/): Lightning's own messages for these
     are tracebacks, some only after the first epoch."""
+    check_trainer_keys(cfg)
     _number(cfg, "trainer.max_epochs", lo=0, integer=True)
     _number(cfg, "trainer.log_every_n_steps", lo=1, integer=True)
     _number(cfg, "trainer.check_val_every_n_epoch", lo=1, integer=True)

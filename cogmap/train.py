@@ -9,6 +9,7 @@ import functools
 import json
 import logging
 import pickle
+import signal
 import sys
 from pathlib import Path
 
@@ -26,7 +27,9 @@ from cogmap.config import (CONF_DIR, check_group_choices, check_output_dir, chec
                            stage_result_free, stage_result_keys, validate)
 from cogmap.errors import CogmapError
 from cogmap.io import is_disk_full, save_npz, write_json, write_text
+from cogmap.override_keys import check_override_keys
 from cogmap.quiet import silence_library_noise
+from cogmap.resume import resume_command
 from cogmap.run_lock import holding
 
 log = logging.getLogger("cogmap")
@@ -51,6 +54,8 @@ def stage_datamodule(cfg: DictConfig, room):
         given["reference"] = datamodule(cfg, cfg.stage.reference, room, cfg.data.steps)
     if "datamodule" in cfg.stage:
         return datamodule(cfg, cfg.stage.datamodule, room, steps, **given)
+    if cfg.stage.get("anchored_walks"):   # the map stage's walks that start at a pair place
+        given["anchored"] = cfg.stage.anchored_walks
     spec = cfg.modalities[cfg.modality]
     return datamodule(cfg, spec.datamodule, room, steps, modality=cfg.modality,
                       sense=instantiate(spec.sense), **given)
@@ -108,6 +113,14 @@ def _run_stage(cfg: DictConfig) -> dict:
         trainer.fit(module, datamodule=data, ckpt_path=resume, weights_only=True)
     except FloatingPointError as err:
         raise FloatingPointError(f"stage {name} diverged: {err}; {kept_checkpoint(last)}") from None
+    except SystemExit:
+        # Lightning turns a Ctrl-C during fit into its own message and sys.exit(1), ignoring
+        # any further Ctrl-C: given back as the interrupt it was, so that cogmap says how to
+        # resume (report_errors), and Ctrl-C works again.
+        if not trainer.interrupted:
+            raise
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        raise KeyboardInterrupt from None
     if trainer.interrupted:
         raise CogmapError(f"stage {name} was interrupted; run the same command on the same "
                           f"run directory ({stage_dir}) to resume it")
@@ -257,24 +270,33 @@ def report_errors(fn):
                   f"; free some space and run the same command again: it goes on from where it "
                   f"stopped", file=sys.stderr)
             sys.exit(2)
+        except KeyboardInterrupt:
+            print(f"cogmap: interrupted; to resume, run {resume_command(fn.__module__)}",
+                  file=sys.stderr)
+            sys.exit(130)
         except SIGTERMException:
-            print("cogmap: interrupted by SIGTERM; run the same command on the same run "
-                  "directory (hydra.run.dir=...) to resume", file=sys.stderr)
+            print(f"cogmap: interrupted by SIGTERM; to resume, run "
+                  f"{resume_command(fn.__module__)}", file=sys.stderr)
             sys.exit(143)
     return wrapped
 
 
 def checked_group_choices(hydra_main):
-    """Console entry point: unknown config-group options are refused in one line first."""
+    """Console entry point: unknown config-group options, unknown keys and an output directory
+    that cannot be made are refused in one line first."""
     @functools.wraps(hydra_main)
     def entry():
         try:
             check_group_choices(sys.argv[1:], CONFIG_PATH)
+            check_override_keys(sys.argv[1:], CONFIG_PATH)
             check_output_dir(sys.argv[1:])
+            return hydra_main()
         except CogmapError as err:
             print(f"cogmap: error: {err}", file=sys.stderr)
             sys.exit(2)
-        return hydra_main()
+        except KeyboardInterrupt:  # before the job started: nothing to resume
+            print("cogmap: interrupted before the job started", file=sys.stderr)
+            sys.exit(130)
     return entry
 
 

@@ -272,6 +272,36 @@ def test_cli_unknown_group_option_is_one_line(tmp_path, arg, message):
     assert result.stderr.strip().splitlines() == [f"cogmap: error: {message}"]
 
 
+@pytest.mark.parametrize("arg, message", [
+    ("shedule.map.epochs=3", "shedule.map.epochs=3: the config has no key shedule.map.epochs; "
+                             "did you mean schedule.map.epochs? (+shedule.map.epochs=3 would add it)"),
+    ("methd=paper", "methd=paper: the config has no key methd; did you mean method? "
+                    "(+methd=paper would add it)"),
+    ("~modalities.hearing.sens", "~modalities.hearing.sens: the config has no key "
+                                 "modalities.hearing.sens; did you mean modalities.hearing.sense?"),
+    ("stage.module.corr_gird=4", "stage.module.corr_gird=4: the config has no key "
+                                 "stage.module.corr_gird; did you mean stage.module.corr_grid? "
+                                 "(+stage.module.corr_gird=4 would add it)"),
+    ("+trainer.gradient_clip_vall=1", "trainer.gradient_clip_vall: not an argument of "
+                                      "lightning.Trainer; did you mean trainer.gradient_clip_val?"),
+])
+def test_cli_unknown_key_is_one_line_naming_the_closest(tmp_path, arg, message):
+    extra = ["stage=map"] if "corr" in arg else []   # a key of the map stage's, misspelt
+    result = run_cli("experiment=smoke", *extra, arg, f"hydra.run.dir={tmp_path / 'run'}",
+                     cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr.strip().splitlines() == [f"cogmap: error: {message}"]
+
+
+def test_a_trainer_argument_of_ones_own_is_refused_before_the_run_directory_records_it(
+        tmp_path, data_dir):
+    from tests.conftest import run_smoke_pipeline
+    run = tmp_path / "run"
+    with pytest.raises(CogmapError, match=r"^trainer.foo: not an argument of lightning.Trainer$"):
+        run_smoke_pipeline(run, data_dir, "+trainer.foo=1")
+    assert not (run / "run_config.yaml").exists()   # so the corrected command is not refused
+
+
 def test_long_sweep_job_names_are_shortened_but_distinct():
     from cogmap.config import DIRNAME_MAX, short_dirname
     assert short_dirname("ablation=none,seed=0") == "ablation=none,seed=0"

@@ -4,6 +4,7 @@ from __future__ import annotations
 import errno
 import json
 import os
+import shlex
 import signal
 import subprocess
 import sys
@@ -99,6 +100,45 @@ def test_a_full_disk_while_checkpointing_is_one_line_and_the_run_resumes(tmp_pat
     assert run_command(train_main, *clean, cwd=tmp_path).returncode == 0
     assert json.loads((tmp_path / "run" / "metrics.json").read_text()) == json.loads(
         (tmp_path / "clean" / "metrics.json").read_text())
+
+
+def test_ctrl_c_during_a_stage_says_how_to_resume(tmp_path, data_dir, monkeypatch):
+    from cogmap.stages.base import Stage
+    real = Stage.on_train_batch_end
+
+    def ctrl_c_in_the_second_epoch(self, outputs, batch, batch_idx):
+        if self.global_step >= 6:
+            raise KeyboardInterrupt
+        return real(self, outputs, batch, batch_idx)
+
+    monkeypatch.setattr(Stage, "on_train_batch_end", ctrl_c_in_the_second_epoch)
+    run = tmp_path / "run"
+    args = train_args(run, data_dir)
+    result = run_command(train_main, *args, cwd=tmp_path)
+    assert result.returncode == 130 and "Traceback" not in result.stderr
+    lines = [line for line in result.stderr.splitlines() if line.startswith("cogmap")]
+    command = ["cogmap-train", *args[:-1], f"hydra.run.dir={run}"]
+    assert lines == [f"cogmap: interrupted; to resume, run {shlex.join(command)}"]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # Ctrl-C works again
+
+    monkeypatch.undo()
+    resumed = run_command(train_main, *shlex.split(lines[0].split("run ", 1)[1])[1:],
+                          cwd=tmp_path)
+    assert resumed.returncode == 0
+    assert "resuming stage pretrain" in (run / "train.log").read_text()
+
+
+def test_ctrl_c_before_training_is_one_line(tmp_path, data_dir, monkeypatch):
+    import cogmap.train
+
+    def interrupted(*args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cogmap.train, "stage_datamodule", interrupted)
+    result = run_command(train_main, *train_args(tmp_path / "run", data_dir), cwd=tmp_path)
+    assert result.returncode == 130 and "Traceback" not in result.stderr
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("cogmap: interrupted; to resume, run ")
 
 
 def test_finished_stage_is_not_trained_again(make_cfg, tmp_path):

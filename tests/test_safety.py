@@ -423,6 +423,25 @@ def test_unwritable_output_directory_is_one_line(tmp_path):
     assert "is not a writable directory" in one_line(result.stderr)
 
 
+@pytest.mark.parametrize("module", ["cogmap.train", "cogmap.pipeline"])
+@pytest.mark.parametrize("out", ["/proc/cogmap-run", "a-file/run"])
+def test_an_output_directory_that_cannot_be_made_is_one_line(tmp_path, module, out):
+    (tmp_path / "a-file").write_text("")
+    target = out if out.startswith("/") else tmp_path / out
+    result = cli("experiment=smoke", "threads=1", f"hydra.run.dir={target}", cwd=tmp_path,
+                 module=module)
+    assert result.returncode == 2
+    assert f"hydra.run.dir={target}: cannot make it" in one_line(result.stderr)
+
+
+def test_a_report_folder_that_is_a_file_is_one_line(tmp_path):
+    root = owned_root(tmp_path, [])
+    (root / "figures").write_text("my notes")
+    with pytest.raises(CogmapError, match=r"root/figures is not a folder, so cogmap cannot "
+                                          r"write figures/a.png there"):
+        OwnedFiles(root, OWNED).claim("figures/a.png")
+
+
 @pytest.mark.parametrize("damage", ["metrics", "states"])
 def test_report_on_a_corrupt_run_file_is_one_line(run_copy, tmp_path, damage):
     target = run_copy / "map" / ("metrics.json" if damage == "metrics" else "states.npz")
@@ -498,6 +517,54 @@ def test_cache_manifest_that_parses_but_is_wrong_is_regenerated(tmp_path, manife
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         cached(tmp_path, "x", {"k": 1}, gen)  # and it is whole again
+
+
+@pytest.mark.parametrize("damage", ["a file", "a link to a folder", "a dangling link",
+                                    "a folder of other files", "its array a folder",
+                                    "its array a link", "its lock a folder", "its lock a link"])
+def test_a_cache_entry_damaged_in_any_way_is_regenerated(tmp_path, damage):
+    cache, mine = tmp_path / "cache", tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("notes")
+    gen = lambda: {"a": np.arange(3)}  # noqa: E731
+    cached(cache, "x", {"k": 1}, gen)
+    entry = cache / f"x-{cache_key({'k': 1})}"
+    lock = cache / f".{entry.name}.lock"
+    if damage.startswith("its lock"):
+        lock.unlink()
+        lock.mkdir() if damage.endswith("folder") else lock.symlink_to(mine / "notes.txt")
+    elif damage.startswith("its array"):
+        (entry / "a.npy").unlink()
+        (entry / "a.npy").mkdir() if damage.endswith("folder") else \
+            (entry / "a.npy").symlink_to(mine / "notes.txt")
+    else:
+        shutil.rmtree(entry)
+        if damage == "a file":
+            entry.write_text("not an entry")
+        elif damage == "a link to a folder":
+            entry.symlink_to(mine)
+        elif damage == "a dangling link":
+            entry.symlink_to(tmp_path / "nowhere")
+        else:
+            entry.mkdir()
+            (entry / "other.txt").write_text("x")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", CorruptCacheWarning)
+        again = cached(cache, "x", {"k": 1}, gen)
+    np.testing.assert_array_equal(again["a"], np.arange(3))
+    assert entry.is_dir() and not entry.is_symlink()
+    assert [p.name for p in mine.iterdir()] == ["notes.txt"]
+    assert (mine / "notes.txt").read_text() == "notes"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        cached(cache, "x", {"k": 1}, gen)  # and it is whole again
+
+
+def test_a_data_cache_that_cannot_be_made_is_one_line(tmp_path):
+    (tmp_path / "a-file").write_text("")
+    with pytest.raises(CogmapError, match=r"paths.data_dir=.*a-file/data: cannot make the data "
+                                          r"cache there \(Not a directory\)"):
+        cached(tmp_path / "a-file" / "data", "x", {"k": 1}, lambda: {"a": np.arange(3)})
 
 
 def test_atomic_writes_get_the_usual_permissions(tmp_path):

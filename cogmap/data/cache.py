@@ -24,6 +24,7 @@ from typing import Callable
 
 import numpy as np
 
+from cogmap.errors import CogmapError
 from cogmap.io import disk_full, is_disk_full
 
 log = logging.getLogger(__name__)
@@ -45,16 +46,25 @@ def _crc(array: np.ndarray) -> int:
     return zlib.crc32(memoryview(np.ascontiguousarray(array)).cast("B"))
 
 
+def discard(path: Path) -> None:
+    """Remove whatever is at `path` (a file, a folder, a link: never what a link points to)."""
+    if path.is_symlink() or not path.is_dir():
+        path.unlink(missing_ok=True)
+    else:
+        shutil.rmtree(path)
+
+
 @contextmanager
 def locked(path: Path):
     """An exclusive lock on `path` (created if missing) across processes, for the with-block."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "a+") as handle:
-        fcntl.flock(handle, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(handle, fcntl.LOCK_UN)
+    if path.is_symlink() or path.is_dir():  # not a lock file cogmap made: it would not open
+        discard(path)
+    fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # (and with it the lock)
 
 
 def _write(entry: Path, arrays: dict[str, np.ndarray], spec: dict) -> None:
@@ -110,6 +120,11 @@ def cached(cache_dir: str | Path, name: str, spec: dict,
     """The arrays of entry ``name`` for ``spec``: loaded if cached and intact, else generated."""
     cache_dir = Path(cache_dir)
     entry = cache_dir / f"{name}-{cache_key(spec)}"
+    try:
+        cache_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise CogmapError(f"paths.data_dir={cache_dir}: cannot make the data cache there "
+                          f"({err.strerror}); choose another with paths.data_dir=...") from None
     with locked(cache_dir / f".{entry.name}.lock"):
         # A writer builds the entry in .<entry>.<random>/ while it holds this lock, so any such
         # directory seen here was left by a writer that was killed.
@@ -117,13 +132,15 @@ def cached(cache_dir: str | Path, name: str, spec: dict,
             if stale.is_dir() and not stale.is_symlink():
                 log.info("removing %s, left by a writer that was stopped", stale)
                 shutil.rmtree(stale, ignore_errors=True)
-        if entry.exists():
+        if entry.is_symlink() or entry.exists():
             try:
+                if entry.is_symlink() or not entry.is_dir():
+                    raise ValueError("not a folder the cache wrote (a file or a link)")
                 return _read(entry)
             except ValueError as err:
                 warnings.warn(f"dataset cache {entry} is corrupt: {err}; regenerating it",
                               CorruptCacheWarning, stacklevel=2)
-                shutil.rmtree(entry)
+                discard(entry)
         log.info("generating %s", entry)
         arrays = generate()
         _write(entry, arrays, spec)

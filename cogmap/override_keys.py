@@ -1,0 +1,80 @@
+"""A key the config does not have is refused in one line naming the closest one it has:
+`shedule.map.epochs=3` or `methd=paper` on the command line (Hydra's own message for these is a
+paragraph about struct mode), or `+trainer.foo=1` that the Trainer would refuse only when the
+first stage starts."""
+from __future__ import annotations
+
+import difflib
+import inspect
+from pathlib import Path
+
+from hydra import compose, initialize_config_dir
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from omegaconf import DictConfig, OmegaConf
+
+from cogmap.errors import CogmapError
+
+_ABSENT = object()
+
+
+def config_keys(node: DictConfig, prefix: str = "") -> list[str]:
+    """Every dotted key of a config, its interpolations left unresolved."""
+    keys = []
+    for key in node.keys():
+        path = f"{prefix}{key}"
+        keys.append(path)
+        child = node._get_node(key)
+        if isinstance(child, DictConfig) and not child._is_interpolation() \
+                and not child._is_missing() and not child._is_none():
+            keys += config_keys(child, path + ".")
+    return keys
+
+
+def closest(key: str, known: list[str]) -> str:
+    found = difflib.get_close_matches(key, known, n=1, cutoff=0.6)
+    return f"; did you mean {found[0]}?" if found else ""
+
+
+def check_override_keys(argv: list[str], conf_dir: str | Path) -> None:
+    """Refuse an override (`key=value`, `~key`) of a key that the config, composed with the
+    command's config-group choices, does not have; keys added with `+` are the user's own."""
+    from cogmap.config import GROUPS   # (config.py imports this module's users)
+    try:
+        overrides = OverridesParser.create().parse_overrides(
+            [a for a in argv if ("=" in a or a.startswith("~")) and not a.startswith("-")])
+    except Exception:  # bad syntax: Hydra's own message says where
+        return
+    groups, keys = [], []
+    for o in overrides:
+        key = o.key_or_group
+        if key == "hydra.searchpath" or (key in GROUPS and not o.is_sweep_override()):
+            groups.append(o.input_line)
+        elif not (key.startswith("hydra") or key in GROUPS or "/" in key or o.package
+                  or o.is_add() or o.is_force_add()):
+            keys.append((key, o.input_line))
+    if not keys:
+        return
+    try:
+        with initialize_config_dir(config_dir=str(conf_dir), version_base="1.3"):
+            cfg = compose("config", overrides=groups)
+    except Exception:  # the groups do not compose: Hydra says why
+        return
+    for key, line in keys:
+        if OmegaConf.select(cfg, key, default=_ABSENT, throw_on_resolution_failure=False) \
+                is _ABSENT:
+            add = "" if line.startswith("~") else f" (+{line} would add it)"
+            raise CogmapError(f"{line}: the config has no key {key}"
+                              f"{closest(key, [*config_keys(cfg), *GROUPS])}{add}")
+
+
+def check_trainer_keys(cfg: DictConfig) -> None:
+    """Every trainer.* key is an argument of the Trainer the config builds."""
+    target = OmegaConf.select(cfg, "trainer._target_")
+    if target not in ("lightning.Trainer", "lightning.pytorch.Trainer"):
+        return
+    import lightning
+    known = [p for p in inspect.signature(lightning.Trainer.__init__).parameters if p != "self"]
+    for key in cfg.trainer:
+        if key != "_target_" and key not in known:
+            raise CogmapError(f"trainer.{key}: not an argument of lightning.Trainer"
+                              f"{closest(key, known).replace('mean ', 'mean trainer.')}")
