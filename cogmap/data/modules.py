@@ -143,6 +143,32 @@ class MapDataModule(SequenceDataModule):
     """The gray square's virtual walk on the external map (Section 4.3), plus the
     (vision, map) correspondence pairs of Section 4.2.1 and the places the goal error is read at."""
 
+    def __init__(self, room: Room, *args, anchored: float = 0.0, **kwargs):
+        """anchored: the share of training walks that start at one of the room's four
+        correspondence places, each such item's `anchor` (1,) naming which (-1: a walk that
+        starts anywhere); 0: the paper's walks, and items without `anchor`."""
+        super().__init__(room, *args, **kwargs)
+        if not 0.0 <= anchored <= 1.0:
+            raise ValueError(f"anchored={anchored}: a share of the walks, in [0, 1]")
+        self.anchored = float(anchored)
+
+    def spec(self, split: str) -> dict:
+        spec = super().spec(split)
+        return {**spec, "anchored": self.anchored} if self.anchored and split == "train" else spec
+
+    def generate(self, split: str) -> dict[str, np.ndarray]:
+        if not (self.anchored and split == "train"):
+            return super().generate(split)
+        rng = generate.rng_for(self.seed, self.modality, split)
+        n, places = self.n[split], correspondence_places(self.room, None)
+        anchor = np.full(n, -1, np.int64)
+        anchor[:round(self.anchored * n)] = np.arange(round(self.anchored * n)) % len(places)
+        start = self.room.sample_positions(rng, n).astype(np.float64)
+        start[anchor >= 0] = places[anchor[anchor >= 0]]
+        data = (generate.walks(self.room, n, self.steps, rng, start=start) if self.render_frames
+                else generate.sequences(self.room, self.sense, n, self.steps, rng, start=start))
+        return {**data, "anchor": anchor[:, None]}
+
     def correspondence(self, corr_grid: int | None = None) -> dict[str, np.ndarray]:
         """Positions, vision and map frames of the correspondence places: the paper's four
         pairs (Section 4.2.1), or an n x n grid with corr_grid n."""

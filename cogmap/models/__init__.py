@@ -7,6 +7,7 @@ from .mlp import MLPDecoder, MLPEncoder
 from .motion_generator import MotionGenerator
 from .navigation import NavigationModule
 from .shared_lstm import SharedLSTM, sample_keep_mask
+from .soft_argmax_generator import SoftArgmaxMotionGenerator
 from .state_displacement_generator import StateDisplacementMotionGenerator
 
 __all__ = [
@@ -21,6 +22,7 @@ __all__ = [
     "MotionGenerator",
     "NavigationModule",
     "SharedLSTM",
+    "SoftArgmaxMotionGenerator",
     "StateDisplacementMotionGenerator",
     "sample_keep_mask",
 ]

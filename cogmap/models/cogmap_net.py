@@ -152,10 +152,16 @@ class CogMap(nn.Module):
             )
         return obs[:, :steps]
 
-    def generate_motions(self, features: torch.Tensor) -> torch.Tensor:
+    def generate_motions(self, features: torch.Tensor, frames: torch.Tensor | None = None) -> torch.Tensor:
         """Gen^m's motions (B, T, M) from the unmasked features (B, T + 1, F) of a walk, or from
-        their one-step states where the generator reads those (`reads`)."""
-        if getattr(self.motion_generator, "reads", "features") == "one_step_state":
+        what else the generator reads (`reads`): their one-step states, or the frames
+        (B, T + 1, *shape) themselves."""
+        reads = getattr(self.motion_generator, "reads", "features")
+        if reads == "frames":
+            if frames is None:
+                raise ValueError("this Gen^m reads the map frames: pass frames")
+            return self.motion_generator(frames)
+        if reads == "one_step_state":
             states = self.lstm.one_step_state(features.flatten(0, 1))[0]
             return self.motion_generator(states.unflatten(0, features.shape[:2]))
         return self.motion_generator(features)

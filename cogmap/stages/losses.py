@@ -11,5 +11,7 @@ def prediction_loss(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
 
 
 def state_loss(h: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
-    """Eq. 7: the sum over steps of MSE(h_goal, h_t). h: (B, T, H), goal: (B, H)."""
-    return (h - goal[:, None]).pow(2).mean(-1).sum(1).mean()
+    """Eq. 7: the sum over steps of MSE(h_goal, h_t). h: (B, T, H), goal: (B, H) (or (B, T, H):
+    a target per step)."""
+    target = goal[:, None] if goal.dim() == 2 else goal
+    return (h - target).pow(2).mean(-1).sum(1).mean()

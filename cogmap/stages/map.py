@@ -16,11 +16,23 @@ from cogmap.models import sample_keep_mask
 from cogmap.stages.base import Stage, check_at_least, check_choice
 from cogmap.stages.held_out import Gathered
 from cogmap.stages.images import log_comparison
-from cogmap.stages.losses import prediction_loss
+from cogmap.stages.losses import prediction_loss, state_loss
 from cogmap.stages.map_diagnostics import MapDiagnostics, motion_r2, motion_position_r2
 from cogmap.stages.prediction import gather_states, state_arrays, states_of
 
 MOTION_SOURCES = ("gen", "zero", "walk")
+LOSSES = ("loss", "pred_loss", "corr_loss", "consistency_loss")
+
+
+def consistency_loss(net: nn.Module, features: torch.Tensor, h: torch.Tensor) -> torch.Tensor:
+    """L_cons (ours): the one-step state LSTM(Enc(x_{t+1}), 0) of each walk frame against the
+    state h_t the walk reached there (the state that predicts x_{t+1}), summed over steps as
+    L_pred is. The walk's states are the target, not moved: only the encoder learns, so that a
+    single map image (navigation's goal) lands where path integration along the map put that
+    place, away from the correspondence places as well as at them. It reads no position and no
+    true motion. features: (B, T, F) of x_1 .. x_T; h: (B, T, H)."""
+    one_step = net.lstm.one_step_state(features.flatten(0, 1))[0].unflatten(0, features.shape[:2])
+    return state_loss(one_step, h.detach())
 
 
 class MapStage(Stage):
@@ -29,20 +41,27 @@ class MapStage(Stage):
                  reference_prob_mask: float = 0.99, goal_places: int = 400, seed: int = 0,
                  motion_source: str = "gen", unit_motion: bool = False,
                  corr_grid: int | None = None, corr_batch: int | None = None,
-                 diagnostics: bool = False, lr_schedule: str = "constant"):
+                 diagnostics: bool = False, lr_schedule: str = "constant",
+                 consistency_weight: float = 0.0, corr_scale: float = 1.0):
         """corr_grid n puts L_corr on an n x n grid of places instead of the paper's 4 pairs;
         corr_batch k: each step's L_corr reads k of the pairs, drawn anew every step (None: all).
         motion_source and unit_motion are research probes, not the method: 'walk' drives the
         LSTM with the walk's own displacements instead of Gen^m's; unit_motion scales Gen^m's
         motions to unit length (as the robot's are). diagnostics: the final evaluation also
         measures how Gen^m's motions were learnt (cogmap.stages.map_diagnostics), at five more
-        runs of the network on each held-out walk."""
+        runs of the network on each held-out walk. consistency_weight: the weight of L_cons, which
+        pulls the one-step state of each walk frame onto the state the walk reached there
+        (`consistency_loss`; 0: the paper's losses only). corr_scale multiplies L_corr's weight
+        (the ablation's corr_weight, 0 or 1): the paper's 1 leaves four pairs a loss hundreds of
+        times smaller than L_pred's."""
         super().__init__(net, [*trainable, "lstm"] if reset_lstm else list(trainable), lr,
                          reset=["lstm"] if reset_lstm else [], seed=seed, lr_schedule=lr_schedule)
         check_choice("motion_source", motion_source, MOTION_SOURCES)
         check_at_least("corr_batch", corr_batch, 1)
         self.prob_mask = prob_mask
         self.corr_weight = corr_weight
+        self.consistency_weight = consistency_weight
+        self.corr_scale = corr_scale
         self.reference_prob_mask = reference_prob_mask
         self.goal_places = goal_places
         self.motion_source = motion_source
@@ -56,6 +75,8 @@ class MapStage(Stage):
         datamodule = self.trainer.datamodule
         pairs = datamodule.correspondence(self.corr_grid)
         self.corr_positions = pairs["positions"]
+        anchors = datamodule.correspondence(None)   # where anchored walks start (the room's pairs)
+        self.register_buffer("anchor_vision", torch.as_tensor(anchors["vision"]), persistent=False)
         self.register_buffer("corr_vision", torch.as_tensor(pairs["vision"]), persistent=False)
         self.register_buffer("corr_map", torch.as_tensor(pairs["map"]), persistent=False)
         # the goal error's places: the validation stream's for the per-epoch curve, the test
@@ -89,7 +110,7 @@ class MapStage(Stage):
         f = self.net.encode("map", torch.cat([obs.flatten(0, 1), corr_map]))
         f_seq, f_corr = f[:B * (T + 1)].view(B, T + 1, -1), f[B * (T + 1):]
         # Gen^m sees every frame unmasked, f_1..f_{T+1}; its motions replace the robot's.
-        motions = self.generate_motions(f_seq)
+        motions = self.generate_motions(f_seq, obs)
         if motions_leaf:
             motions = motions.detach().requires_grad_(True)
         keep = sample_keep_mask(B, T, self.prob_mask, generator=generator).to(obs.device)
@@ -101,17 +122,36 @@ class MapStage(Stage):
         else:  # "walk"
             driving = batch["motions"].to(motions.dtype)
         out = self.net.predict_from_features("map", f_seq[:, :T] * keep[..., None].to(f.dtype),
-                                             driving)
+                                             driving, self.start_state(batch))
         h, pred = out["h"], out["pred"]
         h_map, _ = self.net.lstm.one_step_state(f_corr)
         h_vision, _ = self.net.state_of("vision", corr_vision)
         l_pred = prediction_loss(pred, obs[:, 1:])
         l_corr = F.mse_loss(h_map, h_vision)
-        return {"pred": pred, "h": h, "motions": motions, "keep": keep, "pred_loss": l_pred,
-                "corr_loss": l_corr, "loss": l_pred + self.corr_weight * l_corr}
+        loss = l_pred + self.corr_weight * self.corr_scale * l_corr
+        out = {"pred": pred, "h": h, "motions": motions, "keep": keep, "pred_loss": l_pred,
+               "corr_loss": l_corr}
+        if self.consistency_weight:
+            out["consistency_loss"] = consistency_loss(self.net, f_seq[:, 1:], h)
+            loss = loss + self.consistency_weight * out["consistency_loss"]
+        return {**out, "loss": loss}
 
-    def generate_motions(self, f_seq: torch.Tensor) -> torch.Tensor:
-        motions = self.net.generate_motions(f_seq)
+    @torch.no_grad()
+    def start_state(self, batch: dict):
+        """The LSTM's state before a walk's first step: zero (the paper's), or for a walk that
+        starts at a correspondence place (its `anchor`), the one-step vision state there, so
+        that the pair grounds the whole walk the frozen LSTM integrates from it. None: zero."""
+        anchor = batch.get("anchor")
+        if anchor is None or not (anchor >= 0).any():
+            return None
+        anchor = anchor.view(-1)
+        h, c = self.net.state_of("vision", self.anchor_vision[anchor.clamp_min(0)])
+        given = (anchor >= 0)[:, None].to(h.dtype)
+        return h * given, c * given
+
+    def generate_motions(self, f_seq: torch.Tensor, frames: torch.Tensor) -> torch.Tensor:
+        """Gen^m's motions for a walk: its unmasked features (B, T + 1, F) and frames."""
+        motions = self.net.generate_motions(f_seq, frames)
         if self.unit_motion:
             motions = motions / motions.norm(dim=-1, keepdim=True).clamp_min(1e-6)
         return motions
@@ -120,14 +160,12 @@ class MapStage(Stage):
         # (the pairs from the mask generator's "corr" stream: drawing them leaves the masks alone)
         out = self(batch, self.mask_generator(self.global_step),
                    corr=self.corr_pairs(self.global_step, "corr"))
-        self.log_losses("train", {k: out[k] for k in ("loss", "pred_loss", "corr_loss")},
-                        len(batch["obs"]))
+        self.log_losses("train", {k: out[k] for k in LOSSES if k in out}, len(batch["obs"]))
         return out["loss"]
 
     def validation_step(self, batch, batch_idx):
         out = self(batch, self.mask_generator(batch_idx, "val"))
-        self.log_losses("val", {k: out[k] for k in ("loss", "pred_loss", "corr_loss")},
-                        len(batch["obs"]))
+        self.log_losses("val", {k: out[k] for k in LOSSES if k in out}, len(batch["obs"]))
         self.collect_val_states(out["h"], batch["positions"][:, 1:])
         self.val_motions.append((out["motions"].detach().float().cpu().numpy(),
                                  batch["motions"].detach().float().cpu().numpy()))

@@ -42,7 +42,7 @@ class MapDiagnostics(L.Callback):
             self.masked_sums[source][1] += count
         motion_gradients(stage, batch, self.gradients)
         gather_memory_inputs(stage.net, "map", batch, self.map_memory,
-                             motions_from=stage.generate_motions)
+                             motions_from=lambda f: stage.generate_motions(f, batch["obs"]))
 
     def on_test_end(self, trainer, stage) -> None:
         """Added after the stage's own figures (on_test_epoch_end has made them by now)."""

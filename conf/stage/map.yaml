@@ -10,6 +10,9 @@ stage:
   # model.net.motion_generator swapped by config), it starts from its own initialisation.
   fresh: [encoders.map, decoders.map, motion_generator]
   epochs: ${schedule.${stage.schedule_key}.epochs}
+  # The share of training walks that start at a correspondence place, from its vision state
+  # (0: the paper's walks, which start anywhere from the zero state; conf/method/).
+  anchored_walks: ${oc.select:method.anchored_walks,0.0}
   module:
     _target_: cogmap.stages.MapStage
     trainable: [encoders.map, decoders.map, motion_generator]
@@ -21,6 +24,8 @@ stage:
     reference_prob_mask: ${mask.pretrain}   # vision states for the cross-modal probe, masked as in pretraining
     corr_grid: ${method.corr_grid}               # null: the paper's 4 pairs (conf/method/)
     corr_batch: ${method.corr_batch}             # null: every pair at every step
+    consistency_weight: ${oc.select:method.consistency_weight,0.0}   # 0: the paper's losses (conf/method/)
+    corr_scale: ${oc.select:method.corr_scale,1.0}   # L_corr's weight is corr_weight x corr_scale (1: the paper's)
     # Research probes, set by the diagnostic group (conf/diagnostic/):
     motion_source: ${diagnostic.motion_source}   # gen (the method), walk, zero
     unit_motion: ${diagnostic.unit_motion}

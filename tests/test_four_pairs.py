@@ -1,0 +1,64 @@
+"""Map reading from the paper's four correspondence pairs: a Gen^m that reads displacement from
+the map frames alone, and a map stage whose training never sees where the walk went."""
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from cogmap.models import SoftArgmaxMotionGenerator
+from cogmap.sim import Room, random_destination_walk
+
+
+def map_walks(n=6, steps=12, seed=0):
+    room = Room()
+    positions, _ = random_destination_walk(room, np.random.default_rng(seed), n, steps)
+    frames = room.external_map(positions.reshape(-1, 2)).reshape(n, steps + 1, 3, 64, 64)
+    return torch.as_tensor(frames), positions
+
+
+def test_soft_argmax_motions_are_about_a_robot_step_long_whatever_the_scale_of_c():
+    """With its score untrained, c moves by a small fraction of the image per step; divided by
+    the batch's root mean square the motions are about as long as the robot's steps (A starts
+    orthogonal), and eval mode divides by the running estimate instead."""
+    torch.manual_seed(0)
+    frames, _ = map_walks()
+    gen = SoftArgmaxMotionGenerator()
+    motions = gen(frames).detach().numpy()
+    assert abs(np.sqrt((motions ** 2).sum(-1).mean()) - 1.0) < 1e-4
+    assert 0 < gen.running_rms < 1e-2
+    gen.eval()
+    torch.testing.assert_close(gen(frames), torch.as_tensor(motions), rtol=1e-5, atol=1e-5)
+    gen.running_rms.mul_(2.0)
+    torch.testing.assert_close(gen(frames), torch.as_tensor(motions) / 2, rtol=1e-5, atol=1e-5)
+
+
+def test_soft_argmax_motions_telescope_and_cannot_code_absolute_place():
+    torch.manual_seed(1)
+    frames, _ = map_walks(n=3, steps=8, seed=1)
+    gen = SoftArgmaxMotionGenerator().eval()
+    gen.running_rms.fill_(0.01)
+    motions = gen(frames)
+    c = gen.coordinates(frames.flatten(0, 1)).unflatten(0, frames.shape[:2])
+    ends = gen.to_motion(c[:, -1] - c[:, 0]) / 0.01
+    torch.testing.assert_close(motions.sum(1), ends, rtol=1e-4, atol=1e-4)
+    # the same two frames give the same motion wherever they sit in a walk
+    swapped = torch.stack([frames[:, 3], frames[:, 4]], 1)
+    torch.testing.assert_close(gen(swapped)[:, 0], motions[:, 3], rtol=1e-5, atol=1e-5)
+
+
+def test_soft_argmax_finds_a_square_it_is_told_to_score():
+    """A score that responds to the square alone puts c on the square: the coordinates move by
+    the square's displacement in image units."""
+    gen = SoftArgmaxMotionGenerator(channels=1)
+    with torch.no_grad():
+        first, _, second = gen.score
+        first.weight.zero_(), first.bias.zero_(), second.weight.zero_(), second.bias.zero_()
+        first.weight[0, :, 1, 1] = 1.0         # the pixel's brightness
+        second.weight[0, 0, 1, 1] = 1.0
+        gen.log_beta.fill_(np.log(50.0))
+    frames = torch.zeros(2, 3, 64, 64)
+    frames[0, :, 10:12, 20:22] = 1.0
+    frames[1, :, 30:32, 40:42] = 1.0
+    c = gen.coordinates(frames)
+    step = 2.0 / 63
+    torch.testing.assert_close(c[1] - c[0], torch.tensor([20 * step, 20 * step]), rtol=0.02, atol=0.02)
