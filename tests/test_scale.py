@@ -134,7 +134,8 @@ class MeetTheOtherJob(Callback):
 
     def on_train_start(self, trainer, pl_module):
         self.folder.mkdir(parents=True, exist_ok=True)
-        (self.folder / str(os.getpid())).write_text(str(torch.get_num_threads()))
+        job = Path(trainer.default_root_dir).name
+        (self.folder / job).write_text(f"{os.getpid()} {torch.get_num_threads()}")
         deadline = time.time() + self.timeout
         while len(list(self.folder.iterdir())) < self.jobs:
             if time.time() > deadline:
@@ -145,10 +146,11 @@ class MeetTheOtherJob(Callback):
 @pytest.mark.slow
 def test_joblib_launcher_runs_parallel_jobs_and_threads_is_a_job_setting(tmp_path):
     """hydra/launcher=joblib: the sweep's two jobs train at the same time, each in a process of
-    its own, each on the one thread `threads=1` gives it, and each finishes its stage."""
+    its own, each on the threads its own `threads` gives it (1 and 2: not the launcher's
+    default), and each finishes its stage."""
     sweep, met = tmp_path / "sweep", tmp_path / "met"
     cmd = [sys.executable, "-m", "cogmap.train", "-m", "hydra/launcher=joblib",
-           "hydra.launcher.n_jobs=2", "experiment=smoke", "threads=1", "seed=0,1",
+           "hydra.launcher.n_jobs=2", "experiment=smoke", "threads=1,2",
            f"paths.data_dir={tmp_path / 'data'}", f"hydra.sweep.dir={sweep}", "hydra.sweep.subdir=${hydra.job.num}",
            f"+callbacks.meet._target_={__name__}.MeetTheOtherJob", f"+callbacks.meet.folder={met}"]
     env = {**os.environ, "PYTHONPATH": str(REPO)}
@@ -156,11 +158,14 @@ def test_joblib_launcher_runs_parallel_jobs_and_threads_is_a_job_setting(tmp_pat
                             stderr=subprocess.STDOUT, text=True)
     out, _ = proc.communicate(timeout=300)
     assert proc.returncode == 0, out[-3000:]
-    workers = {int(p.name): int(p.read_text()) for p in met.iterdir()}
-    assert len(workers) == 2 and proc.pid not in workers   # (not the sweep's own process)
-    assert set(workers.values()) == {1}
     assert sorted(p.parent.name for p in sweep.glob("*/metrics.json")) == ["0", "1"]
-    assert {OmegaConf.load(sweep / job / "config.yaml").seed for job in "01"} == {0, 1}
+    jobs = {p.name: [int(n) for n in p.read_text().split()] for p in met.iterdir()}
+    assert sorted(jobs) == ["0", "1"]
+    pids = {pid for pid, _ in jobs.values()}
+    assert len(pids) == 2 and proc.pid not in pids   # (not the sweep's own process)
+    for job, (_, threads) in jobs.items():
+        assert threads == OmegaConf.load(sweep / job / "config.yaml").threads
+    assert {threads for _, threads in jobs.values()} == {1, 2}
 
 
 # The keys of hydra-submitit-launcher 1.2.0's SlurmQueueConf (the plugin is not installed here).
