@@ -289,10 +289,11 @@ def mmapped_bytes() -> int | None:
     return libc.mallinfo2().hblkhd
 
 
-def mmapped_while_held(nbytes: int = 1 << 24) -> int:
-    """How much more memory glibc serves by mmap while a tensor of `nbytes` lives."""
+def mmapped_while_held(nbytes: int) -> int:
+    """How much more memory glibc serves by mmap while a tensor of `nbytes` lives (allocated,
+    never touched: no page is faulted in)."""
     before = mmapped_bytes()
-    x = torch.ones(nbytes // 4)
+    x = torch.empty(nbytes, dtype=torch.uint8)
     grown = mmapped_bytes() - before
     del x
     return grown
@@ -313,13 +314,15 @@ def test_runtime_settings_apply_and_can_be_undone(monkeypatch):
         torch.set_flush_denormal(False)
         assert not flushes_subnormals()
         if mmapped_bytes() is not None:
-            # each tensor larger than the last, so that the heap has no free block that fits
-            # it (glibc would serve that, and raises its mmap threshold as blocks are freed)
-            assert mmapped_while_held(1 << 24) >= 1 << 24    # glibc's default: a fresh mmap
+            # Past glibc's largest mmap threshold (32 MB: it raises the threshold as mmapped
+            # blocks are freed), each tensor larger than the last, so that no free block of the
+            # heap fits it (glibc would serve that from the heap whatever the setting).
+            release_memory()
+            assert mmapped_while_held(128 << 20) >= 128 << 20   # glibc's default: an mmap
             assert reuse_freed_memory(True)
-            assert mmapped_while_held(2 << 24) == 0          # from the heap, kept for reuse
+            assert mmapped_while_held(256 << 20) == 0           # from the heap, kept
             reuse_freed_memory(False)
-            assert mmapped_while_held(4 << 24) >= 4 << 24    # undone
+            assert mmapped_while_held(512 << 20) >= 512 << 20   # undone
             release_memory()
     finally:
         reuse_freed_memory(False)
