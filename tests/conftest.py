@@ -54,6 +54,16 @@ def smoke_cfg(data_dir: Path, output_dir: Path, *overrides: str, stage_dir: Path
 
 
 @pytest.fixture
+def one_thread():
+    """Torch on one thread while a test computes on small tensors outside a stage: a second
+    thread only adds synchronisation, which costs ~30x when the other core is busy."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+@pytest.fixture
 def make_cfg(tmp_path, data_dir):
     """make_cfg(*overrides, stage_dir=None) -> a composed smoke config writing under tmp_path."""
 

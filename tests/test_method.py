@@ -26,12 +26,8 @@ ROOM = Room()
 
 
 @pytest.fixture(autouse=True)
-def one_thread():
-    """Toy tensors: a second thread only adds synchronisation (the other core may be busy)."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+def small_tensors(one_thread):
+    """Toy tensors and smoke batches: one thread (conftest's one_thread)."""
 
 
 # --- toy networks ------------------------------------------------------------------------------
@@ -347,7 +343,8 @@ def test_the_map_stage_trains_on_the_map_frames_alone(make_cfg):
     drives the LSTM with the walk's motions, does read them (so the check can see a leak)."""
     def trained(*overrides):
         module, data = stage_on_smoke_data(make_cfg("stage=map", *overrides))
-        return module, next(iter(data.train_dataloader()))
+        batch = next(iter(data.train_dataloader()))
+        return module, {k: v[:, :4 + (k != "motions")] for k, v in batch.items()}   # 4 steps
 
     module, batch = trained()
     assert module.motion_source == "gen"

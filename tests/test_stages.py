@@ -424,6 +424,11 @@ def test_a_stage_keeps_lightnings_noise_out_of_the_log(pipeline_dir, make_cfg, t
     assert not [w for w in recwarn if re.search(EVAL_MODE, str(w.message))]
 
 
+def short(batch: dict, walks: int = 1, steps: int = 3) -> dict:
+    """The first steps of a batch's first walks (cheaper: the paper's map decoder is large)."""
+    return {k: v[:walks, :steps + (k != "motions")] for k, v in batch.items()}
+
+
 def loss_and_gradients(module, batch, corr) -> dict[str, torch.Tensor]:
     """The map stage's losses on a batch with these correspondence pairs, and the gradients of
     its loss and of its prediction loss alone."""
@@ -438,14 +443,14 @@ def loss_and_gradients(module, batch, corr) -> dict[str, torch.Tensor]:
 
 
 @pytest.mark.parametrize("method", ["paper", "cogmap"])
-def test_no_corr_ablation_has_no_correspondence_loss(make_cfg, method):
+def test_no_corr_ablation_has_no_correspondence_loss(make_cfg, method, one_thread):
     """ablation=no_corr (Figure 8 (b)): what the correspondence pairs say reaches neither the
     map stage's loss nor its gradients (other pairs, the same numbers); with the paper's losses
     the loss is the prediction loss, gradients and all. The full model's loss is L_pred +
     L_corr, and other pairs change it."""
     def run(*overrides):
         module, data = stage_on_smoke_data(make_cfg("stage=map", f"method={method}", *overrides))
-        batch = next(iter(data.train_dataloader()))
+        batch = short(next(iter(data.train_dataloader())))
         pairs = module.corr_pairs(0, "corr")
         other = (pairs[0].flip(0), pairs[1])     # each map paired with another place's vision
         return (loss_and_gradients(copy.deepcopy(module), batch, pairs),
