@@ -69,7 +69,7 @@ def serialised(directory: Path, name: str = REPORT_LOCK):
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            log.info("another report is being written in %s; waiting for it", directory)
+            log.warning("another report is being written in %s; waiting for it", directory)
             fcntl.flock(fd, fcntl.LOCK_EX)
         yield
     finally:
