@@ -2,11 +2,16 @@
 the map frames alone, and a map stage whose training never sees where the walk went."""
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import torch
 
 from cogmap.models import SoftArgmaxMotionGenerator
 from cogmap.sim import Room, random_destination_walk
+from cogmap.stages.losses import state_loss
+from cogmap.stages.map import consistency_loss
+from tests.conftest import stage_on_smoke_data
 
 
 def map_walks(n=6, steps=12, seed=0):
@@ -39,7 +44,7 @@ def test_soft_argmax_motions_telescope_and_cannot_code_absolute_place():
     gen.running_rms.fill_(0.01)
     motions = gen(frames)
     c = gen.coordinates(frames.flatten(0, 1)).unflatten(0, frames.shape[:2])
-    ends = gen.to_motion(c[:, -1] - c[:, 0]) / 0.01
+    ends = gen.to_motion(c[:, -1] - c[:, 0]) / 0.01 * gen.lr_scale
     torch.testing.assert_close(motions.sum(1), ends, rtol=1e-4, atol=1e-4)
     # the same two frames give the same motion wherever they sit in a walk
     swapped = torch.stack([frames[:, 3], frames[:, 4]], 1)
@@ -55,10 +60,63 @@ def test_soft_argmax_finds_a_square_it_is_told_to_score():
         first.weight.zero_(), first.bias.zero_(), second.weight.zero_(), second.bias.zero_()
         first.weight[0, :, 1, 1] = 1.0         # the pixel's brightness
         second.weight[0, 0, 1, 1] = 1.0
-        gen.log_beta.fill_(np.log(50.0))
+        gen.log_beta.fill_(np.log(50.0) / gen.lr_scale)
     frames = torch.zeros(2, 3, 64, 64)
     frames[0, :, 10:12, 20:22] = 1.0
     frames[1, :, 30:32, 40:42] = 1.0
     c = gen.coordinates(frames)
     step = 2.0 / 63
     torch.testing.assert_close(c[1] - c[0], torch.tensor([20 * step, 20 * step]), rtol=0.02, atol=0.02)
+
+
+FOUR_PAIRS = ("method.motion_generator=cogmap.models.SoftArgmaxMotionGenerator",
+              "method.corr_grid=null", "method.corr_batch=null", "+method.consistency_weight=1.0",
+              "+method.pair_weight=10", "+method.anchored_walks=0.5")
+
+
+def test_the_four_pairs_map_stage_trains_on_the_map_frames_and_the_pairs_alone(make_cfg):
+    """Every option on: a batch's walk motions and positions replaced by noise leave the losses
+    and gradients exactly as they were."""
+    from tests.test_method import loss_and_gradients, with_noise
+    module, data = stage_on_smoke_data(make_cfg("stage=map", *FOUR_PAIRS))
+    batch = {k: v[:, :5] if k != "motions" else v[:, :4] for k, v in
+             next(iter(data.train_dataloader())).items()}
+    assert (batch["anchor"] >= 0).any() and (batch["anchor"] < 0).any()
+    runs = [loss_and_gradients(m, lambda m=m, b=b: m.training_step(b, 0))
+            for m, b in ((copy.deepcopy(module), batch),
+                         (copy.deepcopy(module), with_noise(batch, ("motions", "positions"))))]
+    (loss, grads), (noisy_loss, noisy_grads) = runs
+    assert torch.equal(loss, noisy_loss)
+    assert any(k.startswith("net.motion_generator.to_motion") for k in grads)
+    assert all(torch.equal(grads[k], noisy_grads[k]) for k in grads)
+
+
+def test_anchored_walks_start_at_the_pairs_from_their_vision_state(make_cfg):
+    module, data = stage_on_smoke_data(make_cfg("stage=map", *FOUR_PAIRS))
+    train = data.load("train")
+    places = Room().correspondence_positions
+    anchored = train["anchor"][:, 0] >= 0
+    assert anchored.sum() == round(0.5 * len(anchored))
+    np.testing.assert_allclose(train["positions"][anchored, 0],
+                               np.asarray(places, np.float32)[train["anchor"][anchored, 0]])
+    assert "anchor" not in data.load("val") and "anchor" not in data.load("test")
+    batch = {"anchor": torch.as_tensor(train["anchor"])}
+    h, c = module.start_state(batch)
+    own_h, own_c = module.net.state_of("vision", module.anchor_vision[batch["anchor"][anchored, 0]])
+    torch.testing.assert_close(h[torch.as_tensor(anchored)], own_h)
+    assert not h[torch.as_tensor(~anchored)].any() and not c[torch.as_tensor(~anchored)].any()
+
+
+def test_consistency_loss_is_zero_where_one_step_states_are_the_walks_and_moves_the_encoder_only(
+        make_cfg):
+    module, data = stage_on_smoke_data(make_cfg("stage=map", *FOUR_PAIRS))
+    net = module.net
+    f = torch.randn(2, 3, net.lstm.feature_size)
+    h = net.lstm.one_step_state(f.flatten(0, 1))[0].unflatten(0, (2, 3)).detach()
+    assert consistency_loss(net, f, h).item() == 0.0
+    moved = h + 0.1
+    loss = consistency_loss(net, f.requires_grad_(True), moved.requires_grad_(True))
+    loss.backward()
+    assert moved.grad is None and f.grad.abs().sum() > 0   # the walk's states are the target
+    torch.testing.assert_close(loss, state_loss(net.lstm.one_step_state(f.flatten(0, 1))[0]
+                                                .unflatten(0, (2, 3)), moved.detach()))

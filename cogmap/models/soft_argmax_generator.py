@@ -18,7 +18,10 @@ The differences are divided by their root mean square over the batch (a running 
 eval mode, as batch norm keeps one), so that the motions are about as long as the robot's steps
 were when the LSTM learnt to integrate them, whatever the scale of c: with k untrained, c hardly
 moves, yet it already moves along with the square. A starts as a random rotation or reflection.
-CogMap.generate_motions hands over the frames (`reads`).
+Its four entries, and the softmax's sharpness, are stored divided by `lr_scale`, so that Adam,
+which moves every weight by about the learning rate a step, moves them `lr_scale` times faster
+than the convolution's (an equalised learning rate): at the stage's lr a wrong rotation would
+take thousands of steps to turn. CogMap.generate_motions hands over the frames (`reads`).
 """
 import torch
 from torch import nn
@@ -28,21 +31,24 @@ class SoftArgmaxMotionGenerator(nn.Module):
     reads = "frames"   # what CogMap.generate_motions passes in place of the features
 
     def __init__(self, feature_size: int = 64, hidden_size: int = 128, motion_size: int = 2,
-                 in_channels: int = 3, channels: int = 8, momentum: float = 0.1):
+                 in_channels: int = 3, channels: int = 8, momentum: float = 0.1,
+                 lr_scale: float = 30.0):
         super().__init__()
         if int(motion_size) != 2:
             raise ValueError("a soft-argmax reads 2-D displacements: motion_size must be 2")
         self.score = nn.Sequential(nn.Conv2d(int(in_channels), int(channels), 3, padding=1),
                                    nn.ReLU(), nn.Conv2d(int(channels), 1, 3, padding=1))
-        self.log_beta = nn.Parameter(torch.zeros(()))   # softmax sharpness, learnt
-        self.to_motion = nn.Linear(2, 2, bias=False)     # A
-        nn.init.orthogonal_(self.to_motion.weight)
+        self.lr_scale = float(lr_scale)
+        self.log_beta = nn.Parameter(torch.zeros(()))   # softmax sharpness / lr_scale, learnt
+        self.to_motion = nn.Linear(2, 2, bias=False)     # A / lr_scale
+        nn.init.orthogonal_(self.to_motion.weight, gain=1.0 / self.lr_scale)
         self.momentum = float(momentum)
         self.register_buffer("running_rms", torch.zeros(()))   # 0: no training batch yet
 
     def coordinates(self, frames: torch.Tensor) -> torch.Tensor:
         """Frames (N, C, H, W) -> expected pixel coordinates (N, 2) in [-1, 1] (column, row)."""
-        scores = self.score(frames).flatten(1) * self.log_beta.exp()      # (N, H * W)
+        beta = (self.log_beta * self.lr_scale).exp()
+        scores = self.score(frames).flatten(1) * beta                     # (N, H * W)
         weights = scores.softmax(dim=1).view(-1, *frames.shape[-2:])      # (N, H, W)
         rows = torch.linspace(-1.0, 1.0, frames.shape[-2], device=frames.device, dtype=frames.dtype)
         cols = torch.linspace(-1.0, 1.0, frames.shape[-1], device=frames.device, dtype=frames.dtype)
@@ -64,4 +70,4 @@ class SoftArgmaxMotionGenerator(nn.Module):
                                        if self.running_rms > 0 else seen)
         else:
             rms = self.running_rms.clamp_min(1e-12)
-        return self.to_motion(moved / rms)
+        return self.to_motion(moved / rms) * self.lr_scale

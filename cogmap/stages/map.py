@@ -21,7 +21,7 @@ from cogmap.stages.map_diagnostics import MapDiagnostics, motion_r2, motion_posi
 from cogmap.stages.prediction import gather_states, state_arrays, states_of
 
 MOTION_SOURCES = ("gen", "zero", "walk")
-LOSSES = ("loss", "pred_loss", "corr_loss", "consistency_loss")
+LOSSES = ("loss", "pred_loss", "corr_loss", "consistency_loss", "pair_loss")
 
 
 def consistency_loss(net: nn.Module, features: torch.Tensor, h: torch.Tensor) -> torch.Tensor:
@@ -42,7 +42,8 @@ class MapStage(Stage):
                  motion_source: str = "gen", unit_motion: bool = False,
                  corr_grid: int | None = None, corr_batch: int | None = None,
                  diagnostics: bool = False, lr_schedule: str = "constant",
-                 consistency_weight: float = 0.0, corr_scale: float = 1.0):
+                 consistency_weight: float = 0.0, corr_scale: float = 1.0,
+                 pair_weight: float = 0.0):
         """corr_grid n puts L_corr on an n x n grid of places instead of the paper's 4 pairs;
         corr_batch k: each step's L_corr reads k of the pairs, drawn anew every step (None: all).
         motion_source and unit_motion are research probes, not the method: 'walk' drives the
@@ -53,7 +54,7 @@ class MapStage(Stage):
         pulls the one-step state of each walk frame onto the state the walk reached there
         (`consistency_loss`; 0: the paper's losses only). corr_scale multiplies L_corr's weight
         (the ablation's corr_weight, 0 or 1): the paper's 1 leaves four pairs a loss hundreds of
-        times smaller than L_pred's."""
+        times smaller than L_pred's. pair_weight: the weight of L_pair (`pair_loss`; 0: none)."""
         super().__init__(net, [*trainable, "lstm"] if reset_lstm else list(trainable), lr,
                          reset=["lstm"] if reset_lstm else [], seed=seed, lr_schedule=lr_schedule)
         check_choice("motion_source", motion_source, MOTION_SOURCES)
@@ -62,6 +63,7 @@ class MapStage(Stage):
         self.corr_weight = corr_weight
         self.consistency_weight = consistency_weight
         self.corr_scale = corr_scale
+        self.pair_weight = pair_weight
         self.reference_prob_mask = reference_prob_mask
         self.goal_places = goal_places
         self.motion_source = motion_source
@@ -77,6 +79,7 @@ class MapStage(Stage):
         self.corr_positions = pairs["positions"]
         anchors = datamodule.correspondence(None)   # where anchored walks start (the room's pairs)
         self.register_buffer("anchor_vision", torch.as_tensor(anchors["vision"]), persistent=False)
+        self.register_buffer("anchor_map", torch.as_tensor(anchors["map"]), persistent=False)
         self.register_buffer("corr_vision", torch.as_tensor(pairs["vision"]), persistent=False)
         self.register_buffer("corr_map", torch.as_tensor(pairs["map"]), persistent=False)
         # the goal error's places: the validation stream's for the per-epoch curve, the test
@@ -160,8 +163,37 @@ class MapStage(Stage):
         # (the pairs from the mask generator's "corr" stream: drawing them leaves the masks alone)
         out = self(batch, self.mask_generator(self.global_step),
                    corr=self.corr_pairs(self.global_step, "corr"))
+        if self.pair_weight:
+            out["pair_loss"] = self.pair_loss()
+            out["loss"] = out["loss"] + self.pair_weight * out["pair_loss"]
         self.log_losses("train", {k: out[k] for k in LOSSES if k in out}, len(batch["obs"]))
         return out["loss"]
+
+    def pair_loss(self) -> torch.Tensor:
+        """L_pair (ours): Gen^m's motion from one correspondence place's map frame to another's,
+        cut into steps no longer than a unit and integrated by the frozen LSTM from the first
+        place's vision state, should arrive where the second place's vision state, run on as
+        long, stands. The LSTM learnt from vision how a motion moves its state, so this tells
+        Gen^m which way and how far on the map is which way and how far in the room, from the
+        pairs alone (no position is read). The motions are Gen^m's in eval mode, as it moves
+        along walks."""
+        n = len(self.anchor_map)
+        i, j = torch.meshgrid(torch.arange(n), torch.arange(n), indexing="ij")
+        i, j = i[i != j].to(self.device), j[i != j].to(self.device)
+        frames = torch.stack([self.anchor_map[i], self.anchor_map[j]], 1)
+        generator = self.net.motion_generator
+        was_training = generator.training
+        generator.eval()
+        motion = self.net.generate_motions(self.net.encode("map", frames.flatten(0, 1))
+                                           .unflatten(0, frames.shape[:2]), frames)[:, 0]
+        generator.train(was_training)
+        steps = int(motion.detach().norm(dim=-1).max().ceil().clamp(1, 50))
+        with torch.no_grad():
+            start = self.net.state_of("vision", self.anchor_vision[i])
+            target = self.net.lstm.run_on(self.net.state_of("vision", self.anchor_vision[j]), steps)
+        h, _ = self.net.lstm(motion.new_zeros(len(i), steps, self.net.lstm.feature_size),
+                             (motion / steps)[:, None].expand(-1, steps, -1), start)
+        return F.mse_loss(h[:, -1], target)
 
     def validation_step(self, batch, batch_idx):
         out = self(batch, self.mask_generator(batch_idx, "val"))
