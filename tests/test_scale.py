@@ -153,8 +153,12 @@ def test_joblib_launcher_runs_parallel_jobs_and_threads_is_a_job_setting(tmp_pat
            "hydra.launcher.n_jobs=2", "experiment=smoke", "threads=1,2",
            f"paths.data_dir={tmp_path / 'data'}", f"hydra.sweep.dir={sweep}", "hydra.sweep.subdir=${hydra.job.num}",
            f"+callbacks.meet._target_={__name__}.MeetTheOtherJob", f"+callbacks.meet.folder={met}"]
-    env = {**os.environ, "PYTHONPATH": str(REPO)}
-    proc = subprocess.Popen(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+    # (not pytest-xdist's worker settings: importing this module in a job would import
+    # tests/conftest.py, which sets a worker's torch to one thread)
+    env = {k: v for k, v in os.environ.items()
+           if not k.startswith("PYTEST_") and k != "OMP_NUM_THREADS"}
+    proc = subprocess.Popen(cmd, cwd=tmp_path, env={**env, "PYTHONPATH": str(REPO)},
+                            stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     out, _ = proc.communicate(timeout=300)
     assert proc.returncode == 0, out[-3000:]

@@ -312,10 +312,10 @@ def test_a_settled_goal_is_the_one_step_goal_run_on_without_input_or_motion(make
 def test_final_evaluation_reads_every_held_out_walk_whatever_the_validation_limit(
         pipeline_dir, make_cfg, tmp_path):
     """trainer.limit_val_batches shortens only the per-epoch curves (quick: 100 of 400 walks);
-    the stage's figures come from all held-out walks (5: batches of 2, 2 and 1), read in the
+    the stage's figures come from all test walks (5: batches of 2, 2 and 1), read in the
     trainer's test loop exactly as one plain loop over them reads them, in eval mode, the masks
     drawn batch after batch from the evaluation's stream."""
-    cfg = make_cfg("stage=extend", "modality=hearing", "data.n_val=5",
+    cfg = make_cfg("stage=extend", "modality=hearing", "data.n_test=5",
                    "trainer.limit_val_batches=1",
                    f"init_from={pipeline_dir / 'pretrain' / 'model.pt'}",
                    stage_dir=tmp_path / "hear")
@@ -326,8 +326,8 @@ def test_final_evaluation_reads_every_held_out_walk_whatever_the_validation_limi
     net = trained_network(cfg, tmp_path / "hear" / "model.pt")
     module = instantiate(cfg.stage.module, net=net, seed=cfg.seed)
     data = stage_datamodule(cfg, instantiate(cfg.room))
-    states = held_out_states(net, "hearing", data.val_dataloader(), cfg.stage.module.prob_mask,
-                             module.mask_generator(0, "eval"), "cpu")
+    states = held_out_states(net, "hearing", data.held_out_dataloader("test"),
+                             cfg.stage.module.prob_mask, module.mask_generator(0, "eval"), "cpu")
     for key in ("h", "positions", "keep", "actual", "predicted"):
         np.testing.assert_array_equal(saved[f"hearing_{key}"], states[key])
     probe = split_probe(states["h"], states["positions"])
@@ -343,8 +343,8 @@ def trained_network(cfg, model_pt: Path):
 
 @torch.no_grad()
 def test_map_figures_read_the_map_walks_and_the_vision_walks_as_plain_loops_do(pipeline_dir):
-    """The map stage's test loop reads the reference vision walks (mask stream 1) and its own map
-    walks (stream 0), each batch after batch, as one plain loop over each would."""
+    """The map stage's test loop reads the reference vision test walks (mask stream 1) and its
+    own map test walks (stream 0), each batch after batch, as one plain loop over each would."""
     cfg = OmegaConf.load(pipeline_dir / "map" / "config.yaml")
     net = trained_network(cfg, pipeline_dir / "map" / "model.pt")
     module = instantiate(cfg.stage.module, net=net, seed=cfg.seed).eval()
@@ -354,13 +354,13 @@ def test_map_figures_read_the_map_walks_and_the_vision_walks_as_plain_loops_do(p
     saved = np.load(pipeline_dir / "map" / "states.npz")
     metrics = json.loads((pipeline_dir / "map" / "metrics.json").read_text())
 
-    vision = held_out_states(net, "vision", data.reference.val_dataloader(),
+    vision = held_out_states(net, "vision", data.reference.held_out_dataloader("test"),
                              cfg.stage.module.reference_prob_mask, module.mask_generator(1, "eval"),
                              "cpu")
     np.testing.assert_array_equal(saved["vision_h"], vision["h"])
     assert metrics["vision_probe_error"] == split_probe(vision["h"], vision["positions"])["error"]
     generator, h, losses = module.mask_generator(0, "eval"), [], []
-    for batch in data.val_dataloader():
+    for batch in data.held_out_dataloader("test"):
         out = module(batch, generator)
         h.append(out["h"].numpy())
         losses.append(out["pred_loss"].item() * len(batch["obs"]))
