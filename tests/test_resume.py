@@ -30,13 +30,9 @@ KINDS = {"pretrain": ("pretrain", "PredictionStage", None),
 
 
 @pytest.fixture(scope="module")
-def starts(tmp_path_factory, data_dir) -> dict[str, Path]:
-    """One-epoch smoke pretrain and map stages: the weights the later stage kinds start from."""
-    out = tmp_path_factory.mktemp("starts")
-    run_stage(smoke_cfg(data_dir, out, stage_dir=out / "pretrain"))
-    run_stage(smoke_cfg(data_dir, out, "stage=map", f"init_from={out / 'pretrain' / 'model.pt'}",
-                        stage_dir=out / "map"))
-    return {"pretrain": out / "pretrain" / "model.pt", "map": out / "map" / "model.pt"}
+def starts(smoke_pipeline) -> dict[str, Path]:
+    """The weights the later stage kinds start from: the session pipeline's stages'."""
+    return {stage: smoke_pipeline / stage / "model.pt" for stage in ("pretrain", "map")}
 
 
 def assert_same_stage(a: Path, b: Path) -> None:
@@ -55,7 +51,7 @@ def test_an_interrupted_stage_resumes_where_it_stopped(kind, starts, data_dir, t
     steps alone train, from the first epoch's weights, to the uninterrupted stage's result. A
     restart would train the first epoch's steps again."""
     key, module, previous = KINDS[kind]
-    overrides = [f"stage={kind}", f"schedule.{key}.epochs=2",
+    overrides = [f"stage={kind}", f"schedule.{key}.epochs=2", "threads=1",
                  *([f"init_from={starts[previous]}"] if previous else [])]
     cfg = lambda where, *more: smoke_cfg(data_dir, tmp_path, *overrides, *more,
                                          stage_dir=tmp_path / where)

@@ -200,19 +200,18 @@ def train_map_variant(pipeline_dir, make_cfg, out_dir, *overrides):
 
 def test_random_lstm_ablation_trains_a_fresh_lstm(pipeline_dir, make_cfg, tmp_path):
     """ablation=random_lstm (Figure 9): the map stage starts from a re-initialised LSTM, not
-    the pretrained one, and trains it with the map parts; the full model's LSTM starts and ends
-    as pretrained."""
+    the pretrained one, and trains it with the map parts (the full model's stays as pretrained:
+    test_frozen_parts_are_bit_identical)."""
     before, after = train_map_variant(pipeline_dir, make_cfg, tmp_path / "map_rl",
                                       "ablation=random_lstm",
                                       *callback("start", WeightsAtTrainStart))
-    fresh = part(WeightsAtTrainStart.state, "lstm")
+    start = WeightsAtTrainStart.state
+    fresh = part(start, "lstm")
     assert_changed(part(before, "lstm"), fresh)     # re-initialised,
     assert_changed(fresh, part(after, "lstm"))      # then trained
-    assert_same(part(before, "encoders.vision"), part(after, "encoders.vision"))
-    before, after = train_map_variant(pipeline_dir, make_cfg, tmp_path / "map",
-                                      *callback("start", WeightsAtTrainStart))
-    assert_same(part(before, "lstm"), part(WeightsAtTrainStart.state, "lstm"))
-    assert_same(part(before, "lstm"), part(after, "lstm"))
+    for name in ("encoders.vision", "decoders.touch"):   # (the rest starts as it was)
+        assert_same(part(before, name), part(start, name))
+        assert_same(part(before, name), part(after, name))
 
 
 def test_map_driven_by_the_walk_leaves_gen_m_untrained(pipeline_dir, make_cfg, tmp_path):
