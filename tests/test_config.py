@@ -139,12 +139,15 @@ def test_bad_values_are_refused(make_cfg, overrides, message):
     assert str(err.value) == message
 
 
+METHODS = sorted(p.stem for p in (Path(CONF) / "method").glob("*.yaml"))
+
+
 def test_every_group_option_composes(make_cfg):
     for stage in ["pretrain", "extend", "map", "navigate"]:
         for ablation in ["none", "no_corr", "random_lstm"]:
             validate(make_cfg(f"stage={stage}", f"ablation={ablation}"))
     for experiment in ["paper", "quick", "smoke"]:
-        for method in ["paper", "cogmap"]:
+        for method in METHODS:
             validate(make_cfg(f"experiment={experiment}", f"method={method}"))
     validate(make_cfg("stage=pretrain_joint"))
     for room in sorted(p.stem for p in (Path(CONF) / "room").glob("*.yaml")):
@@ -195,7 +198,7 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
 
 def test_any_method_runs_on_any_schedule(make_cfg):
     for experiment in ["smoke", "quick", "paper"]:
-        for method in ["paper", "cogmap"]:
+        for method in METHODS:
             cfg = make_cfg(f"experiment={experiment}", f"method={method}", "stage=map")
             assert cfg.method.name == method and cfg.schedule_name == experiment
             assert cfg.schedule == make_cfg(f"experiment={experiment}", "stage=map").schedule

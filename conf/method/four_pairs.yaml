@@ -1,0 +1,26 @@
+# Map reading from the paper's four correspondence pairs: the paper's method with the departures
+# below, none of which reads a position or a true motion (Gen^m sees map frames only; the four
+# pairs are the only place where map and vision are told to agree). Each is a key of this file;
+# set it back to the paper's value (conf/method/paper.yaml) to see what it does. The figures
+# behind each are in docs/findings.md ("Map reading from four pairs").
+defaults:
+  - paper
+  - _self_
+name: four_pairs
+# 1. Gen^m reads how the map moved, in the map's own coordinates: m_t = A (c(x_{t+1}) - c(x_t)),
+#    c a learnt spatial soft-argmax of the map frame (cogmap/models/soft_argmax_generator.py).
+#    Its motions telescope, so they cannot code absolute place, and they follow the square from
+#    the first steps; the 2 x 2 map A is what the pairs must fix.
+motion_generator: cogmap.models.SoftArgmaxMotionGenerator
+# 2. L_pair: Gen^m's motion between two pair places, integrated by the frozen LSTM from the
+#    first place's vision state, must arrive at the second's. The LSTM learnt from vision how a
+#    motion moves its state, so this fixes A's rotation, reflection and scale from the pairs
+#    alone; L_pred cannot (a map sheet turned against vision's predicts the map as well).
+pair_weight: 10.0
+# 3. L_cons: each walk frame's one-step state pulled onto the state the walk reached there, so
+#    that a single map image (navigation's goal) lands where path integration put that place,
+#    between the pairs as well as at them.
+consistency_weight: 1.0
+# 4. The goal state settled for T_nav steps, as cogmap's (conf/method/cogmap.yaml, item 3).
+goal_settle_steps: 30    # = T_nav (conf/stage/navigate.yaml)
+# The paper's four pairs (corr_grid: null, from paper.yaml), at the paper's L_corr weight.
