@@ -82,7 +82,7 @@ def test_an_interrupted_pipeline_skips_its_finished_stages_and_resumes_the_inter
     finished stages train nothing, the map stage trains its second epoch only and ends as an
     uninterrupted map stage of the same config, and navigation then trains in full. (The stages
     before the map are the session pipeline's, shared.)"""
-    args = ("diagnostic.map_diagnostics=true", "schedule.map.epochs=2", "report=false")
+    args = ("schedule.map.epochs=2", "report=false")
     run = tmp_path / "run"
     with pytest.raises(Cut):
         run_smoke_pipeline(run, data_dir, *args, *callback("cut", CutAtEpoch, epoch=1,
