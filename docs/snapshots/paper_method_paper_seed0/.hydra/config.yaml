@@ -1,0 +1,350 @@
+seed: 0
+modality: vision
+pipeline: ${cogmap_pipeline:${pretraining.name}}
+schedule_name: paper
+init_from: null
+ckpt_path: null
+threads: 1
+report: true
+share_stages_dir: null
+schedule:
+  navigate:
+    epochs: 100
+    n_train: ${data.n_nav_train}
+    steps: ${data.steps}
+    lr: 0.001
+  pretrain:
+    epochs: 100
+    n_train: ${data.n_train}
+    steps: ${data.steps}
+    lr: 0.001
+  extend_hearing:
+    epochs: 300
+    n_train: ${data.n_train}
+    steps: ${data.steps}
+    lr: 0.001
+  extend_touch:
+    epochs: 300
+    n_train: ${data.n_train}
+    steps: ${data.steps}
+    lr: 0.001
+  map:
+    epochs: 100
+    n_train: ${data.n_train}
+    steps: ${data.steps}
+    lr: 0.001
+mask:
+  pretrain: 0.99
+  extend: 0.99
+  map: 0.8
+data:
+  n_train: 1000
+  n_val: 100
+  n_test: 400
+  steps: 100
+  n_nav_train: 1000
+  n_nav_val: 100
+  n_nav_test: 1000
+  batch_size: 10
+  seed: ${seed}
+  num_workers: 0
+room:
+  _target_: cogmap.sim.Room
+  half_size: 10.0
+  image_height: 16
+  image_width: 64
+  camera_height: 1.0
+  wall_height: 4.0
+  vertical_fov_deg: 80.0
+  view_center_deg: 5.0
+  supersample: 4
+  corner_width: 3.0
+  wall_shading: 0.4
+  corners: ${cogmap_room_layout:corners,${room.half_size}}
+  corner_colors:
+  - - 1.0
+    - 0.0
+    - 0.0
+  - - 0.0
+    - 0.0
+    - 1.0
+  - - 0.0
+    - 0.8
+    - 0.0
+  - - 1.0
+    - 0.9
+    - 0.0
+  wall_color:
+  - 0.85
+  - 0.85
+  - 0.85
+  floor_color:
+  - 0.45
+  - 0.33
+  - 0.22
+  sky_color:
+  - 0.55
+  - 0.75
+  - 0.95
+  sound_sources: ${cogmap_room_layout:sound_sources,${room.half_size}}
+  sound_decay: 10.0
+  bumps: ${cogmap_room_layout:bumps,${room.half_size}}
+  bump_radius: 3.0
+  map_size: 64
+  map_border_px: 3
+  map_corner_px: 12
+  map_square_size: 2.0
+  map_floor_color:
+  - 1.0
+  - 1.0
+  - 1.0
+  map_wall_color:
+  - 0.0
+  - 0.0
+  - 0.0
+  map_square_color:
+  - 0.5
+  - 0.5
+  - 0.5
+  walk_margin: 1.0
+  step_length: 1.0
+  wall_clearance: 0.001
+  correspondence_positions: ${cogmap_room_layout:correspondence_positions,${room.half_size}}
+model:
+  feature_size: 64
+  hidden_size: 128
+  motion_size: 2
+  net:
+    _target_: cogmap.models.CogMap
+    lstm:
+      _target_: cogmap.models.SharedLSTM
+      feature_size: ${model.feature_size}
+      motion_size: ${model.motion_size}
+      hidden_size: ${model.hidden_size}
+    encoders: ${cogmap_each:encoder}
+    decoders: ${cogmap_each:decoder}
+    motion_generator:
+      _target_: ${method.motion_generator}
+      feature_size: ${model.feature_size}
+      hidden_size: ${model.hidden_size}
+      motion_size: ${model.motion_size}
+    navigator:
+      _target_: cogmap.models.NavigationModule
+      hidden_size: ${model.hidden_size}
+      motion_size: ${model.motion_size}
+modalities:
+  vision:
+    sense:
+      _target_: cogmap.sim.senses.vision
+      _partial_: true
+    learnt_by: pretrain
+    encode_all: true
+    encoder:
+      _target_: cogmap.models.ConvEncoder
+      in_shape:
+      - 3
+      - 16
+      - 64
+      channels:
+      - 16
+      - 32
+      - 64
+      fc:
+      - 64
+      - ${model.feature_size}
+      loop: true
+    decoder:
+      _target_: cogmap.models.ConvDecoder
+      out_shape:
+      - 3
+      - 16
+      - 64
+      fc:
+      - 64
+      - 64
+      channels:
+      - 32
+      - 16
+      - 16
+      - 3
+      start_channels: 64
+      loop: true
+      in_size: ${model.hidden_size}
+    datamodule:
+      _target_: cogmap.data.SequenceDataModule
+      n_train: ${schedule.${stage.schedule_key}.n_train}
+      n_val: ${data.n_val}
+      n_test: ${data.n_test}
+  hearing:
+    sense:
+      _target_: cogmap.sim.senses.hearing
+      _partial_: true
+    learnt_by: extend
+    encode_all: true
+    encoder:
+      _target_: cogmap.models.MLPEncoder
+      in_size: 4
+      hidden:
+      - 64
+      - 64
+      - ${model.feature_size}
+    decoder:
+      _target_: cogmap.models.MLPDecoder
+      out_size: 4
+      hidden:
+      - 64
+      - 64
+      in_size: ${model.hidden_size}
+    datamodule:
+      _target_: cogmap.data.SequenceDataModule
+      n_train: ${schedule.${stage.schedule_key}.n_train}
+      n_val: ${data.n_val}
+      n_test: ${data.n_test}
+  touch:
+    sense:
+      _target_: cogmap.sim.senses.touch
+      _partial_: true
+    learnt_by: extend
+    encode_all: true
+    encoder:
+      _target_: cogmap.models.MLPEncoder
+      in_size: 16
+      hidden:
+      - 64
+      - 64
+      - ${model.feature_size}
+    decoder:
+      _target_: cogmap.models.MLPDecoder
+      out_size: 16
+      hidden:
+      - 64
+      - 64
+      in_size: ${model.hidden_size}
+    datamodule:
+      _target_: cogmap.data.SequenceDataModule
+      start: bump
+      n_train: ${schedule.${stage.schedule_key}.n_train}
+      n_val: ${data.n_val}
+      n_test: ${data.n_test}
+  map:
+    sense:
+      _target_: cogmap.sim.senses.external_map
+      _partial_: true
+    learnt_by: map
+    encoder:
+      _target_: cogmap.models.ConvEncoder
+      in_shape:
+      - 3
+      - 64
+      - 64
+      channels:
+      - 16
+      - 32
+      - 64
+      - 64
+      fc:
+      - 64
+      - ${model.feature_size}
+      loop: false
+    decoder:
+      _target_: cogmap.models.ConvDecoder
+      out_shape:
+      - 3
+      - 64
+      - 64
+      fc:
+      - 64
+      - 64
+      channels:
+      - 64
+      - 32
+      - 16
+      - 16
+      - 3
+      start_channels: 64
+      loop: false
+      in_size: ${model.hidden_size}
+    datamodule:
+      _target_: cogmap.data.MapDataModule
+      n_train: ${schedule.${stage.schedule_key}.n_train}
+      n_val: ${data.n_val}
+      n_test: ${data.n_test}
+      render_frames: true
+stage:
+  name: pretrain
+  modalities: ${cogmap_modalities:pretrain}
+  requires: null
+  schedule_key: pretrain
+  epochs: ${schedule.${stage.schedule_key}.epochs}
+  module:
+    _target_: cogmap.stages.PredictionStage
+    modality: ${modality}
+    trainable:
+    - lstm
+    - encoders.${modality}
+    - decoders.${modality}
+    prob_mask: ${mask.pretrain}
+    encode_all: ${modalities.${modality}.encode_all}
+    lr: ${schedule.${stage.schedule_key}.lr}
+    lr_schedule: ${oc.select:schedule.${stage.schedule_key}.lr_schedule,constant}
+method:
+  name: paper
+  motion_generator: cogmap.models.MotionGenerator
+  corr_grid: null
+  corr_batch: null
+  goal_settle_steps: 0
+pretraining:
+  name: sequential
+ablation:
+  name: none
+  corr_weight: 1.0
+  reset_lstm: false
+diagnostic:
+  name: none
+  motion_source: gen
+  unit_motion: false
+  map_diagnostics: false
+  goal_source: map
+trainer:
+  _target_: lightning.Trainer
+  accelerator: cpu
+  devices: 1
+  precision: 32-true
+  max_epochs: ${stage.epochs}
+  deterministic: true
+  log_every_n_steps: 10
+  check_val_every_n_epoch: 1
+  limit_val_batches: null
+  num_sanity_val_steps: 0
+  enable_model_summary: false
+logger:
+  _target_: lightning.pytorch.loggers.TensorBoardLogger
+  save_dir: ${paths.stage_dir}
+  name: tb
+  version: ''
+  default_hp_metric: false
+callbacks:
+  last:
+    _target_: lightning.pytorch.callbacks.ModelCheckpoint
+    dirpath: ${paths.stage_dir}/checkpoints
+    filename: last
+    monitor: null
+    save_top_k: 1
+    every_n_epochs: 1
+    enable_version_counter: false
+  best:
+    _target_: lightning.pytorch.callbacks.ModelCheckpoint
+    dirpath: ${paths.stage_dir}/checkpoints
+    filename: best
+    monitor: val/loss
+    mode: min
+    save_top_k: 1
+    every_n_epochs: 1
+    enable_version_counter: false
+  progress_bar:
+    _target_: lightning.pytorch.callbacks.TQDMProgressBar
+    refresh_rate: 10
+paths:
+  data_dir: ${oc.env:COGMAP_DATA_DIR,data}
+  output_dir: ${hydra:runtime.output_dir}
+  stage_dir: ${paths.output_dir}

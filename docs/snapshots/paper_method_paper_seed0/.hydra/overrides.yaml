@@ -1,0 +1,4 @@
+- experiment=paper
+- method=paper
+- seed=0
+- threads=1
