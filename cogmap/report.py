@@ -29,6 +29,7 @@ from cogmap.analysis.measures import analyse_run, nav_endpoints  # noqa: E402
 from cogmap.analysis.rundir import Run, open_dir  # noqa: E402
 from cogmap.analysis.run_figures import all_figures, figure4, lead  # noqa: E402
 from cogmap.analysis.tensorboard import log_report  # noqa: E402
+from cogmap.config import CONF_DIR  # noqa: E402
 from cogmap.errors import CogmapError  # noqa: E402
 from cogmap.io import save_figure, write_json, write_text  # noqa: E402
 from cogmap.owned_files import OwnedFiles  # noqa: E402
@@ -79,9 +80,9 @@ def run_lines(runs: list[Run], analyses: list[dict]) -> str:
 def method_note(method: str) -> str:
     if method == "paper":
         return "the paper's method exactly (`conf/method/paper.yaml`)"
-    if method == "cogmap":
-        return ("cogmap's method: the paper's with the departures listed in "
-                "`conf/method/cogmap.yaml`, **not the paper's method**")
+    if (CONF_DIR / "method" / f"{method}.yaml").is_file():   # cogmap, four_pairs, ...
+        return (f"cogmap's method `{method}`: the paper's with the departures listed in "
+                f"`conf/method/{method}.yaml`, **not the paper's method**")
     return ("**not the paper's method**: a method with keys changed by hand or a research probe "
             "on it (`conf/method/`, `conf/diagnostic/`)")
 
