@@ -120,3 +120,22 @@ def test_consistency_loss_is_zero_where_one_step_states_are_the_walks_and_moves_
     assert moved.grad is None and f.grad.abs().sum() > 0   # the walk's states are the target
     torch.testing.assert_close(loss, state_loss(net.lstm.one_step_state(f.flatten(0, 1))[0]
                                                 .unflatten(0, (2, 3)), moved.detach()))
+
+
+def test_a_held_goal_state_is_the_frame_seen_step_after_step(make_cfg):
+    """held_state(k): the LSTM stepped k times on the frame's features with zero motion, from
+    zeros (k = 1: the one-step state of Eq. 5), as navigation's goal_feed_steps uses it."""
+    module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=four_pairs",
+                                             "+method.goal_feed_steps=3"))
+    net = module.net.eval()
+    frames = torch.rand(2, 3, 64, 64)
+    with torch.no_grad():
+        for a, b in zip(net.held_state("map", frames, 1), net.state_of("map", frames)):
+            torch.testing.assert_close(a, b)
+        f = net.encode("map", frames)
+        state = None
+        for _ in range(3):
+            _, state = net.lstm.step(f, f.new_zeros(2, 2), state)
+        for a, b in zip(net.held_state("map", frames, 3), state):
+            torch.testing.assert_close(a, b)
+    assert module.goal_feed_steps == 3

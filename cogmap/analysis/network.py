@@ -65,9 +65,10 @@ def navigation_endpoint_states(run: Run) -> dict[str, np.ndarray] | None:
     module = run.stage_config("navigate").stage.module
     source = module.get("goal_source", "map")
     settle = int(module.get("goal_settle_steps", 0) or 0)
+    feed = int(module.get("goal_feed_steps", 1) or 1)
     render = room.vision if source == "vision" else room.external_map
     start_vision = torch.as_tensor(room.vision(states["nav_path"][:, 0]))
     goal_input = torch.as_tensor(render(states["nav_goal"]))
     return {"h_start": net.state_of("vision", start_vision)[0].numpy(),
-            "h_goal": net.lstm.run_on(net.state_of(source, goal_input), settle).numpy(),
+            "h_goal": net.lstm.run_on(net.held_state(source, goal_input, feed), settle).numpy(),
             "goal_source": source}

@@ -62,6 +62,16 @@ class CogMap(nn.Module):
         """(h, c) = LSTM(Enc(x), 0): unmasked, zero motion, from zeros (Eq. 5)."""
         return self.lstm.one_step_state(self.encode(modality, x))
 
+    def held_state(self, modality: str, x: torch.Tensor, steps: int = 1) -> State:
+        """(h, c) after the frames x (N, *shape) were each seen for `steps` steps with zero
+        motion, from zeros; steps 1: state_of (Eq. 5)."""
+        if steps <= 1:
+            return self.state_of(modality, x)
+        f = self.encode(modality, x)
+        _, state = self.lstm(f[:, None].expand(-1, steps, -1),
+                             f.new_zeros(len(f), steps, self.lstm.motion_size))
+        return state
+
     # --- sequence prediction -------------------------------------------------
 
     def masked_features(self, modality: str, frames: torch.Tensor, keep: torch.Tensor,

@@ -23,17 +23,21 @@ class NavigateStage(Stage):
     def __init__(self, net: nn.Module, trainable: list[str], steps: int, lr: float,
                  seed: int = 0, goal_source: str = "map", goal_settle_steps: int = 0,
                  reference_prob_mask: float = 0.99, steering_gain: float = 1.0,
-                 lr_schedule: str = "constant"):
+                 lr_schedule: str = "constant", goal_feed_steps: int = 1):
         """goal_source 'vision' is a diagnostic, not the paper's method: the goal state comes
         from the robot's own vision at the goal instead of the map, which takes the map stage
         out of the picture (does navigation work when the goal state is on vision's sheet?).
         goal_settle_steps > 0 is a diagnostic too: the goal state is run on for that many steps
         with no input and no motion before it is compared (see `settle`).
         reference_prob_mask and steering_gain set up the probe-steered reference controller of
-        the evaluation (cogmap.measures.steering)."""
+        the evaluation (cogmap.measures.steering). goal_feed_steps: the goal frame is seen for
+        that many steps (zero motion) before the goal state settles; 1: the paper's one-step
+        state."""
         super().__init__(net, trainable, lr, seed=seed, lr_schedule=lr_schedule)
         check_choice("goal_source", goal_source, GOAL_SOURCES)
         check_at_least("goal_settle_steps", goal_settle_steps, 0)
+        check_at_least("goal_feed_steps", goal_feed_steps, 1)
+        self.goal_feed_steps = goal_feed_steps
         self.steps = steps
         self.goal_source = goal_source
         self.goal_settle_steps = goal_settle_steps
@@ -56,7 +60,8 @@ class NavigateStage(Stage):
         `navigator` for analysis)."""
         with torch.no_grad():  # start and goal states come from frozen parts
             start = self.net.state_of("vision", start_vision)
-            goal = self.settle(self.net.state_of(self.goal_source, goal_input))
+            goal = self.settle(self.net.held_state(self.goal_source, goal_input,
+                                                   self.goal_feed_steps))
         out = self.net.navigate(goal, start, self.steps, navigator)
         return {**out, "goal_h": goal, "loss": state_loss(out["h"], goal)}
 

@@ -21,6 +21,9 @@ pair_weight: 10.0
 #    that a single map image (navigation's goal) lands where path integration put that place,
 #    between the pairs as well as at them.
 consistency_weight: 1.0
-# 4. The goal state settled for T_nav steps, as cogmap's (conf/method/cogmap.yaml, item 3).
+# 4. The goal state: its map frame seen for 5 steps with zero motion, then settled for T_nav
+#    steps (as cogmap's, conf/method/cogmap.yaml, item 3). Seen once, a map frame's state is not
+#    yet where the walks put that place (4.1 units off against 1.8).
+goal_feed_steps: 5
 goal_settle_steps: 30    # = T_nav (conf/stage/navigate.yaml)
 # The paper's four pairs (corr_grid: null, from paper.yaml), at the paper's L_corr weight.

@@ -1,6 +1,6 @@
 """Does feeding the goal's map frame for k steps (zero motion, from the zero state) put the goal
 state where the map walks' states of that place are? Read with a probe fitted on masked vision
-walk states, at 400 drawn places. sys.argv[1]: a map stage directory."""
+walk states, at 400 drawn places of the validation stream. sys.argv[1]: a map stage directory."""
 import sys
 import numpy as np, torch
 from omegaconf import OmegaConf
@@ -14,7 +14,7 @@ d = sys.argv[1]
 cfg = OmegaConf.load(f"{d}/config.yaml")
 net = instantiate(cfg.model.net); net.load_state_dict(read_state_dict(f"{d}/model.pt")[0], strict=False); net.eval()
 room = instantiate(cfg.room)
-g = MapDataModule(room, modality="map", sense=senses.external_map, data_dir="/tmp/diagdata").goal_places(400, "test")
+g = MapDataModule(room, modality="map", sense=senses.external_map, data_dir="/tmp/diagdata").goal_places(400, "val")
 pos, mot = random_destination_walk(room, np.random.default_rng(5), 60, 25)
 with torch.no_grad():
     vis = torch.as_tensor(room.vision(pos.reshape(-1, 2))).view(60, 26, 3, 16, 64)
