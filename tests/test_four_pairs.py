@@ -126,7 +126,7 @@ def test_a_held_goal_state_is_the_frame_seen_step_after_step(make_cfg):
     """held_state(k): the LSTM stepped k times on the frame's features with zero motion, from
     zeros (k = 1: the one-step state of Eq. 5), as navigation's goal_feed_steps uses it."""
     module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=four_pairs",
-                                             "+method.goal_feed_steps=3"))
+                                             "method.goal_feed_steps=3"))
     net = module.net.eval()
     frames = torch.rand(2, 3, 64, 64)
     with torch.no_grad():
