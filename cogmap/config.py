@@ -368,8 +368,16 @@ def result_config(cfg: DictConfig, keep: tuple[str, ...] | None = None,
         raise CogmapError(f"the config does not resolve: {err}".splitlines()[0]) from None
 
 
+# An option added after a run was saved, left off (null, empty, false), keeps the run what it
+# was: a new option's off value is the old behaviour, so a saved run still resumes.
+OFF_VALUES = (None, [], {}, False)
+
+
 def first_difference(old, new, prefix: str = "") -> tuple[str, object, object] | None:
-    """(dotted key, old value, new value) of the first place where two plain configs differ."""
+    """(dotted key, old value, new value) of the first place where two plain configs differ; a
+    key that only the new config has, set to an off value, is no difference."""
+    if old == "<unset>" and any(new is v or (new == v and type(new) is type(v)) for v in OFF_VALUES):
+        return None
     if isinstance(old, dict) and isinstance(new, dict):
         for key in [*old, *(k for k in new if k not in old)]:
             found = first_difference(old.get(key, "<unset>"), new.get(key, "<unset>"),

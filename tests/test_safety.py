@@ -592,3 +592,17 @@ def test_a_full_disk_leaves_the_previous_file_whole_and_says_what_it_needed(tmp_
                                           rf"[\d.]+ MB, [\d.]+ \w+ free there\); free some space"):
         cogmap.io.save_torch(path, {"w": torch.zeros(1_000_000)})
     assert path.read_bytes() == before and [p.name for p in tmp_path.iterdir()] == ["model.pt"]
+
+
+def test_an_option_added_since_a_run_was_saved_keeps_the_run_while_it_is_off(tmp_path):
+    from omegaconf import OmegaConf
+    from cogmap.config import check_same_run
+    saved = tmp_path / "config.yaml"
+    saved.write_text(OmegaConf.to_yaml(OmegaConf.create({"seed": 0, "room": {"half_size": 10}})))
+    for off in (None, [], {}, False):   # the new option off: the same run, it resumes
+        check_same_run(saved, OmegaConf.create({"seed": 0, "room": {"half_size": 10, "walls": off}}),
+                       "run")
+    for on in ([[0, 1]], True, 0.0 + 1):   # the new option on: another run
+        with pytest.raises(CogmapError, match="room.walls is '<unset>' there"):
+            check_same_run(saved, OmegaConf.create(
+                {"seed": 0, "room": {"half_size": 10, "walls": on}}), "run")
