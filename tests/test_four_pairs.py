@@ -120,6 +120,15 @@ def test_consistency_loss_is_zero_where_one_step_states_are_the_walks_and_moves_
     assert moved.grad is None and f.grad.abs().sum() > 0   # the walk's states are the target
     torch.testing.assert_close(loss, state_loss(net.lstm.one_step_state(f.flatten(0, 1))[0]
                                                 .unflatten(0, (2, 3)), moved.detach()))
+    # held 5 steps, as navigation holds its goal frame: the state after the frame seen 5 times
+    held = net.lstm.held_state(f.detach().flatten(0, 1), 5)[0].unflatten(0, (2, 3))
+    assert not torch.allclose(held, h)
+    assert consistency_loss(net, f.detach(), held.detach(), feed_steps=5).item() == 0.0
+    one_by_one = f.detach().flatten(0, 1)
+    state = net.lstm.one_step_state(one_by_one)
+    for _ in range(4):
+        state = net.lstm.step(one_by_one, one_by_one.new_zeros(6, 2), state)[1]
+    torch.testing.assert_close(state[0].unflatten(0, (2, 3)), held)
 
 
 def test_a_held_goal_state_is_the_frame_seen_step_after_step(make_cfg):

@@ -65,12 +65,7 @@ class CogMap(nn.Module):
     def held_state(self, modality: str, x: torch.Tensor, steps: int = 1) -> State:
         """(h, c) after the frames x (N, *shape) were each seen for `steps` steps with zero
         motion, from zeros; steps 1: state_of (Eq. 5)."""
-        if steps <= 1:
-            return self.state_of(modality, x)
-        f = self.encode(modality, x)
-        _, state = self.lstm(f[:, None].expand(-1, steps, -1),
-                             f.new_zeros(len(f), steps, self.lstm.motion_size))
-        return state
+        return self.lstm.held_state(self.encode(modality, x), steps)
 
     # --- sequence prediction -------------------------------------------------
 

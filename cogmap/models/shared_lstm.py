@@ -59,6 +59,15 @@ class SharedLSTM(nn.Module):
         zero_motion = features.new_zeros(features.shape[0], self.motion_size)
         return self.step(features, zero_motion)[1]
 
+    def held_state(self, features: torch.Tensor, steps: int = 1) -> State:
+        """(h, c) after each of the features (N, F) was seen for `steps` steps with zero
+        motion, from the zero state; steps 1: one_step_state."""
+        if steps <= 1:
+            return self.one_step_state(features)
+        _, state = self(features[:, None].expand(-1, steps, -1),
+                        features.new_zeros(len(features), steps, self.motion_size))
+        return state
+
 
 def sample_keep_mask(
     batch: int,

@@ -24,15 +24,17 @@ MOTION_SOURCES = ("gen", "zero", "walk")
 LOSSES = ("loss", "pred_loss", "corr_loss", "consistency_loss", "pair_loss")
 
 
-def consistency_loss(net: nn.Module, features: torch.Tensor, h: torch.Tensor) -> torch.Tensor:
-    """L_cons (ours): the one-step state LSTM(Enc(x_{t+1}), 0) of each walk frame against the
-    state h_t the walk reached there (the state that predicts x_{t+1}), summed over steps as
-    L_pred is. The walk's states are the target, not moved: only the encoder learns, so that a
-    single map image (navigation's goal) lands where path integration along the map put that
-    place, away from the correspondence places as well as at them. It reads no position and no
-    true motion. features: (B, T, F) of x_1 .. x_T; h: (B, T, H)."""
-    one_step = net.lstm.one_step_state(features.flatten(0, 1))[0].unflatten(0, features.shape[:2])
-    return state_loss(one_step, h.detach())
+def consistency_loss(net: nn.Module, features: torch.Tensor, h: torch.Tensor,
+                     feed_steps: int = 1) -> torch.Tensor:
+    """L_cons (ours): the state of each walk frame seen alone, LSTM(Enc(x_{t+1}), 0) (held for
+    `feed_steps` steps with zero motion, as navigation reads its goal), against the state h_t
+    the walk reached there (the state that predicts x_{t+1}), summed over steps as L_pred is.
+    The walk's states are the target, not moved: only the encoder learns, so that a single map
+    image (navigation's goal) lands where path integration along the map put that place, away
+    from the correspondence places as well as at them. It reads no position and no true
+    motion. features: (B, T, F) of x_1 .. x_T; h: (B, T, H)."""
+    alone = net.lstm.held_state(features.flatten(0, 1), feed_steps)[0]
+    return state_loss(alone.unflatten(0, features.shape[:2]), h.detach())
 
 
 class MapStage(Stage):
@@ -43,7 +45,7 @@ class MapStage(Stage):
                  corr_grid: int | None = None, corr_batch: int | None = None,
                  diagnostics: bool = False, lr_schedule: str = "constant",
                  consistency_weight: float = 0.0, corr_scale: float = 1.0,
-                 pair_weight: float = 0.0):
+                 pair_weight: float = 0.0, consistency_feed_steps: int = 1):
         """corr_grid n puts L_corr on an n x n grid of places instead of the paper's 4 pairs;
         corr_batch k: each step's L_corr reads k of the pairs, drawn anew every step (None: all).
         motion_source and unit_motion are research probes, not the method: 'walk' drives the
@@ -51,8 +53,9 @@ class MapStage(Stage):
         motions to unit length (as the robot's are). diagnostics: the final evaluation also
         measures how Gen^m's motions were learnt (cogmap.stages.map_diagnostics), at five more
         runs of the network on each held-out walk. consistency_weight: the weight of L_cons, which
-        pulls the one-step state of each walk frame onto the state the walk reached there
-        (`consistency_loss`; 0: the paper's losses only). corr_scale multiplies L_corr's weight
+        pulls the one-step state of each walk frame (its frame held consistency_feed_steps
+        steps) onto the state the walk reached there (`consistency_loss`; 0: the paper's losses
+        only). corr_scale multiplies L_corr's weight
         (the ablation's corr_weight, 0 or 1): the paper's 1 leaves four pairs a loss hundreds of
         times smaller than L_pred's. pair_weight: the weight of L_pair (`pair_loss`; 0: none)."""
         super().__init__(net, [*trainable, "lstm"] if reset_lstm else list(trainable), lr,
@@ -62,6 +65,7 @@ class MapStage(Stage):
         self.prob_mask = prob_mask
         self.corr_weight = corr_weight
         self.consistency_weight = consistency_weight
+        self.consistency_feed_steps = consistency_feed_steps
         self.corr_scale = corr_scale
         self.pair_weight = pair_weight
         self.reference_prob_mask = reference_prob_mask
@@ -135,7 +139,8 @@ class MapStage(Stage):
         out = {"pred": pred, "h": h, "motions": motions, "keep": keep, "pred_loss": l_pred,
                "corr_loss": l_corr}
         if self.consistency_weight:
-            out["consistency_loss"] = consistency_loss(self.net, f_seq[:, 1:], h)
+            out["consistency_loss"] = consistency_loss(self.net, f_seq[:, 1:], h,
+                                                        self.consistency_feed_steps)
             loss = loss + self.consistency_weight * out["consistency_loss"]
         return {**out, "loss": loss}
 
