@@ -116,7 +116,9 @@ class MapStage(Stage):
         motions = self.generate_motions(f_seq, obs)
         if motions_leaf:
             motions = motions.detach().requires_grad_(True)
-        keep = sample_keep_mask(B, T, self.prob_mask, generator=generator).to(obs.device)
+        keep = batch.get("keep")   # a mask chosen for analysis, else one drawn as in training
+        if keep is None:
+            keep = sample_keep_mask(B, T, self.prob_mask, generator=generator).to(obs.device)
         source = motion_source or self.motion_source
         if source == "gen":
             driving = motions

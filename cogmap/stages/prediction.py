@@ -16,10 +16,14 @@ from cogmap.stages.losses import prediction_loss
 
 def predict_batch(net: nn.Module, modality: str, batch: dict, prob_mask: float,
                   generator: torch.Generator, encode_all: bool = False) -> tuple[dict, torch.Tensor]:
-    """Masked prediction of x_{t+1} from x_t and m_t over a batch of sequences."""
+    """Masked prediction of x_{t+1} from x_t and m_t over a batch of sequences. A batch that
+    carries its own `keep` (B, T) is masked by it (analysis of chosen masks), else the mask is
+    drawn with prob_mask from `generator`."""
     obs, motions = batch["obs"], batch["motions"]
-    keep = sample_keep_mask(motions.shape[0], motions.shape[1], prob_mask,
-                            generator=generator).to(motions.device)
+    keep = batch.get("keep")
+    if keep is None:
+        keep = sample_keep_mask(motions.shape[0], motions.shape[1], prob_mask,
+                                generator=generator).to(motions.device)
     out = net.predict(modality, obs, motions, keep, encode_all=encode_all)
     return {**out, "keep": keep}, prediction_loss(out["pred"], obs[:, 1:])
 
