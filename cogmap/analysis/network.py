@@ -70,5 +70,5 @@ def navigation_endpoint_states(run: Run) -> dict[str, np.ndarray] | None:
     start_vision = torch.as_tensor(room.vision(states["nav_path"][:, 0]))
     goal_input = torch.as_tensor(render(states["nav_goal"]))
     return {"h_start": net.state_of("vision", start_vision)[0].numpy(),
-            "h_goal": net.lstm.run_on(net.held_state(source, goal_input, feed), settle).numpy(),
+            "h_goal": net.settled_state(source, goal_input, feed, settle).numpy(),
             "goal_source": source}

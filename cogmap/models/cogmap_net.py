@@ -72,6 +72,13 @@ class CogMap(nn.Module):
                              f.new_zeros(len(f), steps, self.lstm.motion_size))
         return state
 
+    def settled_state(self, modality: str, x: torch.Tensor, feed_steps: int = 1,
+                      settle_steps: int = 0) -> torch.Tensor:
+        """h (N, H) after the frames x (N, *shape) were each seen for feed_steps steps (zero
+        motion, from zeros), then run on for settle_steps steps with no input and no motion:
+        the navigate stage's goal state; feed 1 and settle 0: state_of's h (Eq. 5)."""
+        return self.lstm.run_on(self.held_state(modality, x, feed_steps), settle_steps)
+
     # --- sequence prediction -------------------------------------------------
 
     def masked_features(self, modality: str, frames: torch.Tensor, keep: torch.Tensor,
