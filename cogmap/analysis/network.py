@@ -16,14 +16,16 @@ from cogmap.sim import senses
 from cogmap.stages.prediction import held_out_states  # the stages' own definition of h_t
 
 
-def _network(run: Run, stage: str, trained: bool) -> torch.nn.Module | None:
+def stage_network(run: Run, stage: str, trained: bool = True) -> torch.nn.Module | None:
+    """The network of a stage's config (drawn from the run's seed), with the weights the stage
+    saved (trained) or as initialised, in eval mode; None where the stage has no config."""
     cfg = run.stage_config(stage)
     if cfg is None:
         return None
     torch.manual_seed(run.seed)
     net = instantiate(cfg.model.net)
     if trained:
-        load_into(net, run.path / stage / "model.pt")
+        load_into(net, run.stage_dir(stage) / "model.pt")
     return net.eval()  # BatchNorm on running statistics, as in the stages' analyses
 
 
@@ -32,7 +34,7 @@ def untrained_vision_states(run: Run) -> dict[str, np.ndarray] | None:
     """h and positions of a freshly initialised CogMap (the run's model.net config and seed) on
     the run's held-out vision sequences, masked with the pretrain stage's prob_mask."""
     cfg = run.stage_config("pretrain")
-    net = _network(run, "pretrain", trained=False)
+    net = stage_network(run, "pretrain", trained=False)
     if net is None:
         return None
     # the sequence length the stage trained and evaluated on (a schedule may shorten it)
@@ -58,7 +60,7 @@ def navigation_endpoint_states(run: Run) -> dict[str, np.ndarray] | None:
     then run on for the stage's goal_settle_steps); h_goal from the robot's vision at the goal
     if the stage ran with goal_source=vision."""
     states = run.states("navigate")
-    net = _network(run, "navigate", trained=True)
+    net = stage_network(run, "navigate", trained=True)
     if states is None or net is None:
         return None
     room = run.room

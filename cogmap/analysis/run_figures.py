@@ -93,8 +93,12 @@ def figure9(run: Run | None) -> tuple[Figure | None, str]:
                  f"above, ICs 3-4 unordered. Run {run.name}, seed {run.seed}.")
 
 
-def figure11(run: Run | None, endpoints: dict | None, trials: int = 5) -> tuple[Figure | None, str]:
-    nav = run.states("navigate") if run is not None else None
+def figure11(run: Run | None, endpoints: dict | None, trials: int = 5,
+             nav: dict | None = None) -> tuple[Figure | None, str]:
+    """nav: the trials drawn (nav_path, nav_goal, nav_h as in navigate/states.npz), by default
+    the run's held-out ones; endpoints: their h_start and h_goal."""
+    if nav is None:
+        nav = run.states("navigate") if run is not None else None
     space = reference_space(run, "map") if nav is not None else None
     if nav is None or space is None:
         return None, "Figure 11: not run (no navigate stage)."
@@ -114,23 +118,25 @@ def figure11(run: Run | None, endpoints: dict | None, trials: int = 5) -> tuple[
                  + ("" if endpoints else " Start and goal states could not be computed."))
 
 
+def prediction_figure(modality: str, s: dict | None, name: str,
+                      walks: str = "held-out") -> tuple[Figure | None, str]:
+    """Actual and predicted inputs along the first of the walks whose states are `s` (actual,
+    predicted (T, *shape) and keep (N, T), as states_of gives them), of run `name`."""
+    if s is None or "actual" not in s:
+        why = "not run" if s is None else f"not saved (states.npz has no {modality}_actual)"
+        return None, f"Predictions of {modality}: {why}."
+    title = f"{modality}: actual vs predicted x_(t+1), first {walks} sequence"
+    draw = figures.figure_prediction_images if s["actual"].ndim == 4 else figures.figure_prediction_signals
+    given = s["keep"][0] if "keep" in s else None  # the example is the first sequence
+    return (draw(s["actual"], s["predicted"], title, given),
+            f"Prediction example, {modality}: actual and predicted next inputs along the first "
+            "held-out sequence (inputs masked as in training, so most predictions come "
+            f"from the internal state alone). Run {name}.")
+
+
 def prediction_figures(run: Run) -> dict[str, tuple[Figure | None, str]]:
-    out = {}
-    for m in run.modalities:
-        s = run.modality(m)
-        name = f"predictions_{m}"
-        if s is None or "actual" not in s:
-            why = "not run" if s is None else f"not saved (states.npz has no {m}_actual)"
-            out[name] = (None, f"Predictions of {m}: {why}.")
-            continue
-        title = f"{m}: actual vs predicted x_(t+1), first held-out sequence"
-        draw = figures.figure_prediction_images if s["actual"].ndim == 4 else figures.figure_prediction_signals
-        given = s["keep"][0] if "keep" in s else None  # the example is the first sequence
-        out[name] = (draw(s["actual"], s["predicted"], title, given),
-                     f"Prediction example, {m}: actual and predicted next inputs along the first "
-                     "held-out sequence (inputs masked as in training, so most predictions come "
-                     f"from the internal state alone). Run {run.name}.")
-    return out
+    return {f"predictions_{m}": prediction_figure(m, run.modality(m), run.name)
+            for m in run.modalities}
 
 
 def navigation_histogram(run: Run | None) -> tuple[Figure | None, str]:

@@ -25,9 +25,14 @@ MODALITIES = ("vision", "hearing", "touch", "map")
 
 
 class Run:
-    def __init__(self, path: str | Path, name: str | None = None):
+    def __init__(self, path: str | Path, name: str | None = None,
+                 stage_dirs: dict[str, Path] | None = None):
+        """stage_dirs: the run's stages (summary keys) and their directories, where they are not
+        all of its config's pipeline under `path` (one stage directory read as a run of its own,
+        or a run read as it stood after one of its stages)."""
         self.path = Path(path)
         self.name = name or self.path.name  # a sweep names its jobs by their sub-path
+        self._stage_dirs = None if stage_dirs is None else {k: Path(d) for k, d in stage_dirs.items()}
         self._states: dict[str, dict] = {}  # states.npz contents, loaded on first use
         self._stage_configs: dict[str, DictConfig | None] = {}  # a YAML parse each is slow
 
@@ -40,7 +45,9 @@ class Run:
         """The config the run was made with: the pipeline's record of it (run_config.yaml, which
         a start with another config is refused before it can change), else Hydra's copy, else
         the first stage's resolved one."""
-        candidates = [self.path / "run_config.yaml", self.path / ".hydra" / "config.yaml",
+        candidates = [self.path / "run_config.yaml",
+                      *(d / "config.yaml" for d in (self._stage_dirs or {}).values()),
+                      self.path / ".hydra" / "config.yaml",
                       *(self.path / s / "config.yaml" for s in STAGES),
                       *sorted(self.path.glob("*/config.yaml"))]
         for path in candidates:
@@ -58,6 +65,8 @@ class Run:
     def stages(self) -> list[str]:
         """The run's stage directories (summary keys), in pipeline order: its config's pipeline,
         else what summary.json lists, else the paper's."""
+        if self._stage_dirs is not None:
+            return list(self._stage_dirs)
         steps = OmegaConf.select(self.config, "pipeline")
         if steps:
             return [str(step[0]) for step in steps]
@@ -87,11 +96,19 @@ class Run:
     def seed(self) -> int:
         return int(OmegaConf.select(self.config, "seed", default=0))
 
+    def stage_dir(self, stage: str) -> Path | None:
+        """Where a stage (a summary key) writes: <run>/<stage>, unless stage_dirs says otherwise
+        (None: a stage it does not list, not part of this run)."""
+        if self._stage_dirs is None:
+            return self.path / stage
+        return self._stage_dirs.get(stage)
+
     def stage_config(self, stage: str) -> DictConfig | None:
         """The stage's resolved config (read once; callers only read it)."""
         if stage not in self._stage_configs:
-            path = self.path / stage / "config.yaml"
-            self._stage_configs[stage] = OmegaConf.load(path) if path.is_file() else None
+            d = self.stage_dir(stage)
+            path = d / "config.yaml" if d is not None else None
+            self._stage_configs[stage] = OmegaConf.load(path) if path and path.is_file() else None
         return self._stage_configs[stage]
 
     @cached_property
@@ -112,13 +129,13 @@ class Run:
 
     # --- what each stage left ----------------------------------------------------------------
     def done(self, stage: str) -> bool:
-        d = self.path / stage
-        return (d / "metrics.json").is_file() and (d / "states.npz").is_file()
+        d = self.stage_dir(stage)
+        return d is not None and (d / "metrics.json").is_file() and (d / "states.npz").is_file()
 
     def metrics(self, stage: str) -> dict | None:
         if not self.done(stage):
             return None
-        path = self.path / stage / "metrics.json"
+        path = self.stage_dir(stage) / "metrics.json"
         try:
             metrics = json.loads(path.read_text())
         except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
@@ -131,7 +148,7 @@ class Run:
         if not self.done(stage):
             return None
         if stage not in self._states:
-            path = self.path / stage / "states.npz"
+            path = self.stage_dir(stage) / "states.npz"
             try:
                 with np.load(path, allow_pickle=False) as data:
                     self._states[stage] = {k: data[k] for k in data.files}
