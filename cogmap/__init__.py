@@ -6,3 +6,12 @@ import os
 # not faulted in 4 kB at a time (2.2x faster map steps: benchmarks/README.md). An explicit
 # THP_MEM_ALLOC_ENABLE in the environment wins.
 os.environ.setdefault("THP_MEM_ALLOC_ENABLE", "1")
+
+
+def __getattr__(name: str):
+    # cogmap.load_run (cogmap/api/) is imported on first use: the commands import cogmap too,
+    # and need not pay for the API's imports.
+    if name == "load_run":
+        from cogmap.api import load_run
+        return load_run
+    raise AttributeError(f"module 'cogmap' has no attribute {name!r}")

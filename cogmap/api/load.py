@@ -1,0 +1,117 @@
+"""cogmap.load_run(path): a finished run, to explore from Python.
+
+The path is a cogmap-pipeline run directory, one of its stage directories (the run as it stood
+when that stage finished), or the directory of a lone stage (cogmap-train). Its files are only
+read, never unpickled: configs as YAML, states.npz without pickles, weights with
+torch.load(weights_only=True). What a loaded run can do is written once, in the modules beside
+this one, each a function that takes the run first: they are LoadedRun's methods."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from hydra.utils import instantiate
+from omegaconf import OmegaConf
+from torch import nn
+
+from cogmap.analysis.network import stage_network
+from cogmap.analysis.rundir import Run, is_run, is_sweep, sweep_runs
+from cogmap.api import figures, navigation, places, probe, walks
+from cogmap.errors import CogmapError
+
+STAGE_FILES = ("config.yaml", "model.pt", "metrics.json", "states.npz")   # a finished stage's
+MODULES = ("map", "navigate")   # the stages whose forward passes the API runs
+
+
+class LoadedRun:
+    """A finished run: `config` (its DictConfig), `room` (cogmap.sim.Room), `net` (the CogMap
+    of its last stage, in eval mode, no gradients), `metrics` ({stage: its metrics.json}),
+    `files` ({path relative to the run: absolute Path}), `stages` and `modalities` (in order),
+    and `saved`: the cogmap.analysis Run that the report reads, for the analysis functions."""
+
+    def __init__(self, saved: Run, files: dict[str, Path]):
+        self.saved, self.path, self.files = saved, saved.path, files
+        self.config, self.room = saved.config, saved.room
+        self.stages, self.modalities = saved.stages, saved.modalities
+        self.metrics = {stage: saved.metrics(stage) for stage in self.stages}
+        self.net = stage_network(saved, self.stages[-1])
+        # The map and navigate stages' own modules, around the loaded network: their forward
+        # passes are what the API runs. (A map stage that re-initialises the LSTM as it starts
+        # training, the random_lstm ablation, must not do so to the loaded weights.)
+        self.modules = {}
+        for stage in (s for s in MODULES if s in self.stages):
+            spec = saved.stage_config(stage).stage.module
+            keep_lstm = {"reset_lstm": False} if "reset_lstm" in spec else {}
+            self.modules[stage] = instantiate(spec, net=self.net, seed=saved.seed, **keep_lstm)
+        for module in (*self.modules.values(), self.net):   # (a stage starts in training mode)
+            module.eval().requires_grad_(False)
+
+    def __repr__(self) -> str:
+        return (f"<cogmap run {self.path}: method {self.saved.method}, seed {self.saved.seed}, "
+                f"stages {', '.join(self.stages)}>")
+
+    def module(self, stage: str) -> nn.Module:
+        """The stage's LightningModule (map or navigate) around `net`, refused where the run
+        has no such stage."""
+        if stage not in self.modules:
+            raise CogmapError(f"this needs the {stage} stage, which {self.path} does not hold "
+                              f"(stages: {', '.join(self.stages)})")
+        return self.modules[stage]
+
+    draw_walks = walks.draw_walks
+    walk_states = walks.walk_states
+    place_states = places.place_states
+    position_probe = probe.position_probe
+    navigate = navigation.navigate
+    figure4 = figures.figure4
+    figure8 = figures.figure8
+    figure11 = figures.figure11
+    prediction_figure = figures.prediction_figure
+
+
+def load_run(path: str | Path) -> LoadedRun:
+    """The finished run at `path` (see the module docstring); a directory that is not one is
+    refused with a CogmapError of one line that names what is missing."""
+    saved, whole = finished(Path(path))
+    return LoadedRun(saved, run_files(saved, whole))
+
+
+def finished(path: Path) -> tuple[Run, bool]:
+    """The run at `path` and whether it is a whole pipeline run (not one stage of it), once every
+    stage of it is seen to have finished."""
+    if not path.is_dir():
+        raise CogmapError(f"{path} does not exist or is not a directory")
+    if (path / "config.yaml").is_file():   # a stage directory
+        key = OmegaConf.select(OmegaConf.load(path / "config.yaml"), "stage.schedule_key")
+        if key is None:
+            raise CogmapError(f"{path}/config.yaml is not a cogmap stage's config (no stage)")
+        saved, whole = Run(path, stage_dirs={key: path}), False
+        if path.name == key and is_run(path.parent) and key in Run(path.parent).stages:
+            stages = Run(path.parent).stages
+            saved = Run(path.parent, stage_dirs={s: path.parent / s
+                                                 for s in stages[:stages.index(key) + 1]})
+    elif is_run(path):
+        saved, whole = Run(path), True
+    elif is_sweep(path):
+        jobs = sweep_runs(path)
+        raise CogmapError(f"{path} is a sweep: load one of its runs"
+                          + (f", e.g. {jobs[0].path}" if jobs else " (it has none yet)"))
+    else:
+        raise CogmapError(f"{path} is not a cogmap run: it has no run_config.yaml (a "
+                          f"cogmap-pipeline run) and no config.yaml (a stage directory)")
+    for stage in saved.stages:
+        for name in STAGE_FILES:
+            if not (saved.stage_dir(stage) / name).is_file():
+                missing = (saved.stage_dir(stage) / name).relative_to(saved.path)
+                raise CogmapError(f"{path} is not a finished run: {missing} is missing (stage "
+                                  f"{stage} has not finished)")
+    return saved, whole
+
+
+def run_files(saved: Run, whole: bool) -> dict[str, Path]:
+    """The files the run wrote (the report's and each stage's, checkpoints included, not the
+    TensorBoard events), by their path relative to the run directory."""
+    dirs = [saved.path, saved.path / "figures"] if whole else []
+    for stage in saved.stages:
+        dirs += [saved.stage_dir(stage), saved.stage_dir(stage) / "checkpoints"]
+    return {str(f.relative_to(saved.path)): f for d in dirs if d.is_dir()
+            for f in sorted(d.iterdir()) if f.is_file() and not f.name.startswith(".")}

@@ -1,0 +1,28 @@
+"""The internal states of places: what the LSTM holds after it has seen a place's frame once,
+from the zero state with no motion (the one-step state of Eq. 5, which L_corr compares across
+modalities and navigation starts from), or seen and settled as navigation's goal state is."""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import torch
+
+from cogmap.api import inputs
+
+if TYPE_CHECKING:
+    from cogmap.api.load import LoadedRun
+
+
+@torch.no_grad()
+def place_states(run: LoadedRun, modality: str, positions, settled: bool = False) -> np.ndarray:
+    """States h (N, H) of the places positions (N, 2) as `modality` (the map included) senses
+    them: one-step, or with settled=True formed as the navigate stage forms its goal state (the
+    frame seen goal_feed_steps steps, then goal_settle_steps steps without input)."""
+    where = inputs.places("positions", positions, run.room)
+    feed, settle = 1, 0
+    if settled:
+        navigate = run.module("navigate")
+        feed, settle = navigate.goal_feed_steps, navigate.goal_settle_steps
+    frames = inputs.sensed(run, modality, where)
+    return run.net.settled_state(modality, frames, feed, settle).numpy()
