@@ -1,0 +1,169 @@
+"""cogmap.load_run and what a loaded run does, against what the stages and the report computed
+on the same walks, places and pairs (the session's smoke run)."""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
+
+import cogmap
+from cogmap.analysis.network import navigation_endpoint_states
+from cogmap.errors import CogmapError
+from cogmap.train import stage_datamodule
+
+
+def refusal(path) -> str:
+    with pytest.raises(CogmapError) as err:
+        cogmap.load_run(path)
+    message = str(err.value)
+    assert "\n" not in message
+    return message
+
+
+# --- what is not a finished run, refused without training anything ----------------------------
+
+
+def test_a_directory_that_is_no_run_is_refused_in_one_line(tmp_path):
+    assert "does not exist" in refusal(tmp_path / "nowhere")
+    assert "is not a cogmap run" in refusal(tmp_path)
+    (tmp_path / "multirun.yaml").write_text("{}\n")
+    assert "is a sweep" in refusal(tmp_path)
+
+
+def test_a_run_that_has_not_finished_names_the_missing_file(tmp_path):
+    (tmp_path / "run_config.yaml").write_text(
+        "pipeline: [[pretrain, pretrain, vision], [map, map, map]]\n")
+    (tmp_path / "pretrain").mkdir()
+    for name in ("config.yaml", "model.pt", "metrics.json"):
+        (tmp_path / "pretrain" / name).write_text("{}\n")
+    assert refusal(tmp_path).endswith("pretrain/states.npz is missing (stage pretrain has not "
+                                      "finished)")
+    stage = tmp_path / "pretrain"
+    (stage / "config.yaml").write_text("stage: {schedule_key: pretrain}\n")
+    assert "pretrain/states.npz is missing" in refusal(stage)
+
+
+# --- a finished run ------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def run(smoke_pipeline):
+    return cogmap.load_run(smoke_pipeline)
+
+
+def test_a_loaded_run_holds_its_config_room_network_metrics_and_files(run, smoke_pipeline):
+    summary = json.loads((smoke_pipeline / "summary.json").read_text())
+    assert run.stages == list(summary) and run.metrics == summary
+    assert run.room == run.saved.room and run.config.seed == 0
+    assert not run.net.training and not any(p.requires_grad for p in run.net.parameters())
+    assert run.files["navigate/model.pt"] == smoke_pipeline / "navigate" / "model.pt"
+    assert {"report.md", "run_config.yaml", "pretrain/states.npz"} <= set(run.files)
+
+
+def test_one_stage_of_a_run_loads_as_the_run_up_to_it(smoke_pipeline, tmp_path):
+    copy = tmp_path / "run"
+    shutil.copytree(smoke_pipeline, copy, ignore=shutil.ignore_patterns("checkpoints", "tb*"))
+    (copy / "navigate" / "metrics.json").unlink()   # navigation never finished
+    assert refusal(copy).endswith("navigate/metrics.json is missing (stage navigate has not "
+                                  "finished)")
+    upto_map = cogmap.load_run(copy / "map")
+    assert upto_map.stages == ["pretrain", "extend_hearing", "extend_touch", "map"]
+    with pytest.raises(CogmapError, match="needs the navigate stage"):
+        upto_map.navigate([[0.0, 0.0]], [[1.0, 1.0]])
+    lone = shutil.copytree(copy / "map", tmp_path / "lone")   # a stage outside any run
+    alone = cogmap.load_run(lone)
+    assert alone.stages == ["map"] and alone.files["model.pt"] == lone / "model.pt"
+    np.testing.assert_array_equal(alone.walk_states("map", n=2)["h"],
+                                  upto_map.walk_states("map", n=2)["h"])
+
+
+def test_states_along_walks_are_the_stages_own(run):
+    """The stages' held-out walks, masked as the stages masked them, give the states they saved:
+    the map's with Gen^m's motions, vision's from frames the data cache kept as uint8."""
+    for modality, stage, atol in (("map", "map", 1e-6), ("hearing", "extend_hearing", 1e-6),
+                                  ("vision", "pretrain", 1e-4)):
+        walks = stage_datamodule(run.saved.stage_config(stage), run.room).load("test")
+        saved = {k[len(modality) + 1:]: v for k, v in run.saved.states(stage).items()
+                 if k.startswith(f"{modality}_")}
+        states = run.walk_states(modality, walks["positions"], walks["motions"],
+                                 mask=saved["keep"])
+        np.testing.assert_allclose(states["h"], saved["h"], atol=atol)
+        np.testing.assert_array_equal(states["positions"], saved["positions"])
+        if modality == "map":
+            np.testing.assert_allclose(states["motions"], saved["motions"], atol=1e-6)
+
+
+def test_walks_drawn_and_masked_at_a_rate(run):
+    every = run.walk_states("touch", n=3, steps=6, mask=0.0, seed=1)
+    assert every["h"].shape == (3, 6, run.net.lstm.hidden_size) and every["keep"].all()
+    assert every["walk"].shape == (3, 7, 2) and np.allclose(every["positions"], every["walk"][:, 1:])
+    np.testing.assert_allclose(every["motions"], np.diff(every["walk"], axis=1), atol=1e-6)
+    blind = run.walk_states("touch", every["walk"], mask=1.0)
+    assert blind["keep"][:, 0].all() and not blind["keep"][:, 1:].any()
+    assert not np.allclose(blind["h"][:, 1:], every["h"][:, 1:])
+    with pytest.raises(CogmapError, match="motions: .N, T, 2."):
+        run.walk_states("vision", every["walk"], every["motions"][:, :3])
+
+
+def test_places_are_the_navigation_trials_start_and_goal_states(run):
+    ends = navigation_endpoint_states(run.saved)
+    nav = run.saved.states("navigate")
+    np.testing.assert_allclose(run.place_states("vision", nav["nav_path"][:, 0]), ends["h_start"],
+                               atol=1e-6)
+    np.testing.assert_allclose(run.place_states("map", nav["nav_goal"], settled=True),
+                               ends["h_goal"], atol=1e-6)
+
+
+def test_the_vision_probe_reads_the_map_as_the_report_does(run, smoke_pipeline):
+    analysis = json.loads((smoke_pipeline / "analysis.json").read_text())["runs"][0]
+    map_states = run.saved.modality("map")
+    held_out = slice(len(map_states["h"]) // 2, None)   # the half the report scores on
+    score = run.position_probe().score(map_states["h"][held_out], map_states["positions"][held_out])
+    assert score == pytest.approx(analysis["modalities"]["map"]["vision_probe"])
+    assert run.position_probe().read(map_states["h"]).shape == map_states["positions"].shape
+
+
+def test_navigation_trials_are_the_stages_and_end_where_their_error_says(run, smoke_pipeline):
+    analysis = json.loads((smoke_pipeline / "analysis.json").read_text())["runs"][0]
+    nav = run.saved.states("navigate")
+    trials = run.navigate(nav["nav_path"][:, 0], nav["nav_goal"])
+    np.testing.assert_allclose(trials["path"], nav["nav_path"], atol=1e-4)
+    np.testing.assert_allclose(trials["error"],
+                               np.linalg.norm(trials["path"][:, -1] - nav["nav_goal"], axis=1))
+    assert trials["baselines"] == pytest.approx(analysis["navigation"]["baselines"])
+    np.testing.assert_allclose(trials["h_goal"], run.place_states("map", nav["nav_goal"], True),
+                               atol=1e-6)
+    with pytest.raises(CogmapError, match="inside the room's walls"):
+        run.navigate([[0.0, 0.0]], [[30.0, 0.0]])
+
+
+def test_the_reports_figures_of_the_run_and_of_given_trials(run):
+    trials = run.navigate([[0.0, 0.0], [-4.0, 6.0]], [[5.0, 5.0], [3.0, -7.0]])
+    shown = {"figure4": run.figure4(), "figure8": run.figure8(), "figure11": run.figure11(),
+             "figure11 (given)": run.figure11(trials),
+             "predictions": run.prediction_figure("map"),
+             "predictions (given)": run.prediction_figure("hearing", run.walk_states("hearing", n=2))}
+    assert all(isinstance(fig, Figure) and fig.axes for fig in shown.values())
+    assert len(shown["figure4"].axes) == 1 + 3   # the color map, vision, hearing and touch
+
+
+@pytest.mark.slow
+def test_the_example_notebook_runs_end_to_end(smoke_pipeline, monkeypatch):
+    import nbformat
+    from nbclient import NotebookClient
+
+    root = Path(__file__).resolve().parent.parent
+    monkeypatch.setenv("COGMAP_RUN", str(smoke_pipeline))
+    monkeypatch.setenv("PYTHONPATH", f"{root}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
+    monkeypatch.setenv("OMP_NUM_THREADS", "1")
+    notebook = nbformat.read(root / "examples" / "explore_a_run.ipynb", as_version=4)
+    NotebookClient(notebook, timeout=600, kernel_name="python3",
+                   resources={"metadata": {"path": str(root)}}).execute()
+    outputs = [o for cell in notebook.cells if cell.cell_type == "code" for o in cell.outputs]
+    assert not [o for o in outputs if o.output_type == "error"]
+    assert sum("image/png" in o.get("data", {}) for o in outputs) >= 4   # the figures were shown
