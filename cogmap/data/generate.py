@@ -62,7 +62,11 @@ def rng_for(seed: int, modality: str, split: str) -> np.random.Generator:
 
 
 def room_spec(room: Room) -> dict:
-    return {"version": GENERATOR_VERSION, "room": dataclasses.asdict(room)}
+    """What of the room determines its data. Fields left empty (no inner walls, no obstacles)
+    are left out: a room's key names what it holds, so a room without walls keys its data as
+    the square room always has."""
+    fields = {k: v for k, v in dataclasses.asdict(room).items() if v != ()}
+    return {"version": GENERATOR_VERSION, "room": fields}
 
 
 def sequences(room: Room, sense: Sense, n: int, steps: int, rng: np.random.Generator,

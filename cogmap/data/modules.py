@@ -18,10 +18,12 @@ from cogmap.sim import Room
 
 
 def grid_places(room: Room, n: int) -> np.ndarray:
-    """An n x n grid of positions (n*n, 2) within the walk's margin."""
+    """An n x n grid of positions (n*n, 2) within the walk's margin, less those that an inner
+    wall or an obstacle leaves no place to stand on (nearer a wall than the margin)."""
     reach = room.half_size - room.walk_margin
     g = np.linspace(-reach, reach, n, dtype=np.float32)
-    return np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
+    places = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
+    return places[room.clear(places, room.walk_margin)]
 
 
 def correspondence_places(room: Room, corr_grid: int | None) -> np.ndarray:
@@ -179,9 +181,8 @@ class MapDataModule(SequenceDataModule):
         split's own stream: the one-step states of the two, read by one probe, show whether a
         map frame means the place that the robot's vision means (what navigation reads its
         goal from). Drawn, not on a grid, so that they are never the correspondence places."""
-        reach = self.room.half_size - self.room.walk_margin
         rng = generate.rng_for(self.seed, "goal_places", split)
-        return self.frames_at(rng.uniform(-reach, reach, (n, 2)).astype(np.float32))
+        return self.frames_at(self.room.sample_positions(rng, n).astype(np.float32))
 
     def frames_at(self, positions: np.ndarray) -> dict[str, np.ndarray]:
         return {"positions": positions, "vision": self.room.vision(positions),

@@ -1,9 +1,10 @@
 """External map: a top view of the room with a gray square at one location (Section 4.1, Figure 5(a)).
 
 The same plan is drawn for every location: floor inside, walls as the image border,
-each corner's stretch of wall in its landmark color. Only the gray square moves. It is
-anti-aliased: each pixel is blended with the square by the fraction of the pixel the
-square covers, which factorises into a coverage along x times a coverage along y, so a
+each corner's stretch of wall in its landmark color; inner walls as lines as thick as the
+border, obstacles filled, each in its landmark color or the wall color. Only the gray square
+moves. It is anti-aliased: each pixel is blended with the square by the fraction of the pixel
+the square covers, which factorises into a coverage along x times a coverage along y, so a
 sub-pixel move of the square still changes the image.
 
 Orientation: +x to the right, +y up (row 0 is the north wall, y = +half_size).
@@ -14,6 +15,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from cogmap.sim.walls import distance_to_walls, inside_rectangles
 
 if TYPE_CHECKING:
     from cogmap.sim.room import Room
@@ -59,6 +62,7 @@ def map_background(room: Room) -> np.ndarray:
     for (cx, cy), color in zip(room.corners, room.corner_colors):
         this_corner = in_corner & (north[:, None] == (cy > 0)) & (east[None, :] == (cx > 0))
         image[this_corner] = color
+    _draw_inner_walls(room, image)
     return image.transpose(2, 0, 1).copy()
 
 
@@ -87,3 +91,24 @@ def _coverage_1d(room: Room, centre: np.ndarray) -> np.ndarray:
     hi = (centre + half)[:, None].astype(np.float32)
     pixel_lo = np.arange(room.map_size, dtype=np.float32)[None, :]
     return np.clip(np.minimum(hi, pixel_lo + 1) - np.maximum(lo, pixel_lo), 0.0, 1.0)
+
+
+def _draw_inner_walls(room: Room, image: np.ndarray) -> None:
+    """Paint each inner wall and obstacle into the plan (size, size, 3): the pixels whose centre
+    lies within half the border's thickness of a wall, and those inside an obstacle."""
+    segments = room.inner_segments
+    if not len(segments):
+        return
+    colors = room.inner_colors(room.map_wall_color)
+    centre = np.arange(room.map_size) + 0.5
+    cols, rows = np.meshgrid(centre, centre)
+    pixels = np.stack([cols.ravel(), rows.ravel()], axis=1)  # image coordinates (column, row)
+    column = lambda x: map_pixel_coords(room, np.asarray(x, np.float64), "x")
+    row = lambda y: map_pixel_coords(room, np.asarray(y, np.float64), "y")
+    flat = image.reshape(-1, 3)
+    for segment, color in zip(segments, colors):
+        line = np.stack([column(segment[:, 0]), row(segment[:, 1])], axis=1)
+        flat[distance_to_walls(pixels, line[None]) <= room.map_border_px / 2] = color
+    # Rows grow downwards, so an obstacle's top row is that of its y_max.
+    for (x0, y0, x1, y1), color in zip(room.obstacles, colors[len(room.inner_walls)::4]):
+        flat[inside_rectangles(pixels, [column(x0), row(y1), column(x1), row(y0)])] = color

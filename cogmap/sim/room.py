@@ -3,7 +3,10 @@
 Every number is a field, so a config can override it (conf/room/<name>.yaml, `room=<name>`);
 the defaults are the paper's room, with our own choices where the paper gives no number
 (marked "ours"), and nothing restates them. The room is a square centred at the origin, walls
-at +-half_size (20 x 20 in the paper).
+at +-half_size (20 x 20 in the paper). A room may also hold inner walls and solid obstacles (the
+paper's has none): vision, the external map, the walk and the robot's motion follow them
+(cogmap/sim/walls.py, motion.py). Sound passes walls and the bumps lie on the floor: hearing and
+touch are the paper's, read where the room puts its sources and bumps.
 
 Positions are in room units. The landmarks stand at the room's corners; the audio sources,
 the bumps and the correspondence positions, when a room leaves them unset, are the paper's
@@ -24,6 +27,9 @@ import numpy as np
 
 from cogmap.errors import CogmapError
 from cogmap.sim import colors, senses
+from cogmap.sim.motion import move as _move
+from cogmap.sim.walls import (blocked, distance_to_walls, inside_rectangles, lengthened,
+                              outer_walls, rectangle_sides)
 
 Point = tuple[float, float]
 Color = tuple[float, float, float]
@@ -64,6 +70,13 @@ def default_layout(name: str, half_size: float) -> tuple[Point, ...]:
 class Room:
     # --- geometry (Section 3.2: a 20 x 20 room surrounded by walls) ---
     half_size: float = 10.0
+    # Inner walls, each a segment [[x0, y0], [x1, y1]] as tall as the outer walls, and solid
+    # obstacles, each a rectangle [x_min, y_min, x_max, y_max]. Each may have a landmark color
+    # (one per wall, one per obstacle), seen and drawn on the map all along it; else wall_color.
+    inner_walls: tuple[tuple[Point, Point], ...] = ()
+    inner_wall_colors: tuple[Color, ...] = ()
+    obstacles: tuple[tuple[float, float, float, float], ...] = ()
+    obstacle_colors: tuple[Color, ...] = ()
 
     # --- vision (Section 3.2: omnidirectional RGB camera, 16 x 64 images) ---
     image_height: int = 16
@@ -165,6 +178,85 @@ class Room:
             # Otherwise a walk could wait forever for a destination more than one step away.
             raise CogmapError(f"room.walk_margin={self.walk_margin:g}: the area inside it must be "
                               f"wider than two steps (half_size - walk_margin > step_length)")
+        self._check_walls()
+
+    def _check_walls(self) -> None:
+        """Refuse inner walls and obstacles that do not fit the room, or cover its points."""
+        h = self.half_size
+        numbers = lambda item, n: isinstance(item, tuple) and len(item) == n and all(
+            isinstance(v, float) for v in item)
+        segment = lambda w: isinstance(w, tuple) and len(w) == 2 and all(numbers(p, 2) for p in w)
+        rectangle = lambda r: numbers(r, 4)
+        for name, fits, what in (("inner_walls", segment, "[[x0, y0], [x1, y1]] segments"),
+                                 ("obstacles", rectangle, "[x_min, y_min, x_max, y_max] rectangles")):
+            items = getattr(self, name)
+            if not isinstance(items, tuple) or not all(fits(item) for item in items):
+                raise CogmapError(f"room.{name}={_show(items)}: must be a list of {what}")
+            for item in items:
+                if max(abs(v) for v in np.ravel(item)) > h:
+                    raise CogmapError(f"room.{name}: {_show(item)} reaches outside the room "
+                                      f"(|x|, |y| <= half_size = {h:g})")
+        for wall in self.inner_walls:
+            if wall[0] == wall[1]:
+                raise CogmapError(f"room.inner_walls: {_show(wall)} has no length")
+        for x0, y0, x1, y1 in self.obstacles:
+            if not (x0 < x1 and y0 < y1):
+                raise CogmapError(f"room.obstacles: {_show((x0, y0, x1, y1))} must have "
+                                  f"x_min < x_max and y_min < y_max")
+        for name, owners in (("inner_wall_colors", "inner_walls"), ("obstacle_colors", "obstacles")):
+            given, n = getattr(self, name), len(getattr(self, owners))
+            if given and (len(given) != n or any(not isinstance(c, tuple) or len(c) != 3 for c in given)):
+                raise CogmapError(f"room.{name}={_show(given)}: must be one [r, g, b] color per "
+                                  f"entry of room.{owners} ({n}), or none")
+        for name in ("sound_sources", "bumps", "correspondence_positions"):
+            for obstacle in self.obstacles:
+                inside = [p for p in getattr(self, name) if inside_rectangles([p], [obstacle])[0]]
+                if inside:
+                    raise CogmapError(f"room.{name}: {_show(inside[0])} is inside the obstacle "
+                                      f"{_show(obstacle)}")
+        on_wall = ~self.clear(self.correspondence_positions, self.wall_clearance)
+        if on_wall.any():
+            raise CogmapError(f"room.correspondence_positions: "
+                              f"{_show(self.correspondence_positions[int(on_wall.argmax())])} is on "
+                              f"an inner wall")
+        axis = np.linspace(-1.0, 1.0, 101) * (h - self.walk_margin)
+        if not self.clear(np.stack(np.meshgrid(axis, axis), -1).reshape(-1, 2), self.walk_margin).any():
+            raise CogmapError(f"room: its inner walls and obstacles leave no floor "
+                              f"room.walk_margin={self.walk_margin:g} away from them")
+
+    # --- walls ---
+    @property
+    def walls(self) -> np.ndarray:
+        """Every wall as a segment, (N, 2, 2) in room units: the four outer walls (counterclockwise
+        from the east one), the inner walls, then the four sides of each obstacle."""
+        return np.concatenate([outer_walls(self.half_size), self.inner_segments])
+
+    @property
+    def inner_segments(self) -> np.ndarray:
+        """The walls inside the room: the inner walls, then the four sides of each obstacle (K, 2, 2)."""
+        inner = np.asarray(self.inner_walls, np.float64).reshape(-1, 2, 2)
+        return np.concatenate([inner, *(rectangle_sides(r) for r in self.obstacles)])
+
+    def inner_colors(self, default: Color) -> np.ndarray:
+        """The landmark color of each of inner_segments, `default` where the room gives none: (K, 3)."""
+        per_wall = self.inner_wall_colors or (default,) * len(self.inner_walls)
+        per_obstacle = self.obstacle_colors or (default,) * len(self.obstacles)
+        sides = [c for c in per_obstacle for _ in range(4)]
+        return np.asarray([*per_wall, *sides], np.float32).reshape(-1, 3)
+
+    def clear(self, pos, margin: float) -> np.ndarray:
+        """Whether each position (N, 2) lies outside every obstacle and at least `margin` from
+        every inner wall: (N,) bool."""
+        pos = np.asarray(pos, dtype=np.float64).reshape(-1, 2)
+        segments = self.inner_segments
+        if not len(segments):
+            return np.ones(len(pos), dtype=bool)
+        return (distance_to_walls(pos, segments) >= margin) & ~inside_rectangles(pos, self.obstacles)
+
+    def in_sight(self, start, end) -> np.ndarray:
+        """Whether the straight line from each start (N, 2) to its end passes no inner wall, nor
+        within about wall_clearance of one's end: (N,) bool."""
+        return ~blocked(start, end, lengthened(self.inner_segments, self.wall_clearance))
 
     # --- sensors ---
     def vision(self, pos, azimuth_offset: float = 0.0) -> np.ndarray:
@@ -185,13 +277,28 @@ class Room:
 
     # --- positions and motion ---
     def sample_positions(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        """n positions uniform in the room, at least walk_margin from every wall: (n, 2)."""
+        """n positions uniform over the floor, at least walk_margin from every wall and outside
+        every obstacle: (n, 2). Those drawn too near an inner wall are drawn again."""
         reach = self.half_size - self.walk_margin
-        return rng.uniform(-reach, reach, size=(n, 2))
+        draw = lambda k: rng.uniform(-reach, reach, size=(k, 2))
+        return self._redraw_uncleared(draw(n), self.walk_margin, draw)
 
     def sample_bump_starts(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """n positions, each uniform over the disc of a random bump (Section 3.3: touch
-        sequences start on a bump so the robot knows where it is): (n, 2)."""
+        sequences start on a bump so the robot knows where it is), none on a wall or in an
+        obstacle: (n, 2)."""
+        draw = lambda k: self._bump_starts(rng, k)
+        return self._redraw_uncleared(draw(n), self.wall_clearance, draw)
+
+    def _redraw_uncleared(self, pos: np.ndarray, margin: float, draw) -> np.ndarray:
+        """pos with every position that is not clear of the walls by `margin` replaced by draw(k)."""
+        redraw = ~self.clear(pos, margin)
+        while redraw.any():
+            pos[redraw] = draw(int(redraw.sum()))
+            redraw[redraw] = ~self.clear(pos[redraw], margin)
+        return pos
+
+    def _bump_starts(self, rng: np.random.Generator, n: int) -> np.ndarray:
         bumps = np.asarray(self.bumps, dtype=np.float64)
         which = rng.integers(len(bumps), size=n)
         # sqrt makes the radius uniform over the disc's area; u < 1 keeps it strictly inside.
@@ -201,11 +308,9 @@ class Room:
         return self.inside(bumps[which] + offset).astype(np.float64)
 
     def move(self, pos, motion) -> np.ndarray:
-        """Physically execute a displacement: the walls stop the robot. Returns (N, 2) float32."""
-        pos = np.asarray(pos, dtype=np.float64).reshape(-1, 2)
-        target = pos + np.asarray(motion, dtype=np.float64).reshape(-1, 2)
-        reach = self.half_size - self.wall_clearance
-        return np.clip(target, -reach, reach).astype(np.float32)
+        """Physically execute a displacement: the walls stop the robot (cogmap/sim/motion.py).
+        Returns (N, 2) float32."""
+        return _move(self, pos, motion)
 
     def inside(self, pos) -> np.ndarray:
         """Positions as an (N, 2) float64 array, pulled inside the walls so sensors stay defined."""

@@ -6,7 +6,9 @@ The robot never turns, so its view is a fixed panorama: column j looks along azi
 equally spaced from view_center + fov/2 (row 0, up) to view_center - fov/2 (last
 row, down).
 
-Each column averages `supersample` rays cast against the square room. A ray that hits
+Each column averages `supersample` rays cast against the square room, and against each
+inner wall and obstacle side, if the room has any; a ray stops at the nearest. Inner walls are
+as tall as the outer ones, so the nearest wall hides whatever stands behind it. A ray that hits
 a wall at distance d sees the wall between elevations -atan(camera_height / d) and
 atan((wall_height - camera_height) / d): perspective, so a near wall looks taller.
 Below the wall is floor, above it sky. Each pixel gets the exact fraction of its
@@ -14,7 +16,8 @@ elevation band that each ray sees as floor, wall and sky, averaged over the colu
 rays, so the image changes smoothly (no stair steps) as the robot moves. The wall's
 color in a column is the average over its rays (one color per column keeps the
 rendering cheap; it differs from per-ray coloring only where a landmark edge and a
-steep change of wall height share a column).
+steep change of wall height share a column). An inner wall shows its landmark color all
+along, or the wall color.
 """
 
 from __future__ import annotations
@@ -22,6 +25,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from cogmap.sim.walls import ray_distance
 
 if TYPE_CHECKING:
     from cogmap.sim.room import Room
@@ -65,8 +70,10 @@ def _render_chunk(room: Room, pos: np.ndarray, rays, out: np.ndarray) -> None:
     with np.errstate(divide="ignore", invalid="ignore"):
         to_x_wall = np.where(cos != 0, (np.copysign(h, cos) - x) / cos, np.inf)
         to_y_wall = np.where(sin != 0, (np.copysign(h, sin) - y) / sin, np.inf)
-    dist = np.maximum(np.minimum(to_x_wall, to_y_wall), np.float32(1e-6))  # (n, S, W)
-    wall = _wall_color_per_column(room, x + dist * cos, y + dist * sin, dist)  # (n, 3, W)
+    dist = np.minimum(to_x_wall, to_y_wall)  # (n, S, W)
+    inner = _nearest_inner_wall(room, x, y, cos, sin, dist)
+    dist = np.maximum(dist, np.float32(1e-6))
+    wall = _wall_color_per_column(room, x + dist * cos, y + dist * sin, dist, inner)  # (n, 3, W)
 
     # Wall top and bottom edges in row units (row i spans [i, i + 1], row 0 at the top),
     # then the share of each row that each ray sees above the floor / as sky.
@@ -96,10 +103,26 @@ def _band_share(edge_minus_row: np.ndarray) -> np.ndarray:
     return edge_minus_row.mean(axis=1)
 
 
-def _wall_color_per_column(room: Room, hit_x, hit_y, dist) -> np.ndarray:
+def _nearest_inner_wall(room: Room, x, y, cos, sin, dist: np.ndarray) -> np.ndarray | None:
+    """Cast every ray against each inner wall in turn, shortening `dist` (n, S, W) in place where
+    one is nearer than the outer walls: which inner wall each ray stops at (-1: an outer wall),
+    or None in a room without inner walls."""
+    segments = room.inner_segments
+    if not len(segments):
+        return None
+    inner = np.full(dist.shape, -1, dtype=np.int16)
+    for k, segment in enumerate(segments):
+        t = ray_distance(x, y, cos, sin, segment)
+        nearer = t < dist
+        dist[nearer], inner[nearer] = t[nearer], k
+    return inner
+
+
+def _wall_color_per_column(room: Room, hit_x, hit_y, dist, inner=None) -> np.ndarray:
     """Color of the wall where the rays hit it, averaged over each column's rays: (n, 3, W).
 
-    Landmark color near a corner, else the wall color; dimmed with distance (a depth cue)."""
+    Landmark color near a corner, else the wall color; an inner wall's own color where a ray
+    stopped at one (`inner`, from _nearest_inner_wall); dimmed with distance (a depth cue)."""
     h = room.half_size
     # On the boundary one of |hit_x|, |hit_y| equals h; the other says how far along the
     # wall the hit is from the nearest corner.
@@ -108,9 +131,12 @@ def _wall_color_per_column(room: Room, hit_x, hit_y, dist) -> np.ndarray:
     # Linear dimming, by wall_shading at the room's diagonal, the farthest a wall can be.
     shade = 1.0 - np.float32(room.wall_shading / (2 * np.sqrt(2) * h)) * dist
     table = _corner_color_table(room)
+    inner_colors = room.inner_colors(room.wall_color)
     color = np.empty((len(hit_x), 3, hit_x.shape[-1]), dtype=np.float32)
     for c in range(3):
         per_ray = np.where(near_corner, np.take(table[:, c], corner_index), np.float32(room.wall_color[c]))
+        if inner is not None:
+            per_ray = np.where(inner >= 0, np.take(inner_colors[:, c], inner), per_ray)
         color[:, c] = (per_ray * shade).mean(axis=1)
     return color
 

@@ -7,7 +7,10 @@ destination is redrawn until it is more than one step away, so every step has ex
 The same walk moves the gray square on the external map (Section 4.3).
 
 Destinations lie inside the room, and every position is on the segment between the
-previous position and a destination, so the walk never leaves the room.
+previous position and a destination, so the walk never leaves the room. In a room with inner
+walls a destination is also redrawn until it is in sight (the straight line to it passes no
+wall), so the walk never passes through one: it goes through a doorway when a destination
+beyond it is in sight through it.
 """
 
 from __future__ import annotations
@@ -44,13 +47,14 @@ def random_destination_walk(
     for t in range(n_steps):
         offset = destination - pos
         dist = np.linalg.norm(offset, axis=1)
-        reached = dist <= step
-        # Redraw, only for the robots that need it, until every destination is out of reach.
-        while reached.any():
-            destination[reached] = room.sample_positions(rng, int(reached.sum()))
+        redraw = (dist <= step) | ~room.in_sight(pos, destination)
+        # Redraw, only for the robots that need it, until every destination is out of reach
+        # and in sight.
+        while redraw.any():
+            destination[redraw] = room.sample_positions(rng, int(redraw.sum()))
             offset = destination - pos
             dist = np.linalg.norm(offset, axis=1)
-            reached = dist <= step
+            redraw = (dist <= step) | ~room.in_sight(pos, destination)
         pos = pos + step * offset / dist[:, None]
         trajectory[:, t + 1] = pos
 
