@@ -6,7 +6,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.patches import Circle, Rectangle
 
-from cogmap.sim import Room
+from cogmap.sim import Room, location_colors
 
 
 def plot_room(ax: Axes, room: Room, sources: bool = False, bumps: bool = False) -> None:
@@ -20,6 +20,7 @@ def plot_room(ax: Axes, room: Room, sources: bool = False, bumps: bool = False) 
         # The stretch of each wall within corner_width of the corner (as the camera sees it).
         ax.plot([cx, cx - np.sign(cx) * w], [cy, cy], color=color, linewidth=6, solid_capstyle="butt")
         ax.plot([cx, cx], [cy, cy - np.sign(cy) * w], color=color, linewidth=6, solid_capstyle="butt")
+    plot_walls(ax, room)
     if bumps:
         for i, (bx, by) in enumerate(room.bumps):
             ax.add_patch(Circle((bx, by), room.bump_radius, facecolor="0.4", alpha=0.5, edgecolor="k"))
@@ -33,6 +34,26 @@ def plot_room(ax: Axes, room: Room, sources: bool = False, bumps: bool = False) 
     ax.set_xlim(-h - margin, h + margin)
     ax.set_ylim(-h - margin, h + margin)
     ax.set_aspect("equal")
+
+
+def plot_walls(ax: Axes, room: Room) -> None:
+    """The room's inner walls as thick lines and its obstacles filled, each in its landmark
+    color, black where the room gives none (the outer walls are the plot's frame)."""
+    colors = room.inner_colors((0.0, 0.0, 0.0))
+    for (x0, y0, x1, y1), color in zip(room.obstacles, colors[len(room.inner_walls)::4]):
+        ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, facecolor=color, edgecolor="k", zorder=2))
+    for (a, b), color in zip(room.inner_walls, colors):
+        ax.plot(*np.transpose([a, b]), color=color, linewidth=4, solid_capstyle="butt", zorder=2)
+
+
+def plot_location_colors(ax: Axes, room: Room, resolution: int = 101) -> None:
+    """The color of every location (Figure 4 (a)): the key to the state scatters."""
+    grid, extent = room_grid(room, resolution)
+    ax.imshow(location_colors(room, grid).reshape(resolution, resolution, 3), origin="lower",
+              extent=extent)
+    plot_walls(ax, room)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
 
 
 def plot_walk(ax: Axes, positions: np.ndarray, color="k", label: str | None = None) -> None:
@@ -65,6 +86,7 @@ def plot_heatmap(ax: Axes, room: Room, values: np.ndarray, resolution: int, titl
     _, extent = room_grid(room, resolution)
     im = ax.imshow(values.reshape(resolution, resolution), origin="lower", extent=extent,
                    cmap="viridis", vmin=0.0, vmax=vmax)
+    plot_walls(ax, room)
     ax.set_title(title, fontsize=8)
     ax.set_aspect("equal")
     return im

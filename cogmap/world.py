@@ -25,14 +25,17 @@ from matplotlib.figure import Figure
 from cogmap.errors import CogmapError
 from cogmap.io import save_figure
 from cogmap.owned_files import OwnedFiles
-from cogmap.plotting import plot_heatmap, plot_room, plot_walk, room_grid, show_image
+from cogmap.plotting import (plot_heatmap, plot_location_colors, plot_room, plot_walk,
+                             room_grid, show_image)
 from cogmap.room_config import validate_room
-from cogmap.sim import Room, location_colors, random_destination_walk
+from cogmap.sim import Room, random_destination_walk
 
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 # Places whose views Figure 2(d) shows, in units of half_size (the paper's room: (7, 0), ...):
-# centre, near each wall, near a corner.
+# centre, near each wall, near a corner. Where an inner wall or an obstacle stands on one of
+# them, the next of the spares takes its place.
 VIEW_POSITIONS = ((0.0, 0.0), (0.7, 0.0), (0.0, -0.7), (-0.7, 0.7), (0.4, 0.4))
+SPARE_VIEW_POSITIONS = ((-0.4, -0.4), (0.4, -0.4), (-0.4, 0.4), (-0.7, 0.0), (0.0, 0.7))
 # Where Figure 5(a) puts the gray square, in units of half_size ((5, -5) in the paper's room).
 MAP_EXAMPLE = (0.5, -0.5)
 
@@ -54,7 +57,8 @@ def figure_room_and_walk(room: Room, rng: np.random.Generator) -> Figure:
 
 def figure_views(room: Room) -> Figure:
     """Figure 2 (d): omnidirectional views at labelled places, and where those places are."""
-    pos = np.asarray(VIEW_POSITIONS) * room.half_size
+    pos = np.asarray(VIEW_POSITIONS + SPARE_VIEW_POSITIONS) * room.half_size
+    pos = pos[room.clear(pos, room.walk_margin)][:len(VIEW_POSITIONS)]
     views = room.vision(pos)
     fig = Figure(figsize=(10, 1.4 * len(pos)))
     grid = fig.add_gridspec(len(pos), 2, width_ratios=(4, 5.5))
@@ -105,11 +109,9 @@ def figure_touch(room: Room, resolution: int = 201) -> Figure:
 
 def figure_location_colors(room: Room, resolution: int = 101) -> Figure:
     """Figure 4 (a): the color of each location, used to color internal states."""
-    grid, extent = room_grid(room, resolution)
-    colors = location_colors(room, grid).reshape(resolution, resolution, 3)
     fig = Figure(figsize=(3.5, 3.5))
     ax = fig.subplots()
-    ax.imshow(colors, origin="lower", extent=extent)
+    plot_location_colors(ax, room, resolution)
     ax.set_title("(4a) location color map", fontsize=9)
     return fig
 

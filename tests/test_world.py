@@ -40,7 +40,7 @@ def test_world_draws_a_room_file_and_refuses_an_unknown_one_in_one_line(capsys):
         main(["--room", "nope"])
     assert exit_.value.code == 2
     assert capsys.readouterr().err.strip().splitlines() == [
-        "cogmap: error: --room nope: unknown room; choose one of large, paper"]
+        "cogmap: error: --room nope: unknown room; choose one of doorway, large, paper, pillar"]
 
 
 @pytest.mark.parametrize("out", ["/proc/cogmap-world", "a-file/world"])

@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 
 from cogmap.measures.probe import flat
 from cogmap.sim import Room, location_colors
-from cogmap.plotting import plot_room, room_grid, show_image
+from cogmap.plotting import plot_location_colors, plot_room, show_image
 
 PANEL_SIZE = 3.4  # inches per panel
 
@@ -27,15 +27,6 @@ class StatePanel:
     positions: np.ndarray
     xlabel: str = "IC 1 (x-like)"
     ylabel: str = "IC 2 (y-like)"
-
-
-def plot_location_colors(ax: Axes, room: Room, resolution: int = 101) -> None:
-    """The color of every location (Figure 4 (a)): the key to the state scatters."""
-    grid, extent = room_grid(room, resolution)
-    ax.imshow(location_colors(room, grid).reshape(resolution, resolution, 3), origin="lower",
-              extent=extent)
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
 
 
 def plot_states(ax: Axes, room: Room, panel: StatePanel) -> None:
