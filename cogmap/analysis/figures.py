@@ -94,6 +94,24 @@ def figure_navigation(room: Room, path: np.ndarray, goal: np.ndarray, h_ics: np.
     return fig
 
 
+def figure_around_walls(room: Room, paths: dict[str, np.ndarray], goal: np.ndarray,
+                        trials: int = 5) -> Figure:
+    """The first trials whose straight line meets a wall, one panel per controller (title ->
+    paths (N, T + 1, 2), the same pairs): each path (circle: start, square: end) and its goal
+    (star) in the room with its walls."""
+    fig = Figure(figsize=(PANEL_SIZE * len(paths), PANEL_SIZE + 0.6), layout="constrained")
+    for ax, (title, path) in zip(np.atleast_1d(fig.subplots(1, len(paths))), paths.items()):
+        plot_room(ax, room)
+        for k in range(min(trials, len(path))):
+            ax.plot(*path[k].T, "-", color=f"C{k}", linewidth=1)
+            ax.plot(*path[k, 0], "o", color=f"C{k}", markersize=5)
+            ax.plot(*path[k, -1], "s", color=f"C{k}", markersize=5)
+            ax.plot(*goal[k], "*", color=f"C{k}", markersize=13, markeredgecolor="k")
+        ax.set_title(title, fontsize=9)
+    fig.suptitle("Navigation round the walls: pairs whose straight line meets a wall", fontsize=10)
+    return fig
+
+
 def figure_prediction_images(actual: np.ndarray, predicted: np.ndarray, title: str,
                              given: np.ndarray | None = None, frames: int = 6) -> Figure:
     """Vision or map: actual and predicted frames x_{t+1} at evenly spaced t of the first

@@ -114,6 +114,26 @@ def baseline_line(baselines: dict) -> str:
     return "- baselines on the same pairs, final error: " + "; ".join(parts)
 
 
+AROUND_WALLS_NAMES = {"navigation": "Gen^nav (this run)", "straight_line": "straight to the goal",
+                      "to_centre": "walk to the room's centre", "stand_still": "stand still"}
+
+
+def around_walls_lines(walls: dict) -> str:
+    """The test pairs whose straight line meets a wall, per controller (measures.around_walls)."""
+    head = (f"- round the walls: {walls['n']} test pairs ({walls['share_of_pairs']:.0%}) whose "
+            f"straight line meets a wall")
+    if not walls["n"]:
+        return head
+    rows = [[AROUND_WALLS_NAMES.get(name, name), f"{c['error_mean']:.2f} ± {c['error_std']:.2f}",
+             f"{c['within_1_5']:.0%}", f"{c['path_length_mean']:.2f}",
+             fmt(c["path_to_shortest_reached"]), f"{c['spl']:.2f}"]
+            for name, c in walls["controllers"].items()]
+    return (f"{head}; straight distance {walls['straight_distance_mean']:.2f}, shortest path "
+            f"round the walls {walls['shortest_path_mean']:.2f} units on average:\n\n"
+            + table(["controller", "final error", "within 1.5", "path length",
+                     "path / shortest (reached)", "SPL"], rows) + "\n")
+
+
 def navigation_lines(nav: dict | None) -> str:
     if nav is None:
         return "_not run_"
@@ -126,6 +146,7 @@ def navigation_lines(nav: dict | None) -> str:
         f"n = {nav['n']} test pairs); paper: 2.2 ± 0.9",
         f"- within 1 / 2 / 3 units: {nav['within_1']:.0%} / {nav['within_2']:.0%} / {nav['within_3']:.0%}",
         *([baseline_line(nav["baselines"])] if nav.get("baselines") else []),
+        *([around_walls_lines(nav["around_walls"])] if nav.get("around_walls") else []),
         f"- mean start distance {nav['start_distance_mean']:.2f}; ends closer than it started in "
         f"{nav['share_closer_at_end']:.0%} of trials",
         f"- ‖h_T − h_goal‖ / ‖h_0 − h_goal‖ = {fmt(nav.get('state_distance_ratio'))}",

@@ -10,6 +10,7 @@ from __future__ import annotations
 import logging
 
 from cogmap.measures import navigation
+from cogmap.measures.around_walls import around_walls
 from cogmap.analysis.dimensionality import participation_ratio
 from cogmap.analysis.ica import ICASpace, fit_ica
 from cogmap.analysis.network import navigation_endpoint_states, untrained_vision_states
@@ -90,6 +91,9 @@ def measure_navigation(run: Run, endpoints: dict | None) -> dict | None:
     out["goal_source"] = e.get("goal_source", "map")
     out["baselines"] = navigation.navigation_baselines(
         run.room, s["nav_path"][:, 0], s["nav_goal"], s["nav_path"].shape[1] - 1)
+    walls = around_walls(run.room, s["nav_path"], s["nav_goal"])
+    if walls is not None:  # a room with inner walls or obstacles
+        out["around_walls"] = walls
     stage = run.metrics("navigate") or {}
     out.update({k: stage[k] for k in STEERING_KEYS if k in stage})
     ref = reference_vision(run, "map")

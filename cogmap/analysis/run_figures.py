@@ -9,7 +9,8 @@ from cogmap.analysis import figures
 from cogmap.analysis.figures import StatePanel
 from cogmap.analysis.measures import reference_space, reference_vision
 from cogmap.analysis.claims import get
-from cogmap.measures.navigation import PAPER_ERROR_MEAN, PAPER_ERROR_STD, nearest_distance
+from cogmap.measures.navigation import (PAPER_ERROR_MEAN, PAPER_ERROR_STD, baseline_paths,
+                                       nearest_distance)
 from cogmap.analysis.rundir import Run
 
 ORIENTED = ("ICs ordered and signed once, on the vision states, so that IC 1 follows x and IC 2 "
@@ -142,6 +143,24 @@ def navigation_histogram(run: Run | None) -> tuple[Figure | None, str]:
             f"trials; shaded: the paper's {PAPER_ERROR_MEAN} ± {PAPER_ERROR_STD}. Run {run.name}.")
 
 
+def around_walls(run: Run, trials: int = 5) -> tuple[Figure | None, str]:
+    nav = run.states("navigate")
+    if nav is None:
+        return None, "Navigation round the walls: not run."
+    path, goal = nav["nav_path"], nav["nav_goal"]
+    blocked = ~run.room.in_sight(path[:, 0], goal)
+    if not blocked.any():
+        return None, "Navigation round the walls: no test pair's straight line meets a wall."
+    path, goal = path[blocked], goal[blocked]
+    straight = baseline_paths(run.room, path[:, 0], goal, path.shape[1] - 1)["straight_line"]
+    return (figures.figure_around_walls(run.room, {"(a) Gen^nav, executed in the room": path,
+                                                   "(b) straight to the goal": straight}, goal, trials),
+            f"The first {min(trials, len(goal))} of the {len(goal)} test pairs whose straight "
+            "line meets a wall (circle: start, square: after T_nav steps, star: goal): (a) the "
+            "robot executing Gen^nav's motions, (b) the straight-line controller on the same "
+            f"pairs, which the wall stops. Run {run.name}, seed {run.seed}.")
+
+
 def error_by_corr_distance(run: Run | None, analysis: dict) -> tuple[Figure | None, str]:
     nav = run.states("navigate") if run is not None else None
     places = run.correspondence_places() if run is not None else None
@@ -185,5 +204,7 @@ def all_figures(shown: dict[str, Run], analyses: dict[str, dict],
             "fig11_navigation": figure11(main, endpoints.get(key)),
             "navigation_error_histogram": navigation_histogram(main),
             "navigation_error_by_corr_distance": error_by_corr_distance(main, analyses[key]),
+            **({"navigation_around_walls": around_walls(main)}
+               if len(main.room.inner_segments) else {}),
             "probe_error_vs_steps": error_vs_steps(analyses[key]),
             **prediction_figures(main)}

@@ -50,23 +50,34 @@ def approach(path: np.ndarray, goal: np.ndarray, h: np.ndarray | None = None,
 
 
 def navigation_baselines(room, start: np.ndarray, goal: np.ndarray, steps: int) -> dict:
-    """Final errors of three controllers that need no map, on the same (start, goal) pairs, each
-    moving at most 1 unit per axis a step (Gen^nav's tanh range) with the walls stopping it:
+    """Final errors of three controllers that need no map, on the same (start, goal) pairs
+    (baseline_paths): mean and std of the final distance to the goal for each."""
+    goal = np.asarray(goal, dtype=np.float64).reshape(-1, 2)
+    out = {}
+    for name, path in baseline_paths(room, start, goal, steps).items():
+        error = np.linalg.norm(path[:, -1] - goal, axis=1)
+        out[f"baseline_{name}_error_mean"] = float(error.mean())
+        out[f"baseline_{name}_error_std"] = float(error.std())
+    return out
+
+
+def baseline_paths(room, start: np.ndarray, goal: np.ndarray, steps: int) -> dict[str, np.ndarray]:
+    """The paths (N, steps + 1, 2) of three controllers that need no map, each moving at most 1
+    unit per axis a step (Gen^nav's tanh range) with the walls stopping it:
     - stand_still: never moves;
     - to_centre: walks straight to the room's centre, wherever the goal is;
-    - straight_line: walks straight to the goal, what a perfect map reader reaches in T_nav steps.
-    Mean and std of the final distance to the goal for each."""
+    - straight_line: walks straight to the goal, what a perfect map reader reaches in T_nav steps
+      in a room without inner walls (an inner wall in the way stops it)."""
     start = np.asarray(start, dtype=np.float64).reshape(-1, 2)
     goal = np.asarray(goal, dtype=np.float64).reshape(-1, 2)
     out = {}
     for name, target in (("stand_still", None), ("to_centre", np.zeros_like(goal)),
                          ("straight_line", goal)):
-        pos = start.astype(np.float32)
-        for _ in range(steps if target is not None else 0):
-            pos = room.move(pos, np.clip(target - pos, -1.0, 1.0))
-        error = np.linalg.norm(pos - goal, axis=1)
-        out[f"baseline_{name}_error_mean"] = float(error.mean())
-        out[f"baseline_{name}_error_std"] = float(error.std())
+        path = [start.astype(np.float32)]
+        for _ in range(steps):
+            pos = path[-1]
+            path.append(pos if target is None else room.move(pos, np.clip(target - pos, -1.0, 1.0)))
+        out[name] = np.stack(path, axis=1)
     return out
 
 
