@@ -1,12 +1,14 @@
 """Time generating the paper-scale data set of each modality from the simulator.
 
-    .venv/bin/python benchmarks/datagen.py [--sequences 1100] [--steps 100]
+    .venv/bin/python benchmarks/datagen.py [--sequences 1100] [--steps 100] [--room doorway]
 
 1,100 walks of 100 steps (1,000 for training and 100 for analysis, Sections 3.3, 4.3)
 = 1,100 x 101 frames per modality: the walk, then the sensor rendered along it in
 blocks of walks, stored as the data cache stores it (images as uint8, hearing and
 touch as float32). "seconds" is walk + rendering (target: <= 10 s per modality);
-storing is timed apart. Prints one JSON line per modality, then a table.
+storing is timed apart. Prints one JSON line per modality, then a table. --room times a room of
+conf/room/ (default: the paper's), e.g. one with inner walls, whose every ray and step is also
+cast against them.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import time
 import numpy as np
 
 from cogmap.sim import Room, random_destination_walk, senses
+from cogmap.world import load_room
 
 # The paper's modalities and their senses (conf/modalities/<m>.yaml name the same functions).
 SENSES = {"vision": senses.vision, "hearing": senses.hearing, "touch": senses.touch,
@@ -66,13 +69,14 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--sequences", type=int, default=1100)
     parser.add_argument("--steps", type=int, default=100)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--room", default="paper", help="the room: conf/room/<ROOM>.yaml")
     parser.add_argument("--smoke", action="store_true",
                         help="2 walks of 3 steps: checks that the script runs")
     args = parser.parse_args(argv)
     if args.smoke:
         args.sequences, args.steps = 2, 3
 
-    room = Room()
+    room = load_room(args.room)
     results = []
     for modality in SENSES:
         result = generate(room, modality, args.sequences, args.steps, args.seed)

@@ -47,8 +47,9 @@ def test_throughput_runs(tmp_path, mode):
 
 
 @pytest.mark.slow
-def test_datagen_runs(tmp_path):
-    rows = bench("datagen.py", "--smoke", cwd=tmp_path)
+@pytest.mark.parametrize("room", [[], ["--room", "doorway"]], ids=["paper", "doorway"])
+def test_datagen_runs(tmp_path, room):
+    rows = bench("datagen.py", "--smoke", *room, cwd=tmp_path)
     assert [r["modality"] for r in rows] == ["vision", "hearing", "touch", "map"]
     assert all(r["frames"] == 2 * 4 for r in rows)
 

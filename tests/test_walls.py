@@ -1,0 +1,239 @@
+"""Rooms with inner walls and obstacles: the robot never passes through a wall (moving, walking,
+navigating), vision and the map show every wall, bad geometry is refused in one line, the
+shortest path walks round the walls, and the paper's room generates exactly the data it always
+has."""
+from __future__ import annotations
+
+import hashlib
+import json
+
+import numpy as np
+import pytest
+
+from cogmap.errors import CogmapError
+from cogmap.measures.around_walls import around_walls, path_lengths
+from cogmap.sim import Room, random_destination_walk
+from cogmap.sim.external_map import map_background, map_pixel_coords
+from cogmap.sim.shortest_path import shortest_path_lengths
+from cogmap.sim.walls import blocked, inside_rectangles
+from cogmap.stages.navigate import execute
+from cogmap.world import load_room
+from tests.conftest import run_smoke_pipeline
+
+ROOMS = {name: load_room(name) for name in ("doorway", "pillar")}
+
+
+def crossings(room: Room, path: np.ndarray) -> int:
+    """How many steps of paths (N, T + 1, 2) meet one of the room's inner walls."""
+    return int(blocked(path[:, :-1].reshape(-1, 2), path[:, 1:].reshape(-1, 2),
+                       room.inner_segments).sum())
+
+
+def assert_on_the_floor(room: Room, path: np.ndarray) -> None:
+    points = path.reshape(-1, 2)
+    assert crossings(room, path) == 0
+    assert np.abs(points).max() < room.half_size
+    assert not inside_rectangles(points, room.obstacles).any()
+
+
+@pytest.mark.parametrize("name", ROOMS)
+def test_motion_stops_at_the_walls_and_never_crosses_one(name):
+    room, rng = ROOMS[name], np.random.default_rng(0)
+    pos = room.sample_bump_starts(rng, 3000).astype(np.float32)  # some start next to a wall
+    path = [pos]
+    for _ in range(20):
+        path.append(room.move(path[-1], rng.uniform(-3.0, 3.0, (len(pos), 2))))
+    path = np.stack(path, axis=1)
+    assert_on_the_floor(room, path)
+    # The walls do stop it: from next to a wall straight into it, it stays on its side, within
+    # wall_clearance (+ rounding) of it, and keeps the part of the motion along it.
+    a, b = room.inner_segments[0]
+    along, normal = (b - a) / np.linalg.norm(b - a), np.array([-(b - a)[1], (b - a)[0]]) / np.linalg.norm(b - a)
+    middle = (a + b) / 2
+    start = middle + 0.5 * normal
+    moved = room.move([start], [-2.0 * normal + 0.5 * along])[0]
+    assert np.dot(moved - middle, normal) == pytest.approx(room.wall_clearance, abs=1e-5)
+    assert np.dot(moved - start, along) == pytest.approx(0.5, abs=1e-3)
+
+
+@pytest.mark.parametrize("name", ROOMS)
+def test_walks_never_pass_through_a_wall_and_still_cover_the_room(name):
+    room = ROOMS[name]
+    positions, motions = random_destination_walk(room, np.random.default_rng(1), 100, 100)
+    assert_on_the_floor(room, positions)
+    np.testing.assert_allclose(np.linalg.norm(motions, axis=-1), room.step_length, atol=1e-5)
+    # every quarter of the room is visited: the walks go round the pillar, through the doorway
+    quarter = 2 * (positions[..., 0] > 0) + (positions[..., 1] > 0)
+    assert np.all(np.bincount(quarter.ravel(), minlength=4) > 0.15 * quarter.size)
+    if name == "doorway":
+        (x0, y0), (x1, y1) = positions[:, :-1].T, positions[:, 1:].T
+        passing = (x0 < 0) != (x1 < 0)
+        y_at_wall = (y0 + (0 - x0) / (x1 - x0) * (y1 - y0))[passing]
+        assert len(y_at_wall) > 20 and np.abs(y_at_wall).max() < 2.0  # through the doorway only
+
+
+def test_vision_differs_on_the_two_sides_of_a_wall():
+    doorway, paper = ROOMS["doorway"], Room()
+    sides = [[-0.5, 6.0], [0.5, 6.0]]  # one unit apart, the wall between them
+    apart = np.abs(np.subtract(*doorway.vision(sides))).mean()
+    assert apart > 5 * np.abs(np.subtract(*paper.vision(sides))).mean()
+    # from each side the wall fills the view across it, in its landmark color (cyan, north)
+    west, east = doorway.vision(sides)
+    cyan = np.array(doorway.inner_wall_colors[1])[:, None]
+    column_east, column_west = 0, doorway.image_width // 2
+    for view, column in ((west, column_east), (east, column_west)):
+        wall_rows = view[:, 2:10, column]
+        assert np.abs(wall_rows / wall_rows.max(axis=0) - cyan / cyan.max()).max() < 0.05
+    # an obstacle hides what is behind it: the pillar stands nearer, so it rises higher
+    pillar = ROOMS["pillar"]
+    north = pillar.image_width // 4
+    near, open_room = pillar.vision([[0.0, -5.0]])[0], paper.vision([[0.0, -5.0]])[0]
+    assert np.abs(near[:, 3, north] - np.asarray(pillar.sky_color)).max() > 0.2
+    np.testing.assert_allclose(open_room[:, 3, north], paper.sky_color, atol=1e-6)
+
+
+@pytest.mark.parametrize("name", ["doorway", "pillar", "paper"])
+def test_the_map_shows_every_wall(name):
+    room = ROOMS.get(name) or Room()
+    background = map_background(room)  # (3, size, size)
+    floor = np.all(np.abs(background - np.asarray(room.map_floor_color)[:, None, None]) < 1e-6, axis=0)
+    size = room.map_size
+    for a, b in room.walls:
+        for f in np.linspace(0.0, 1.0, 25):
+            x, y = a + f * (b - a)
+            col = int(map_pixel_coords(room, np.float64(x), "x"))
+            row = int(map_pixel_coords(room, np.float64(y), "y"))
+            near = floor[max(row - 1, 0):row + 2, max(col - 1, 0):col + 2]
+            assert not near.all(), f"wall {a} -> {b} is not drawn at ({x:g}, {y:g})"
+    for x0, y0, x1, y1 in room.obstacles:  # solid: drawn filled
+        inside = background[:, int(map_pixel_coords(room, np.float64(y1), "y")) + 1:
+                            int(map_pixel_coords(room, np.float64(y0), "y")),
+                            int(map_pixel_coords(room, np.float64(x0), "x")) + 1:
+                            int(map_pixel_coords(room, np.float64(x1), "x"))]
+        np.testing.assert_array_equal(inside, np.broadcast_to(
+            np.asarray(room.map_wall_color, np.float32)[:, None, None], inside.shape))
+    assert floor.sum() > 0.6 * size * size
+
+
+@pytest.mark.parametrize("name", ROOMS)
+def test_a_navigation_trials_path_respects_the_walls(name):
+    room, rng = ROOMS[name], np.random.default_rng(2)
+    start, goal = room.sample_positions(rng, 500), room.sample_positions(rng, 500)
+    path = execute(room, start.astype(np.float32), rng.uniform(-1.0, 1.0, (500, 30, 2)))
+    assert_on_the_floor(room, path)
+    measured = around_walls(room, path, goal)
+    for walker in measured["controllers"]:
+        assert measured["controllers"][walker]["spl"] <= 1.0
+    # the straight-line controller walks into the wall in the way, and does not get through it
+    straight = measured["controllers"]["straight_line"]
+    assert measured["n"] > 50 and straight["error_mean"] > 2.0 and straight["within_1_5"] < 0.6
+
+
+def test_the_shortest_path_walks_round_the_walls():
+    doorway, pillar = ROOMS["doorway"], ROOMS["pillar"]
+    # through the doorway's end at (0, 2); straight where the doorway is in line
+    np.testing.assert_allclose(shortest_path_lengths(doorway, [[-5, 6], [-5, -6]], [[5, 6], [5, 6]]),
+                               [2 * np.hypot(5, 4), np.hypot(10, 12)], atol=0.01)
+    # round two corners of the pillar, or one
+    np.testing.assert_allclose(shortest_path_lengths(pillar, [[-5, 0], [-5, 5]], [[5, 0], [5, -5]]),
+                               [2 * np.hypot(2, 3) + 6, 2 * np.hypot(8, 2)], atol=0.01)
+    # a controller that walks the shortest path reaches the goal with SPL 1, and its path is
+    # as long as the shortest one
+    line = np.linspace(0.0, 1.0, 16)[:, None]
+    legs = [np.array([-5, 6]) + line * np.array([5, -4]), np.array([0, 2]) + line * np.array([5, 4])]
+    walked = np.concatenate(legs)[None]
+    assert path_lengths(walked)[0] == pytest.approx(2 * np.hypot(5, 4))
+    shortest = around_walls(doorway, walked, np.array([[5.0, 6.0]]))
+    assert shortest["controllers"]["navigation"]["spl"] == pytest.approx(1.0, abs=0.01)
+    assert shortest["controllers"]["straight_line"]["spl"] == 0.0
+
+
+@pytest.mark.parametrize("fields, message", [
+    ({"inner_walls": [[[0, 2], [0, 12]]]},
+     "room.inner_walls: [[0, 2], [0, 12]] reaches outside the room (|x|, |y| <= half_size = 10)"),
+    ({"inner_walls": [[0, 2, 0, 8]]}, "room.inner_walls=[[0, 2, 0, 8]]: must be a list of "
+                                      "[[x0, y0], [x1, y1]] segments"),
+    ({"inner_walls": [[[1, 1], [1, 1]]]}, "room.inner_walls: [[1, 1], [1, 1]] has no length"),
+    ({"obstacles": [[8, 8, 12, 12]]},
+     "room.obstacles: [8, 8, 12, 12] reaches outside the room (|x|, |y| <= half_size = 10)"),
+    ({"obstacles": [[3, 3, 1, 5]]},
+     "room.obstacles: [3, 3, 1, 5] must have x_min < x_max and y_min < y_max"),
+    ({"obstacles": [[6, 6, 8, 8]]}, "room.bumps: [7, 7] is inside the obstacle [6, 6, 8, 8]"),
+    ({"obstacles": [[4, -6, 6, -4]]},
+     "room.correspondence_positions: [5, -5] is inside the obstacle [4, -6, 6, -4]"),
+    ({"inner_walls": [[[5, 0], [5, 8]]]},
+     "room.correspondence_positions: [5, 5] is on an inner wall"),
+    ({"inner_walls": [[[0, -10], [0, 10]]], "inner_wall_colors": [[1, 0, 0], [0, 1, 0]]},
+     "room.inner_wall_colors=[[1, 0, 0], [0, 1, 0]]: must be one [r, g, b] color per entry of "
+     "room.inner_walls (1), or none"),
+    ({"obstacles": [[-9.5, -9.5, 9.5, 9.5]], "bumps": [[9.8, 9.8]], "sound_sources": [[9.8, 0]],
+      "correspondence_positions": [[-9.8, 0]]},
+     "room: its inner walls and obstacles leave no floor room.walk_margin=1 away from them"),
+])
+def test_bad_wall_geometry_is_refused_in_one_line(fields, message):
+    with pytest.raises(CogmapError) as err:
+        Room(**fields)
+    assert str(err.value) == message
+
+
+def paper_room_digests() -> dict[str, str]:
+    """A digest of each array the paper's room generates: walks and what each sense records
+    along them, navigation pairs, the correspondence grid, the baselines and the data's key."""
+    from cogmap.data import generate
+    from cogmap.data.cache import cache_key
+    from cogmap.data.modules import grid_places
+    from cogmap.measures.navigation import navigation_baselines
+    from cogmap.sim import senses
+
+    room, out = Room(), {}
+    for name, sense, start in (("vision", senses.vision, "uniform"), ("hearing", senses.hearing, "uniform"),
+                               ("touch", senses.touch, "bump"), ("map", senses.external_map, "uniform")):
+        data = generate.sequences(room, sense, 3, 12, generate.rng_for(0, name, "train"), start)
+        out.update({f"{name}_{key}": value for key, value in data.items()})
+    pairs = generate.navigation_pairs(room, 20, generate.rng_for(0, "navigation", "test"))
+    out.update({f"navigation_{key}": value for key, value in pairs.items()})
+    out["grid"] = grid_places(room, 20)
+    out["moved"] = room.move(pairs["start"], 3 * (pairs["goal"] - pairs["start"]))
+    baselines = navigation_baselines(room, pairs["start"], pairs["goal"], 30)
+    out["baselines"] = np.array([baselines[k] for k in sorted(baselines)])
+    digests = {k: hashlib.sha256(np.ascontiguousarray(v).tobytes()).hexdigest()[:16]
+               for k, v in out.items()}
+    return {**digests, "key": cache_key(generate.room_spec(room))}
+
+
+# paper_room_digests() of the data every result of the paper's room was computed from (numpy
+# 2.4, x86-64): a change to the simulator that moves any of them moves every result.
+PAPER_ROOM_DIGESTS = {
+    "vision_obs": "b36ac6a580bb50b6", "vision_positions": "56035dba69f6fe24",
+    "vision_motions": "092c893ac73db461", "hearing_obs": "99c878ccf107c9fb",
+    "hearing_positions": "6401a6575a14c0df", "hearing_motions": "a70486f115ecd0c6",
+    "touch_obs": "9b0eea543f62157d", "touch_positions": "d994b29f5d74a322",
+    "touch_motions": "005498e2b2042df6", "map_obs": "bf18d215c91fed3f",
+    "map_positions": "1ff4a3e938c3dff7", "map_motions": "5de77e278b1fa8e9",
+    "navigation_start_vision": "7b3c781eb306db26", "navigation_goal_map": "6a3ec9e34e64fd4b",
+    "navigation_start": "866ca350fe8eeade", "navigation_goal": "d1dfa29f98cc4e87",
+    "grid": "9c200a6f8f2d944e", "moved": "7bcc0a7ef01c2ae8",
+    "baselines": "b667636ae0cd5511", "key": "270de4bf5c0fb9f0",
+}
+
+
+def test_the_papers_room_generates_exactly_the_data_it_always_has():
+    assert paper_room_digests() == PAPER_ROOM_DIGESTS
+
+
+@pytest.mark.slow  # a whole smoke pipeline per room: 30-60 s each on two cores
+@pytest.mark.parametrize("name", ROOMS)
+def test_the_pipeline_runs_in_each_room_with_walls(tmp_path, data_dir, name):
+    run = tmp_path / name
+    summary = run_smoke_pipeline(run, data_dir, f"room={name}")
+    assert list(summary) == ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
+    room = ROOMS[name]
+    for stage, modality in (("pretrain", "vision"), ("map", "map")):
+        assert_on_the_floor(room, np.load(run / stage / "states.npz")[f"{modality}_positions"])
+    assert_on_the_floor(room, np.load(run / "navigate" / "states.npz")["nav_path"])
+    analysis = json.loads((run / "analysis.json").read_text())
+    walls = analysis["runs"][0]["navigation"]["around_walls"]
+    assert walls["n"] > 0 and set(walls["controllers"]) == {"navigation", "straight_line",
+                                                            "to_centre", "stand_still"}
+    report = (run / "report.md").read_text()
+    assert "round the walls" in report and "navigation_around_walls.png" in report
