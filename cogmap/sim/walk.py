@@ -54,7 +54,7 @@ def random_destination_walk(
             destination[redraw] = room.sample_positions(rng, int(redraw.sum()))
             offset = destination - pos
             dist = np.linalg.norm(offset, axis=1)
-            redraw = (dist <= step) | ~room.in_sight(pos, destination)
+            redraw[redraw] = (dist[redraw] <= step) | ~room.in_sight(pos[redraw], destination[redraw])
         pos = pos + step * offset / dist[:, None]
         trajectory[:, t + 1] = pos
 
