@@ -43,6 +43,14 @@ def test_world_draws_a_room_file_and_refuses_an_unknown_one_in_one_line(capsys):
         "cogmap: error: --room nope: unknown room; choose one of doorway, large, paper, pillar"]
 
 
+def test_world_draws_a_rooms_inner_walls_in_their_colors(tmp_path):
+    main(["--room", "doorway", "--out", str(tmp_path)])
+    cyan = np.array(load_room("doorway").inner_wall_colors[1])
+    for name in ("fig2bc_room.png", "fig2d_vision.png", "fig4a_location_colors.png"):
+        rgb = imread(tmp_path / name)[..., :3].reshape(-1, 3)
+        assert (np.abs(rgb - cyan).max(axis=1) < 0.02).sum() > 100, name
+
+
 @pytest.mark.parametrize("out", ["/proc/cogmap-world", "a-file/world"])
 def test_world_refuses_an_output_directory_it_cannot_make_in_one_line(tmp_path, capsys, out):
     (tmp_path / "a-file").write_text("")
