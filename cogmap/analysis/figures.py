@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 
 from cogmap.measures.probe import flat
 from cogmap.sim import Room, location_colors
-from cogmap.plotting import plot_room, room_grid, show_image
+from cogmap.plotting import plot_location_colors, plot_room, show_image
 
 PANEL_SIZE = 3.4  # inches per panel
 
@@ -27,15 +27,6 @@ class StatePanel:
     positions: np.ndarray
     xlabel: str = "IC 1 (x-like)"
     ylabel: str = "IC 2 (y-like)"
-
-
-def plot_location_colors(ax: Axes, room: Room, resolution: int = 101) -> None:
-    """The color of every location (Figure 4 (a)): the key to the state scatters."""
-    grid, extent = room_grid(room, resolution)
-    ax.imshow(location_colors(room, grid).reshape(resolution, resolution, 3), origin="lower",
-              extent=extent)
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
 
 
 def plot_states(ax: Axes, room: Room, panel: StatePanel) -> None:
@@ -100,6 +91,24 @@ def figure_navigation(room: Room, path: np.ndarray, goal: np.ndarray, h_ics: np.
     ax_ics.set_xlabel("IC 1 (x-like)", fontsize=8)
     ax_ics.set_ylabel("IC 2 (y-like)", fontsize=8)
     fig.suptitle("Figure 11: navigation by reading the map", fontsize=10)
+    return fig
+
+
+def figure_around_walls(room: Room, paths: dict[str, np.ndarray], goal: np.ndarray,
+                        trials: int = 5) -> Figure:
+    """The first trials whose straight line meets a wall, one panel per controller (title ->
+    paths (N, T + 1, 2), the same pairs): each path (circle: start, square: end) and its goal
+    (star) in the room with its walls."""
+    fig = Figure(figsize=(PANEL_SIZE * len(paths), PANEL_SIZE + 0.6), layout="constrained")
+    for ax, (title, path) in zip(np.atleast_1d(fig.subplots(1, len(paths))), paths.items()):
+        plot_room(ax, room)
+        for k in range(min(trials, len(path))):
+            ax.plot(*path[k].T, "-", color=f"C{k}", linewidth=1)
+            ax.plot(*path[k, 0], "o", color=f"C{k}", markersize=5)
+            ax.plot(*path[k, -1], "s", color=f"C{k}", markersize=5)
+            ax.plot(*goal[k], "*", color=f"C{k}", markersize=13, markeredgecolor="k")
+        ax.set_title(title, fontsize=9)
+    fig.suptitle("Navigation round the walls: pairs whose straight line meets a wall", fontsize=10)
     return fig
 
 
