@@ -317,6 +317,8 @@ trainer:
   limit_val_batches: null
   num_sanity_val_steps: 0
   enable_model_summary: false
+  plugins:
+  - _target_: cogmap.checkpoint_io.AtomicCheckpointIO
 logger:
   _target_: lightning.pytorch.loggers.TensorBoardLogger
   save_dir: ${paths.stage_dir}

@@ -481,16 +481,18 @@ trainer:
   limit_val_batches: null
   num_sanity_val_steps: 0
   enable_model_summary: false
+  plugins:
+  - _target_: cogmap.checkpoint_io.AtomicCheckpointIO
 logger:
   _target_: lightning.pytorch.loggers.TensorBoardLogger
-  save_dir: /work/paper-run/outputs/paper_seed0/pretrain
+  save_dir: /work/main/outputs/paper_seed0/pretrain
   name: tb
   version: ''
   default_hp_metric: false
 callbacks:
   last:
     _target_: lightning.pytorch.callbacks.ModelCheckpoint
-    dirpath: /work/paper-run/outputs/paper_seed0/pretrain/checkpoints
+    dirpath: /work/main/outputs/paper_seed0/pretrain/checkpoints
     filename: last
     monitor: null
     save_top_k: 1
@@ -498,7 +500,7 @@ callbacks:
     enable_version_counter: false
   best:
     _target_: lightning.pytorch.callbacks.ModelCheckpoint
-    dirpath: /work/paper-run/outputs/paper_seed0/pretrain/checkpoints
+    dirpath: /work/main/outputs/paper_seed0/pretrain/checkpoints
     filename: best
     monitor: val/loss
     mode: min
@@ -510,5 +512,5 @@ callbacks:
     refresh_rate: 10
 paths:
   data_dir: data
-  output_dir: /work/paper-run/outputs/paper_seed0
-  stage_dir: /work/paper-run/outputs/paper_seed0/pretrain
+  output_dir: /work/main/outputs/paper_seed0
+  stage_dir: /work/main/outputs/paper_seed0/pretrain
