@@ -368,20 +368,38 @@ def result_config(cfg: DictConfig, keep: tuple[str, ...] | None = None,
         raise CogmapError(f"the config does not resolve: {err}".splitlines()[0]) from None
 
 
-# An option added after a run was saved, left off (null, empty, false), keeps the run what it
-# was: a new option's off value is the old behaviour, so a saved run still resumes.
+# An option added after a run was saved, left off (null, empty, false) or at the default of the
+# class it configures, keeps the run what it was: a saved run still resumes.
 OFF_VALUES = (None, [], {}, False)
 
 
-def first_difference(old, new, prefix: str = "") -> tuple[str, object, object] | None:
+def _is_off(value) -> bool:
+    return any(value is v or (value == v and type(value) is type(v)) for v in OFF_VALUES)
+
+
+def _default_of(target: object, key: str):
+    """The default of argument `key` of the callable named by `target` ("<unset>" if none)."""
+    import inspect
+    from hydra.utils import get_method
+    try:
+        param = inspect.signature(get_method(str(target))).parameters.get(key)
+    except Exception:
+        return "<unset>"
+    return "<unset>" if param is None or param.default is param.empty else param.default
+
+
+def first_difference(old, new, prefix: str = "", target: object = None
+                     ) -> tuple[str, object, object] | None:
     """(dotted key, old value, new value) of the first place where two plain configs differ; a
-    key that only the new config has, set to an off value, is no difference."""
-    if old == "<unset>" and any(new is v or (new == v and type(new) is type(v)) for v in OFF_VALUES):
+    key that only the new config has is no difference when it is off or, inside a node with a
+    _target_, at that target's default."""
+    if old == "<unset>" and (_is_off(new) or (target is not None and
+                                               _default_of(target, prefix[:-1].rsplit(".", 1)[-1]) == new)):
         return None
     if isinstance(old, dict) and isinstance(new, dict):
         for key in [*old, *(k for k in new if k not in old)]:
             found = first_difference(old.get(key, "<unset>"), new.get(key, "<unset>"),
-                                     f"{prefix}{key}.")
+                                     f"{prefix}{key}.", new.get("_target_"))
             if found:
                 return found
         return None

@@ -606,3 +606,18 @@ def test_an_option_added_since_a_run_was_saved_keeps_the_run_while_it_is_off(tmp
         with pytest.raises(CogmapError, match="room.walls is '<unset>' there"):
             check_same_run(saved, OmegaConf.create(
                 {"seed": 0, "room": {"half_size": 10, "walls": on}}), "run")
+
+
+def test_an_option_added_at_its_class_default_keeps_the_run_and_any_other_value_does_not(tmp_path):
+    from omegaconf import OmegaConf
+    from cogmap.config import check_same_run
+    saved = tmp_path / "config.yaml"
+    target = "cogmap.stages.map.MapStage"
+    saved.write_text(OmegaConf.to_yaml(OmegaConf.create(
+        {"stage": {"module": {"_target_": target, "lr": 0.001}}})))
+    # consistency_feed_steps defaults to 1 in MapStage: a config that names 1 is the old run
+    check_same_run(saved, OmegaConf.create({"stage": {"module": {
+        "_target_": target, "lr": 0.001, "consistency_feed_steps": 1}}}), "stage")
+    with pytest.raises(CogmapError, match="consistency_feed_steps is '<unset>' there and 5 now"):
+        check_same_run(saved, OmegaConf.create({"stage": {"module": {
+            "_target_": target, "lr": 0.001, "consistency_feed_steps": 5}}}), "stage")
