@@ -135,7 +135,7 @@ def test_a_held_goal_state_is_the_frame_seen_step_after_step(make_cfg):
     """held_state(k): the LSTM stepped k times on the frame's features with zero motion, from
     zeros (k = 1: the one-step state of Eq. 5), as navigation's goal_feed_steps uses it."""
     module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=four_pairs",
-                                             "method.goal_feed_steps=3"))
+                                             "+method.goal_feed_steps=3"))
     net = module.net.eval()
     frames = torch.rand(2, 3, 64, 64)
     with torch.no_grad():
@@ -148,3 +148,58 @@ def test_a_held_goal_state_is_the_frame_seen_step_after_step(make_cfg):
         for a, b in zip(net.held_state("map", frames, 3), state):
             torch.testing.assert_close(a, b)
     assert module.goal_feed_steps == 3
+
+
+def test_walking_in_the_dark_is_the_motion_cut_into_unit_steps_with_no_input(make_cfg):
+    module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=four_pairs"))
+    lstm = module.net.lstm
+    start = (torch.randn(3, lstm.hidden_size), torch.randn(3, lstm.hidden_size))
+    motion = torch.tensor([[2.5, 0.0], [0.3, -0.4], [0.0, 0.0]])
+    with torch.no_grad():
+        (h, c), steps = lstm.walk_in_the_dark(start, motion)
+        assert steps == 3   # the longest, 2.5 units, needs three steps of at most a unit
+        state = start
+        for _ in range(3):
+            _, state = lstm.step(torch.zeros(3, lstm.feature_size), motion / 3, state)
+    torch.testing.assert_close(h, state[0])
+    torch.testing.assert_close(c, state[1])
+
+
+def test_a_goal_read_from_a_pair_walks_gen_m_motion_from_the_nearest_pairs_vision_state(make_cfg):
+    """goal_route=from_pair: the goal map's state is the LSTM walked, in the dark, along Gen^m's
+    motion from the correspondence place whose map frame is nearest by that motion, starting
+    from that place's vision state; at a pair's own place the motion is zero and the goal is
+    that place's vision state, one dark step on. No goal position is read."""
+    # (unsettled: a small untrained LSTM settles every state to one fixed point)
+    module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=four_pairs",
+                                             "method.goal_settle_steps=0"))
+    assert module.goal_route == "from_pair"
+    net = module.net.eval()
+    room = Room()
+    pairs = np.asarray(room.correspondence_positions, np.float32)
+    goals = np.array([[4.0, 4.5], [-6.0, 5.0], [3.0, -4.0], pairs[3]], np.float32)
+    goal_map = torch.as_tensor(room.external_map(goals))
+    with torch.no_grad():
+        # an untrained Gen^m's scale is arbitrary: make its motions a few units long, as a
+        # trained one's are, so that the LSTM is not saturated
+        scale = net.motion_between("map", module.pair_map[:1].expand_as(goal_map), goal_map)
+        rms = net.motion_generator.running_rms.clamp_min(1e-12)   # (0 before any training)
+        net.motion_generator.running_rms.copy_(rms * scale.norm(dim=-1).max() / 4)
+        h = module.goal_state(goal_map)
+        motions = torch.stack([net.motion_between("map", module.pair_map[k].expand_as(goal_map),
+                                                  goal_map) for k in range(len(pairs))])
+        nearest = motions.norm(dim=-1).argmin(0)
+        for n in range(len(goals)):
+            start = net.state_of("vision", module.pair_vision[nearest[n]][None])
+            # (the batch cuts every motion into as many steps as its longest needs)
+            steps = int(motions[nearest, torch.arange(4)].norm(dim=-1).max().ceil().clamp(1, 50))
+            state = start
+            for _ in range(steps):
+                _, state = net.lstm.step(torch.zeros(1, net.lstm.feature_size),
+                                         motions[nearest[n], n][None] / steps, state)
+            torch.testing.assert_close(h[n], net.lstm.run_on(state, module.goal_settle_steps)[0],
+                                       rtol=1e-4, atol=1e-5)
+        assert nearest[3] == 3 and motions[3, 3].abs().max() < 1e-5   # the pair's own place
+        assert 1.0 < motions.norm(dim=-1).max() < 50 and len(set(nearest.tolist())) > 1
+    held = net.settled_state("map", goal_map, 1, module.goal_settle_steps)
+    assert not torch.allclose(h, held)   # the other route, the map frame held

@@ -71,6 +71,9 @@ def navigation_endpoint_states(run: Run) -> dict[str, np.ndarray] | None:
     render = room.vision if source == "vision" else room.external_map
     start_vision = torch.as_tensor(room.vision(states["nav_path"][:, 0]))
     goal_input = torch.as_tensor(render(states["nav_goal"]))
+    # The stage saves its goal states (a goal read from a correspondence place needs the
+    # stage's pairs); a run saved before it did forms them again here.
+    h_goal = states["nav_goal_h"] if "nav_goal_h" in states else \
+        net.settled_state(source, goal_input, feed, settle).numpy()
     return {"h_start": net.state_of("vision", start_vision)[0].numpy(),
-            "h_goal": net.settled_state(source, goal_input, feed, settle).numpy(),
-            "goal_source": source}
+            "h_goal": h_goal, "goal_source": source}

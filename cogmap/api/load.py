@@ -42,6 +42,8 @@ class LoadedRun:
             spec = saved.stage_config(stage).stage.module
             keep_lstm = {"reset_lstm": False} if "reset_lstm" in spec else {}
             self.modules[stage] = instantiate(spec, net=self.net, seed=saved.seed, **keep_lstm)
+        if "navigate" in self.modules:   # the places its goals may be read from
+            self.modules["navigate"].read_pairs(self.room)
         for module in (*self.modules.values(), self.net):   # (a stage starts in training mode)
             module.eval().requires_grad_(False)
 

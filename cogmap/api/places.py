@@ -18,11 +18,15 @@ if TYPE_CHECKING:
 def place_states(run: LoadedRun, modality: str, positions, settled: bool = False) -> np.ndarray:
     """States h (N, H) of the places positions (N, 2) as `modality` (the map included) senses
     them: one-step, or with settled=True formed as the navigate stage forms its goal state (the
-    frame seen goal_feed_steps steps, then goal_settle_steps steps without input)."""
+    frame seen goal_feed_steps steps, or a map frame read from the nearest correspondence place
+    where the stage's goal_route says so; then goal_settle_steps steps without input)."""
     where = inputs.places("positions", positions, run.room)
-    feed, settle = 1, 0
-    if settled:
-        navigate = run.module("navigate")
-        feed, settle = navigate.goal_feed_steps, navigate.goal_settle_steps
     frames = inputs.sensed(run, modality, where)
-    return run.net.settled_state(modality, frames, feed, settle).numpy()
+    if not settled:
+        return run.net.settled_state(modality, frames).numpy()
+    navigate = run.module("navigate")
+    if modality == "map" and navigate.goal_route == "from_pair":
+        state = run.net.state_from_pair("map", frames, navigate.pair_vision, navigate.pair_map)
+        return navigate.settle(state).numpy()
+    return run.net.settled_state(modality, frames, navigate.goal_feed_steps,
+                                 navigate.goal_settle_steps).numpy()

@@ -178,6 +178,33 @@ class CogMap(nn.Module):
             return self.motion_generator(states.unflatten(0, features.shape[:2]))
         return self.motion_generator(features)
 
+    def motion_between(self, modality: str, a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+        """Gen^m's motion (N, M) from frame a to frame b (each (N, *shape)), read as along a
+        walk, with the generator in eval mode."""
+        frames = torch.stack([a, b], 1)
+        features = self.encode(modality, frames.flatten(0, 1)).unflatten(0, frames.shape[:2])
+        was_training = self.motion_generator.training
+        self.motion_generator.eval()
+        try:
+            return self.generate_motions(features, frames)[:, 0]
+        finally:
+            self.motion_generator.train(was_training)
+
+    def state_from_pair(self, modality: str, x: torch.Tensor, pair_vision: torch.Tensor,
+                        pair_frames: torch.Tensor) -> State:
+        """Where the frames x (N, *shape) of `modality` (the map) put the robot, read from a
+        place it knows: Gen^m's motion from each correspondence place's frame (pair_frames
+        (K, *shape)) to x; from the nearest pair by that motion's length, the LSTM walks the
+        motion in the dark from that place's vision state (pair_vision (K, *shape)). No
+        position is read: the pairs are the only link between map and vision."""
+        n, k = len(x), len(pair_frames)
+        from_each = self.motion_between(modality, pair_frames.repeat_interleave(n, 0),
+                                        x.repeat(k, *([1] * (x.dim() - 1)))).view(k, n, -1)
+        nearest = from_each.norm(dim=-1).argmin(0)
+        motion = from_each[nearest, torch.arange(n, device=x.device)]
+        start = self.state_of("vision", pair_vision[nearest])
+        return self.lstm.walk_in_the_dark(start, motion)[0]
+
     # --- navigation ----------------------------------------------------------
 
     def navigate(self, h_goal: torch.Tensor, start: State, steps: int,

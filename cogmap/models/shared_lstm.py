@@ -54,6 +54,16 @@ class SharedLSTM(nn.Module):
                     state[0].new_zeros(batch, steps, self.motion_size), state)
         return h[:, -1]
 
+    def walk_in_the_dark(self, state: State, motion: torch.Tensor,
+                         max_steps: int = 50) -> tuple[State, int]:
+        """(h, c) after walking `motion` (B, M) from `state` with no input: path integration,
+        the motion cut into as many equal steps as the longest of the batch needs to keep every
+        step within a unit (the robot's step; at most max_steps); and that number of steps."""
+        steps = int(motion.detach().norm(dim=-1).max().ceil().clamp(1, max_steps))
+        _, end = self(motion.new_zeros(len(motion), steps, self.feature_size),
+                      (motion / steps)[:, None].expand(-1, steps, -1), state)
+        return end, steps
+
     def one_step_state(self, features: torch.Tensor) -> State:
         """(h, c) after one step from the zero state with zero motion (h_p of Eq. 5)."""
         zero_motion = features.new_zeros(features.shape[0], self.motion_size)

@@ -187,20 +187,13 @@ class MapStage(Stage):
         n = len(self.anchor_map)
         i, j = torch.meshgrid(torch.arange(n), torch.arange(n), indexing="ij")
         i, j = i[i != j].to(self.device), j[i != j].to(self.device)
-        frames = torch.stack([self.anchor_map[i], self.anchor_map[j]], 1)
-        generator = self.net.motion_generator
-        was_training = generator.training
-        generator.eval()
-        motion = self.net.generate_motions(self.net.encode("map", frames.flatten(0, 1))
-                                           .unflatten(0, frames.shape[:2]), frames)[:, 0]
-        generator.train(was_training)
-        steps = int(motion.detach().norm(dim=-1).max().ceil().clamp(1, 50))
+        motion = self.net.motion_between("map", self.anchor_map[i], self.anchor_map[j])
         with torch.no_grad():
             start = self.net.state_of("vision", self.anchor_vision[i])
+        (h, _), steps = self.net.lstm.walk_in_the_dark(start, motion)
+        with torch.no_grad():
             target = self.net.lstm.run_on(self.net.state_of("vision", self.anchor_vision[j]), steps)
-        h, _ = self.net.lstm(motion.new_zeros(len(i), steps, self.net.lstm.feature_size),
-                             (motion / steps)[:, None].expand(-1, steps, -1), start)
-        return F.mse_loss(h[:, -1], target)
+        return F.mse_loss(h, target)
 
     def validation_step(self, batch, batch_idx):
         out = self(batch, self.mask_generator(batch_idx, "val"))

@@ -7,6 +7,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from cogmap.data.modules import correspondence_places
 from cogmap.measures.navigation import navigation_baselines, standard_error
 from cogmap.measures.probe import fit_probe, split_probe
 from cogmap.measures.steering import probe_steering
@@ -17,13 +18,15 @@ from cogmap.stages.prediction import gather_states, states_of
 
 
 GOAL_SOURCES = ("map", "vision")
+GOAL_ROUTES = ("held", "from_pair")
 
 
 class NavigateStage(Stage):
     def __init__(self, net: nn.Module, trainable: list[str], steps: int, lr: float,
                  seed: int = 0, goal_source: str = "map", goal_settle_steps: int = 0,
                  reference_prob_mask: float = 0.99, steering_gain: float = 1.0,
-                 lr_schedule: str = "constant", goal_feed_steps: int = 1):
+                 lr_schedule: str = "constant", goal_feed_steps: int = 1,
+                 goal_route: str = "held"):
         """goal_source 'vision' is a diagnostic, not the paper's method: the goal state comes
         from the robot's own vision at the goal instead of the map, which takes the map stage
         out of the picture (does navigation work when the goal state is on vision's sheet?).
@@ -32,17 +35,32 @@ class NavigateStage(Stage):
         reference_prob_mask and steering_gain set up the probe-steered reference controller of
         the evaluation (cogmap.measures.steering). goal_feed_steps: the goal frame is seen for
         that many steps (zero motion) before the goal state settles; 1: the paper's one-step
-        state."""
+        state. goal_route: how the goal map becomes a state. 'held': the map frame seen
+        (goal_feed_steps steps), the paper's; 'from_pair': read from the nearest of the room's
+        correspondence places, as a walk in the dark along Gen^m's motion from there
+        (CogMap.state_from_pair)."""
         super().__init__(net, trainable, lr, seed=seed, lr_schedule=lr_schedule)
         check_choice("goal_source", goal_source, GOAL_SOURCES)
         check_at_least("goal_settle_steps", goal_settle_steps, 0)
         check_at_least("goal_feed_steps", goal_feed_steps, 1)
+        check_choice("goal_route", goal_route, GOAL_ROUTES)
+        self.goal_route = goal_route
         self.goal_feed_steps = goal_feed_steps
         self.steps = steps
         self.goal_source = goal_source
         self.goal_settle_steps = goal_settle_steps
         self.reference_prob_mask = reference_prob_mask
         self.steering_gain = steering_gain
+
+    def setup(self, stage: str) -> None:
+        self.read_pairs(self.trainer.datamodule.room)
+
+    def read_pairs(self, room) -> None:
+        """The room's correspondence places as vision and map frames (goal_route 'from_pair')."""
+        places = correspondence_places(room, None)
+        for name, sense in (("pair_vision", room.vision), ("pair_map", room.external_map)):
+            self.register_buffer(name, torch.as_tensor(sense(places), device=self.device),
+                                 persistent=False)
 
     def goal_input(self, batch: dict) -> torch.Tensor:
         """What the goal state is computed from: the batch's goal map, or the robot's vision
@@ -60,10 +78,17 @@ class NavigateStage(Stage):
         `navigator` for analysis)."""
         with torch.no_grad():  # start and goal states come from frozen parts
             start = self.net.state_of("vision", start_vision)
-            goal = self.settle(self.net.held_state(self.goal_source, goal_input,
-                                                   self.goal_feed_steps))
+            goal = self.goal_state(goal_input)
         out = self.net.navigate(goal, start, self.steps, navigator)
         return {**out, "goal_h": goal, "loss": state_loss(out["h"], goal)}
+
+    def goal_state(self, goal_input: torch.Tensor) -> torch.Tensor:
+        """h_goal (N, H) from the goal's map frames (or vision frames, goal_source 'vision')."""
+        if self.goal_route == "from_pair" and self.goal_source == "map":
+            state = self.net.state_from_pair("map", goal_input, self.pair_vision, self.pair_map)
+        else:
+            state = self.net.held_state(self.goal_source, goal_input, self.goal_feed_steps)
+        return self.settle(state)
 
     def settle(self, state) -> torch.Tensor:
         """The goal state h_goal. The paper's is the one-step state (Eq. 5), fresh from an
@@ -101,7 +126,8 @@ class NavigateStage(Stage):
     def trial(self, batch: dict, navigator: nn.Module | None, gathered: Gathered) -> None:
         """Internal simulation on a batch of pairs: states, motions, starts, goals, L_nav."""
         out = self(batch["start_vision"], self.goal_input(batch), navigator)
-        gathered.add(h=out["h"], motions=out["motions"], start=batch["start"], goal=batch["goal"])
+        gathered.add(h=out["h"], motions=out["motions"], start=batch["start"], goal=batch["goal"],
+                     goal_h=out["goal_h"])
         gathered.add_loss(out["loss"], len(batch["start"]))
 
     def steering_by_probe(self, vision: dict[str, np.ndarray]) -> nn.Module:
@@ -115,7 +141,7 @@ class NavigateStage(Stage):
         generated motions (the walls stop it); the error is its final distance to the goal. Then
         L_nav and error in the room of the probe-steered reference controller."""
         room = self.trainer.datamodule.room
-        run = {k: self.trained.cat(k) for k in ("h", "motions", "start", "goal")}
+        run = {k: self.trained.cat(k) for k in ("h", "motions", "start", "goal", "goal_h")}
         path = execute(room, run["start"], run["motions"])
         error = np.linalg.norm(path[:, -1] - run["goal"], axis=1)
         probe = split_probe(run["h"], path[:, 1:])
@@ -134,7 +160,8 @@ class NavigateStage(Stage):
             "steered_error_mean": float(steered_error.mean()),
             "steered_error_std": float(steered_error.std())}
         self.arrays = {"nav_h": run["h"], "nav_path": path, "nav_goal": run["goal"],
-                       "nav_motions": run["motions"], "nav_error": error}
+                       "nav_motions": run["motions"], "nav_error": error,
+                       "nav_goal_h": run["goal_h"]}
 
 
 def execute(room, start: np.ndarray, motions: np.ndarray) -> np.ndarray:

@@ -18,12 +18,14 @@ motion_generator: cogmap.models.SoftArgmaxMotionGenerator
 #    alone; L_pred cannot (a map sheet turned against vision's predicts the map as well).
 pair_weight: 10.0
 # 3. L_cons: each walk frame's one-step state pulled onto the state the walk reached there, so
-#    that a single map image (navigation's goal) lands where path integration put that place,
-#    between the pairs as well as at them.
+#    that a single map image lands where path integration put that place, between the pairs as
+#    well as at them.
 consistency_weight: 1.0
-# 4. The goal state: its map frame seen for 5 steps with zero motion, then settled for T_nav
-#    steps (as cogmap's, conf/method/cogmap.yaml, item 3). Seen once, a map frame's state is not
-#    yet where the walks put that place (4.1 units off against 1.8).
-goal_feed_steps: 5
-goal_settle_steps: 30    # = T_nav (conf/stage/navigate.yaml)
+# 4. The goal read from a known place: Gen^m's motion from each correspondence place's map frame
+#    to the goal's; from the nearest pair by that motion's length, the LSTM walks the motion in
+#    the dark from that place's vision state (CogMap.state_from_pair). The map frame itself does
+#    not enter the goal state: its one-step state lies on the map walks' sheet, which the four
+#    pairs leave shifted against vision's; the walk from a pair lands on vision's own.
+goal_route: from_pair
+goal_settle_steps: 0    # the walked state has already run in the dark, as the simulation's do
 # The paper's four pairs (corr_grid: null, from paper.yaml), at the paper's L_corr weight.

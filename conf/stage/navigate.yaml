@@ -21,6 +21,7 @@ stage:
     lr_schedule: ${oc.select:schedule.${stage.schedule_key}.lr_schedule,constant}   # constant (the paper's) or cosine
     goal_settle_steps: ${method.goal_settle_steps}   # 0: the paper's one-step goal state (conf/method/)
     goal_feed_steps: ${oc.select:method.goal_feed_steps,1}   # 1: the goal frame seen once, as in the paper
+    goal_route: ${oc.select:method.goal_route,held}   # held: the goal map frame seen, as in the paper
     # map (the method); vision, a probe (diagnostic=vision_goal): the goal state from the
     # robot's own vision at the goal instead of the map (the map stage out of the picture).
     goal_source: ${diagnostic.goal_source}
