@@ -203,3 +203,26 @@ def test_a_goal_read_from_a_pair_walks_gen_m_motion_from_the_nearest_pairs_visio
         assert 1.0 < motions.norm(dim=-1).max() < 50 and len(set(nearest.tolist())) > 1
     held = net.settled_state("map", goal_map, 1, module.goal_settle_steps)
     assert not torch.allclose(h, held)   # the other route, the map frame held
+
+
+def test_walks_started_from_a_pair_start_where_their_first_map_frame_is_read_and_see_no_position(
+        make_cfg):
+    module, data = stage_on_smoke_data(make_cfg("stage=map", "method=four_pairs",
+                                                "+method.walk_start=from_pair"))
+    batch = {k: v[:, :5] if k != "motions" else v[:, :4] for k, v in
+             next(iter(data.train_dataloader())).items()}
+    module.training_step(batch, 0)   # Gen^m's scale, as a trained one has it
+    net = module.net
+    with torch.no_grad():
+        h, c = module.start_state(batch)
+        want_h, want_c = net.state_from_pair("map", batch["obs"][:, 0], module.anchor_vision,
+                                             module.anchor_map)
+    torch.testing.assert_close(h, want_h)
+    torch.testing.assert_close(c, want_c)
+    assert h.abs().sum() > 0 and not torch.allclose(h[0], h[1])
+    from tests.test_method import loss_and_gradients, with_noise
+    runs = [loss_and_gradients(m, lambda m=m, b=b: m.training_step(b, 1))
+            for m, b in ((copy.deepcopy(module), batch),
+                         (copy.deepcopy(module), with_noise(batch, ("motions", "positions"))))]
+    (loss, grads), (noisy_loss, noisy_grads) = runs
+    assert torch.equal(loss, noisy_loss) and all(torch.equal(grads[k], noisy_grads[k]) for k in grads)

@@ -91,7 +91,14 @@ def steps_table(analysis: dict) -> str:
 
 
 GOAL_FROM = {"map": "from the goal map",
-             "vision": "from the robot's vision at the goal: goal_source=vision, a diagnostic"}
+             "vision": "from the robot's vision at the goal: goal_source=vision, a diagnostic",
+             "from_pair": "from the goal map, read from the nearest correspondence place"}
+
+
+def goal_from(nav: dict) -> str:
+    source = nav.get("goal_source", "map")
+    return GOAL_FROM["from_pair" if source == "map" and nav.get("goal_route") == "from_pair"
+                     else source]
 
 
 def steering_verdict(nav: dict) -> str:
@@ -152,7 +159,7 @@ def navigation_lines(nav: dict | None) -> str:
         f"- ‖h_T − h_goal‖ / ‖h_0 − h_goal‖ = {fmt(nav.get('state_distance_ratio'))}",
         "- vision-fitted probe on the start states h_start: error "
         f"{fmt(get(nav, 'start_state_readout', 'error'))} (R² {fmt(get(nav, 'start_state_readout', 'r2'))}); "
-        f"on the goal states h_goal ({GOAL_FROM[nav.get('goal_source', 'map')]}): error {fmt(get(nav, 'goal_state_readout', 'error'))} "
+        f"on the goal states h_goal ({goal_from(nav)}): error {fmt(get(nav, 'goal_state_readout', 'error'))} "
         f"(R² {fmt(get(nav, 'goal_state_readout', 'r2'))})",
         *([f"- a Gen^nav that steers by the vision probe ends "
            f"{nav['steered_error_mean']:.2f} ± {nav['steered_error_std']:.2f} units from the goal "

@@ -89,6 +89,7 @@ def measure_navigation(run: Run, endpoints: dict | None) -> dict | None:
            **navigation.approach(s["nav_path"], s["nav_goal"], s["nav_h"], e.get("h_start"),
                                  e.get("h_goal"))}
     out["goal_source"] = e.get("goal_source", "map")
+    out["goal_route"] = e.get("goal_route", "held")
     out["baselines"] = navigation.navigation_baselines(
         run.room, s["nav_path"][:, 0], s["nav_goal"], s["nav_path"].shape[1] - 1)
     walls = around_walls(run.room, s["nav_path"], s["nav_goal"])

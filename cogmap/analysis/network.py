@@ -76,4 +76,5 @@ def navigation_endpoint_states(run: Run) -> dict[str, np.ndarray] | None:
     h_goal = states["nav_goal_h"] if "nav_goal_h" in states else \
         net.settled_state(source, goal_input, feed, settle).numpy()
     return {"h_start": net.state_of("vision", start_vision)[0].numpy(),
-            "h_goal": h_goal, "goal_source": source}
+            "h_goal": h_goal, "goal_source": source,
+            "goal_route": module.get("goal_route", "held")}

@@ -21,6 +21,7 @@ from cogmap.stages.map_diagnostics import MapDiagnostics, motion_r2, motion_posi
 from cogmap.stages.prediction import gather_states, state_arrays, states_of
 
 MOTION_SOURCES = ("gen", "zero", "walk")
+WALK_STARTS = ("zero", "from_pair")
 LOSSES = ("loss", "pred_loss", "corr_loss", "consistency_loss", "pair_loss")
 
 
@@ -45,7 +46,8 @@ class MapStage(Stage):
                  corr_grid: int | None = None, corr_batch: int | None = None,
                  diagnostics: bool = False, lr_schedule: str = "constant",
                  consistency_weight: float = 0.0, corr_scale: float = 1.0,
-                 pair_weight: float = 0.0, consistency_feed_steps: int = 1):
+                 pair_weight: float = 0.0, consistency_feed_steps: int = 1,
+                 walk_start: str = "zero"):
         """corr_grid n puts L_corr on an n x n grid of places instead of the paper's 4 pairs;
         corr_batch k: each step's L_corr reads k of the pairs, drawn anew every step (None: all).
         motion_source and unit_motion are research probes, not the method: 'walk' drives the
@@ -55,13 +57,18 @@ class MapStage(Stage):
         runs of the network on each held-out walk. consistency_weight: the weight of L_cons, which
         pulls the one-step state of each walk frame (its frame held consistency_feed_steps
         steps) onto the state the walk reached there (`consistency_loss`; 0: the paper's losses
-        only). corr_scale multiplies L_corr's weight
+        only). walk_start: the LSTM's state before a walk's first step, 'zero' (the paper's) or
+        'from_pair': where the walk's first map frame is read from the nearest correspondence
+        place (CogMap.state_from_pair), so that the walk runs on vision's sheet from its first
+        step. corr_scale multiplies L_corr's weight
         (the ablation's corr_weight, 0 or 1): the paper's 1 leaves four pairs a loss hundreds of
         times smaller than L_pred's. pair_weight: the weight of L_pair (`pair_loss`; 0: none)."""
         super().__init__(net, [*trainable, "lstm"] if reset_lstm else list(trainable), lr,
                          reset=["lstm"] if reset_lstm else [], seed=seed, lr_schedule=lr_schedule)
         check_choice("motion_source", motion_source, MOTION_SOURCES)
         check_at_least("corr_batch", corr_batch, 1)
+        check_choice("walk_start", walk_start, WALK_STARTS)
+        self.walk_start = walk_start
         self.prob_mask = prob_mask
         self.corr_weight = corr_weight
         self.consistency_weight = consistency_weight
@@ -148,9 +155,13 @@ class MapStage(Stage):
 
     @torch.no_grad()
     def start_state(self, batch: dict):
-        """The LSTM's state before a walk's first step: zero (the paper's), or for a walk that
-        starts at a correspondence place (its `anchor`), the one-step vision state there, so
-        that the pair grounds the whole walk the frozen LSTM integrates from it. None: zero."""
+        """The LSTM's state before a walk's first step: zero (the paper's); with walk_start
+        'from_pair', its first frame read from the nearest correspondence place; or for a walk
+        that starts at a correspondence place (its `anchor`), the one-step vision state there,
+        so that the pair grounds the whole walk the frozen LSTM integrates from it. None: zero."""
+        if self.walk_start == "from_pair":
+            return self.net.state_from_pair("map", batch["obs"][:, 0], self.anchor_vision,
+                                            self.anchor_map)
         anchor = batch.get("anchor")
         if anchor is None or not (anchor >= 0).any():
             return None

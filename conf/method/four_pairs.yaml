@@ -21,11 +21,16 @@ pair_weight: 10.0
 #    that a single map image lands where path integration put that place, between the pairs as
 #    well as at them.
 consistency_weight: 1.0
-# 4. The goal read from a known place: Gen^m's motion from each correspondence place's map frame
+# 4. Walks start where their first map frame is read from a known place (item 5): from the
+#    first step the walk runs on vision's sheet, and L_pred teaches the map's encoder and decoder
+#    that sheet. From the zero state the walks form a sheet of their own, which the four pairs
+#    leave shifted and shrunk against vision's.
+walk_start: from_pair
+# 5. The goal read from a known place: Gen^m's motion from each correspondence place's map frame
 #    to the goal's; from the nearest pair by that motion's length, the LSTM walks the motion in
 #    the dark from that place's vision state (CogMap.state_from_pair). The map frame itself does
-#    not enter the goal state: its one-step state lies on the map walks' sheet, which the four
-#    pairs leave shifted against vision's; the walk from a pair lands on vision's own.
+#    not enter the goal state: its one-step state is not on vision's sheet, the walk from a pair
+#    lands on it.
 goal_route: from_pair
 goal_settle_steps: 0    # the walked state has already run in the dark, as the simulation's do
 # The paper's four pairs (corr_grid: null, from paper.yaml), at the paper's L_corr weight.

@@ -26,6 +26,7 @@ stage:
     corr_batch: ${method.corr_batch}             # null: every pair at every step
     consistency_weight: ${oc.select:method.consistency_weight,0.0}   # 0: the paper's losses (conf/method/)
     consistency_feed_steps: ${oc.select:method.consistency_feed_steps,1}   # L_cons's state: its frame seen this many steps
+    walk_start: ${oc.select:method.walk_start,zero}   # zero: walks start from the zero state, as in the paper
     corr_scale: ${oc.select:method.corr_scale,1.0}   # L_corr's weight is corr_weight x corr_scale (1: the paper's)
     pair_weight: ${oc.select:method.pair_weight,0.0}   # L_pair between the correspondence places (0: none)
     # Research probes, set by the diagnostic group (conf/diagnostic/):
