@@ -207,8 +207,8 @@ def test_a_goal_read_from_a_pair_walks_gen_m_motion_from_the_nearest_pairs_visio
 
 def test_walks_started_from_a_pair_start_where_their_first_map_frame_is_read_and_see_no_position(
         make_cfg):
-    module, data = stage_on_smoke_data(make_cfg("stage=map", "method=four_pairs",
-                                                "+method.walk_start=from_pair"))
+    module, data = stage_on_smoke_data(make_cfg("stage=map", "method=four_pairs"))
+    assert module.walk_start == "from_pair"
     batch = {k: v[:, :5] if k != "motions" else v[:, :4] for k, v in
              next(iter(data.train_dataloader())).items()}
     module.training_step(batch, 0)   # Gen^m's scale, as a trained one has it
