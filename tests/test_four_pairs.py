@@ -172,8 +172,9 @@ def test_a_goal_read_from_a_pair_walks_gen_m_motion_from_the_nearest_pairs_visio
     that place's vision state, one dark step on. No goal position is read."""
     # (unsettled: a small untrained LSTM settles every state to one fixed point)
     module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=four_pairs",
-                                             "method.goal_settle_steps=0"))
-    assert module.goal_route == "from_pair"
+                                             "method.goal_settle_steps=0",
+                                             "method.pair_gain=false"))
+    assert module.goal_route == "from_pair" and module.gain == 1.0
     net = module.net.eval()
     room = Room()
     pairs = np.asarray(room.correspondence_positions, np.float32)
@@ -226,3 +227,32 @@ def test_walks_started_from_a_pair_start_where_their_first_map_frame_is_read_and
                          (copy.deepcopy(module), with_noise(batch, ("motions", "positions"))))]
     (loss, grads), (noisy_loss, noisy_grads) = runs
     assert torch.equal(loss, noisy_loss) and all(torch.equal(grads[k], noisy_grads[k]) for k in grads)
+
+
+def test_the_pair_gain_is_where_walks_between_the_pairs_arrive_best_and_the_goal_walks_with_it(
+        make_cfg):
+    """pair_gain reads Gen^m's scale from the pairs alone: the grid's gain of least
+    pair_arrival_error; a gain multiplies the motion walked (halve Gen^m and twice the gain
+    walks the same); the navigate stage's goal walks Gen^m's motion times its gain."""
+    module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=four_pairs",
+                                             "method.goal_settle_steps=0"))
+    assert module.pair_gain
+    net, room = module.net.eval(), Room()
+    vision, maps = module.pair_vision, module.pair_map
+    with torch.no_grad():
+        # an untrained Gen^m's scale is arbitrary: make its motions a few units long, as a
+        # trained one's are, so that the LSTM is not saturated; then read the pairs again
+        rms = net.motion_generator.running_rms.clamp_min(1e-12)
+        scale = net.motion_between("map", maps[[0, 0, 1]], maps[[1, 3, 2]])
+        net.motion_generator.running_rms.copy_(rms * scale.norm(dim=-1).max() / 10)
+        module.read_pairs(room)
+        gains = torch.tensor([0.5, 1.0, 2.0, 4.0])
+        errors = net.pair_arrival_errors("map", vision, maps, gains)
+        assert net.pair_gain("map", vision, maps, gains) == float(gains[errors.argmin()])
+        assert module.gain == net.pair_gain("map", vision, maps)
+        assert len(set(errors.tolist())) == 4   # the gain changes where the walks arrive
+        goal_map = torch.as_tensor(room.external_map(np.array([[2.0, -3.0], [-7.0, 1.0]])))
+        torch.testing.assert_close(module.goal_state(goal_map), net.state_from_pair(
+            "map", goal_map, vision, maps, module.gain)[0])
+        net.motion_generator.to_motion.weight.mul_(0.5)
+        torch.testing.assert_close(net.pair_arrival_errors("map", vision, maps, 2 * gains), errors)

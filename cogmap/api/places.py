@@ -26,7 +26,8 @@ def place_states(run: LoadedRun, modality: str, positions, settled: bool = False
         return run.net.settled_state(modality, frames).numpy()
     navigate = run.module("navigate")
     if modality == "map" and navigate.goal_route == "from_pair":
-        state = run.net.state_from_pair("map", frames, navigate.pair_vision, navigate.pair_map)
+        state = run.net.state_from_pair("map", frames, navigate.pair_vision, navigate.pair_map,
+                                        navigate.gain)
         return navigate.settle(state).numpy()
     return run.net.settled_state(modality, frames, navigate.goal_feed_steps,
                                  navigate.goal_settle_steps).numpy()

@@ -9,6 +9,7 @@ Prediction (Eqs. 1-3), with t = 0 .. T-1 here:
 from collections.abc import Mapping
 
 import torch
+import torch.nn.functional as F
 from torch import nn
 
 from .motion_generator import MotionGenerator
@@ -190,18 +191,47 @@ class CogMap(nn.Module):
         finally:
             self.motion_generator.train(was_training)
 
+    def pair_arrival_error(self, modality: str, pair_vision: torch.Tensor,
+                           pair_frames: torch.Tensor, gain: float = 1.0) -> torch.Tensor:
+        """L_pair's measure: from each correspondence place's vision state, the LSTM walks
+        gain x Gen^m's motion to each other place in the dark; the mean squared distance of
+        where it arrives from where that place's vision state, run on as long, stands."""
+        return self.pair_arrival_errors(modality, pair_vision, pair_frames, [gain])[0]
+
+    def pair_arrival_errors(self, modality: str, pair_vision: torch.Tensor,
+                            pair_frames: torch.Tensor, gains) -> torch.Tensor:
+        """pair_arrival_error at each of the gains (G,), Gen^m and the vision states read once."""
+        i, j = _ordered_pairs(len(pair_frames), pair_frames.device)
+        motion = self.motion_between(modality, pair_frames[i], pair_frames[j])
+        start, end = self.state_of("vision", pair_vision[i]), self.state_of("vision", pair_vision[j])
+        errors = []
+        for gain in gains:
+            (h, _), steps = self.lstm.walk_in_the_dark(start, float(gain) * motion)
+            errors.append(F.mse_loss(h, self.lstm.run_on(end, steps)))
+        return torch.stack(errors)
+
+    def pair_gain(self, modality: str, pair_vision: torch.Tensor, pair_frames: torch.Tensor,
+                  gains: torch.Tensor | None = None) -> float:
+        """The gain on Gen^m's motions at which walks between the correspondence places arrive
+        best (pair_arrival_error), from a grid of gains (default: 0.25 to 4, 2 % apart):
+        Gen^m's scale read from the pairs alone."""
+        gains = torch.exp(torch.linspace(-1.386, 1.386, 141)) if gains is None else gains
+        return float(gains[int(self.pair_arrival_errors(modality, pair_vision, pair_frames,
+                                                         gains).argmin())])
+
     def state_from_pair(self, modality: str, x: torch.Tensor, pair_vision: torch.Tensor,
-                        pair_frames: torch.Tensor) -> State:
+                        pair_frames: torch.Tensor, gain: float = 1.0) -> State:
         """Where the frames x (N, *shape) of `modality` (the map) put the robot, read from a
         place it knows: Gen^m's motion from each correspondence place's frame (pair_frames
         (K, *shape)) to x; from the nearest pair by that motion's length, the LSTM walks the
         motion in the dark from that place's vision state (pair_vision (K, *shape)). No
-        position is read: the pairs are the only link between map and vision."""
+        position is read: the pairs are the only link between map and vision. gain scales
+        Gen^m's motion (pair_gain)."""
         n, k = len(x), len(pair_frames)
         from_each = self.motion_between(modality, pair_frames.repeat_interleave(n, 0),
                                         x.repeat(k, *([1] * (x.dim() - 1)))).view(k, n, -1)
         nearest = from_each.norm(dim=-1).argmin(0)
-        motion = from_each[nearest, torch.arange(n, device=x.device)]
+        motion = gain * from_each[nearest, torch.arange(n, device=x.device)]
         start = self.state_of("vision", pair_vision[nearest])
         return self.lstm.walk_in_the_dark(start, motion)[0]
 
@@ -229,3 +259,8 @@ class CogMap(nn.Module):
             motions.append(motion)
         return dict(h=torch.stack(hs, dim=1), motions=torch.stack(motions, dim=1))
 
+
+def _ordered_pairs(k: int, device) -> tuple[torch.Tensor, torch.Tensor]:
+    """Indices (i, j) of every ordered pair of k places, i != j."""
+    i, j = torch.meshgrid(torch.arange(k), torch.arange(k), indexing="ij")
+    return i[i != j].to(device), j[i != j].to(device)

@@ -195,16 +195,7 @@ class MapStage(Stage):
         Gen^m which way and how far on the map is which way and how far in the room, from the
         pairs alone (no position is read). The motions are Gen^m's in eval mode, as it moves
         along walks."""
-        n = len(self.anchor_map)
-        i, j = torch.meshgrid(torch.arange(n), torch.arange(n), indexing="ij")
-        i, j = i[i != j].to(self.device), j[i != j].to(self.device)
-        motion = self.net.motion_between("map", self.anchor_map[i], self.anchor_map[j])
-        with torch.no_grad():
-            start = self.net.state_of("vision", self.anchor_vision[i])
-        (h, _), steps = self.net.lstm.walk_in_the_dark(start, motion)
-        with torch.no_grad():
-            target = self.net.lstm.run_on(self.net.state_of("vision", self.anchor_vision[j]), steps)
-        return F.mse_loss(h, target)
+        return self.net.pair_arrival_error("map", self.anchor_vision, self.anchor_map)
 
     def validation_step(self, batch, batch_idx):
         out = self(batch, self.mask_generator(batch_idx, "val"))

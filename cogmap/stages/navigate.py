@@ -26,7 +26,7 @@ class NavigateStage(Stage):
                  seed: int = 0, goal_source: str = "map", goal_settle_steps: int = 0,
                  reference_prob_mask: float = 0.99, steering_gain: float = 1.0,
                  lr_schedule: str = "constant", goal_feed_steps: int = 1,
-                 goal_route: str = "held"):
+                 goal_route: str = "held", pair_gain: bool = False):
         """goal_source 'vision' is a diagnostic, not the paper's method: the goal state comes
         from the robot's own vision at the goal instead of the map, which takes the map stage
         out of the picture (does navigation work when the goal state is on vision's sheet?).
@@ -38,13 +38,16 @@ class NavigateStage(Stage):
         state. goal_route: how the goal map becomes a state. 'held': the map frame seen
         (goal_feed_steps steps), the paper's; 'from_pair': read from the nearest of the room's
         correspondence places, as a walk in the dark along Gen^m's motion from there
-        (CogMap.state_from_pair)."""
+        (CogMap.state_from_pair). pair_gain: that motion scaled by the gain at which walks
+        between the pairs arrive best (CogMap.pair_gain; False: Gen^m's motion as it is)."""
         super().__init__(net, trainable, lr, seed=seed, lr_schedule=lr_schedule)
         check_choice("goal_source", goal_source, GOAL_SOURCES)
         check_at_least("goal_settle_steps", goal_settle_steps, 0)
         check_at_least("goal_feed_steps", goal_feed_steps, 1)
         check_choice("goal_route", goal_route, GOAL_ROUTES)
         self.goal_route = goal_route
+        self.pair_gain = pair_gain
+        self.gain = 1.0
         self.goal_feed_steps = goal_feed_steps
         self.steps = steps
         self.goal_source = goal_source
@@ -61,6 +64,13 @@ class NavigateStage(Stage):
         for name, sense in (("pair_vision", room.vision), ("pair_map", room.external_map)):
             self.register_buffer(name, torch.as_tensor(sense(places), device=self.device),
                                  persistent=False)
+        if self.pair_gain and self.goal_route == "from_pair":
+            modes = {m: m.training for m in self.net.modules()}
+            self.net.eval()
+            with torch.no_grad():
+                self.gain = self.net.pair_gain("map", self.pair_vision, self.pair_map)
+            for m, mode in modes.items():
+                m.train(mode)
 
     def goal_input(self, batch: dict) -> torch.Tensor:
         """What the goal state is computed from: the batch's goal map, or the robot's vision
@@ -85,7 +95,8 @@ class NavigateStage(Stage):
     def goal_state(self, goal_input: torch.Tensor) -> torch.Tensor:
         """h_goal (N, H) from the goal's map frames (or vision frames, goal_source 'vision')."""
         if self.goal_route == "from_pair" and self.goal_source == "map":
-            state = self.net.state_from_pair("map", goal_input, self.pair_vision, self.pair_map)
+            state = self.net.state_from_pair("map", goal_input, self.pair_vision, self.pair_map,
+                                             self.gain)
         else:
             state = self.net.held_state(self.goal_source, goal_input, self.goal_feed_steps)
         return self.settle(state)
@@ -154,7 +165,7 @@ class NavigateStage(Stage):
             "error_median": float(np.median(error)),
             "start_distance_mean": float(np.linalg.norm(run["start"] - run["goal"], axis=1).mean()),
             **{f"within_{r}": float((error <= r).mean()) for r in (1, 2, 3)},
-            "probe_r2": probe["r2"], "probe_error": probe["error"],
+            "probe_r2": probe["r2"], "probe_error": probe["error"], "pair_gain": self.gain,
             **navigation_baselines(room, run["start"], run["goal"], self.steps),
             "steered_nav_loss": self.steered.total / self.steered.walks,
             "steered_error_mean": float(steered_error.mean()),

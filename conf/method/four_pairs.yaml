@@ -32,5 +32,9 @@ walk_start: from_pair
 #    not enter the goal state: its one-step state is not on vision's sheet, the walk from a pair
 #    lands on it.
 goal_route: from_pair
+# 6. Gen^m's motions scaled by the gain at which walks between the pairs arrive best (from a grid
+#    of gains, CogMap.pair_gain): L_pair alone leaves Gen^m's scale off by up to 1.8 on some
+#    seeds, and a goal read from a pair is off by as much times its distance from the pair.
+pair_gain: true
 goal_settle_steps: 0    # the walked state has already run in the dark, as the simulation's do
 # The paper's four pairs (corr_grid: null, from paper.yaml), at the paper's L_corr weight.
