@@ -80,7 +80,7 @@ def run_lines(runs: list[Run], analyses: list[dict]) -> str:
 def method_note(method: str) -> str:
     if method == "paper":
         return "the paper's method exactly (`conf/method/paper.yaml`)"
-    if (CONF_DIR / "method" / f"{method}.yaml").is_file():   # cogmap, four_pairs, ...
+    if (CONF_DIR / "method" / f"{method}.yaml").is_file():   # cogmap, dense_pairs, ...
         return (f"cogmap's method `{method}`: the paper's with the departures listed in "
                 f"`conf/method/{method}.yaml`, **not the paper's method**")
     return ("**not the paper's method**: a method with keys changed by hand or a research probe "

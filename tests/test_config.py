@@ -173,27 +173,29 @@ def test_method_paper_is_the_papers_method(make_cfg):
 
 def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_cfg):
     """method=cogmap, the default, changes Gen^m's form (in every stage: one network across
-    stages), the correspondence pairs and the goal state; every other value is the paper's."""
+    stages), adds L_pair and L_cons, starts the map walks and reads the goal from the nearest
+    correspondence place at the pairs' gain; it keeps the paper's four pairs and every other
+    value of the paper."""
     from cogmap.config import option_values
-    departures = {k for k in option_values("method", "cogmap")
-                  if option_values("method", "cogmap")[k] != option_values("method", "paper")[k]}
-    assert departures == {"name", "motion_generator", "corr_grid", "corr_batch",
-                          "goal_settle_steps"}
+    mine, paper = option_values("method", "cogmap"), option_values("method", "paper")
+    departures = {k for k in mine if mine[k] != paper.get(k, "<unset>")}
+    assert departures == {"name", "motion_generator", "pair_weight", "consistency_weight",
+                          "walk_start", "goal_route", "pair_gain"}
     for stage in ["pretrain", "extend", "map", "navigate"]:
-        default, paper = make_cfg(f"stage={stage}"), make_cfg(f"stage={stage}", "method=paper")
+        default, theirs_cfg = make_cfg(f"stage={stage}"), make_cfg(f"stage={stage}", "method=paper")
         assert default.method.name == "cogmap"
         assert default.model.net.motion_generator._target_ == \
-            "cogmap.models.StateDisplacementMotionGenerator"
-        assert default.schedule == paper.schedule and default.data == paper.data
-        mine = OmegaConf.to_container(default.stage.module, resolve=True)
-        theirs = OmegaConf.to_container(paper.stage.module, resolve=True)
-        changed = {k for k in mine if mine[k] != theirs[k]}
-        assert changed == {"map": {"corr_grid", "corr_batch"},
-                           "navigate": {"goal_settle_steps"}}.get(stage, set())
-    assert make_cfg("stage=map").stage.module.corr_grid == 20
-    assert make_cfg("stage=map").stage.module.corr_batch == 100
-    nav = make_cfg("stage=navigate").stage.module
-    assert nav.goal_settle_steps == nav.steps == 30
+            "cogmap.models.SoftArgmaxMotionGenerator"
+        assert default.schedule == theirs_cfg.schedule and default.data == theirs_cfg.data
+        ours = OmegaConf.to_container(default.stage.module, resolve=True)
+        theirs = OmegaConf.to_container(theirs_cfg.stage.module, resolve=True)
+        changed = {k for k in ours if ours[k] != theirs[k]}
+        assert changed == {"map": {"pair_weight", "consistency_weight", "walk_start"},
+                           "navigate": {"goal_route", "pair_gain"}}.get(stage, set())
+    assert make_cfg("stage=map").stage.module.corr_grid is None   # the paper's four pairs
+    assert make_cfg("stage=navigate").stage.module.goal_settle_steps == 0
+    dense = make_cfg("stage=map", "method=dense_pairs").stage.module
+    assert (dense.corr_grid, dense.corr_batch) == (20, 100)   # 400 places, 100 a step
 
 
 def test_any_method_runs_on_any_schedule(make_cfg):
@@ -265,7 +267,7 @@ def test_cli_error_raised_inside_a_stage_constructor_is_one_line(tmp_path):
     ("ablation=nope", "ablation=nope: unknown ablation; choose one of no_corr, none, random_lstm"),
     ("diagnostic=magic", "diagnostic=magic: unknown diagnostic; choose one of none, "
      "vision_goal, walk_motion"),
-    ("method=magic", "method=magic: unknown method; choose one of cogmap, four_pairs, paper"),
+    ("method=magic", "method=magic: unknown method; choose one of cogmap, dense_pairs, paper"),
     ("experiment=targets", "experiment=targets: unknown experiment; choose one of ablations, "
      "paper, quick, smoke"),
 ])

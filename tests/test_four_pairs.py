@@ -69,9 +69,9 @@ def test_soft_argmax_finds_a_square_it_is_told_to_score():
     torch.testing.assert_close(c[1] - c[0], torch.tensor([20 * step, 20 * step]), rtol=0.02, atol=0.02)
 
 
-FOUR_PAIRS = ("method.motion_generator=cogmap.models.SoftArgmaxMotionGenerator",
-              "method.corr_grid=null", "method.corr_batch=null", "+method.consistency_weight=1.0",
-              "+method.pair_weight=10", "+method.anchored_walks=0.5")
+# the default method, its walks started from the zero state and half of them at a pair (the
+# anchored walks, an option of its own): the walk-start test below covers the method's own start
+FOUR_PAIRS = ("method.walk_start=zero", "+method.anchored_walks=0.5")
 
 
 def test_the_four_pairs_map_stage_trains_on_the_map_frames_and_the_pairs_alone(make_cfg):
@@ -134,7 +134,7 @@ def test_consistency_loss_is_zero_where_one_step_states_are_the_walks_and_moves_
 def test_a_held_goal_state_is_the_frame_seen_step_after_step(make_cfg):
     """held_state(k): the LSTM stepped k times on the frame's features with zero motion, from
     zeros (k = 1: the one-step state of Eq. 5), as navigation's goal_feed_steps uses it."""
-    module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=four_pairs",
+    module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=cogmap",
                                              "+method.goal_feed_steps=3"))
     net = module.net.eval()
     frames = torch.rand(2, 3, 64, 64)
@@ -151,7 +151,7 @@ def test_a_held_goal_state_is_the_frame_seen_step_after_step(make_cfg):
 
 
 def test_walking_in_the_dark_is_the_motion_cut_into_unit_steps_with_no_input(make_cfg):
-    module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=four_pairs"))
+    module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=cogmap"))
     lstm = module.net.lstm
     start = (torch.randn(3, lstm.hidden_size), torch.randn(3, lstm.hidden_size))
     motion = torch.tensor([[2.5, 0.0], [0.3, -0.4], [0.0, 0.0]])
@@ -171,7 +171,7 @@ def test_a_goal_read_from_a_pair_walks_gen_m_motion_from_the_nearest_pairs_visio
     from that place's vision state; at a pair's own place the motion is zero and the goal is
     that place's vision state, one dark step on. No goal position is read."""
     # (unsettled: a small untrained LSTM settles every state to one fixed point)
-    module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=four_pairs",
+    module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=cogmap",
                                              "method.goal_settle_steps=0",
                                              "method.pair_gain=false"))
     assert module.goal_route == "from_pair" and module.gain == 1.0
@@ -208,7 +208,7 @@ def test_a_goal_read_from_a_pair_walks_gen_m_motion_from_the_nearest_pairs_visio
 
 def test_walks_started_from_a_pair_start_where_their_first_map_frame_is_read_and_see_no_position(
         make_cfg):
-    module, data = stage_on_smoke_data(make_cfg("stage=map", "method=four_pairs"))
+    module, data = stage_on_smoke_data(make_cfg("stage=map", "method=cogmap"))
     assert module.walk_start == "from_pair"
     batch = {k: v[:, :5] if k != "motions" else v[:, :4] for k, v in
              next(iter(data.train_dataloader())).items()}
@@ -234,7 +234,7 @@ def test_the_pair_gain_is_where_walks_between_the_pairs_arrive_best_and_the_goal
     """pair_gain reads Gen^m's scale from the pairs alone: the grid's gain of least
     pair_arrival_error; a gain multiplies the motion walked (halve Gen^m and twice the gain
     walks the same); the navigate stage's goal walks Gen^m's motion times its gain."""
-    module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=four_pairs",
+    module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=cogmap",
                                              "method.goal_settle_steps=0"))
     assert module.pair_gain
     net, room = module.net.eval(), Room()

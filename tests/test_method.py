@@ -405,7 +405,7 @@ def smoke_batches(data_dir, tmp_path_factory) -> dict[str, dict]:
 
 
 @pytest.mark.parametrize("experiment", ["quick", "paper"])
-@pytest.mark.parametrize("method", ["cogmap", "four_pairs", "paper"])
+@pytest.mark.parametrize("method", ["cogmap", "dense_pairs", "paper"])
 def test_any_method_trains_its_map_and_navigation_on_any_schedule(make_cfg, smoke_batches,
                                                                  experiment, method):
     """Each method's map and navigation stages, built from a schedule's config, train at that

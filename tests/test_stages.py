@@ -52,7 +52,8 @@ def assert_same(a: dict, b: dict):
 def parameters() -> frozenset[str]:
     """The names of the network's trainable tensors, its parameters, under either method, as
     against its buffers (batch-norm statistics, Gen^m's gain), which change without training."""
-    return frozenset(name for net in (paper_network(), paper_network("method=cogmap"))
+    return frozenset(name for net in (paper_network(), paper_network("method=cogmap"),
+                                      paper_network("method=dense_pairs"))
                      for name, _ in net.named_parameters())
 
 
@@ -284,14 +285,15 @@ def test_navigation_with_the_vision_goal(pipeline_dir, make_cfg, tmp_path):
 
 
 def test_a_settled_goal_is_the_one_step_goal_run_on_without_input_or_motion(make_cfg):
-    """method.goal_settle_steps=n (cogmap's: n = T_nav): h_goal is the goal map's one-step
+    """method.goal_settle_steps=n (dense_pairs': n = T_nav): h_goal is the goal map's one-step
     state stepped on n times by the frozen LSTM with zero features and zero motion; 0 is the
     paper's one-step state itself."""
     torch.manual_seed(0)
     net = instantiate(make_cfg("stage=navigate").model.net).eval()
     goal_map = torch.rand(3, 3, 64, 64)
     paper = instantiate(make_cfg("stage=navigate", "method=paper").stage.module, net=net)
-    settled = instantiate(make_cfg("stage=navigate", "method.goal_settle_steps=4")
+    settled = instantiate(make_cfg("stage=navigate", "method=dense_pairs",
+                                   "method.goal_settle_steps=4")
                           .stage.module, net=net)
     one_step = net.state_of("map", goal_map)
     torch.testing.assert_close(paper.settle(one_step), one_step[0])

@@ -42,7 +42,10 @@ class LoadedRun:
             spec = saved.stage_config(stage).stage.module
             keep_lstm = {"reset_lstm": False} if "reset_lstm" in spec else {}
             self.modules[stage] = instantiate(spec, net=self.net, seed=saved.seed, **keep_lstm)
-        if "navigate" in self.modules:   # the places its goals may be read from
+        # the correspondence places that the map's walks and the goals may be read from
+        if "map" in self.modules:
+            self.modules["map"].read_anchors(self.room)
+        if "navigate" in self.modules:
             self.modules["navigate"].read_pairs(self.room)
         for module in (*self.modules.values(), self.net):   # (a stage starts in training mode)
             module.eval().requires_grad_(False)

@@ -10,6 +10,7 @@ import torch.nn.functional as F
 from sklearn.linear_model import LinearRegression
 from torch import nn
 
+from cogmap.data.modules import correspondence_places
 from cogmap.measures.alignment import sheet_alignment
 from cogmap.measures.probe import cross_probe, flat, split_probe
 from cogmap.models import sample_keep_mask
@@ -88,15 +89,21 @@ class MapStage(Stage):
         datamodule = self.trainer.datamodule
         pairs = datamodule.correspondence(self.corr_grid)
         self.corr_positions = pairs["positions"]
-        anchors = datamodule.correspondence(None)   # where anchored walks start (the room's pairs)
-        self.register_buffer("anchor_vision", torch.as_tensor(anchors["vision"]), persistent=False)
-        self.register_buffer("anchor_map", torch.as_tensor(anchors["map"]), persistent=False)
+        self.read_anchors(datamodule.room)
         self.register_buffer("corr_vision", torch.as_tensor(pairs["vision"]), persistent=False)
         self.register_buffer("corr_map", torch.as_tensor(pairs["map"]), persistent=False)
         # the goal error's places: the validation stream's for the per-epoch curve, the test
         # stream's for the final figure
         self.goals = {split: datamodule.goal_places(self.goal_places, split)
                       for split in ("val", "test")}
+
+    def read_anchors(self, room) -> None:
+        """The room's correspondence places as vision and map frames: where anchored walks
+        start, what L_pair walks between, and what walk_start 'from_pair' reads from."""
+        places = correspondence_places(room, None)
+        for name, sense in (("anchor_vision", room.vision), ("anchor_map", room.external_map)):
+            self.register_buffer(name, torch.as_tensor(sense(places), device=self.device),
+                                 persistent=False)
 
     def corr_pairs(self, step: int, split: str = "train") -> tuple[torch.Tensor, torch.Tensor]:
         """The correspondence pairs (vision, map) L_corr reads at this step: all of them, or

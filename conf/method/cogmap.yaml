@@ -1,26 +1,40 @@
-# cogmap's method: the paper's, with the departures that measurements show are needed for the
-# map to be read and for navigation to reach its goal. Each is a key of this file; set it back to
-# the paper's value (conf/method/paper.yaml) to see what it does. The figures behind each, with
-# their commands, are in docs/findings.md ("method=cogmap").
+# cogmap's method: map reading from the paper's four correspondence pairs. The paper's method
+# with the departures below, none of which reads a position or a true motion (Gen^m sees map
+# frames only; the four pairs are the only place where map and vision are told to agree). Each
+# is a key of this file; set it back to the paper's value (conf/method/paper.yaml) to see what
+# it does. The figures behind each are in docs/findings.md ("Map reading from four pairs").
 defaults:
   - paper
   - _self_
 name: cogmap
-# 1. Gen^m as a linear read-out of how the one-step state moved, m_t = g A (h_p(f_{t+1}) - h_p(f_t))
-#    (cogmap/models/state_displacement_generator.py). The paper's Gen^m sees the next map frame
-#    and codes in its two outputs where the square goes instead of how it moved, so the map
-#    states do not path-integrate ("The map stage finds a shortcut"). A difference of one
-#    read-out of place can only say how far the square moved; reading it linearly from the
-#    one-step states, which the correspondence loss lays on vision's sheet of place, leaves
-#    Gen^m two rows of weights to find instead of a place code of its own to unfold.
-motion_generator: cogmap.models.StateDisplacementMotionGenerator
-# 2. L_corr on a 20 x 20 grid of places, 100 of them drawn each step, instead of the paper's 4
-#    pairs. With 4 pairs the map is fitted to vision at 4 points and not lined up elsewhere; on a
-#    sparser grid the map's goal states between its places (near a wall above all) can read as
-#    the far side of the room. Drawing 100 a step costs what a 10 x 10 grid costs.
-corr_grid: 20
-corr_batch: 100
-# 3. The goal state run on for T_nav steps without input before L_nav compares it. The paper's
-#    one-step goal state differs from every state the simulation reaches in more than place, so
-#    L_nav's minimum is not at the goal ("L_nav's floor"): settled, it is compared like with like.
-goal_settle_steps: 30    # = T_nav (conf/stage/navigate.yaml)
+# 1. Gen^m reads how the map moved, in the map's own coordinates: m_t = A (c(x_{t+1}) - c(x_t)),
+#    c a learnt spatial soft-argmax of the map frame (cogmap/models/soft_argmax_generator.py).
+#    Its motions telescope, so they cannot code absolute place, and they follow the square from
+#    the first steps; the 2 x 2 map A is what the pairs must fix.
+motion_generator: cogmap.models.SoftArgmaxMotionGenerator
+# 2. L_pair: Gen^m's motion between two pair places, integrated by the frozen LSTM from the
+#    first place's vision state, must arrive at the second's. The LSTM learnt from vision how a
+#    motion moves its state, so this fixes A's rotation, reflection and scale from the pairs
+#    alone; L_pred cannot (a map sheet turned against vision's predicts the map as well).
+pair_weight: 10.0
+# 3. L_cons: each walk frame's one-step state pulled onto the state the walk reached there, so
+#    that a single map image lands where path integration put that place, between the pairs as
+#    well as at them.
+consistency_weight: 1.0
+# 4. Walks start where their first map frame is read from a known place (item 5): from the
+#    first step the walk runs on vision's sheet, and L_pred teaches the map's encoder and decoder
+#    that sheet. From the zero state the walks form a sheet of their own, which the four pairs
+#    leave shifted and shrunk against vision's.
+walk_start: from_pair
+# 5. The goal read from a known place: Gen^m's motion from each correspondence place's map frame
+#    to the goal's; from the nearest pair by that motion's length, the LSTM walks the motion in
+#    the dark from that place's vision state (CogMap.state_from_pair). The map frame itself does
+#    not enter the goal state: its one-step state is not on vision's sheet, the walk from a pair
+#    lands on it.
+goal_route: from_pair
+# 6. Gen^m's motions scaled by the gain at which walks between the pairs arrive best (from a grid
+#    of gains, CogMap.pair_gain): L_pair alone leaves Gen^m's scale off by up to 1.8 on some
+#    seeds, and a goal read from a pair is off by as much times its distance from the pair.
+pair_gain: true
+goal_settle_steps: 0    # the walked state has already run in the dark, as the simulation's do
+# The paper's four pairs (corr_grid: null, from paper.yaml), at the paper's L_corr weight.
