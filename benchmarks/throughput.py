@@ -152,6 +152,9 @@ def build_stage(key: str, args, overrides: list[str]):
         pairs = MapDataModule(room, modality="map", sense=None).correspondence()
         module.register_buffer("corr_vision", torch.as_tensor(pairs["vision"]), persistent=False)
         module.register_buffer("corr_map", torch.as_tensor(pairs["map"]), persistent=False)
+        module.read_anchors(room)
+    if key == "navigate":  # what NavigateStage.setup takes from the data module
+        module.read_pairs(room)
     frames = args.batch * (module.steps if key == "navigate" else args.steps)
     return module, batch, frames
 

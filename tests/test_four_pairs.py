@@ -157,12 +157,17 @@ def test_walking_in_the_dark_is_the_motion_cut_into_unit_steps_with_no_input(mak
     motion = torch.tensor([[2.5, 0.0], [0.3, -0.4], [0.0, 0.0]])
     with torch.no_grad():
         (h, c), steps = lstm.walk_in_the_dark(start, motion)
-        assert steps == 3   # the longest, 2.5 units, needs three steps of at most a unit
-        state = start
-        for _ in range(3):
-            _, state = lstm.step(torch.zeros(3, lstm.feature_size), motion / 3, state)
-    torch.testing.assert_close(h, state[0])
-    torch.testing.assert_close(c, state[1])
+        # 2.5 units need three steps of at most a unit, 0.5 one, none one (of no motion)
+        assert steps.tolist() == [3, 1, 1]
+        for b, n in enumerate((3, 1, 1)):
+            state = (start[0][b:b + 1], start[1][b:b + 1])
+            for _ in range(n):
+                _, state = lstm.step(torch.zeros(1, lstm.feature_size), motion[b:b + 1] / n, state)
+            torch.testing.assert_close(h[b:b + 1], state[0])
+            torch.testing.assert_close(c[b:b + 1], state[1])
+        # each item's walk is its own, whatever shares its batch
+        alone, _ = lstm.walk_in_the_dark((start[0][1:2], start[1][1:2]), motion[1:2])
+        torch.testing.assert_close(alone[0], h[1:2])
 
 
 def test_a_goal_read_from_a_pair_walks_gen_m_motion_from_the_nearest_pairs_vision_state(make_cfg):
@@ -192,8 +197,7 @@ def test_a_goal_read_from_a_pair_walks_gen_m_motion_from_the_nearest_pairs_visio
         nearest = motions.norm(dim=-1).argmin(0)
         for n in range(len(goals)):
             start = net.state_of("vision", module.pair_vision[nearest[n]][None])
-            # (the batch cuts every motion into as many steps as its longest needs)
-            steps = int(motions[nearest, torch.arange(4)].norm(dim=-1).max().ceil().clamp(1, 50))
+            steps = int(motions[nearest[n], n].norm().ceil().clamp(1, 50))
             state = start
             for _ in range(steps):
                 _, state = net.lstm.step(torch.zeros(1, net.lstm.feature_size),

@@ -61,7 +61,8 @@ def test_report_lays_the_paper_beside_every_stage(report, smoke_run):
     assert f"positions: R² {map_metrics['vision_readout_affine_r2']:.3f}, error" in text
     assert (f"vision probe error {map_metrics['vision_at_map_mask_cross_error']:.3f} units"
             in text)
-    assert "on the goal states h_goal (from the goal map): error" in text
+    assert ("on the goal states h_goal (from the goal map, read from the nearest "
+            "correspondence place): error") in text
     nav_metrics = json.loads((smoke_run / "navigate" / "metrics.json").read_text())
     assert (f"steers by the vision probe ends {nav_metrics['steered_error_mean']:.2f} ± "
             in text)

@@ -217,12 +217,14 @@ def test_random_lstm_ablation_trains_a_fresh_lstm(pipeline_dir, make_cfg, tmp_pa
 
 def test_map_driven_by_the_walk_leaves_gen_m_untrained(pipeline_dir, make_cfg, tmp_path):
     """stage.module.motion_source=walk (a diagnostic): the walk's displacements drive the LSTM,
-    so Gen^m gets no gradient, while Enc/Dec^map still learn."""
+    so Gen^m gets no gradient from L_pred (L_pair, the method's other loss on Gen^m, off),
+    while Enc/Dec^map still learn."""
     before, after = train_map_variant(pipeline_dir, make_cfg, tmp_path / "map_walk",
-                                      "stage.module.motion_source=walk")
-    # (its gain, an initialisation from the first walks it sees, is set; no weight moves)
+                                      "stage.module.motion_source=walk",
+                                      "stage.module.pair_weight=0.0")
+    # (its scale, a running estimate from the walks it sees, moves; no weight does)
     weights = lambda state: {k: v for k, v in part(state, "motion_generator").items()
-                             if not k.endswith(".gain")}
+                             if not k.endswith((".gain", ".running_rms"))}
     assert_same(weights(before), weights(after))
     assert_changed(part(before, "encoders.map"), part(after, "encoders.map"))
 
@@ -580,8 +582,8 @@ def test_pipeline_with_joint_pretraining_reports_every_modality(tmp_path, data_d
 
 
 def test_the_reports_goal_states_are_the_ones_navigation_steered_to(pipeline_dir, make_cfg):
-    """The report rebuilds h_goal for Figure 11 and the state-distance ratio: it must be the
-    stage's own goal state, settled as the method settles it (cogmap's: T_nav steps)."""
+    """The report's h_goal for Figure 11 and the state-distance ratio must be the stage's own
+    goal state, formed as the method forms it (cogmap's: read from the nearest pair)."""
     from cogmap.analysis.network import navigation_endpoint_states
     from cogmap.analysis.rundir import Run
     run = Run(pipeline_dir)
@@ -589,13 +591,15 @@ def test_the_reports_goal_states_are_the_ones_navigation_steered_to(pipeline_dir
     net = instantiate(cfg.model.net)
     net.load_state_dict(weights(pipeline_dir / "navigate" / "model.pt"))
     module = instantiate(cfg.stage.module, net=net.eval())
-    assert module.goal_settle_steps == 30
+    module.read_pairs(run.room)
+    assert module.goal_route == "from_pair"
     goal = run.states("navigate")["nav_goal"]
     with torch.no_grad():
         out = module(torch.as_tensor(run.room.vision(run.states("navigate")["nav_path"][:, 0])),
                      torch.as_tensor(run.room.external_map(goal)))
     ends = navigation_endpoint_states(run)
-    np.testing.assert_allclose(ends["h_goal"], out["goal_h"].numpy(), atol=1e-5)
+    # (the stage read its goal maps from the data cache's uint8 frames, rendered afresh here)
+    np.testing.assert_allclose(ends["h_goal"], out["goal_h"].numpy(), atol=1e-3)
 
 
 def test_map_stage_draws_its_correspondence_pairs_per_step():

@@ -207,15 +207,16 @@ class CogMap(nn.Module):
         errors = []
         for gain in gains:
             (h, _), steps = self.lstm.walk_in_the_dark(start, float(gain) * motion)
-            errors.append(F.mse_loss(h, self.lstm.run_on(end, steps)))
+            target, _ = self.lstm.run_each(end, torch.zeros_like(motion), steps)
+            errors.append(F.mse_loss(h, target))
         return torch.stack(errors)
 
     def pair_gain(self, modality: str, pair_vision: torch.Tensor, pair_frames: torch.Tensor,
                   gains: torch.Tensor | None = None) -> float:
         """The gain on Gen^m's motions at which walks between the correspondence places arrive
-        best (pair_arrival_error), from a grid of gains (default: 0.25 to 4, 2 % apart):
+        best (pair_arrival_error), from a grid of gains (default: 0.25 to 4, 4 % apart):
         Gen^m's scale read from the pairs alone."""
-        gains = torch.exp(torch.linspace(-1.386, 1.386, 141)) if gains is None else gains
+        gains = torch.exp(torch.linspace(-1.386, 1.386, 71)) if gains is None else gains
         return float(gains[int(self.pair_arrival_errors(modality, pair_vision, pair_frames,
                                                          gains).argmin())])
 

@@ -55,14 +55,23 @@ class SharedLSTM(nn.Module):
         return h[:, -1]
 
     def walk_in_the_dark(self, state: State, motion: torch.Tensor,
-                         max_steps: int = 50) -> tuple[State, int]:
+                         max_steps: int = 50) -> tuple[State, torch.Tensor]:
         """(h, c) after walking `motion` (B, M) from `state` with no input: path integration,
-        the motion cut into as many equal steps as the longest of the batch needs to keep every
-        step within a unit (the robot's step; at most max_steps); and that number of steps."""
-        steps = int(motion.detach().norm(dim=-1).max().ceil().clamp(1, max_steps))
-        _, end = self(motion.new_zeros(len(motion), steps, self.feature_size),
-                      (motion / steps)[:, None].expand(-1, steps, -1), state)
-        return end, steps
+        each motion cut into the fewest equal steps of at most a unit (the robot's step; at
+        most max_steps); and those numbers of steps (B,). Each item's state is its own,
+        whatever else shares its batch."""
+        steps = motion.detach().norm(dim=-1).ceil().clamp(1, max_steps).long()
+        return self.run_each(state, motion / steps[:, None], steps), steps
+
+    def run_each(self, state: State, motion: torch.Tensor, steps: torch.Tensor) -> State:
+        """(h, c) after item b took steps[b] steps of motion[b] (B, M) with no input."""
+        h, c = state
+        no_input = h.new_zeros(len(h), self.feature_size)
+        for t in range(int(steps.max())):
+            moving = (t < steps)[:, None]
+            _, (h_next, c_next) = self.step(no_input, motion, (h, c))
+            h, c = torch.where(moving, h_next, h), torch.where(moving, c_next, c)
+        return h, c
 
     def one_step_state(self, features: torch.Tensor) -> State:
         """(h, c) after one step from the zero state with zero motion (h_p of Eq. 5)."""
