@@ -61,6 +61,10 @@ data:
 room:
   _target_: cogmap.sim.Room
   half_size: 10.0
+  inner_walls: []
+  inner_wall_colors: []
+  obstacles: []
+  obstacle_colors: []
   image_height: 16
   image_width: 64
   camera_height: 1.0

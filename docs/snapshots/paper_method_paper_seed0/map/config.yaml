@@ -66,6 +66,10 @@ data:
 room:
   _target_: cogmap.sim.Room
   half_size: 10.0
+  inner_walls: []
+  inner_wall_colors: []
+  obstacles: []
+  obstacle_colors: []
   image_height: 16
   image_width: 64
   camera_height: 1.0
@@ -460,6 +464,7 @@ stage:
     corr_grid: null
     corr_batch: null
     consistency_weight: 0.0
+    consistency_feed_steps: 1
     corr_scale: 1.0
     pair_weight: 0.0
     motion_source: gen
