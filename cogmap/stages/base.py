@@ -11,6 +11,7 @@ import torch
 from omegaconf import DictConfig, ListConfig, OmegaConf
 from torch import nn
 
+from cogmap.data.modules import correspondence_places
 from cogmap.measures.probe import split_probe
 from cogmap.errors import CogmapError
 
@@ -110,6 +111,14 @@ class Stage(L.LightningModule):
             for key, value in hparams.items():
                 if isinstance(value, (DictConfig, ListConfig)):
                     hparams[key] = OmegaConf.to_container(value, resolve=True)
+
+    def register_correspondence(self, room, prefix: str) -> None:
+        """Buffers {prefix}_vision and {prefix}_map: the room's correspondence places (the
+        paper's four pairs) as the robot's vision and the external map render them."""
+        places = correspondence_places(room, None)
+        for sense, render in (("vision", room.vision), ("map", room.external_map)):
+            self.register_buffer(f"{prefix}_{sense}", torch.as_tensor(
+                render(places), device=self.device), persistent=False)
 
     def train(self, mode: bool = True):
         super().train(mode)

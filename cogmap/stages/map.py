@@ -10,7 +10,6 @@ import torch.nn.functional as F
 from sklearn.linear_model import LinearRegression
 from torch import nn
 
-from cogmap.data.modules import correspondence_places
 from cogmap.measures.alignment import sheet_alignment
 from cogmap.measures.probe import cross_probe, flat, split_probe
 from cogmap.models import sample_keep_mask
@@ -100,10 +99,7 @@ class MapStage(Stage):
     def read_anchors(self, room) -> None:
         """The room's correspondence places as vision and map frames: where anchored walks
         start, what L_pair walks between, and what walk_start 'from_pair' reads from."""
-        places = correspondence_places(room, None)
-        for name, sense in (("anchor_vision", room.vision), ("anchor_map", room.external_map)):
-            self.register_buffer(name, torch.as_tensor(sense(places), device=self.device),
-                                 persistent=False)
+        self.register_correspondence(room, "anchor")
 
     def corr_pairs(self, step: int, split: str = "train") -> tuple[torch.Tensor, torch.Tensor]:
         """The correspondence pairs (vision, map) L_corr reads at this step: all of them, or

@@ -7,7 +7,6 @@ import numpy as np
 import torch
 from torch import nn
 
-from cogmap.data.modules import correspondence_places
 from cogmap.measures.navigation import navigation_baselines, standard_error
 from cogmap.measures.probe import fit_probe, split_probe
 from cogmap.measures.steering import probe_steering
@@ -60,10 +59,7 @@ class NavigateStage(Stage):
 
     def read_pairs(self, room) -> None:
         """The room's correspondence places as vision and map frames (goal_route 'from_pair')."""
-        places = correspondence_places(room, None)
-        for name, sense in (("pair_vision", room.vision), ("pair_map", room.external_map)):
-            self.register_buffer(name, torch.as_tensor(sense(places), device=self.device),
-                                 persistent=False)
+        self.register_correspondence(room, "pair")
         if self.pair_gain and self.goal_route == "from_pair":
             modes = {m: m.training for m in self.net.modules()}
             self.net.eval()
