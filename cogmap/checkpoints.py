@@ -1,4 +1,5 @@
-"""Passing weights from one stage to the next (init_from), with errors that say what to do."""
+"""Model files: a stage's network saved with what builds it, passing weights from one stage to
+the next (init_from), with errors that say what to do."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -9,32 +10,54 @@ from torch import nn
 from cogmap.errors import CogmapError
 from cogmap.io import save_torch
 
-FORMAT = "cogmap-model-1"
+FORMAT = "cogmap-model-2"   # -2: the network's config beside the weights
+FORMATS = ("cogmap-model-1", FORMAT)
 
 
-def save_model(net: nn.Module, path: str | Path, stage: str) -> None:
-    save_torch(path, {"format": FORMAT, "stage": stage, "state_dict": net.state_dict()})
+def save_model(net: nn.Module, path: str | Path, stage: str, net_config: dict | None = None) -> None:
+    """The weights, the stage that wrote them and, as plain data (loadable with
+    weights_only=True), the config node that builds the network (model.net, resolved)."""
+    save_torch(path, {"format": FORMAT, "stage": stage, "net": net_config,
+                      "state_dict": net.state_dict()})
+
+
+def load_model(path: str | Path) -> nn.Module:
+    """The network in a model.pt, built from the file alone (its config node, instantiated)
+    and loaded with its weights, in eval mode."""
+    from hydra.utils import instantiate   # (hydra's import is not free; only this needs it)
+    obj = _read(path)
+    if not isinstance(obj, dict) or not obj.get("net"):
+        raise CogmapError(f"{path} does not say how to build its network (written before model "
+                          f"files did): build the network from the stage's config.yaml "
+                          f"(model.net) and use load_into")
+    net = instantiate(obj["net"])
+    load_into(net, path)
+    return net.eval()
 
 
 def read_state_dict(path: str | Path, requires: str | None = None) -> tuple[dict, str | None]:
     """The network weights in a model.pt (or a Lightning .ckpt of a stage) and the stage that
     wrote them."""
-    path = Path(path)
-    if not path.is_file():
-        hint = f": run stage '{requires}' first, then pass its model.pt" if requires else ""
-        raise CogmapError(f"init_from={path} does not exist{hint}")
-    try:
-        obj = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as err:  # torch raises many kinds for a damaged file
-        raise CogmapError(f"init_from={path} is not a readable checkpoint "
-                          f"(truncated or corrupt?): {type(err).__name__}") from None
-    if isinstance(obj, dict) and obj.get("format") == FORMAT:
+    obj = _read(path, requires)
+    if isinstance(obj, dict) and obj.get("format") in FORMATS:
         return obj["state_dict"], obj.get("stage")
     if isinstance(obj, dict) and "state_dict" in obj:  # a Lightning checkpoint of a stage
         state = {k[len("net."):]: v for k, v in obj["state_dict"].items() if k.startswith("net.")}
         if state:
             return state, None
     raise CogmapError(f"init_from={path} holds no cogmap network weights")
+
+
+def _read(path: str | Path, requires: str | None = None):
+    path = Path(path)
+    if not path.is_file():
+        hint = f": run stage '{requires}' first, then pass its model.pt" if requires else ""
+        raise CogmapError(f"init_from={path} does not exist{hint}")
+    try:
+        return torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as err:  # torch raises many kinds for a damaged file
+        raise CogmapError(f"init_from={path} is not a readable checkpoint "
+                          f"(truncated or corrupt?): {type(err).__name__}") from None
 
 
 def load_into(net: nn.Module, path: str | Path, requires: str | None = None,

@@ -165,6 +165,7 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "stage.module.consistency_weight", lo=0)
     _number(cfg, "stage.module.corr_scale", lo=0)
     _number(cfg, "stage.module.pair_weight", lo=0)
+    _number(cfg, "stage.module.path_weight", lo=0)
     _number(cfg, "stage.anchored_walks", lo=0, hi=1)
     _boolean(cfg, "stage.module.unit_motion")
     _number(cfg, f"schedule.{cfg.stage.schedule_key}.n_train", lo=1, integer=True)

@@ -130,7 +130,7 @@ def _run_stage(cfg: DictConfig) -> dict:
     if torch.distributed.is_initialized():
         # the evaluation is this process's alone: Lightning would wait on the others there
         torch.distributed.destroy_process_group()
-    save_model(net, stage_dir / "model.pt", name)
+    save_model(net, stage_dir / "model.pt", name, OmegaConf.to_container(cfg.model.net, resolve=True))
     metrics, arrays = evaluate(module, data, trainer)
     save_npz(stage_dir / "states.npz", **arrays)
     logger.log_metrics({f"final/{k}": v for k, v in metrics.items()}, trainer.global_step)

@@ -180,7 +180,7 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
     mine, paper = option_values("method", "cogmap"), option_values("method", "paper")
     departures = {k for k in mine if mine[k] != paper.get(k, "<unset>")}
     assert departures == {"name", "motion_generator", "pair_weight", "consistency_weight",
-                          "walk_start", "goal_route", "pair_gain"}
+                          "path_weight", "walk_start", "goal_route", "pair_gain"}
     for stage in ["pretrain", "extend", "map", "navigate"]:
         default, theirs_cfg = make_cfg(f"stage={stage}"), make_cfg(f"stage={stage}", "method=paper")
         assert default.method.name == "cogmap"
@@ -190,7 +190,8 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
         ours = OmegaConf.to_container(default.stage.module, resolve=True)
         theirs = OmegaConf.to_container(theirs_cfg.stage.module, resolve=True)
         changed = {k for k in ours if ours[k] != theirs[k]}
-        assert changed == {"map": {"pair_weight", "consistency_weight", "walk_start"},
+        assert changed == {"map": {"pair_weight", "consistency_weight", "walk_start", "pair_gain",
+                                   "path_weight"},
                            "navigate": {"goal_route", "pair_gain"}}.get(stage, set())
     assert make_cfg("stage=map").stage.module.corr_grid is None   # the paper's four pairs
     assert make_cfg("stage=navigate").stage.module.goal_settle_steps == 0

@@ -185,12 +185,18 @@ def test_correspondence_grid_covers_the_walkable_room(tmp_path):
     grid = sequences("map", data_dir=tmp_path).correspondence(4)
     reach = ROOM.half_size - ROOM.walk_margin
     assert grid["positions"].shape == (16, 2)
-    axis = np.linspace(-reach, reach, 4)
-    # every (x, y) of the 4 x 4 grid once, wall margin to wall margin
+    axis = np.linspace(-reach, reach, 9)[1::2]   # the centres of four equal cells
+    # every (x, y) of the 4 x 4 grid once, each the centre of its cell of the walkable square
     np.testing.assert_allclose(sorted(map(tuple, grid["positions"].tolist())),
                                [(x, y) for x in axis for y in axis], atol=1e-5)
     np.testing.assert_array_equal(grid["map"], ROOM.external_map(grid["positions"]))
     np.testing.assert_array_equal(grid["vision"], ROOM.vision(grid["positions"]))
+
+
+def test_a_3_by_3_correspondence_grid_lies_in_the_rooms_interior(tmp_path):
+    grid = sequences("map", data_dir=tmp_path).correspondence(3)["positions"]
+    np.testing.assert_allclose(sorted(map(tuple, grid.tolist())),
+                               [(x, y) for x in (-6, 0, 6) for y in (-6, 0, 6)], atol=1e-5)
 
 
 def test_goal_places_are_never_correspondence_places_and_test_is_not_val(tmp_path):

@@ -221,7 +221,7 @@ def test_walks_started_from_a_pair_start_where_their_first_map_frame_is_read_and
     with torch.no_grad():
         h, c = module.start_state(batch)
         want_h, want_c = net.state_from_pair("map", batch["obs"][:, 0], module.anchor_vision,
-                                             module.anchor_map)
+                                             module.anchor_map, module.gain)
     torch.testing.assert_close(h, want_h)
     torch.testing.assert_close(c, want_c)
     assert h.abs().sum() > 0 and not torch.allclose(h[0], h[1])
@@ -260,3 +260,78 @@ def test_the_pair_gain_is_where_walks_between_the_pairs_arrive_best_and_the_goal
             "map", goal_map, vision, maps, module.gain)[0])
         net.motion_generator.to_motion.weight.mul_(0.5)
         torch.testing.assert_close(net.pair_arrival_errors("map", vision, maps, 2 * gains), errors)
+
+
+def test_the_map_stage_walks_gen_m_motions_times_the_pairs_gain_read_before_every_step(
+        make_cfg):
+    """pair_gain in the map stage: the gain is the pairs' (CogMap.pair_gain), read again before
+    each training step; the walks run on gain x Gen^m's motions (twice the gain and half Gen^m's
+    scale walk the same states), and L_pair walks between the pairs at that gain."""
+    module, data = stage_on_smoke_data(make_cfg("stage=map", "method=cogmap"))
+    assert module.pair_gain
+    batch = {k: v[:, :5] if k != "motions" else v[:, :4] for k, v in
+             next(iter(data.train_dataloader())).items()}
+    net = module.net
+    module.training_step(batch, 0)   # Gen^m's scale, as a trained one has it
+    module.gain = None
+    module.on_train_batch_start(batch, 0)
+    assert module.gain == net.pair_gain("map", module.anchor_vision, module.anchor_map)
+    module.eval()
+    keep = torch.ones(batch["obs"].shape[0], 4, dtype=torch.bool)
+    with torch.no_grad():
+        module.gain = 2.0
+        doubled = module({**batch, "keep": keep}, torch.Generator().manual_seed(0))
+        pair_doubled = module.pair_loss()
+        rms = net.motion_generator.running_rms.clone()
+        net.motion_generator.running_rms.copy_(rms / 2)   # Gen^m's motions twice as long
+        module.gain = 1.0
+        scaled = module({**batch, "keep": keep}, torch.Generator().manual_seed(0))
+        pair_scaled = module.pair_loss()
+    torch.testing.assert_close(doubled["h"], scaled["h"], rtol=1e-4, atol=1e-5)
+    torch.testing.assert_close(pair_doubled, pair_scaled, rtol=1e-4, atol=1e-7)
+    torch.testing.assert_close(doubled["motions"] * 2, scaled["motions"], rtol=1e-4, atol=1e-6)
+    assert not torch.allclose(doubled["motions"], scaled["motions"])
+
+
+def test_path_loss_is_the_walks_states_against_its_walk_in_the_dark_and_moves_the_map_encoder(
+        make_cfg):
+    """L_path: zero for a walk that sees no map frame (it is its own walk in the dark); where it
+    sees frames, the squared distance summed over steps from the same walk with no input from
+    the same start; its gradient reaches Enc^map, and the dark walk (the target) is not moved."""
+    from cogmap.stages.map import path_loss
+    module, data = stage_on_smoke_data(make_cfg("stage=map", "method=cogmap"))
+    assert module.path_weight > 0
+    batch = {k: v[:, :7] if k != "motions" else v[:, :6] for k, v in
+             next(iter(data.train_dataloader())).items()}
+    net = module.net
+    generator = torch.Generator().manual_seed(0)
+    none_seen = torch.zeros(batch["obs"].shape[0], 6, dtype=torch.bool)
+    assert module({**batch, "keep": none_seen}, generator)["path_loss"] == 0
+    out = module({**batch, "keep": ~none_seen}, generator)
+    start = module.start_state(batch)
+    dark, _ = net.lstm(torch.zeros(*out["h"].shape[:2], net.lstm.feature_size),
+                       (module.gain * out["motions"]).detach(), start)
+    want = (out["h"] - dark).pow(2).mean(-1).sum(1).mean()
+    torch.testing.assert_close(out["path_loss"], want)
+    assert out["path_loss"] > 0
+    module.zero_grad()
+    path_loss(net, out["h"], out["motions"], start).backward()
+    encoder = [p.grad for p in net.encoders["map"].parameters() if p.grad is not None]
+    assert encoder and any(g.abs().sum() > 0 for g in encoder)
+
+
+def test_with_a_grid_of_places_every_use_of_the_pairs_reads_the_grid(make_cfg):
+    """method.corr_grid n: L_corr, L_pair, the walks' start and the goal's route all read the
+    same n x n places, rendered as the room's senses there."""
+    from cogmap.data.modules import correspondence_places
+    room = Room()
+    places = correspondence_places(room, 3)
+    assert len(places) == 9
+    mapping, _ = stage_on_smoke_data(make_cfg("stage=map", "method=cogmap", "method.corr_grid=3"))
+    navigate, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=cogmap",
+                                               "method.corr_grid=3"))
+    np.testing.assert_array_equal(mapping.corr_positions, places)
+    for frames in (mapping.anchor_map, navigate.pair_map, mapping.corr_map):
+        np.testing.assert_array_equal(frames.numpy(), room.external_map(places))
+    for frames in (mapping.anchor_vision, navigate.pair_vision, mapping.corr_vision):
+        np.testing.assert_array_equal(frames.numpy(), room.vision(places))

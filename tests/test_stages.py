@@ -7,6 +7,7 @@ import functools
 import json
 import logging
 import re
+import shutil
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -21,7 +22,7 @@ from cogmap.measures.probe import split_probe
 from cogmap.stages.prediction import held_out_states
 from cogmap.errors import CogmapError
 from cogmap.quiet import EVAL_MODE, RANK_ZERO_LOGGERS, TIP
-from cogmap.sim import senses
+from cogmap.sim import Room, senses
 from cogmap.train import run_stage, stage_datamodule
 from tests.conftest import (TrainedSteps, WeightsAtTrainStart, callback, paper_network,
                             run_smoke_pipeline, stage_on_smoke_data)
@@ -93,6 +94,29 @@ def test_every_stage_writes_its_outputs(pipeline_dir):
     steered = [summary["navigate"][k] for k in ("steered_nav_loss", "steered_error_mean",
                                                  "steered_error_std")]
     assert np.isfinite(steered).all() and steered[0] > 0
+
+
+def test_a_model_file_builds_its_network_from_the_file_alone(pipeline_dir, tmp_path):
+    """model.pt holds the network's config as plain data beside its weights: load_model builds
+    the network from it (no config.yaml beside it) and gives the map stage's states back."""
+    from cogmap.checkpoints import load_model
+    alone = tmp_path / "model.pt"
+    shutil.copy(pipeline_dir / "map" / "model.pt", alone)
+    net = load_model(alone)
+    assert not net.training
+    assert_same(net.state_dict(), weights(pipeline_dir / "map" / "model.pt"))
+    cfg = OmegaConf.load(pipeline_dir / "map" / "config.yaml")
+    assert torch.load(alone, weights_only=True)["net"] == OmegaConf.to_container(cfg.model.net)
+    frames = torch.as_tensor(Room().external_map(np.array([[2.0, -3.0], [-6.0, 5.0]])))
+    with torch.no_grad():
+        torch.testing.assert_close(net.state_of("map", frames)[0],
+                                   trained_network(cfg, alone).state_of("map", frames)[0])
+    old = tmp_path / "old.pt"   # a model file of the format before: weights only
+    torch.save({"format": "cogmap-model-1", "stage": "map",
+                "state_dict": net.state_dict()}, old)
+    with pytest.raises(CogmapError, match="does not say how to build its network"):
+        load_model(old)
+    assert_same(read_state_dict(old)[0], net.state_dict())
 
 
 def part_of(key: str) -> str:

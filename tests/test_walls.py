@@ -176,9 +176,12 @@ def test_bad_wall_geometry_is_refused_in_one_line(fields, message):
     assert str(err.value) == message
 
 
-def paper_room_digests() -> dict[str, str]:
+def paper_room_digests() -> tuple[dict[str, str], dict[str, tuple[float, float]]]:
     """A digest of each array the paper's room generates: walks and what each sense records
-    along them, navigation pairs, the correspondence grid, the baselines and the data's key."""
+    along them, navigation pairs, the correspondence grid, the baselines and the data's key;
+    and of each image, its mean and standard deviation. (An image's pixels are rounded to
+    uint8 from float32 trigonometry whose last bit differs between CPUs' vector units: a pixel
+    at the rounding's midpoint may come out one level apart on another machine.)"""
     from cogmap.data import generate
     from cogmap.data.cache import cache_key
     from cogmap.data.modules import grid_places
@@ -197,28 +200,38 @@ def paper_room_digests() -> dict[str, str]:
     baselines = navigation_baselines(room, pairs["start"], pairs["goal"], 30)
     out["baselines"] = np.array([baselines[k] for k in sorted(baselines)])
     digests = {k: hashlib.sha256(np.ascontiguousarray(v).tobytes()).hexdigest()[:16]
-               for k, v in out.items()}
-    return {**digests, "key": cache_key(generate.room_spec(room))}
+               for k, v in out.items() if v.dtype != np.uint8}
+    return {**digests, "key": cache_key(generate.room_spec(room))}, {
+        k: (float(v.mean()), float(v.std())) for k, v in out.items() if v.dtype == np.uint8}
 
 
 # paper_room_digests() of the data every result of the paper's room was computed from (numpy
 # 2.4, x86-64): a change to the simulator that moves any of them moves every result.
 PAPER_ROOM_DIGESTS = {
-    "vision_obs": "b36ac6a580bb50b6", "vision_positions": "56035dba69f6fe24",
+    "vision_positions": "56035dba69f6fe24",
     "vision_motions": "092c893ac73db461", "hearing_obs": "99c878ccf107c9fb",
     "hearing_positions": "6401a6575a14c0df", "hearing_motions": "a70486f115ecd0c6",
     "touch_obs": "9b0eea543f62157d", "touch_positions": "d994b29f5d74a322",
-    "touch_motions": "005498e2b2042df6", "map_obs": "bf18d215c91fed3f",
+    "touch_motions": "005498e2b2042df6",
     "map_positions": "1ff4a3e938c3dff7", "map_motions": "5de77e278b1fa8e9",
-    "navigation_start_vision": "7b3c781eb306db26", "navigation_goal_map": "6a3ec9e34e64fd4b",
     "navigation_start": "866ca350fe8eeade", "navigation_goal": "d1dfa29f98cc4e87",
     "grid": "9c200a6f8f2d944e", "moved": "7bcc0a7ef01c2ae8",
     "baselines": "b667636ae0cd5511", "key": "270de4bf5c0fb9f0",
 }
+# Each image's (mean, std), in uint8 levels: a few pixels one level apart move them by < 0.01;
+# a landmark, a wall or a colour moved, by far more.
+PAPER_ROOM_IMAGES = {
+    "vision_obs": (147.13056, 63.33133), "map_obs": (214.53165, 91.92509),
+    "navigation_start_vision": (147.47856, 67.09082), "navigation_goal_map": (214.53175, 91.92460),
+}
 
 
 def test_the_papers_room_generates_exactly_the_data_it_always_has():
-    assert paper_room_digests() == PAPER_ROOM_DIGESTS
+    digests, images = paper_room_digests()
+    assert digests == PAPER_ROOM_DIGESTS
+    assert images.keys() == PAPER_ROOM_IMAGES.keys()
+    for name, (mean, std) in PAPER_ROOM_IMAGES.items():
+        np.testing.assert_allclose(images[name], (mean, std), atol=0.01, err_msg=name)
 
 
 @pytest.mark.slow  # a whole smoke pipeline per room: 30-60 s each on two cores

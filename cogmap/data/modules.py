@@ -27,11 +27,17 @@ def grid_places(room: Room, n: int) -> np.ndarray:
 
 
 def correspondence_places(room: Room, corr_grid: int | None) -> np.ndarray:
-    """Where L_corr is told the map and vision agree: the room's four pairs (the paper's), or an
-    n x n grid with corr_grid n."""
+    """Where the map is told it agrees with vision: the room's four pairs (the paper's), or with
+    corr_grid n the centres of an n x n partition of the square the robot walks in (3 x 3: at
+    -6, 0 and 6 in the paper's room, none against a wall), less those an inner wall or obstacle
+    leaves no place to stand on."""
     if corr_grid is None:
         return np.asarray(room.correspondence_positions, np.float32)
-    return grid_places(room, corr_grid)
+    reach = room.half_size - room.walk_margin
+    cell = 2 * reach / corr_grid
+    g = np.linspace(-reach + cell / 2, reach - cell / 2, corr_grid, dtype=np.float32)
+    places = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
+    return places[room.clear(places, room.walk_margin)]
 
 
 class CogmapDataModule(L.LightningDataModule):

@@ -9,7 +9,6 @@ Prediction (Eqs. 1-3), with t = 0 .. T-1 here:
 from collections.abc import Mapping
 
 import torch
-import torch.nn.functional as F
 from torch import nn
 
 from .motion_generator import MotionGenerator
@@ -200,25 +199,33 @@ class CogMap(nn.Module):
 
     def pair_arrival_errors(self, modality: str, pair_vision: torch.Tensor,
                             pair_frames: torch.Tensor, gains) -> torch.Tensor:
-        """pair_arrival_error at each of the gains (G,), Gen^m and the vision states read once."""
+        """pair_arrival_error at each of the gains (G,): Gen^m and the vision states read once,
+        the walks at every gain taken as one batch."""
         i, j = _ordered_pairs(len(pair_frames), pair_frames.device)
         motion = self.motion_between(modality, pair_frames[i], pair_frames[j])
         start, end = self.state_of("vision", pair_vision[i]), self.state_of("vision", pair_vision[j])
-        errors = []
-        for gain in gains:
-            (h, _), steps = self.lstm.walk_in_the_dark(start, float(gain) * motion)
-            target, _ = self.lstm.run_each(end, torch.zeros_like(motion), steps)
-            errors.append(F.mse_loss(h, target))
-        return torch.stack(errors)
+        gains = torch.as_tensor(gains, dtype=motion.dtype, device=motion.device).view(-1, 1, 1)
+        count = len(gains)
+        each = lambda state: tuple(s.repeat(count, 1) for s in state)   # noqa: E731
+        (h, _), steps = self.lstm.walk_in_the_dark(each(start), (gains * motion).flatten(0, 1))
+        target, _ = self.lstm.run_each(each(end), h.new_zeros(len(h), motion.shape[-1]), steps)
+        return (h - target).pow(2).view(count, -1).mean(-1)
 
     def pair_gain(self, modality: str, pair_vision: torch.Tensor, pair_frames: torch.Tensor,
                   gains: torch.Tensor | None = None) -> float:
         """The gain on Gen^m's motions at which walks between the correspondence places arrive
         best (pair_arrival_error), from a grid of gains (default: 0.25 to 4, 4 % apart):
-        Gen^m's scale read from the pairs alone."""
+        Gen^m's scale read from the pairs alone, with every part in eval mode and no gradient."""
         gains = torch.exp(torch.linspace(-1.386, 1.386, 71)) if gains is None else gains
-        return float(gains[int(self.pair_arrival_errors(modality, pair_vision, pair_frames,
-                                                         gains).argmin())])
+        modes = {m: m.training for m in self.modules()}
+        self.eval()
+        try:
+            with torch.no_grad():
+                errors = self.pair_arrival_errors(modality, pair_vision, pair_frames, gains)
+        finally:
+            for m, mode in modes.items():
+                m.train(mode)
+        return float(gains[int(errors.argmin())])
 
     def state_from_pair(self, modality: str, x: torch.Tensor, pair_vision: torch.Tensor,
                         pair_frames: torch.Tensor, gain: float = 1.0) -> State:

@@ -112,10 +112,11 @@ class Stage(L.LightningModule):
                 if isinstance(value, (DictConfig, ListConfig)):
                     hparams[key] = OmegaConf.to_container(value, resolve=True)
 
-    def register_correspondence(self, room, prefix: str) -> None:
-        """Buffers {prefix}_vision and {prefix}_map: the room's correspondence places (the
-        paper's four pairs) as the robot's vision and the external map render them."""
-        places = correspondence_places(room, None)
+    def register_correspondence(self, room, prefix: str, corr_grid: int | None = None) -> None:
+        """Buffers {prefix}_vision and {prefix}_map: the correspondence places (the room's, the
+        paper's four pairs; an n x n grid with corr_grid n) as the robot's vision and the
+        external map render them."""
+        places = correspondence_places(room, corr_grid)
         for sense, render in (("vision", room.vision), ("map", room.external_map)):
             self.register_buffer(f"{prefix}_{sense}", torch.as_tensor(
                 render(places), device=self.device), persistent=False)

@@ -22,7 +22,7 @@ from cogmap.stages.prediction import gather_states, state_arrays, states_of
 
 MOTION_SOURCES = ("gen", "zero", "walk")
 WALK_STARTS = ("zero", "from_pair")
-LOSSES = ("loss", "pred_loss", "corr_loss", "consistency_loss", "pair_loss")
+LOSSES = ("loss", "pred_loss", "corr_loss", "consistency_loss", "pair_loss", "path_loss")
 
 
 def consistency_loss(net: nn.Module, features: torch.Tensor, h: torch.Tensor,
@@ -38,6 +38,18 @@ def consistency_loss(net: nn.Module, features: torch.Tensor, h: torch.Tensor,
     return state_loss(alone.unflatten(0, features.shape[:2]), h.detach())
 
 
+def path_loss(net: nn.Module, h: torch.Tensor, motions: torch.Tensor, start) -> torch.Tensor:
+    """L_path (ours): the walk's states h (B, T, H), which saw its map frames, against the
+    states the same walk reaches in the dark from the same start: path integration alone, by
+    the LSTM that learnt it from vision, along the same motions (B, T, M). Summed over steps
+    as L_pred is. The dark walk is the target, not moved: a map frame should move the state
+    as a place's vision would, along vision's sheet, not off it. It reads no position and no
+    true motion."""
+    with torch.no_grad():
+        dark, _ = net.lstm(h.new_zeros(*h.shape[:2], net.lstm.feature_size), motions, start)
+    return state_loss(h, dark)
+
+
 class MapStage(Stage):
     def __init__(self, net: nn.Module, trainable: list[str], prob_mask: float, lr: float,
                  corr_weight: float = 1.0, reset_lstm: bool = False,
@@ -47,7 +59,7 @@ class MapStage(Stage):
                  diagnostics: bool = False, lr_schedule: str = "constant",
                  consistency_weight: float = 0.0, corr_scale: float = 1.0,
                  pair_weight: float = 0.0, consistency_feed_steps: int = 1,
-                 walk_start: str = "zero"):
+                 walk_start: str = "zero", pair_gain: bool = False, path_weight: float = 0.0):
         """corr_grid n puts L_corr on an n x n grid of places instead of the paper's 4 pairs;
         corr_batch k: each step's L_corr reads k of the pairs, drawn anew every step (None: all).
         motion_source and unit_motion are research probes, not the method: 'walk' drives the
@@ -62,7 +74,11 @@ class MapStage(Stage):
         place (CogMap.state_from_pair), so that the walk runs on vision's sheet from its first
         step. corr_scale multiplies L_corr's weight
         (the ablation's corr_weight, 0 or 1): the paper's 1 leaves four pairs a loss hundreds of
-        times smaller than L_pred's. pair_weight: the weight of L_pair (`pair_loss`; 0: none)."""
+        times smaller than L_pred's. pair_weight: the weight of L_pair (`pair_loss`; 0: none).
+        pair_gain: Gen^m's motions, wherever they move the LSTM (walks, their start, L_pair),
+        scaled by the gain at which walks between the pairs arrive best (CogMap.pair_gain),
+        read again before every step from the pairs alone (False: Gen^m's motions as they are).
+        path_weight: the weight of L_path (`path_loss`; 0: none)."""
         super().__init__(net, [*trainable, "lstm"] if reset_lstm else list(trainable), lr,
                          reset=["lstm"] if reset_lstm else [], seed=seed, lr_schedule=lr_schedule)
         check_choice("motion_source", motion_source, MOTION_SOURCES)
@@ -75,6 +91,9 @@ class MapStage(Stage):
         self.consistency_feed_steps = consistency_feed_steps
         self.corr_scale = corr_scale
         self.pair_weight = pair_weight
+        self.pair_gain = pair_gain
+        self.gain = 1.0
+        self.path_weight = path_weight
         self.reference_prob_mask = reference_prob_mask
         self.goal_places = goal_places
         self.motion_source = motion_source
@@ -97,9 +116,11 @@ class MapStage(Stage):
                       for split in ("val", "test")}
 
     def read_anchors(self, room) -> None:
-        """The room's correspondence places as vision and map frames: where anchored walks
-        start, what L_pair walks between, and what walk_start 'from_pair' reads from."""
-        self.register_correspondence(room, "anchor")
+        """The correspondence places (L_corr's) as vision and map frames: where anchored walks
+        start, what L_pair walks between, and what walk_start 'from_pair' reads from; with
+        pair_gain, Gen^m's scale read from them."""
+        self.register_correspondence(room, "anchor", self.corr_grid)
+        self.read_gain()
 
     def corr_pairs(self, step: int, split: str = "train") -> tuple[torch.Tensor, torch.Tensor]:
         """The correspondence pairs (vision, map) L_corr reads at this step: all of them, or
@@ -135,13 +156,14 @@ class MapStage(Stage):
             keep = sample_keep_mask(B, T, self.prob_mask, generator=generator).to(obs.device)
         source = motion_source or self.motion_source
         if source == "gen":
-            driving = motions
+            driving = self.gain * motions
         elif source == "zero":
             driving = torch.zeros_like(motions)
         else:  # "walk"
             driving = batch["motions"].to(motions.dtype)
+        start = self.start_state(batch)
         out = self.net.predict_from_features("map", f_seq[:, :T] * keep[..., None].to(f.dtype),
-                                             driving, self.start_state(batch))
+                                             driving, start)
         h, pred = out["h"], out["pred"]
         h_map, _ = self.net.lstm.one_step_state(f_corr)
         h_vision, _ = self.net.state_of("vision", corr_vision)
@@ -154,6 +176,9 @@ class MapStage(Stage):
             out["consistency_loss"] = consistency_loss(self.net, f_seq[:, 1:], h,
                                                         self.consistency_feed_steps)
             loss = loss + self.consistency_weight * out["consistency_loss"]
+        if self.path_weight:
+            out["path_loss"] = path_loss(self.net, h, driving, start)
+            loss = loss + self.path_weight * out["path_loss"]
         return {**out, "loss": loss}
 
     @torch.no_grad()
@@ -164,7 +189,7 @@ class MapStage(Stage):
         so that the pair grounds the whole walk the frozen LSTM integrates from it. None: zero."""
         if self.walk_start == "from_pair":
             return self.net.state_from_pair("map", batch["obs"][:, 0], self.anchor_vision,
-                                            self.anchor_map)
+                                            self.anchor_map, self.gain)
         anchor = batch.get("anchor")
         if anchor is None or not (anchor >= 0).any():
             return None
@@ -179,6 +204,17 @@ class MapStage(Stage):
         if self.unit_motion:
             motions = motions / motions.norm(dim=-1, keepdim=True).clamp_min(1e-6)
         return motions
+
+    def read_gain(self) -> None:
+        """With pair_gain, Gen^m's scale read from the pairs as it now stands."""
+        if self.pair_gain:
+            self.gain = self.net.pair_gain("map", self.anchor_vision, self.anchor_map)
+
+    def on_train_batch_start(self, batch, batch_idx) -> None:
+        self.read_gain()
+
+    def on_validation_epoch_start(self) -> None:
+        self.read_gain()
 
     def training_step(self, batch, batch_idx):
         # (the pairs from the mask generator's "corr" stream: drawing them leaves the masks alone)
@@ -198,7 +234,7 @@ class MapStage(Stage):
         Gen^m which way and how far on the map is which way and how far in the room, from the
         pairs alone (no position is read). The motions are Gen^m's in eval mode, as it moves
         along walks."""
-        return self.net.pair_arrival_error("map", self.anchor_vision, self.anchor_map)
+        return self.net.pair_arrival_error("map", self.anchor_vision, self.anchor_map, self.gain)
 
     def validation_step(self, batch, batch_idx):
         out = self(batch, self.mask_generator(batch_idx, "val"))
@@ -242,6 +278,7 @@ class MapStage(Stage):
     # The final evaluation: the reference vision walks (dataloader 0), then the map walks.
     def on_test_epoch_start(self) -> None:
         self.check_reference()
+        self.read_gain()
         self.vision = Gathered(self.mask_generator(1, "eval"))
         self.walks = Gathered(self.mask_generator(0, "eval"))
 
@@ -269,6 +306,7 @@ class MapStage(Stage):
         generated = flat(states["motions"])
         self.figures = {
             **self.goal_alignment("test"), "corr_places": len(self.corr_positions),
+            "pair_gain": self.gain,
             "motion_r2": motion_r2(generated, flat(walks.cat("actual_motions"))),
             "motion_position_r2": motion_position_r2(generated, flat(states["positions"])),
             "pred_loss": walks.mean_loss(), "pred_mse": walks.mean_loss() / steps,

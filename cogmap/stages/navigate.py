@@ -25,7 +25,8 @@ class NavigateStage(Stage):
                  seed: int = 0, goal_source: str = "map", goal_settle_steps: int = 0,
                  reference_prob_mask: float = 0.99, steering_gain: float = 1.0,
                  lr_schedule: str = "constant", goal_feed_steps: int = 1,
-                 goal_route: str = "held", pair_gain: bool = False):
+                 goal_route: str = "held", pair_gain: bool = False,
+                 corr_grid: int | None = None):
         """goal_source 'vision' is a diagnostic, not the paper's method: the goal state comes
         from the robot's own vision at the goal instead of the map, which takes the map stage
         out of the picture (does navigation work when the goal state is on vision's sheet?).
@@ -38,7 +39,9 @@ class NavigateStage(Stage):
         (goal_feed_steps steps), the paper's; 'from_pair': read from the nearest of the room's
         correspondence places, as a walk in the dark along Gen^m's motion from there
         (CogMap.state_from_pair). pair_gain: that motion scaled by the gain at which walks
-        between the pairs arrive best (CogMap.pair_gain; False: Gen^m's motion as it is)."""
+        between the pairs arrive best (CogMap.pair_gain; False: Gen^m's motion as it is).
+        corr_grid: the correspondence places read from, as the map stage's (None: the room's
+        four pairs; n: an n x n grid)."""
         super().__init__(net, trainable, lr, seed=seed, lr_schedule=lr_schedule)
         check_choice("goal_source", goal_source, GOAL_SOURCES)
         check_at_least("goal_settle_steps", goal_settle_steps, 0)
@@ -46,6 +49,7 @@ class NavigateStage(Stage):
         check_choice("goal_route", goal_route, GOAL_ROUTES)
         self.goal_route = goal_route
         self.pair_gain = pair_gain
+        self.corr_grid = corr_grid
         self.gain = 1.0
         self.goal_feed_steps = goal_feed_steps
         self.steps = steps
@@ -58,15 +62,10 @@ class NavigateStage(Stage):
         self.read_pairs(self.trainer.datamodule.room)
 
     def read_pairs(self, room) -> None:
-        """The room's correspondence places as vision and map frames (goal_route 'from_pair')."""
-        self.register_correspondence(room, "pair")
+        """The correspondence places as vision and map frames (goal_route 'from_pair')."""
+        self.register_correspondence(room, "pair", self.corr_grid)
         if self.pair_gain and self.goal_route == "from_pair":
-            modes = {m: m.training for m in self.net.modules()}
-            self.net.eval()
-            with torch.no_grad():
-                self.gain = self.net.pair_gain("map", self.pair_vision, self.pair_map)
-            for m, mode in modes.items():
-                m.train(mode)
+            self.gain = self.net.pair_gain("map", self.pair_vision, self.pair_map)
 
     def goal_input(self, batch: dict) -> torch.Tensor:
         """What the goal state is computed from: the batch's goal map, or the robot's vision

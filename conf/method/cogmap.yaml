@@ -33,8 +33,14 @@ walk_start: from_pair
 #    lands on it.
 goal_route: from_pair
 # 6. Gen^m's motions scaled by the gain at which walks between the pairs arrive best (from a grid
-#    of gains, CogMap.pair_gain): L_pair alone leaves Gen^m's scale off by up to 1.8 on some
-#    seeds, and a goal read from a pair is off by as much times its distance from the pair.
+#    of gains, CogMap.pair_gain), wherever they move the LSTM: the map walks, their start, L_pair
+#    and the goal's walk. L_pair alone leaves Gen^m's scale off by up to 1.8 on some seeds, and
+#    a goal read from a pair is off by as much times its distance from the pair.
 pair_gain: true
+# 7. L_path: the map walk's states, which saw its map frames, pulled onto the states the same
+#    walk reaches in the dark (path integration alone, from the same start, along the same
+#    motions). A map frame then moves the state as the place's vision would, along vision's
+#    sheet: without it the map frames carry the walks off that sheet, onto an affine copy of it.
+path_weight: 1.0
 goal_settle_steps: 0    # the walked state has already run in the dark, as the simulation's do
 # The paper's four pairs (corr_grid: null, from paper.yaml), at the paper's L_corr weight.
