@@ -14,7 +14,8 @@ FORMAT = "cogmap-model-2"   # -2: the network's config beside the weights
 FORMATS = ("cogmap-model-1", FORMAT)
 
 
-def save_model(net: nn.Module, path: str | Path, stage: str, net_config: dict | None = None) -> None:
+def save_model(net: nn.Module, path: str | Path, stage: str,
+               net_config: dict | None = None) -> None:
     """The weights, the stage that wrote them and, as plain data (loadable with
     weights_only=True), the config node that builds the network (model.net, resolved)."""
     save_torch(path, {"format": FORMAT, "stage": stage, "net": net_config,

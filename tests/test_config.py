@@ -190,7 +190,7 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
         ours = OmegaConf.to_container(default.stage.module, resolve=True)
         theirs = OmegaConf.to_container(theirs_cfg.stage.module, resolve=True)
         changed = {k for k in ours if ours[k] != theirs[k]}
-        assert changed == {"map": {"pair_weight", "consistency_weight", "walk_start", "pair_gain",
+        assert changed == {"map": {"pair_weight", "consistency_weight", "walk_start",
                                    "path_weight"},
                            "navigate": {"goal_route", "pair_gain"}}.get(stage, set())
     assert make_cfg("stage=map").stage.module.corr_grid is None   # the paper's four pairs

@@ -264,10 +264,12 @@ def test_the_pair_gain_is_where_walks_between_the_pairs_arrive_best_and_the_goal
 
 def test_the_map_stage_walks_gen_m_motions_times_the_pairs_gain_read_before_every_step(
         make_cfg):
-    """pair_gain in the map stage: the gain is the pairs' (CogMap.pair_gain), read again before
-    each training step; the walks run on gain x Gen^m's motions (twice the gain and half Gen^m's
-    scale walk the same states), and L_pair walks between the pairs at that gain."""
-    module, data = stage_on_smoke_data(make_cfg("stage=map", "method=cogmap"))
+    """pair_gain in the map stage (an option): the gain is the pairs' (CogMap.pair_gain), read
+    again before each training step; the walks run on gain x Gen^m's motions (twice the gain
+    and half Gen^m's scale walk the same states), and L_pair walks between the pairs at that
+    gain."""
+    module, data = stage_on_smoke_data(make_cfg("stage=map", "method=cogmap",
+                                                "+method.map_pair_gain=true"))
     assert module.pair_gain
     batch = {k: v[:, :5] if k != "motions" else v[:, :4] for k, v in
              next(iter(data.train_dataloader())).items()}

@@ -32,10 +32,11 @@ walk_start: from_pair
 #    not enter the goal state: its one-step state is not on vision's sheet, the walk from a pair
 #    lands on it.
 goal_route: from_pair
-# 6. Gen^m's motions scaled by the gain at which walks between the pairs arrive best (from a grid
-#    of gains, CogMap.pair_gain), wherever they move the LSTM: the map walks, their start, L_pair
-#    and the goal's walk. L_pair alone leaves Gen^m's scale off by up to 1.8 on some seeds, and
-#    a goal read from a pair is off by as much times its distance from the pair.
+# 6. The goal's walk at the gain on Gen^m's motions at which walks between the pairs arrive best
+#    (from a grid of gains, CogMap.pair_gain): L_pair alone can leave Gen^m's scale off (by up
+#    to 1.8 without item 7), and a goal read from a pair is off by as much times its distance
+#    from the pair. (The map walks at that gain too, `map_pair_gain`, gain nothing with item 7
+#    and run away without it.)
 pair_gain: true
 # 7. L_path: the map walk's states, which saw its map frames, pulled onto the states the same
 #    walk reaches in the dark (path integration alone, from the same start, along the same

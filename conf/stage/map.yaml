@@ -29,7 +29,7 @@ stage:
     walk_start: ${oc.select:method.walk_start,zero}   # zero: walks start from the zero state, as in the paper
     corr_scale: ${oc.select:method.corr_scale,1.0}   # L_corr's weight is corr_weight x corr_scale (1: the paper's)
     pair_weight: ${oc.select:method.pair_weight,0.0}   # L_pair between the correspondence places (0: none)
-    pair_gain: ${oc.select:method.pair_gain,false}   # false: Gen^m's motions as they are
+    pair_gain: ${oc.select:method.map_pair_gain,false}   # true: the walks at the pairs' gain too (false: Gen^m's motions as they are)
     path_weight: ${oc.select:method.path_weight,0.0}   # L_path: the walk's states against its walk in the dark (0: none)
     # Research probes, set by the diagnostic group (conf/diagnostic/):
     motion_source: ${diagnostic.motion_source}   # gen (the method), walk, zero
