@@ -465,6 +465,7 @@ stage:
     corr_batch: null
     consistency_weight: 0.0
     consistency_feed_steps: 1
+    walk_start: zero
     corr_scale: 1.0
     pair_weight: 0.0
     motion_source: gen
