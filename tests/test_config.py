@@ -180,7 +180,10 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
     mine, paper = option_values("method", "cogmap"), option_values("method", "paper")
     departures = {k for k in mine if mine[k] != paper.get(k, "<unset>")}
     assert departures == {"name", "motion_generator", "pair_weight", "consistency_weight",
-                          "path_weight", "walk_start", "goal_route", "pair_gain"}
+                          "path_weight", "walk_start", "goal_route", "pair_gain", "pair_batch",
+                          "corr_batch"}
+    # the draws of pairs and places only thin out a denser grid: the four pairs are all read
+    assert mine["corr_batch"] >= 4 and mine["pair_batch"] >= 4 * 3
     for stage in ["pretrain", "extend", "map", "navigate"]:
         default, theirs_cfg = make_cfg(f"stage={stage}"), make_cfg(f"stage={stage}", "method=paper")
         assert default.method.name == "cogmap"
@@ -191,8 +194,8 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
         theirs = OmegaConf.to_container(theirs_cfg.stage.module, resolve=True)
         changed = {k for k in ours if ours[k] != theirs[k]}
         assert changed == {"map": {"pair_weight", "consistency_weight", "walk_start",
-                                   "path_weight"},
-                           "navigate": {"goal_route", "pair_gain"}}.get(stage, set())
+                                   "path_weight", "pair_batch", "corr_batch"},
+                           "navigate": {"goal_route", "pair_gain", "pair_batch"}}.get(stage, set())
     assert make_cfg("stage=map").stage.module.corr_grid is None   # the paper's four pairs
     assert make_cfg("stage=navigate").stage.module.goal_settle_steps == 0
     dense = make_cfg("stage=map", "method=dense_pairs").stage.module

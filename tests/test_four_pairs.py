@@ -337,3 +337,60 @@ def test_with_a_grid_of_places_every_use_of_the_pairs_reads_the_grid(make_cfg):
         np.testing.assert_array_equal(frames.numpy(), room.external_map(places))
     for frames in (mapping.anchor_vision, navigate.pair_vision, mapping.corr_vision):
         np.testing.assert_array_equal(frames.numpy(), room.vision(places))
+
+
+def test_ordered_pairs_draw_distinct_pairs_of_distinct_places_and_all_when_there_are_no_more():
+    from cogmap.models.cogmap_net import ordered_pairs
+    i, j = ordered_pairs(4)
+    assert len(i) == 12 and (i != j).all()
+    assert len({(a, b) for a, b in zip(i.tolist(), j.tolist())}) == 12
+    same = ordered_pairs(4, 12, torch.Generator().manual_seed(1))
+    assert all(torch.equal(a, b) for a, b in zip(same, (i, j)))   # nothing drawn: every pair
+    drawn = ordered_pairs(36, 12, torch.Generator().manual_seed(1))
+    pairs = {(a, b) for a, b in zip(*(t.tolist() for t in drawn))}
+    assert len(pairs) == 12 and all(a != b and 0 <= a < 36 and 0 <= b < 36 for a, b in pairs)
+    again = ordered_pairs(36, 12, torch.Generator().manual_seed(1))
+    other = ordered_pairs(36, 12, torch.Generator().manual_seed(2))
+    assert all(torch.equal(a, b) for a, b in zip(drawn, again))
+    assert not all(torch.equal(a, b) for a, b in zip(drawn, other))
+
+
+def test_soft_argmax_motions_from_each_frame_to_each_are_the_two_frame_walks_motions():
+    """from_each reads each frame once; it gives what Gen^m gives for every two-frame walk
+    from a source to a target, in eval mode (what CogMap.motions_from_each relies on)."""
+    frames, _ = map_walks(n=2, steps=4)
+    sources, targets = frames[0, :3], frames[1]
+    generator = SoftArgmaxMotionGenerator()
+    generator(frames)   # a training batch sets the running scale
+    generator.eval()
+    walks = torch.stack([sources.repeat_interleave(5, 0), targets.repeat(3, 1, 1, 1)], 1)
+    with torch.no_grad():
+        expected = generator(walks)[:, 0].view(3, 5, 2)
+        torch.testing.assert_close(generator.from_each(sources, targets), expected,
+                                   rtol=1e-5, atol=1e-6)
+
+
+def test_on_a_dense_grid_l_pair_walks_the_steps_draw_of_pairs_and_the_gain_one_fixed_draw(
+        make_cfg):
+    """pair_batch k: L_pair at each step walks k ordered pairs of places drawn from (seed,
+    step) alone, a different draw at another step; the gain is read on one fixed draw; with the
+    four pairs (12 ordered pairs) and k = 12 every pair is walked, as without pair_batch."""
+    module, _ = stage_on_smoke_data(make_cfg("stage=map", "method=cogmap", "method.corr_grid=6"))
+    assert module.pair_batch == 12 and len(module.anchor_map) == 36
+    net = module.net
+    net.eval()
+    with torch.no_grad():
+        for step in (0, 7):
+            i, j = module.pair_indices(36, 12, step, "pair")
+            expected = net.pair_arrival_error("map", module.anchor_vision, module.anchor_map,
+                                              module.gain, (i, j))
+            torch.testing.assert_close(module.pair_loss(step), expected)
+        assert not torch.equal(module.pair_loss(0), module.pair_loss(7))
+        every = net.pair_arrival_error("map", module.anchor_vision, module.anchor_map, 1.0)
+        assert not torch.equal(module.pair_loss(0), every)
+    assert module.pair_indices(36, 12)[0].tolist() == module.pair_indices(36, 12)[0].tolist()
+    four, _ = stage_on_smoke_data(make_cfg("stage=map", "method=cogmap"))
+    four.net.eval()
+    with torch.no_grad():
+        torch.testing.assert_close(four.pair_loss(3), four.net.pair_arrival_error(
+            "map", four.anchor_vision, four.anchor_map, four.gain))

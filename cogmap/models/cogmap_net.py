@@ -190,18 +190,40 @@ class CogMap(nn.Module):
         finally:
             self.motion_generator.train(was_training)
 
+    def motions_from_each(self, modality: str, sources: torch.Tensor,
+                          targets: torch.Tensor) -> torch.Tensor:
+        """Gen^m's motion (K, N, M) from each of the frames sources (K, *shape) to each of the
+        frames targets (N, *shape), as motion_between reads it. A Gen^m whose motion is a
+        difference of per-frame read-outs (`from_each`) reads each frame once instead of K x N
+        times."""
+        generator = self.motion_generator
+        if hasattr(generator, "from_each"):
+            was_training = generator.training
+            generator.eval()
+            try:
+                return generator.from_each(sources, targets)
+            finally:
+                generator.train(was_training)
+        k, n = len(sources), len(targets)
+        return self.motion_between(modality, sources.repeat_interleave(n, 0),
+                                   targets.repeat(k, *([1] * (targets.dim() - 1)))).view(k, n, -1)
+
     def pair_arrival_error(self, modality: str, pair_vision: torch.Tensor,
-                           pair_frames: torch.Tensor, gain: float = 1.0) -> torch.Tensor:
+                           pair_frames: torch.Tensor, gain: float = 1.0,
+                           pairs: tuple[torch.Tensor, torch.Tensor] | None = None) -> torch.Tensor:
         """L_pair's measure: from each correspondence place's vision state, the LSTM walks
         gain x Gen^m's motion to each other place in the dark; the mean squared distance of
-        where it arrives from where that place's vision state, run on as long, stands."""
-        return self.pair_arrival_errors(modality, pair_vision, pair_frames, [gain])[0]
+        where it arrives from where that place's vision state, run on as long, stands.
+        pairs: the ordered pairs (i, j) of places walked (default: every one, ordered_pairs)."""
+        return self.pair_arrival_errors(modality, pair_vision, pair_frames, [gain], pairs)[0]
 
     def pair_arrival_errors(self, modality: str, pair_vision: torch.Tensor,
-                            pair_frames: torch.Tensor, gains) -> torch.Tensor:
+                            pair_frames: torch.Tensor, gains,
+                            pairs: tuple[torch.Tensor, torch.Tensor] | None = None) -> torch.Tensor:
         """pair_arrival_error at each of the gains (G,): Gen^m and the vision states read once,
         the walks at every gain taken as one batch."""
-        i, j = _ordered_pairs(len(pair_frames), pair_frames.device)
+        i, j = ordered_pairs(len(pair_frames)) if pairs is None else pairs
+        i, j = i.to(pair_frames.device), j.to(pair_frames.device)
         motion = self.motion_between(modality, pair_frames[i], pair_frames[j])
         start, end = self.state_of("vision", pair_vision[i]), self.state_of("vision", pair_vision[j])
         gains = torch.as_tensor(gains, dtype=motion.dtype, device=motion.device).view(-1, 1, 1)
@@ -212,16 +234,18 @@ class CogMap(nn.Module):
         return (h - target).pow(2).view(count, -1).mean(-1)
 
     def pair_gain(self, modality: str, pair_vision: torch.Tensor, pair_frames: torch.Tensor,
-                  gains: torch.Tensor | None = None) -> float:
+                  gains: torch.Tensor | None = None,
+                  pairs: tuple[torch.Tensor, torch.Tensor] | None = None) -> float:
         """The gain on Gen^m's motions at which walks between the correspondence places arrive
         best (pair_arrival_error), from a grid of gains (default: 0.25 to 4, 4 % apart):
-        Gen^m's scale read from the pairs alone, with every part in eval mode and no gradient."""
+        Gen^m's scale read from the pairs alone, with every part in eval mode and no gradient.
+        pairs: the ordered pairs walked (default: every one)."""
         gains = torch.exp(torch.linspace(-1.386, 1.386, 71)) if gains is None else gains
         modes = {m: m.training for m in self.modules()}
         self.eval()
         try:
             with torch.no_grad():
-                errors = self.pair_arrival_errors(modality, pair_vision, pair_frames, gains)
+                errors = self.pair_arrival_errors(modality, pair_vision, pair_frames, gains, pairs)
         finally:
             for m, mode in modes.items():
                 m.train(mode)
@@ -235,9 +259,8 @@ class CogMap(nn.Module):
         motion in the dark from that place's vision state (pair_vision (K, *shape)). No
         position is read: the pairs are the only link between map and vision. gain scales
         Gen^m's motion (pair_gain)."""
-        n, k = len(x), len(pair_frames)
-        from_each = self.motion_between(modality, pair_frames.repeat_interleave(n, 0),
-                                        x.repeat(k, *([1] * (x.dim() - 1)))).view(k, n, -1)
+        n = len(x)
+        from_each = self.motions_from_each(modality, pair_frames, x)
         nearest = from_each.norm(dim=-1).argmin(0)
         motion = gain * from_each[nearest, torch.arange(n, device=x.device)]
         start = self.state_of("vision", pair_vision[nearest])
@@ -268,7 +291,13 @@ class CogMap(nn.Module):
         return dict(h=torch.stack(hs, dim=1), motions=torch.stack(motions, dim=1))
 
 
-def _ordered_pairs(k: int, device) -> tuple[torch.Tensor, torch.Tensor]:
-    """Indices (i, j) of every ordered pair of k places, i != j."""
+def ordered_pairs(k: int, count: int | None = None,
+                  generator: torch.Generator | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+    """Indices (i, j) of every ordered pair of k places, i != j; with count, `count` of them
+    drawn without replacement by `generator` (all of them where there are no more)."""
     i, j = torch.meshgrid(torch.arange(k), torch.arange(k), indexing="ij")
-    return i[i != j].to(device), j[i != j].to(device)
+    i, j = i[i != j], j[i != j]
+    if count is None or count >= len(i):
+        return i, j
+    chosen = torch.randperm(len(i), generator=generator)[:count]
+    return i[chosen], j[chosen]

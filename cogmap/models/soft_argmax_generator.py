@@ -61,7 +61,17 @@ class SoftArgmaxMotionGenerator(nn.Module):
         if frames.shape[1] < 2:
             raise ValueError("need at least two frames to generate one motion")
         c = self.coordinates(frames.flatten(0, 1)).unflatten(0, frames.shape[:2])
-        moved = c[:, 1:] - c[:, :-1]
+        return self.motion(c[:, 1:] - c[:, :-1])
+
+    def from_each(self, sources: torch.Tensor, targets: torch.Tensor) -> torch.Tensor:
+        """The motion (K, N, 2) from each of the frames sources (K, C, H, W) to each of the
+        frames targets (N, C, H, W), each frame read once: what forward gives for every
+        two-frame walk from a source to a target."""
+        return self.motion(self.coordinates(targets)[None] - self.coordinates(sources)[:, None])
+
+    def motion(self, moved: torch.Tensor) -> torch.Tensor:
+        """Displacements of c (..., 2) -> motions (..., 2): divided by their root mean square
+        (the batch's, kept as a running estimate; in eval mode the estimate), then mapped by A."""
         if self.training:
             rms = moved.pow(2).sum(-1).mean().sqrt().clamp_min(1e-12)
             with torch.no_grad():

@@ -12,6 +12,7 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 from torch import nn
 
 from cogmap.data.modules import correspondence_places
+from cogmap.models.cogmap_net import ordered_pairs
 from cogmap.measures.probe import split_probe
 from cogmap.errors import CogmapError
 
@@ -121,6 +122,12 @@ class Stage(L.LightningModule):
             self.register_buffer(f"{prefix}_{sense}", torch.as_tensor(
                 render(places), device=self.device), persistent=False)
 
+    def pair_indices(self, places: int, count: int | None, step: int = 0, split: str = "gain"):
+        """The ordered pairs (i, j) of the correspondence places that L_pair or the pairs'
+        gain walk between: all of them, or `count` of them drawn from (seed, split, step)
+        alone (for the gain, one fixed draw)."""
+        return ordered_pairs(places, count, self.mask_generator(step, split))
+
     def train(self, mode: bool = True):
         super().train(mode)
         available = parts(self.net)
@@ -143,7 +150,7 @@ class Stage(L.LightningModule):
     def mask_generator(self, step: int, split: str = "train") -> torch.Generator:
         """Masks drawn from (seed, split, step) alone: a resumed run masks exactly as an
         uninterrupted one, and held-out analysis always sees the same masks."""
-        offset = {"train": 0, "val": 1, "eval": 2, "corr": 3}[split]
+        offset = {"train": 0, "val": 1, "eval": 2, "corr": 3, "pair": 4, "gain": 5}[split]
         return torch.Generator().manual_seed(self.seed * 1_000_003 + offset * 100_003 + step)
 
     def log_losses(self, split: str, losses: dict[str, torch.Tensor], batch_size: int) -> None:

@@ -59,7 +59,8 @@ class MapStage(Stage):
                  diagnostics: bool = False, lr_schedule: str = "constant",
                  consistency_weight: float = 0.0, corr_scale: float = 1.0,
                  pair_weight: float = 0.0, consistency_feed_steps: int = 1,
-                 walk_start: str = "zero", pair_gain: bool = False, path_weight: float = 0.0):
+                 walk_start: str = "zero", pair_gain: bool = False, path_weight: float = 0.0,
+                 pair_batch: int | None = None):
         """corr_grid n puts L_corr on an n x n grid of places instead of the paper's 4 pairs;
         corr_batch k: each step's L_corr reads k of the pairs, drawn anew every step (None: all).
         motion_source and unit_motion are research probes, not the method: 'walk' drives the
@@ -78,11 +79,14 @@ class MapStage(Stage):
         pair_gain: Gen^m's motions, wherever they move the LSTM (walks, their start, L_pair),
         scaled by the gain at which walks between the pairs arrive best (CogMap.pair_gain),
         read again before every step from the pairs alone (False: Gen^m's motions as they are).
-        path_weight: the weight of L_path (`path_loss`; 0: none)."""
+        path_weight: the weight of L_path (`path_loss`; 0: none). pair_batch k: L_pair walks k
+        of the ordered pairs of places, drawn anew every step, and the gain is read on k drawn
+        once (None: every pair)."""
         super().__init__(net, [*trainable, "lstm"] if reset_lstm else list(trainable), lr,
                          reset=["lstm"] if reset_lstm else [], seed=seed, lr_schedule=lr_schedule)
         check_choice("motion_source", motion_source, MOTION_SOURCES)
         check_at_least("corr_batch", corr_batch, 1)
+        check_at_least("pair_batch", pair_batch, 1)
         check_choice("walk_start", walk_start, WALK_STARTS)
         self.walk_start = walk_start
         self.prob_mask = prob_mask
@@ -92,6 +96,7 @@ class MapStage(Stage):
         self.corr_scale = corr_scale
         self.pair_weight = pair_weight
         self.pair_gain = pair_gain
+        self.pair_batch = pair_batch
         self.gain = 1.0
         self.path_weight = path_weight
         self.reference_prob_mask = reference_prob_mask
@@ -208,7 +213,8 @@ class MapStage(Stage):
     def read_gain(self) -> None:
         """With pair_gain, Gen^m's scale read from the pairs as it now stands."""
         if self.pair_gain:
-            self.gain = self.net.pair_gain("map", self.anchor_vision, self.anchor_map)
+            pairs = self.pair_indices(len(self.anchor_map), self.pair_batch)
+            self.gain = self.net.pair_gain("map", self.anchor_vision, self.anchor_map, pairs=pairs)
 
     def on_train_batch_start(self, batch, batch_idx) -> None:
         self.read_gain()
@@ -221,20 +227,22 @@ class MapStage(Stage):
         out = self(batch, self.mask_generator(self.global_step),
                    corr=self.corr_pairs(self.global_step, "corr"))
         if self.pair_weight:
-            out["pair_loss"] = self.pair_loss()
+            out["pair_loss"] = self.pair_loss(self.global_step)
             out["loss"] = out["loss"] + self.pair_weight * out["pair_loss"]
         self.log_losses("train", {k: out[k] for k in LOSSES if k in out}, len(batch["obs"]))
         return out["loss"]
 
-    def pair_loss(self) -> torch.Tensor:
+    def pair_loss(self, step: int = 0) -> torch.Tensor:
         """L_pair (ours): Gen^m's motion from one correspondence place's map frame to another's,
         cut into steps no longer than a unit and integrated by the frozen LSTM from the first
         place's vision state, should arrive where the second place's vision state, run on as
         long, stands. The LSTM learnt from vision how a motion moves its state, so this tells
         Gen^m which way and how far on the map is which way and how far in the room, from the
         pairs alone (no position is read). The motions are Gen^m's in eval mode, as it moves
-        along walks."""
-        return self.net.pair_arrival_error("map", self.anchor_vision, self.anchor_map, self.gain)
+        along walks. With pair_batch, the step's draw of the pairs."""
+        pairs = self.pair_indices(len(self.anchor_map), self.pair_batch, step, "pair")
+        return self.net.pair_arrival_error("map", self.anchor_vision, self.anchor_map, self.gain,
+                                           pairs)
 
     def validation_step(self, batch, batch_idx):
         out = self(batch, self.mask_generator(batch_idx, "val"))

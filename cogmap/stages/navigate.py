@@ -26,7 +26,7 @@ class NavigateStage(Stage):
                  reference_prob_mask: float = 0.99, steering_gain: float = 1.0,
                  lr_schedule: str = "constant", goal_feed_steps: int = 1,
                  goal_route: str = "held", pair_gain: bool = False,
-                 corr_grid: int | None = None):
+                 corr_grid: int | None = None, pair_batch: int | None = None):
         """goal_source 'vision' is a diagnostic, not the paper's method: the goal state comes
         from the robot's own vision at the goal instead of the map, which takes the map stage
         out of the picture (does navigation work when the goal state is on vision's sheet?).
@@ -41,7 +41,8 @@ class NavigateStage(Stage):
         (CogMap.state_from_pair). pair_gain: that motion scaled by the gain at which walks
         between the pairs arrive best (CogMap.pair_gain; False: Gen^m's motion as it is).
         corr_grid: the correspondence places read from, as the map stage's (None: the room's
-        four pairs; n: an n x n grid)."""
+        four pairs; n: an n x n grid). pair_batch k: the gain read on k of the ordered pairs of
+        places, one fixed draw (None: every pair)."""
         super().__init__(net, trainable, lr, seed=seed, lr_schedule=lr_schedule)
         check_choice("goal_source", goal_source, GOAL_SOURCES)
         check_at_least("goal_settle_steps", goal_settle_steps, 0)
@@ -50,6 +51,8 @@ class NavigateStage(Stage):
         self.goal_route = goal_route
         self.pair_gain = pair_gain
         self.corr_grid = corr_grid
+        check_at_least("pair_batch", pair_batch, 1)
+        self.pair_batch = pair_batch
         self.gain = 1.0
         self.goal_feed_steps = goal_feed_steps
         self.steps = steps
@@ -65,7 +68,8 @@ class NavigateStage(Stage):
         """The correspondence places as vision and map frames (goal_route 'from_pair')."""
         self.register_correspondence(room, "pair", self.corr_grid)
         if self.pair_gain and self.goal_route == "from_pair":
-            self.gain = self.net.pair_gain("map", self.pair_vision, self.pair_map)
+            pairs = self.pair_indices(len(self.pair_map), self.pair_batch)
+            self.gain = self.net.pair_gain("map", self.pair_vision, self.pair_map, pairs=pairs)
 
     def goal_input(self, batch: dict) -> torch.Tensor:
         """What the goal state is computed from: the batch's goal map, or the robot's vision

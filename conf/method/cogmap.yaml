@@ -44,4 +44,9 @@ pair_gain: true
 #    sheet: without it the map frames carry the walks off that sheet, onto an affine copy of it.
 path_weight: 1.0
 goal_settle_steps: 0    # the walked state has already run in the dark, as the simulation's do
+# On a denser grid of places (method.corr_grid=n), L_pair and the pairs' gain read as many ordered
+# pairs as the four pairs have (12), drawn each step (the gain: one fixed draw), and L_corr 100
+# places a step: a step then costs about what it costs with four pairs.
+pair_batch: 12
+corr_batch: 100
 # The paper's four pairs (corr_grid: null, from paper.yaml), at the paper's L_corr weight.

@@ -31,6 +31,7 @@ stage:
     pair_weight: ${oc.select:method.pair_weight,0.0}   # L_pair between the correspondence places (0: none)
     pair_gain: ${oc.select:method.map_pair_gain,false}   # true: the walks at the pairs' gain too (false: Gen^m's motions as they are)
     path_weight: ${oc.select:method.path_weight,0.0}   # L_path: the walk's states against its walk in the dark (0: none)
+    pair_batch: ${oc.select:method.pair_batch,null}   # L_pair and the pairs' gain on k ordered pairs of places (null: every pair)
     # Research probes, set by the diagnostic group (conf/diagnostic/):
     motion_source: ${diagnostic.motion_source}   # gen (the method), walk, zero
     unit_motion: ${diagnostic.unit_motion}

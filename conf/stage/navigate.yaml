@@ -24,6 +24,7 @@ stage:
     goal_route: ${oc.select:method.goal_route,held}   # held: the goal map frame seen, as in the paper
     pair_gain: ${oc.select:method.pair_gain,false}   # false: Gen^m's motions as they are
     corr_grid: ${method.corr_grid}   # the places a goal is read from (null: the paper's 4 pairs)
+    pair_batch: ${oc.select:method.pair_batch,null}   # the pairs' gain read on k ordered pairs of places (null: every pair)
     # map (the method); vision, a probe (diagnostic=vision_goal): the goal state from the
     # robot's own vision at the goal instead of the map (the map stage out of the picture).
     goal_source: ${diagnostic.goal_source}
