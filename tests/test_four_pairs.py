@@ -394,3 +394,18 @@ def test_on_a_dense_grid_l_pair_walks_the_steps_draw_of_pairs_and_the_gain_one_f
     with torch.no_grad():
         torch.testing.assert_close(four.pair_loss(3), four.net.pair_arrival_error(
             "map", four.anchor_vision, four.anchor_map, four.gain))
+
+
+def test_l_pair_and_the_walks_start_leave_the_map_encoders_batch_norm_statistics_alone(make_cfg):
+    """Gen^m's motions between pairs and from a pair to a walk's first frame read the frames
+    alone: the map encoder's running statistics are those of the walks it encodes, not of the
+    pair frames (which would shift what it reads in eval mode)."""
+    module, data = stage_on_smoke_data(make_cfg("stage=map", "method=cogmap"))
+    batch = next(iter(data.train_dataloader()))
+    module.train()
+    encoder = module.net.encoders["map"]
+    before = {k: v.clone() for k, v in encoder.state_dict().items()}
+    module.pair_loss(0)
+    module.start_state(batch)
+    for key, value in encoder.state_dict().items():
+        assert torch.equal(value, before[key]), key

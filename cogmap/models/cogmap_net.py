@@ -182,7 +182,10 @@ class CogMap(nn.Module):
         """Gen^m's motion (N, M) from frame a to frame b (each (N, *shape)), read as along a
         walk, with the generator in eval mode."""
         frames = torch.stack([a, b], 1)
-        features = self.encode(modality, frames.flatten(0, 1)).unflatten(0, frames.shape[:2])
+        # (a Gen^m that reads the frames needs no features: the encoder, in training mode, would
+        # fold these frames into its batch-norm statistics)
+        features = None if getattr(self.motion_generator, "reads", "features") == "frames" else \
+            self.encode(modality, frames.flatten(0, 1)).unflatten(0, frames.shape[:2])
         was_training = self.motion_generator.training
         self.motion_generator.eval()
         try:
