@@ -2,6 +2,7 @@
 the next (init_from), with errors that say what to do."""
 from __future__ import annotations
 
+import pickle
 from pathlib import Path
 
 import torch
@@ -100,3 +101,36 @@ def _part_fits(part: str, state: dict, own: dict) -> bool:
     theirs = {k: tuple(v.shape) for k, v in state.items() if _in_parts(k, [part])}
     mine = {k: tuple(v.shape) for k, v in own.items() if _in_parts(k, [part])}
     return theirs == mine
+
+
+def check_resumable(path: str) -> None:
+    """A damaged checkpoint is reported, never half-used; one that holds anything but plain
+    data (tensors, numbers, strings, containers) is refused unread, since unpickling it could
+    run code of its author's choosing."""
+    if not Path(path).is_file():
+        raise CogmapError(f"ckpt_path={path} does not exist")
+    try:
+        torch.load(path, map_location="cpu", weights_only=True)
+    except pickle.UnpicklingError:
+        raise CogmapError(f"checkpoint {path} holds more than plain data (objects that would run "
+                          f"code when loaded), so it is refused; cogmap writes no such file: "
+                          f"delete it to restart this stage from scratch") from None
+    except Exception as err:  # a truncated zip, ...
+        raise CogmapError(f"checkpoint {path} is unreadable ({type(err).__name__}); delete it "
+                          f"to restart this stage from scratch") from None
+
+
+def kept_checkpoint(last: Path) -> str:
+    """What a diverged stage leaves to resume from, said as it is."""
+    if not last.is_file():
+        return "no checkpoint had been saved yet"
+    try:
+        ckpt = torch.load(last, map_location="cpu", weights_only=True)
+        finite = all(torch.isfinite(t).all() for t in ckpt["state_dict"].values()
+                     if t.is_floating_point())
+    except Exception:
+        return f"the checkpoint {last} is unreadable"
+    if not finite:
+        return f"the checkpoint {last} holds non-finite values too: delete it"
+    return (f"the last checkpoint ({last}, after epoch {ckpt['epoch'] + 1}) is finite and kept; "
+            f"lower the learning rate before resuming from it")

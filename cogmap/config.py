@@ -2,12 +2,9 @@
 that names the key, the value and what is allowed."""
 from __future__ import annotations
 
-import contextlib
 import functools
 import hashlib
 import math
-import os
-import tempfile
 from numbers import Integral, Real
 from pathlib import Path
 
@@ -39,66 +36,6 @@ CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 
 GROUPS = ("stage", "modalities", "method", "pretraining", "ablation", "diagnostic", "experiment",
           "trainer", "room", "model", "logger", "callbacks", "paths")
-
-
-def check_group_choices(argv: list[str], conf_dir: str | Path) -> None:
-    """Refuse `stage=fly` or `modalities=[vision,smell]` without a smell.yaml in one line before
-    Hydra composes anything (Hydra's own message for an unknown option is a paragraph)."""
-    dirs = [Path(conf_dir)]
-    for arg in argv:
-        key, _, value = arg.lstrip("+~").partition("=")
-        if key == "hydra.searchpath":  # more config directories (file://...)
-            paths = [p.strip() for p in value.strip("[]").split(",") if p.strip()]
-            if any(not p.startswith("file://") for p in paths):
-                return  # a package's configs: Hydra alone can tell what they hold
-            dirs += [Path(p.removeprefix("file://")) for p in paths]
-    for arg in argv:
-        key, sep, value = arg.lstrip("+~").partition("=")
-        if not sep or key not in GROUPS or value in ("null", "", "[]"):
-            continue
-        if value.startswith("[") and value.endswith("]") and "],[" not in value:
-            chosen = [v.strip() for v in value[1:-1].split(",")]   # a list of options
-        elif "," in value:
-            continue  # a sweep list that Hydra expands itself
-        else:
-            chosen = [value]
-        options = sorted({p.stem for d in dirs for p in (d / key).glob("*.yaml")})
-        unknown = [c for c in chosen if c not in options]
-        if unknown and value.startswith("["):
-            raise CogmapError(f"{key}={value}: unknown {key} {', '.join(unknown)}; choose from "
-                              f"{', '.join(options)}")
-        if unknown:
-            raise CogmapError(f"{key}={value}: unknown {key}; choose one of {', '.join(options)}")
-
-
-def check_output_dir(argv: list[str]) -> None:
-    """Refuse an output directory that cannot be made before Hydra tries (its own message for
-    that is a traceback)."""
-    multirun = any(a in ("-m", "--multirun") or a == "hydra.mode=MULTIRUN" for a in argv)
-    key = "hydra.sweep.dir" if multirun else "hydra.run.dir"
-    given = [a.partition("=")[2] for a in argv if a.lstrip("+").startswith(key + "=")]
-    target = Path(given[-1] if given else "outputs")
-    if "${" in str(target):
-        return
-    existing = target.absolute()
-    while not existing.exists() and existing != existing.parent:
-        existing = existing.parent
-    if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
-        raise CogmapError(f"{key}={target}: cannot make it, {existing} is not a writable "
-                          f"directory; choose another with {key}=...")
-    # Tried, not judged from permissions (which root passes everywhere, /proc included); what
-    # the try made is removed again, since Hydra makes it itself.
-    made = [p for p in [target.absolute(), *target.absolute().parents] if not p.exists()]
-    try:
-        target.mkdir(parents=True, exist_ok=True)
-        tempfile.TemporaryFile(dir=target).close()
-    except OSError as err:
-        raise CogmapError(f"{key}={target}: cannot make it ({err.strerror}); choose another "
-                          f"with {key}=...") from None
-    finally:
-        for path in made:  # deepest first
-            with contextlib.suppress(OSError):
-                path.rmdir()
 
 
 def _get(cfg: DictConfig, key: str):
@@ -134,6 +71,23 @@ def _choice(cfg, key, choices):
         raise CogmapError(f"{key}={value}: must be one of {', '.join(choices)}")
 
 
+def _module_class(cfg, key):
+    """A dotted path to a torch module class (a Gen^m of one's own, in any importable module)."""
+    value = _get(cfg, key)
+    if value is None:
+        return
+    import importlib
+    import torch.nn
+    module, _, name = str(value).rpartition(".")
+    try:
+        found = getattr(importlib.import_module(module), name, None) if module else None
+    except ImportError:
+        found = None
+    if not (isinstance(found, type) and issubclass(found, torch.nn.Module)):
+        raise CogmapError(f"{key}={value}: not an importable torch module class (e.g. "
+                          f"cogmap.models.MotionGenerator)")
+
+
 def validate(cfg: DictConfig) -> None:
     validate_room(cfg)
     validate_modalities(cfg)
@@ -146,22 +100,21 @@ def validate(cfg: DictConfig) -> None:
         raise CogmapError(f"modality={modality}: stage={stage} takes modality "
                           f"{' or '.join(allowed)}")
     _number(cfg, "seed", lo=0, integer=True)
+    _number(cfg, f"schedule.{cfg.stage.schedule_key}.epochs", lo=0, integer=True)
     _number(cfg, "stage.epochs", lo=0, integer=True)
     for key in ("pretrain", "extend", "map"):  # before the stage keys that read them
         _number(cfg, f"mask.{key}", 0, 1)
     _number(cfg, "stage.module.prob_mask", 0, 1)
     _number(cfg, "stage.module.reference_prob_mask", 0, 1)
-    _number(cfg, "stage.module.lr", lo=0, lo_open=True)
-    if (_get(cfg, "stage.module.lr") or 0) > 1:  # Adam's steps are about lr long: > 1 diverges
-        raise CogmapError(f"stage.module.lr={_get(cfg, 'stage.module.lr')}: must be a number in "
-                          f"(0, 1]")
+    # (the schedule entry first: it is what a user sets, and stage.module.lr reads it)
+    for key in (f"schedule.{cfg.stage.schedule_key}.lr", "stage.module.lr"):
+        _number(cfg, key, lo=0, lo_open=True)
+        if (_get(cfg, key) or 0) > 1:  # Adam's steps are about lr long: > 1 diverges
+            raise CogmapError(f"{key}={_get(cfg, key)}: must be a number in (0, 1]")
     _number(cfg, "stage.module.steps", lo=1, integer=True)
     _number(cfg, "stage.module.corr_weight", lo=0)
     _number(cfg, "stage.module.corr_grid", lo=2, integer=True)
-    _choice(cfg, "method.motion_generator", ("cogmap.models.MotionGenerator",
-                                             "cogmap.models.DisplacementMotionGenerator",
-                                             "cogmap.models.StateDisplacementMotionGenerator",
-                                             "cogmap.models.SoftArgmaxMotionGenerator"))
+    _module_class(cfg, "method.motion_generator")
     _number(cfg, "stage.module.consistency_weight", lo=0)
     _number(cfg, "stage.module.corr_scale", lo=0)
     _number(cfg, "stage.module.pair_weight", lo=0)
@@ -254,10 +207,13 @@ def validate_trainer(cfg: DictConfig) -> None:
     else:
         _number(cfg, "trainer.limit_val_batches", lo=0, integer=True)
     devices = _get(cfg, "trainer.devices")
-    if devices is not None and not (devices == "auto" or (isinstance(devices, Integral)
-                                                         and not isinstance(devices, bool)
-                                                         and devices >= 1)):
-        raise CogmapError(f"trainer.devices={devices!r}: must be an integer >= 1 or auto")
+    index = lambda d: isinstance(d, Integral) and not isinstance(d, bool)   # noqa: E731
+    listed = isinstance(devices, ListConfig) and len(devices) and all(
+        index(d) and d >= 0 for d in devices)
+    if devices is not None and not (devices == "auto" or listed or (index(devices)
+                                                                    and devices >= 1)):
+        raise CogmapError(f"trainer.devices={devices!r}: must be a count >= 1, a list of device "
+                          f"indices such as [1], or auto")
 
 
 def option_values(group: str, name: str) -> dict:

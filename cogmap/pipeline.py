@@ -25,7 +25,8 @@ from cogmap.io import write_json, write_text
 from cogmap.report import write_report
 from cogmap.run_lock import holding
 from cogmap.shared_stages import run_shared
-from cogmap.train import CONFIG_PATH, checked_group_choices, report_errors, run_stage
+from cogmap.cli import CONFIG_PATH, checked_group_choices, report_errors
+from cogmap.train import run_stage
 
 log = logging.getLogger("cogmap")
 

@@ -20,6 +20,7 @@ from torch import nn
 from cogmap.errors import CogmapError
 from cogmap.io import size_text
 from cogmap.modalities import learnt_by
+from cogmap.stage_data import stage_datamodule
 
 # Bytes per parameter: float32 weights and gradients, Adam's two moments, and the copy a
 # checkpoint is serialised into before it is written (cogmap.io).
@@ -123,7 +124,6 @@ def stage_sensed(cfg: DictConfig) -> tuple[list[str], int]:
 
 def estimate(cfg: DictConfig) -> dict[str, int]:
     """Bytes the stage of `cfg` would hold at once: {"data set", "network", "one batch"}."""
-    from cogmap.train import stage_datamodule   # (train.py imports this module's callers)
     room = instantiate(cfg.room)
     held, generating = data_bytes(stage_datamodule(cfg, room), room)
     sensed, frames = stage_sensed(cfg)

@@ -20,9 +20,15 @@ defaults:
   - experiment: quick
 
 seed: 0
-# The modality the stage learns: a key of `modalities` (a stage config sets its own: stage=map
+# The modality the stage learns, a key of `modalities`, is the stage file's (`modality`: stage=map
 # learns map); cogmap-train stage=extend modality=touch picks one of the stage's.
-modality: vision
+# Every stage's epochs, learning rate and its decay are its schedule entry's (below): a stage
+# file names its entry (stage.schedule_key) and its own numbers only.
+stage:
+  epochs: ${schedule.${stage.schedule_key}.epochs}
+  module:
+    lr: ${schedule.${stage.schedule_key}.lr}
+    lr_schedule: ${oc.select:schedule.${stage.schedule_key}.lr_schedule,constant}   # constant (the paper's) or cosine
 # The pipeline's steps, [summary key, stage, modality], in order: the pretrain modality, each
 # extend modality, the map, navigation; with pretraining=joint one joint stage replaces the
 # pretrain and extend steps. Derived from the modalities' learnt_by (cogmap/config.py).

@@ -98,10 +98,27 @@ def test_extend_takes_its_modalitys_schedule(make_cfg):
     assert touch.modalities.touch.datamodule.n_train == touch.schedule.extend_touch.n_train == 1000
 
 
+def test_documented_trainer_and_motion_generator_choices_pass_validation(make_cfg):
+    """What conf/trainer/gpu.yaml documents (the second GPU) and a Gen^m named by its class
+    path, without a list of known classes to edit."""
+    validate(make_cfg("trainer=gpu", "trainer.devices=[1]"))
+    validate(make_cfg("trainer=gpu", "trainer.devices=auto"))
+    validate(make_cfg("stage=map", "method.motion_generator=cogmap.models.DisplacementMotionGenerator"))
+
+
 @pytest.mark.parametrize("overrides, message", [
     (["stage.module.prob_mask=1.5"], "stage.module.prob_mask=1.5: must be a number in [0, 1]"),
     (["stage.module.prob_mask=abc"], "stage.module.prob_mask='abc': must be a number in [0, 1]"),
-    (["schedule.pretrain.epochs=-1"], "stage.epochs=-1: must be an integer >= 0"),
+    (["schedule.pretrain.epochs=-1"], "schedule.pretrain.epochs=-1: must be an integer >= 0"),
+    (["schedule.pretrain.lr=2"], "schedule.pretrain.lr=2: must be a number in (0, 1]"),
+    (["method.motion_generator=cogmap.models.Nowhere"],
+     "method.motion_generator=cogmap.models.Nowhere: not an importable torch module class (e.g. "
+     "cogmap.models.MotionGenerator)"),
+    (["method.motion_generator=numpy.ndarray"],
+     "method.motion_generator=numpy.ndarray: not an importable torch module class (e.g. "
+     "cogmap.models.MotionGenerator)"),
+    (["trainer.devices=[]"], "trainer.devices=[]: must be a count >= 1, a list of device indices "
+                             "such as [1], or auto"),
     (["data.batch_size=0"], "data.batch_size=0: must be an integer >= 1"),
     (["stage=extend", "modality=vision"], "modality=vision: stage=extend takes modality hearing or touch"),
     (["stage=map", "modality=touch"], "modality=touch: stage=map takes modality map"),
@@ -140,6 +157,21 @@ def test_bad_values_are_refused(make_cfg, overrides, message):
 
 
 METHODS = sorted(p.stem for p in (Path(CONF) / "method").glob("*.yaml"))
+
+
+GROUPS_ON_DISK = sorted(d.name for d in Path(CONF).iterdir() if d.is_dir() and d.name != "hydra")
+
+
+@pytest.mark.parametrize("group", GROUPS_ON_DISK)
+def test_every_file_of_every_config_group_composes_and_validates(make_cfg, group):
+    """Each option a user can name (every file of the group), on the default stage, is valid
+    as it ships; a modality file beside vision, the modality every run needs."""
+    options = sorted(p.stem for p in (Path(CONF) / group).glob("*.yaml"))
+    assert options
+    for option in options:
+        chosen = f"[{','.join(dict.fromkeys(['vision', option]))}]" if group == "modalities" \
+            else option
+        validate(make_cfg(f"{group}={chosen}"))
 
 
 def test_every_group_option_composes(make_cfg):

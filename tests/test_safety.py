@@ -381,10 +381,10 @@ def test_a_second_pipeline_in_a_busy_run_directory_is_refused(tmp_path, data_dir
 # --- every user mistake is refused before any work, in one line -----------------------------------
 
 @pytest.mark.parametrize("override, key", [
-    ("schedule.navigate.epochs=-1", "stage.epochs"),          # the last stage's
-    ("schedule.map.lr=nan", "stage.module.lr"),
-    ("schedule.pretrain.lr=inf", "stage.module.lr"),
-    ("schedule.pretrain.lr=10", "stage.module.lr"),
+    ("schedule.navigate.epochs=-1", "schedule.navigate.epochs"),   # the last stage's
+    ("schedule.map.lr=nan", "schedule.map.lr"),
+    ("schedule.pretrain.lr=inf", "schedule.pretrain.lr"),
+    ("schedule.pretrain.lr=10", "schedule.pretrain.lr"),
     ("trainer.log_every_n_steps=0", "trainer.log_every_n_steps"),
     ("trainer.precision=12", "trainer.precision"),
     ("trainer.limit_val_batches=1.5", "trainer.limit_val_batches"),

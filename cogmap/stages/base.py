@@ -203,9 +203,14 @@ class Stage(L.LightningModule):
         self.val_states.clear()
 
     # The final evaluation runs in the trainer's test loop, over the datamodule's test_dataloader
-    # (every held-out walk): test_step gathers what the figures need, on_test_epoch_end leaves
-    # them in `figures` (metrics.json) and `arrays` (states.npz).
+    # (every held-out walk): test_step gathers what the figures need, and `results`, called
+    # once the loop has ended, returns them: the figures (metrics.json) and the held-out arrays
+    # (states.npz).
     REFERENCE = 0   # the dataloader_idx of the reference walks, where a stage has them
+
+    def results(self) -> tuple[dict, dict]:
+        """The final evaluation's figures and held-out arrays, from what its test loop gathered."""
+        raise NotImplementedError(f"{type(self).__name__} has no final evaluation")
 
     def check_reference(self) -> None:
         """Stages whose figures read held-out vision walks too get them as the first test

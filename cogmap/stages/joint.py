@@ -61,13 +61,14 @@ class JointPredictionStage(Stage):
         gather_states(self.net, m, batch, self.prob_mask, states)
         gather_memory_inputs(self.net, m, batch, memory)
 
-    def on_test_epoch_end(self) -> None:
+    def results(self) -> tuple[dict, dict]:
         """Each modality's figures on its held-out walks, as a stage that learnt it alone
         reports them, under the modality's prefix (the first modality's also unprefixed)."""
-        self.figures, self.arrays = {}, {}
+        figures, arrays = {}, {}
         for i, m in enumerate(self.modalities):
             mine, states = modality_figures(self.net, m, *self.held_out[m])
-            self.figures.update({f"{m}_{k}": v for k, v in mine.items()})
+            figures.update({f"{m}_{k}": v for k, v in mine.items()})
             if i == 0:
-                self.figures.update(mine)
-            self.arrays.update(states)
+                figures.update(mine)
+            arrays.update(states)
+        return figures, arrays

@@ -301,9 +301,10 @@ class MapStage(Stage):
         self.walks.corr_loss = out["corr_loss"].item()   # the same pairs for every batch
         self.walks.show(batch["obs"][0, 1:], out["pred"][0])
 
-    def on_test_epoch_end(self) -> None:
+    def results(self) -> tuple[dict, dict]:
         """Map states probed on their own, and read out with the probe fitted on vision states
-        (the cross-modal alignment that the correspondence loss should bring)."""
+        (the cross-modal alignment that the correspondence loss should bring); with
+        diagnostics, MapDiagnostics' figures too."""
         walks, vision = self.walks, states_of(self.vision)
         states = {"h": walks.cat("h"), "positions": walks.cat("positions"),
                   "motions": walks.cat("motions"), "keep": walks.cat("keep"),
@@ -312,7 +313,7 @@ class MapStage(Stage):
                       cross_probe(vision["h"], vision["positions"], states["h"], states["positions"]))
         steps = states["h"].shape[1]
         generated = flat(states["motions"])
-        self.figures = {
+        figures = {
             **self.goal_alignment("test"), "corr_places": len(self.corr_positions),
             "pair_gain": self.gain,
             "motion_r2": motion_r2(generated, flat(walks.cat("actual_motions"))),
@@ -322,5 +323,9 @@ class MapStage(Stage):
             "cross_modal_r2": cross["r2"], "cross_modal_error": cross["error"],
             **sheet_alignment(vision["h"], vision["positions"], states["h"], states["positions"]),
             "vision_probe_error": split_probe(vision["h"], vision["positions"])["error"]}
-        self.arrays = {**state_arrays("map", states), **state_arrays("vision", vision),
-                       "corr_positions": self.corr_positions}
+        arrays = {**state_arrays("map", states), **state_arrays("vision", vision),
+                  "corr_positions": self.corr_positions}
+        for callback in self.trainer.callbacks:
+            if isinstance(callback, MapDiagnostics):
+                figures.update(callback.figures)
+        return figures, arrays

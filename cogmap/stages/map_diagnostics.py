@@ -3,7 +3,7 @@ Gen^m's motions are displacements or a code of place, whether the prediction use
 the loss could teach them, whether map states keep their place, and whether map states are read
 as vision's would be at the map's mask rate. A callback of the final evaluation, which MapStage
 adds with diagnostics=True: it runs the stage's network on each held-out walk as the test loop
-hands it over, and adds its figures to the stage's."""
+hands it over; the stage's results add its figures to the stage's."""
 from __future__ import annotations
 
 import lightning as L
@@ -45,17 +45,17 @@ class MapDiagnostics(L.Callback):
                              motions_from=lambda f: stage.generate_motions(f, batch["obs"]))
 
     def on_test_end(self, trainer, stage) -> None:
-        """Added after the stage's own figures (on_test_epoch_end has made them by now)."""
+        """The figures MapStage.results adds to its own."""
         masked = {f"masked_mse_{source}_motion": total / max(count, 1)
                   for source, (total, count) in self.masked_sums.items()}
         memories = {"state_memory": walk_memory(stage.net, self.map_memory),
                     "vision_state_memory": walk_memory(stage.net, self.vision_memory)}
-        stage.figures.update({
+        self.figures = {
             **masked,
             "motion_gradient_r2": motion_r2(self.gradients.cat("displacements"),
                                             self.gradients.cat("pushes")),
             **{k: v for k, v in memories.items() if v is not None},
-            **same_mask_baseline(states_of(stage.vision), states_of(self.same_mask))})
+            **same_mask_baseline(states_of(stage.vision), states_of(self.same_mask))}
 
 
 def masked_step_errors(stage, batch: dict, source: str,

@@ -146,7 +146,7 @@ class NavigateStage(Stage):
         probe = fit_probe(vision["h"], vision["positions"])
         return probe_steering(probe.coef_, self.steering_gain).to(self.device)
 
-    def on_test_epoch_end(self) -> None:
+    def results(self) -> tuple[dict, dict]:
         """The paper's test: the robot starts at the start in the room and executes the
         generated motions (the walls stop it); the error is its final distance to the goal. Then
         L_nav and error in the room of the probe-steered reference controller."""
@@ -157,7 +157,7 @@ class NavigateStage(Stage):
         probe = split_probe(run["h"], path[:, 1:])
         steered = execute(room, self.steered.cat("start"), self.steered.cat("motions"))
         steered_error = np.linalg.norm(steered[:, -1] - self.steered.cat("goal"), axis=1)
-        self.figures = {
+        figures = {
             "nav_loss": self.trained.total / self.trained.walks,
             "n_pairs": len(error), "error_mean": float(error.mean()),
             "error_std": float(error.std()), "error_sem": standard_error(error),
@@ -169,9 +169,9 @@ class NavigateStage(Stage):
             "steered_nav_loss": self.steered.total / self.steered.walks,
             "steered_error_mean": float(steered_error.mean()),
             "steered_error_std": float(steered_error.std())}
-        self.arrays = {"nav_h": run["h"], "nav_path": path, "nav_goal": run["goal"],
-                       "nav_motions": run["motions"], "nav_error": error,
-                       "nav_goal_h": run["goal_h"]}
+        arrays = {"nav_h": run["h"], "nav_path": path, "nav_goal": run["goal"],
+                  "nav_motions": run["motions"], "nav_error": error, "nav_goal_h": run["goal_h"]}
+        return figures, arrays
 
 
 def execute(room, start: np.ndarray, motions: np.ndarray) -> np.ndarray:

@@ -117,6 +117,5 @@ class PredictionStage(Stage):
         gather_states(self.net, self.modality, batch, self.prob_mask, self.states)
         gather_memory_inputs(self.net, self.modality, batch, self.memory)
 
-    def on_test_epoch_end(self) -> None:
-        self.figures, self.arrays = modality_figures(self.net, self.modality, self.states,
-                                                     self.memory)
+    def results(self) -> tuple[dict, dict]:
+        return modality_figures(self.net, self.modality, self.states, self.memory)

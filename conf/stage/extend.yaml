@@ -6,12 +6,9 @@ stage:
   modalities: ${cogmap_modalities:extend}   # modalities this stage can take (their learnt_by)
   requires: pretrain
   schedule_key: extend_${modality}   # each extend modality has its own schedule
-  epochs: ${schedule.${stage.schedule_key}.epochs}
   module:
     _target_: cogmap.stages.PredictionStage
     modality: ${modality}
     trainable: ["encoders.${modality}", "decoders.${modality}"]
     prob_mask: ${mask.extend}
     encode_all: ${modalities.${modality}.encode_all}   # encode every frame, not only the kept ones (conf/modalities)
-    lr: ${schedule.${stage.schedule_key}.lr}
-    lr_schedule: ${oc.select:schedule.${stage.schedule_key}.lr_schedule,constant}   # constant (the paper's) or cosine

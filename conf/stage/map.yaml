@@ -9,7 +9,6 @@ stage:
   # Parts this stage trains from scratch: where init_from's version of one does not fit (e.g.
   # model.net.motion_generator swapped by config), it starts from its own initialisation.
   fresh: [encoders.map, decoders.map, motion_generator]
-  epochs: ${schedule.${stage.schedule_key}.epochs}
   # The share of training walks that start at a correspondence place, from its vision state
   # (0: the paper's walks, which start anywhere from the zero state; conf/method/).
   anchored_walks: ${oc.select:method.anchored_walks,0.0}
@@ -17,8 +16,6 @@ stage:
     _target_: cogmap.stages.MapStage
     trainable: [encoders.map, decoders.map, motion_generator]
     prob_mask: ${mask.map}
-    lr: ${schedule.${stage.schedule_key}.lr}
-    lr_schedule: ${oc.select:schedule.${stage.schedule_key}.lr_schedule,constant}   # constant (the paper's) or cosine
     corr_weight: ${ablation.corr_weight}
     reset_lstm: ${ablation.reset_lstm}
     reference_prob_mask: ${mask.pretrain}   # vision states for the cross-modal probe, masked as in pretraining

@@ -6,7 +6,6 @@ stage:
   modalities: [navigation]
   requires: map
   schedule_key: navigate
-  epochs: ${schedule.${stage.schedule_key}.epochs}
   # Navigation pairs: a start vision and a goal map drawn independently (Section 5.2).
   datamodule:
     _target_: cogmap.data.NavigationDataModule
@@ -17,8 +16,6 @@ stage:
     _target_: cogmap.stages.NavigateStage
     trainable: [navigator]
     steps: 30                       # T_nav (Section 5.2)
-    lr: ${schedule.${stage.schedule_key}.lr}
-    lr_schedule: ${oc.select:schedule.${stage.schedule_key}.lr_schedule,constant}   # constant (the paper's) or cosine
     goal_settle_steps: ${method.goal_settle_steps}   # 0: the paper's one-step goal state (conf/method/)
     goal_feed_steps: ${oc.select:method.goal_feed_steps,1}   # 1: the goal frame seen once, as in the paper
     goal_route: ${oc.select:method.goal_route,held}   # held: the goal map frame seen, as in the paper

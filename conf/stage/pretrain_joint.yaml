@@ -9,7 +9,6 @@ stage:
   modalities: [joint]
   requires: null
   schedule_key: pretrain
-  epochs: ${schedule.${stage.schedule_key}.epochs}
   # Each batch holds one batch of each modality's walks.
   datamodule:
     _target_: cogmap.data.JointDataModule
@@ -22,5 +21,3 @@ stage:
     trainable: [lstm]   # and each of its modalities' encoder and decoder
     prob_mask: ${mask.pretrain}
     encode_all: ${cogmap_each:encode_all,pretrain,extend}   # as each modality's file sets it (and says why)
-    lr: ${schedule.${stage.schedule_key}.lr}
-    lr_schedule: ${oc.select:schedule.${stage.schedule_key}.lr_schedule,constant}   # constant (the paper's) or cosine

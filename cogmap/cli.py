@@ -1,0 +1,135 @@
+"""The command line of cogmap-train and cogmap-pipeline: what is refused before Hydra composes
+anything (an unknown group option or key, an output directory that cannot be made), and a user's
+mistake, an interrupt or a full disk said in one line instead of a traceback."""
+from __future__ import annotations
+
+import contextlib
+import functools
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+from hydra.errors import InstantiationException
+from lightning.pytorch.utilities.exceptions import SIGTERMException
+
+from cogmap.config import CONF_DIR, GROUPS
+from cogmap.errors import CogmapError
+from cogmap.io import is_disk_full
+from cogmap.override_keys import check_override_keys
+from cogmap.resume import resume_command
+
+CONFIG_PATH = str(CONF_DIR)
+
+
+def check_group_choices(argv: list[str], conf_dir: str | Path) -> None:
+    """Refuse `stage=fly` or `modalities=[vision,smell]` without a smell.yaml in one line before
+    Hydra composes anything (Hydra's own message for an unknown option is a paragraph)."""
+    dirs = [Path(conf_dir)]
+    for arg in argv:
+        key, _, value = arg.lstrip("+~").partition("=")
+        if key == "hydra.searchpath":  # more config directories (file://...)
+            paths = [p.strip() for p in value.strip("[]").split(",") if p.strip()]
+            if any(not p.startswith("file://") for p in paths):
+                return  # a package's configs: Hydra alone can tell what they hold
+            dirs += [Path(p.removeprefix("file://")) for p in paths]
+    for arg in argv:
+        key, sep, value = arg.lstrip("+~").partition("=")
+        if not sep or key not in GROUPS or value in ("null", "", "[]"):
+            continue
+        if value.startswith("[") and value.endswith("]") and "],[" not in value:
+            chosen = [v.strip() for v in value[1:-1].split(",")]   # a list of options
+        elif "," in value:
+            continue  # a sweep list that Hydra expands itself
+        else:
+            chosen = [value]
+        options = sorted({p.stem for d in dirs for p in (d / key).glob("*.yaml")})
+        unknown = [c for c in chosen if c not in options]
+        if unknown and value.startswith("["):
+            raise CogmapError(f"{key}={value}: unknown {key} {', '.join(unknown)}; choose from "
+                              f"{', '.join(options)}")
+        if unknown:
+            raise CogmapError(f"{key}={value}: unknown {key}; choose one of {', '.join(options)}")
+
+
+def check_output_dir(argv: list[str]) -> None:
+    """Refuse an output directory that cannot be made before Hydra tries (its own message for
+    that is a traceback)."""
+    multirun = any(a in ("-m", "--multirun") or a == "hydra.mode=MULTIRUN" for a in argv)
+    key = "hydra.sweep.dir" if multirun else "hydra.run.dir"
+    given = [a.partition("=")[2] for a in argv if a.lstrip("+").startswith(key + "=")]
+    target = Path(given[-1] if given else "outputs")
+    if "${" in str(target):
+        return
+    existing = target.absolute()
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
+        raise CogmapError(f"{key}={target}: cannot make it, {existing} is not a writable "
+                          f"directory; choose another with {key}=...")
+    # Tried, not judged from permissions (which root passes everywhere, /proc included); what
+    # the try made is removed again, since Hydra makes it itself.
+    made = [p for p in [target.absolute(), *target.absolute().parents] if not p.exists()]
+    try:
+        target.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryFile(dir=target).close()
+    except OSError as err:
+        raise CogmapError(f"{key}={target}: cannot make it ({err.strerror}); choose another "
+                          f"with {key}=...") from None
+    finally:
+        for path in made:  # deepest first
+            with contextlib.suppress(OSError):
+                path.rmdir()
+
+
+def report_errors(fn):
+    """A user's mistake ends in one line, not a traceback."""
+    @functools.wraps(fn)
+    def wrapped(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except (CogmapError, FloatingPointError) as err:
+            print(f"cogmap: error: {err}", file=sys.stderr)
+            sys.exit(2)
+        except InstantiationException as err:
+            # Hydra wraps what a stage's constructor raises; a CogmapError inside is the user's
+            if not isinstance(err.__cause__, CogmapError):
+                raise
+            print(f"cogmap: error: {err.__cause__}", file=sys.stderr)
+            sys.exit(2)
+        except OSError as err:
+            if not is_disk_full(err):
+                raise
+            # (cogmap's own writers say which file and how much: cogmap.io)
+            print(f"cogmap: error: no space left on the device writing {err.filename or 'a file'}"
+                  f"; free some space and run the same command again: it goes on from where it "
+                  f"stopped", file=sys.stderr)
+            sys.exit(2)
+        except KeyboardInterrupt:
+            print(f"cogmap: interrupted; to resume, run {resume_command(fn.__module__)}",
+                  file=sys.stderr)
+            sys.exit(130)
+        except SIGTERMException:
+            print(f"cogmap: interrupted by SIGTERM; to resume, run "
+                  f"{resume_command(fn.__module__)}", file=sys.stderr)
+            sys.exit(143)
+    return wrapped
+
+
+def checked_group_choices(hydra_main):
+    """Console entry point: unknown config-group options, unknown keys and an output directory
+    that cannot be made are refused in one line first."""
+    @functools.wraps(hydra_main)
+    def entry():
+        try:
+            check_group_choices(sys.argv[1:], CONFIG_PATH)
+            check_override_keys(sys.argv[1:], CONFIG_PATH)
+            check_output_dir(sys.argv[1:])
+            return hydra_main()
+        except CogmapError as err:
+            print(f"cogmap: error: {err}", file=sys.stderr)
+            sys.exit(2)
+        except KeyboardInterrupt:  # before the job started: nothing to resume
+            print("cogmap: interrupted before the job started", file=sys.stderr)
+            sys.exit(130)
+    return entry

@@ -1,0 +1,31 @@
+"""A stage's data, built from its config: the LightningDataModule of its modality (or its own)
+over the run's room."""
+from __future__ import annotations
+
+from hydra.utils import instantiate
+from omegaconf import DictConfig
+
+
+def datamodule(cfg: DictConfig, node: DictConfig, room, steps: int, **given):
+    # partial first: the Room object itself cannot be merged into a config
+    make = instantiate(node, _partial_=True)
+    return make(room=room, data_dir=cfg.paths.data_dir, steps=steps, seed=cfg.data.seed,
+                batch_size=cfg.data.batch_size, num_workers=cfg.data.num_workers, **given)
+
+
+def stage_datamodule(cfg: DictConfig, room):
+    """The stage's data: its own where it has some (stage.datamodule: the navigation pairs, the
+    joint stage's walks), else its modality's (modalities.<m>.datamodule, given the modality's
+    name and sense); with the held-out vision walks of stage.reference, where the stage has one,
+    for its final evaluation."""
+    steps = cfg.schedule[cfg.stage.schedule_key].steps
+    given = {}
+    if "reference" in cfg.stage:
+        given["reference"] = datamodule(cfg, cfg.stage.reference, room, cfg.data.steps)
+    if "datamodule" in cfg.stage:
+        return datamodule(cfg, cfg.stage.datamodule, room, steps, **given)
+    if cfg.stage.get("anchored_walks"):   # the map stage's walks that start at a pair place
+        given["anchored"] = cfg.stage.anchored_walks
+    spec = cfg.modalities[cfg.modality]
+    return datamodule(cfg, spec.datamodule, room, steps, modality=cfg.modality,
+                      sense=instantiate(spec.sense), **given)
