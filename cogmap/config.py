@@ -15,6 +15,7 @@ from cogmap.modalities import LEARNT_BY, check_shapes, learnt_by  # (and the res
 from cogmap.override_keys import check_trainer_keys
 from cogmap.resources import check_fits
 from cogmap.room_config import validate_room  # (and the room/fields config node)
+from cogmap.schema import check_types
 
 # Job directories of a sweep are named after the overrides that the sweep varies; with many
 # overrides that name passes the file system's 255 bytes. Long names keep their start and get a
@@ -104,23 +105,14 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "stage.epochs", lo=0, integer=True)
     for key in ("pretrain", "extend", "map"):  # before the stage keys that read them
         _number(cfg, f"mask.{key}", 0, 1)
-    _number(cfg, "stage.module.prob_mask", 0, 1)
-    _number(cfg, "stage.module.reference_prob_mask", 0, 1)
-    # (the schedule entry first: it is what a user sets, and stage.module.lr reads it)
-    for key in (f"schedule.{cfg.stage.schedule_key}.lr", "stage.module.lr"):
-        _number(cfg, key, lo=0, lo_open=True)
-        if (_get(cfg, key) or 0) > 1:  # Adam's steps are about lr long: > 1 diverges
-            raise CogmapError(f"{key}={_get(cfg, key)}: must be a number in (0, 1]")
-    _number(cfg, "stage.module.steps", lo=1, integer=True)
-    _number(cfg, "stage.module.corr_weight", lo=0)
-    _number(cfg, "stage.module.corr_grid", lo=2, integer=True)
+    # The schedule entry: what a user sets (stage.module.lr reads it; Adam's steps are about lr
+    # long: > 1 diverges).
+    key = f"schedule.{cfg.stage.schedule_key}.lr"
+    _number(cfg, key, lo=0, lo_open=True)
+    if (_get(cfg, key) or 0) > 1:
+        raise CogmapError(f"{key}={_get(cfg, key)}: must be a number in (0, 1]")
     _module_class(cfg, "method.motion_generator")
-    _number(cfg, "stage.module.consistency_weight", lo=0)
-    _number(cfg, "stage.module.corr_scale", lo=0)
-    _number(cfg, "stage.module.pair_weight", lo=0)
-    _number(cfg, "stage.module.path_weight", lo=0)
     _number(cfg, "stage.anchored_walks", lo=0, hi=1)
-    _boolean(cfg, "stage.module.unit_motion")
     _number(cfg, f"schedule.{cfg.stage.schedule_key}.n_train", lo=1, integer=True)
     _number(cfg, f"schedule.{cfg.stage.schedule_key}.steps", lo=1, integer=True)
     _number(cfg, "data.batch_size", lo=1, integer=True)
@@ -136,8 +128,11 @@ def validate(cfg: DictConfig) -> None:
     _boolean(cfg, "report")
     _number(cfg, "model.hidden_size", lo=1, integer=True)
     _number(cfg, "model.feature_size", lo=1, integer=True)
-    _number(cfg, "stage.module.steering_gain", lo=0)
-    _number(cfg, "stage.module.goal_places", lo=2, integer=True)
+    # The stage's and the network's arguments: typed by their constructors (cogmap/schema.py),
+    # their ranges checked by the constructors themselves (check_stage_arguments, below). After
+    # the keys above, which are what a user sets and these nodes read.
+    check_types(cfg, "stage.module")
+    check_types(cfg, "model.net")
     validate_trainer(cfg)
     check_fits(cfg)   # before anything is built for real: a network may not fit the memory
     check_stage_arguments(cfg)

@@ -108,7 +108,15 @@ def test_documented_trainer_and_motion_generator_choices_pass_validation(make_cf
 
 @pytest.mark.parametrize("overrides, message", [
     (["stage.module.prob_mask=1.5"], "stage.module.prob_mask=1.5: must be a number in [0, 1]"),
-    (["stage.module.prob_mask=abc"], "stage.module.prob_mask='abc': must be a number in [0, 1]"),
+    (["stage.module.prob_mask=abc"], "stage.module.prob_mask='abc': must be a number "
+                                     "(PredictionStage's prob_mask)"),
+    (["stage=map", "stage.module.unit_motion=3"], "stage.module.unit_motion=3: must be true or "
+                                                  "false (MapStage's unit_motion)"),
+    (["stage=map", "+stage.module.walk_far=true"],
+     "stage.module.walk_far: MapStage takes no argument walk_far"),
+    (["stage=map", "model.net.motion_generator.hidden_size=abc"],
+     "model.net.motion_generator.hidden_size='abc': must be an integer "
+     "(SoftArgmaxMotionGenerator's hidden_size)"),
     (["schedule.pretrain.epochs=-1"], "schedule.pretrain.epochs=-1: must be an integer >= 0"),
     (["schedule.pretrain.lr=2"], "schedule.pretrain.lr=2: must be a number in (0, 1]"),
     (["method.motion_generator=cogmap.models.Nowhere"],
@@ -122,7 +130,7 @@ def test_documented_trainer_and_motion_generator_choices_pass_validation(make_cf
     (["data.batch_size=0"], "data.batch_size=0: must be an integer >= 1"),
     (["stage=extend", "modality=vision"], "modality=vision: stage=extend takes modality hearing or touch"),
     (["stage=map", "modality=touch"], "modality=touch: stage=map takes modality map"),
-    (["stage.module.lr=0"], "stage.module.lr=0: must be a number > 0"),
+    (["stage.module.lr=0"], "stage.module.lr=0: must be a number in (0, 1]"),
     (["modalities.vision.encode_all=yes"], "modalities.vision.encode_all='yes': must be true or false"),
     (["stage=extend", "modality=touch", "modalities.touch.encoder.in_size=15"],
      "modalities.touch.encoder does not take what modalities.touch.sense gives: frames of shape (16,)"),

@@ -57,6 +57,19 @@ def check_choice(key: str, value, choices: tuple) -> None:
         raise CogmapError(f"stage.module.{key}={value}: must be one of {', '.join(choices)}")
 
 
+def check_number(key: str, value: float | None, lo: float | None = None, hi: float | None = None,
+                 lo_open: bool = False) -> None:
+    """A number stage argument (None: unset) in [lo, hi] (lo_open: (lo, hi]), refused in the
+    words of cogmap.config."""
+    if value is None:
+        return
+    rng = (f" in {'(' if lo_open else '['}{lo}, {hi}]" if lo is not None and hi is not None
+           else f" > {lo}" if lo_open else f" >= {lo}" if lo is not None else "")
+    if (lo is not None and (value <= lo if lo_open else value < lo)) or (hi is not None
+                                                                         and value > hi):
+        raise CogmapError(f"stage.module.{key}={value}: must be a number{rng}")
+
+
 def check_at_least(key: str, value: int | None, lo: int) -> None:
     """An integer stage argument (None: unset) that must be at least `lo`."""
     if value is not None and (not isinstance(value, Integral) or isinstance(value, bool)
@@ -81,6 +94,7 @@ class Stage(L.LightningModule):
         super().__init__()
         self.keep_hyperparameters(inspect.currentframe())
         check_choice("lr_schedule", lr_schedule, LR_SCHEDULES)
+        check_number("lr", lr, 0, 1, lo_open=True)   # Adam's steps are about lr long: > 1 diverges
         self.net = net
         self.lr = lr
         self.lr_schedule = lr_schedule

@@ -7,7 +7,7 @@ import torch
 from torch import nn
 
 from cogmap.errors import CogmapError
-from cogmap.stages.base import Stage
+from cogmap.stages.base import Stage, check_number
 from cogmap.stages.held_out import Gathered, gather_memory_inputs
 from cogmap.stages.prediction import gather_states, modality_figures, predict_batch
 
@@ -20,6 +20,7 @@ class JointPredictionStage(Stage):
         own = [f"{part}.{m}" for m in modalities for part in ("encoders", "decoders")]
         super().__init__(net, [*trainable, *(p for p in own if p not in trainable)], lr,
                          seed=seed, lr_schedule=lr_schedule)
+        check_number("prob_mask", prob_mask, 0, 1)
         self.modalities = list(modalities)
         self.prob_mask = prob_mask
         self.encode_all = dict(encode_all or {})

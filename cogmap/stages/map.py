@@ -13,7 +13,7 @@ from torch import nn
 from cogmap.measures.alignment import sheet_alignment
 from cogmap.measures.probe import cross_probe, flat, split_probe
 from cogmap.models import sample_keep_mask
-from cogmap.stages.base import Stage, check_at_least, check_choice
+from cogmap.stages.base import Stage, check_at_least, check_choice, check_number
 from cogmap.stages.held_out import Gathered
 from cogmap.stages.images import log_comparison
 from cogmap.stages.losses import prediction_loss, state_loss
@@ -85,6 +85,14 @@ class MapStage(Stage):
         super().__init__(net, [*trainable, "lstm"] if reset_lstm else list(trainable), lr,
                          reset=["lstm"] if reset_lstm else [], seed=seed, lr_schedule=lr_schedule)
         check_choice("motion_source", motion_source, MOTION_SOURCES)
+        for key, value, hi in (("prob_mask", prob_mask, 1), ("reference_prob_mask",
+                                                             reference_prob_mask, 1),
+                               ("corr_weight", corr_weight, None), ("corr_scale", corr_scale, None),
+                               ("consistency_weight", consistency_weight, None),
+                               ("pair_weight", pair_weight, None), ("path_weight", path_weight, None)):
+            check_number(key, value, 0, hi)
+        check_at_least("corr_grid", corr_grid, 2)
+        check_at_least("goal_places", goal_places, 2)
         check_at_least("corr_batch", corr_batch, 1)
         check_at_least("pair_batch", pair_batch, 1)
         check_choice("walk_start", walk_start, WALK_STARTS)

@@ -10,7 +10,7 @@ from torch import nn
 from cogmap.measures.navigation import navigation_baselines, standard_error
 from cogmap.measures.probe import fit_probe, split_probe
 from cogmap.measures.steering import probe_steering
-from cogmap.stages.base import Stage, check_at_least, check_choice
+from cogmap.stages.base import Stage, check_at_least, check_choice, check_number
 from cogmap.stages.held_out import Gathered
 from cogmap.stages.losses import state_loss
 from cogmap.stages.prediction import gather_states, states_of
@@ -45,6 +45,10 @@ class NavigateStage(Stage):
         places, one fixed draw (None: every pair)."""
         super().__init__(net, trainable, lr, seed=seed, lr_schedule=lr_schedule)
         check_choice("goal_source", goal_source, GOAL_SOURCES)
+        check_at_least("steps", steps, 1)
+        check_at_least("corr_grid", corr_grid, 2)
+        check_number("reference_prob_mask", reference_prob_mask, 0, 1)
+        check_number("steering_gain", steering_gain, 0)
         check_at_least("goal_settle_steps", goal_settle_steps, 0)
         check_at_least("goal_feed_steps", goal_feed_steps, 1)
         check_choice("goal_route", goal_route, GOAL_ROUTES)

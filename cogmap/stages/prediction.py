@@ -8,7 +8,7 @@ from torch import nn
 
 from cogmap.measures.probe import split_probe
 from cogmap.models import sample_keep_mask
-from cogmap.stages.base import Stage
+from cogmap.stages.base import Stage, check_number
 from cogmap.stages.held_out import Gathered, gather_memory_inputs, walk_memory
 from cogmap.stages.images import log_comparison
 from cogmap.stages.losses import prediction_loss
@@ -89,6 +89,7 @@ class PredictionStage(Stage):
                  lr: float, reset: list[str] = (), seed: int = 0, encode_all: bool = False,
                  lr_schedule: str = "constant"):
         super().__init__(net, trainable, lr, reset, seed, lr_schedule)
+        check_number("prob_mask", prob_mask, 0, 1)
         self.modality = modality
         self.prob_mask = prob_mask
         self.encode_all = encode_all
