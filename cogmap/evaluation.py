@@ -8,6 +8,7 @@ from pathlib import Path
 
 import lightning as L
 import numpy as np
+import torch
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
@@ -23,7 +24,11 @@ def evaluate(module: L.LightningModule, data, trainer: L.Trainer) -> tuple[dict,
     """The stage's final figures and held-out arrays, from Lightning's test loop: eval mode
     throughout, batch norm on its running statistics."""
     evaluation_trainer(trainer).test(module, datamodule=data, verbose=False)
-    return module.results()
+    # Lightning hands the module back in train mode: the results read the network as the test
+    # loop did, in eval mode (batch norm on its running statistics) and without gradients.
+    module.eval()
+    with torch.no_grad():
+        return module.results()
 
 
 def evaluate_again(cfg: DictConfig) -> dict:
