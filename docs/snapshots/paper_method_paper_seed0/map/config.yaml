@@ -468,6 +468,8 @@ stage:
     walk_start: zero
     corr_scale: 1.0
     pair_weight: 0.0
+    pair_gain: false
+    path_weight: 0.0
     motion_source: gen
     unit_motion: false
     diagnostics: false
