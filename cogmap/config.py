@@ -15,7 +15,7 @@ from cogmap.modalities import LEARNT_BY, check_shapes, learnt_by  # (and the res
 from cogmap.override_keys import check_trainer_keys
 from cogmap.resources import check_fits
 from cogmap.room_config import validate_room  # (and the room/fields config node)
-from cogmap.schema import check_types
+from cogmap.schema import check_types, find_target
 
 # Job directories of a sweep are named after the overrides that the sweep varies; with many
 # overrides that name passes the file system's 255 bytes. Long names keep their start and get a
@@ -77,13 +77,8 @@ def _module_class(cfg, key):
     value = _get(cfg, key)
     if value is None:
         return
-    import importlib
     import torch.nn
-    module, _, name = str(value).rpartition(".")
-    try:
-        found = getattr(importlib.import_module(module), name, None) if module else None
-    except ImportError:
-        found = None
+    found = find_target(value)
     if not (isinstance(found, type) and issubclass(found, torch.nn.Module)):
         raise CogmapError(f"{key}={value}: not an importable torch module class (e.g. "
                           f"cogmap.models.MotionGenerator)")

@@ -21,14 +21,21 @@ from cogmap.errors import CogmapError
 HYDRA_KEYS = ("_target_", "_partial_", "_recursive_", "_convert_", "_args_")
 
 
+def find_target(target: str):
+    """The class or function a dotted path names (None: not importable)."""
+    module, _, name = str(target).rpartition(".")
+    try:
+        return getattr(importlib.import_module(module), name, None) if module else None
+    except ImportError:
+        return None
+
+
 @functools.lru_cache(maxsize=None)
 def argument_types(target: str) -> dict[str, object] | None:
     """{argument: type hint} of the class or function a `_target_` names (None: not importable,
     which instantiation reports itself)."""
-    module, _, name = target.rpartition(".")
-    try:
-        found = getattr(importlib.import_module(module), name)
-    except (ImportError, AttributeError, ValueError):
+    found = find_target(target)
+    if found is None:
         return None
     init = found.__init__ if isinstance(found, type) else found
     try:
