@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from cogmap.errors import CogmapError
-from cogmap.measures.around_walls import around_walls, path_lengths
+from cogmap.measures.around_walls import around_walls, path_lengths, planned_path, plans
 from cogmap.sim import Room, random_destination_walk
 from cogmap.sim.external_map import map_background, map_pixel_coords
 from cogmap.sim.shortest_path import shortest_path_lengths
@@ -146,6 +146,30 @@ def test_the_shortest_path_walks_round_the_walls():
     shortest = around_walls(doorway, walked, np.array([[5.0, 6.0]]))
     assert shortest["controllers"]["navigation"]["spl"] == pytest.approx(1.0, abs=0.01)
     assert shortest["controllers"]["straight_line"]["spl"] == 0.0
+
+
+def test_the_plan_says_whether_the_navigator_went_through_the_wall():
+    doorway = ROOMS["doorway"]
+    start, goal = np.array([[-5.0, 6.0]]), np.array([[5.0, 6.0]])
+    through = np.tile([1.0, 0.0], (1, 10, 1))  # due east, into the north half of the wall
+    via = np.concatenate([np.tile([1.0, -1.0], (1, 5, 1)),  # down to the doorway, through it at (0, 1)
+                          np.tile([1.0, 1.0], (1, 5, 1))], axis=1)
+    for motions, goes_through in ((through, True), (via, False)):
+        path = execute(doorway, start.astype(np.float32), motions)
+        imagined = planned_path(start, motions)[:, 1:]  # a simulation that imagines the plan
+        plan = plans(doorway, path, motions, imagined, goal)
+        assert plan["planned_through_wall"] == plan["imagined_through_wall"] == float(goes_through)
+        assert plan["planned_error_mean"] == plan["imagined_error_mean"] == pytest.approx(0.0, abs=1e-9)
+        # the wall stops the robot on the five steps after it reaches it, and never on the way round
+        assert plan["stopped_share"] == (pytest.approx(0.5, abs=0.1) if goes_through else 0.0)
+    # an imagined path that stops at the wall is told apart from the plan that goes through it
+    stuck = plans(doorway, path := execute(doorway, start.astype(np.float32), through), through,
+                  path[:, 1:].astype(np.float64), goal)
+    assert stuck["planned_through_wall"] == 1.0 and stuck["imagined_through_wall"] == 0.0
+    assert stuck["imagined_error_mean"] > 4.0
+    # and the report's measure carries it for the blocked pairs only
+    measured = around_walls(doorway, path, goal, through, path[:, 1:])
+    assert measured["plans"] == stuck
 
 
 @pytest.mark.parametrize("fields, message", [

@@ -135,10 +135,18 @@ def around_walls_lines(walls: dict) -> str:
              f"{c['within_1_5']:.0%}", f"{c['path_length_mean']:.2f}",
              fmt(c["path_to_shortest_reached"]), f"{c['spl']:.2f}"]
             for name, c in walls["controllers"].items()]
+    plan = walls.get("plans")
+    plan_line = "" if plan is None else (
+        f"\nWhere Gen^nav's plan went on these pairs: its motions walked with no inner wall pass "
+        f"through one in {plan['planned_through_wall']:.0%} of them and end "
+        f"{plan['planned_error_mean']:.2f} units from the goal; the path internal simulation "
+        f"imagined (the simulated states read by vision's probe) passes through one in "
+        f"{plan['imagined_through_wall']:.0%} and ends {plan['imagined_error_mean']:.2f} from "
+        f"the goal; the walls stopped {plan['stopped_share']:.0%} of the executed steps.\n")
     return (f"{head}; straight distance {walls['straight_distance_mean']:.2f}, shortest path "
             f"round the walls {walls['shortest_path_mean']:.2f} units on average:\n\n"
             + table(["controller", "final error", "within 1.5", "path length",
-                     "path / shortest (reached)", "SPL"], rows) + "\n")
+                     "path / shortest (reached)", "SPL"], rows) + "\n" + plan_line)
 
 
 def navigation_lines(nav: dict | None) -> str:

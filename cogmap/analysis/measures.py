@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import logging
 
+import numpy as np
+
 from cogmap.measures import navigation
 from cogmap.measures.around_walls import around_walls
 from cogmap.analysis.dimensionality import participation_ratio
@@ -92,20 +94,40 @@ def measure_navigation(run: Run, endpoints: dict | None) -> dict | None:
     out["goal_route"] = e.get("goal_route", "held")
     out["baselines"] = navigation.navigation_baselines(
         run.room, s["nav_path"][:, 0], s["nav_goal"], s["nav_path"].shape[1] - 1)
-    walls = around_walls(run.room, s["nav_path"], s["nav_goal"])
+    probe = vision_probe(run)
+    walls = around_walls(run.room, s["nav_path"], s["nav_goal"], s.get("nav_motions"),
+                         imagined_positions(run, probe))
     if walls is not None:  # a room with inner walls or obstacles
         out["around_walls"] = walls
     stage = run.metrics("navigate") or {}
     out.update({k: stage[k] for k in STEERING_KEYS if k in stage})
-    ref = reference_vision(run, "map")
-    if endpoints and ref is not None:
+    if endpoints and probe is not None:
         # Where the vision probe puts the states navigation starts from and steers to: a goal
         # state that does not encode its goal cannot lead the robot there.
-        fit, _ = halves(len(ref["h"]))  # the half cross_probe fits on
-        probe = fit_probe(ref["h"][fit], ref["positions"][fit])
         out["start_state_readout"] = score_probe(probe, e["h_start"], s["nav_path"][:, 0])
         out["goal_state_readout"] = score_probe(probe, e["h_goal"], s["nav_goal"])
     return out
+
+
+def vision_probe(run: Run):
+    """The position probe fitted on the first half of the vision states the map is compared
+    with (the half cross_probe fits on); None without them."""
+    ref = reference_vision(run, "map")
+    if ref is None:
+        return None
+    fit, _ = halves(len(ref["h"]))
+    return fit_probe(ref["h"][fit], ref["positions"][fit])
+
+
+def imagined_positions(run: Run, probe=None) -> np.ndarray | None:
+    """Where vision's probe puts navigation's simulated states h_1 .. h_T: (N, T, 2), the path
+    internal simulation imagines; None without a navigate stage or vision states."""
+    nav = run.states("navigate")
+    probe = probe if probe is not None else vision_probe(run)
+    if nav is None or probe is None:
+        return None
+    h = nav["nav_h"]
+    return probe.predict(h.reshape(-1, h.shape[-1])).reshape(*h.shape[:2], 2)
 
 
 def nav_endpoints(run: Run) -> dict | None:

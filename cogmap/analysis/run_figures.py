@@ -3,12 +3,14 @@ ablation), with a caption each. A figure whose runs or stages are missing is lef
 caption says why, so a partial run still gets a report."""
 from __future__ import annotations
 
+import numpy as np
 from matplotlib.figure import Figure
 
 from cogmap.analysis import figures
 from cogmap.analysis.figures import StatePanel
-from cogmap.analysis.measures import reference_space, reference_vision
+from cogmap.analysis.measures import imagined_positions, reference_space, reference_vision
 from cogmap.analysis.claims import get
+from cogmap.measures.around_walls import planned_path
 from cogmap.measures.navigation import (PAPER_ERROR_MEAN, PAPER_ERROR_STD, baseline_paths,
                                        nearest_distance)
 from cogmap.analysis.rundir import Run
@@ -157,14 +159,25 @@ def around_walls(run: Run, trials: int = 5) -> tuple[Figure | None, str]:
     blocked = ~run.room.in_sight(path[:, 0], goal)
     if not blocked.any():
         return None, "Navigation round the walls: no test pair's straight line meets a wall."
-    path, goal = path[blocked], goal[blocked]
-    straight = baseline_paths(run.room, path[:, 0], goal, path.shape[1] - 1)["straight_line"]
-    return (figures.figure_around_walls(run.room, {"(a) Gen^nav, executed in the room": path,
-                                                   "(b) straight to the goal": straight}, goal, trials),
+    start, goal = path[blocked, 0], goal[blocked]
+    panels = {"(a) Gen^nav, executed in the room": path[blocked],
+              "(b) straight to the goal": baseline_paths(run.room, start, goal,
+                                                         path.shape[1] - 1)["straight_line"]}
+    imagined = imagined_positions(run)
+    if imagined is not None:
+        panels["(c) imagined: h_t read by vision's probe"] = np.concatenate(
+            [start[:, None], imagined[blocked]], axis=1)
+    if "nav_motions" in nav:
+        panels["(d) planned: the motions, no inner walls"] = np.clip(
+            planned_path(start, nav["nav_motions"][blocked]), -run.room.half_size, run.room.half_size)
+    return (figures.figure_around_walls(run.room, panels, goal, trials),
             f"The first {min(trials, len(goal))} of the {len(goal)} test pairs whose straight "
             "line meets a wall (circle: start, square: after T_nav steps, star: goal): (a) the "
             "robot executing Gen^nav's motions, (b) the straight-line controller on the same "
-            f"pairs, which the wall stops. Run {run.name}, seed {run.seed}.")
+            "pairs, which the wall stops; (c) the path internal simulation imagined (the "
+            "simulated states read as positions by vision's probe); (d) Gen^nav's motions "
+            "walked with nothing in the way. A plan in (c, d) through the wall is a navigator "
+            f"that does not know the wall. Run {run.name}, seed {run.seed}.")
 
 
 def error_by_corr_distance(run: Run | None, analysis: dict) -> tuple[Figure | None, str]:

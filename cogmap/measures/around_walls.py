@@ -8,6 +8,12 @@ way stops (it slides along the wall, and through a doorway only where sliding ta
 walking to the centre and standing still. Path length is summarised as SPL (Anderson et al.
 2018, "On evaluation of embodied navigation agents"): success x shortest / max(length, shortest),
 averaged over the pairs; 1 is every pair reached along a shortest path.
+
+Where a navigator fails round a wall, `plans` says whether its plan already went through it: the
+motions Gen^nav generated, walked in the same room without its inner walls (the plan), and the
+simulated states of internal simulation read out as positions by vision's probe (the imagined
+path). A plan that passes through the wall and ends at the goal is a navigator that does not know
+the wall; one that stops at it knows the wall but not the way round.
 """
 from __future__ import annotations
 
@@ -15,14 +21,17 @@ import numpy as np
 
 from cogmap.measures.navigation import baseline_paths, standard_error
 from cogmap.sim.shortest_path import shortest_path_lengths
+from cogmap.sim.walls import blocked as crosses
 
 SUCCESS_RADIUS = 1.5  # room units: a trial that ends this near its goal reached it
 
 
-def around_walls(room, path: np.ndarray, goal: np.ndarray) -> dict | None:
+def around_walls(room, path: np.ndarray, goal: np.ndarray, motions: np.ndarray | None = None,
+                 imagined: np.ndarray | None = None) -> dict | None:
     """The measures of the pairs whose straight line meets a wall, for the trained navigator's
     executed paths (N, T + 1, 2) towards goals (N, 2) and for the baselines; None in a room
-    without inner walls."""
+    without inner walls. With its motions (N, T, 2) and its imagined path (N, T, 2: the
+    simulated states h_1 .. h_T read out as positions), also where its plan went (`plans`)."""
     if not len(room.inner_segments):
         return None
     start, goal = path[:, 0].astype(np.float64), np.asarray(goal, np.float64)
@@ -34,9 +43,46 @@ def around_walls(room, path: np.ndarray, goal: np.ndarray) -> dict | None:
     shortest = shortest_path_lengths(room, start, goal)
     paths = {"navigation": path[blocked],
              **baseline_paths(room, start, goal, path.shape[1] - 1)}
-    return {**out, "straight_distance_mean": float(np.linalg.norm(goal - start, axis=1).mean()),
-            "shortest_path_mean": float(shortest.mean()),
-            "controllers": {name: controller(p, goal, shortest) for name, p in paths.items()}}
+    out = {**out, "straight_distance_mean": float(np.linalg.norm(goal - start, axis=1).mean()),
+           "shortest_path_mean": float(shortest.mean()),
+           "controllers": {name: controller(p, goal, shortest) for name, p in paths.items()}}
+    if motions is not None and imagined is not None:
+        out["plans"] = plans(room, path[blocked], motions[blocked], imagined[blocked], goal)
+    return out
+
+
+def planned_path(start: np.ndarray, motions: np.ndarray) -> np.ndarray:
+    """The motions (N, T, 2) walked from start (N, 2) with nothing in the way: (N, T + 1, 2)."""
+    start = np.asarray(start, np.float64)
+    return np.concatenate([start[:, None], start[:, None] + np.cumsum(motions, axis=1)], axis=1)
+
+
+def through_a_wall(room, path: np.ndarray) -> np.ndarray:
+    """Whether each path (N, T + 1, 2) passes through one of the room's inner walls: (N,) bool."""
+    a, b = path[:, :-1].reshape(-1, 2), path[:, 1:].reshape(-1, 2)
+    return crosses(a, b, room.inner_segments).reshape(len(path), -1).any(axis=1)
+
+
+def plans(room, path: np.ndarray, motions: np.ndarray, imagined: np.ndarray,
+          goal: np.ndarray) -> dict:
+    """Where the navigator's plan went on pairs whose straight line meets a wall: its executed
+    path (N, T + 1, 2), motions (N, T, 2), imagined positions (N, T, 2) and goals (N, 2).
+
+    planned_*: the motions walked without inner walls (from the start, clipped to the room):
+    the share that pass through a wall, and how near the goal they end. imagined_*: the
+    positions the simulated states read as, from the start: the same two. stopped_share: the
+    share of steps the walls shortened by more than half (the robot pressed against a wall)."""
+    planned = planned_path(path[:, 0], motions)
+    planned = np.clip(planned, -room.half_size, room.half_size)
+    imagined = np.concatenate([path[:, :1], imagined], axis=1)
+    walked = np.linalg.norm(np.diff(path, axis=1), axis=-1)
+    asked = np.linalg.norm(motions, axis=-1)
+    end = {"planned": planned[:, -1], "imagined": imagined[:, -1]}
+    return {"planned_through_wall": float(through_a_wall(room, planned).mean()),
+            "planned_error_mean": float(np.linalg.norm(end["planned"] - goal, axis=1).mean()),
+            "imagined_through_wall": float(through_a_wall(room, imagined).mean()),
+            "imagined_error_mean": float(np.linalg.norm(end["imagined"] - goal, axis=1).mean()),
+            "stopped_share": float(((walked < 0.5 * asked) & (asked > 0.1)).mean())}
 
 
 def controller(path: np.ndarray, goal: np.ndarray, shortest: np.ndarray) -> dict:
