@@ -13,6 +13,7 @@ from types import SimpleNamespace
 
 import pytest
 import torch
+from filelock import FileLock
 from hydra import compose, initialize_config_dir
 from hydra.utils import instantiate
 from lightning.pytorch.callbacks import Callback
@@ -31,10 +32,27 @@ if os.environ.get("PYTEST_XDIST_WORKER"):
     torch.set_num_threads(1)
 
 
+def built_once(tmp_path_factory, name: str, build=None) -> Path:
+    """A session's directory `name`, built once for the whole test run however many pytest -n
+    workers ask for it: the first builds it (build(path), if given) under a lock, the others
+    wait and read it. Each worker's session fixtures would otherwise build their own."""
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent  # this test run's folder, above every worker's own
+    path, done = root / name, root / f"{name}.built"
+    with FileLock(str(root / f"{name}.lock")):
+        if not done.exists():
+            path.mkdir()  # a build that failed leaves it: the next worker fails, as it should
+            if build is not None:
+                build(path)
+            done.touch()
+    return path
+
+
 @pytest.fixture(scope="session")
 def data_dir(tmp_path_factory) -> Path:
-    """One dataset cache for the whole session (smoke datasets are tiny)."""
-    return tmp_path_factory.mktemp("data")
+    """One dataset cache for the whole test run (smoke datasets are tiny)."""
+    return built_once(tmp_path_factory, "data")
 
 
 def smoke_cfg(data_dir: Path, output_dir: Path, *overrides: str, stage_dir: Path | None = None):
@@ -98,18 +116,17 @@ def run_smoke_pipeline(run: Path, data_dir: Path, *overrides: str,
 
 @pytest.fixture(scope="session")
 def shared_stages(tmp_path_factory) -> Path:
-    """The session's share_stages_dir: the smoke pipeline publishes its stages there."""
-    return tmp_path_factory.mktemp("shared_stages")
+    """The test run's share_stages_dir: the smoke pipeline publishes its stages there."""
+    return built_once(tmp_path_factory, "shared_stages")
 
 
 @pytest.fixture(scope="session")
 def smoke_pipeline(tmp_path_factory, data_dir, shared_stages) -> Path:
     """One smoke pipeline run (all five stages and the report, every measurement on) for the whole
-    session, its stages published to `shared_stages` for a run that would train them identically.
-    Tests only read it; a test that needs to change it copies it first."""
-    run = tmp_path_factory.mktemp("pipeline")
-    run_smoke_pipeline(run, data_dir, "diagnostic.map_diagnostics=true", share=shared_stages)
-    return run
+    test run, its stages published to `shared_stages` for a run that would train them
+    identically. Tests only read it; a test that needs to change it copies it first."""
+    return built_once(tmp_path_factory, "pipeline", lambda run: run_smoke_pipeline(
+        run, data_dir, "diagnostic.map_diagnostics=true", share=shared_stages))
 
 
 def stage_on_smoke_data(cfg, seed: int = 0):
@@ -201,7 +218,10 @@ def run_command(main, *args: str, cwd: Path) -> subprocess.CompletedProcess:
 
 def pytest_collection_modifyitems(items):
     """A test that reads the session's smoke pipeline is slow, as the pipeline tests are: the
-    quick loop (-m "not slow") then never has to make one."""
+    quick loop (-m "not slow") then never has to make one. The slow tests run first (each
+    group in its files' order), so that under pytest -n the workers end on short tests instead
+    of one waiting for the other's last pipeline."""
     for item in items:
         if "smoke_pipeline" in getattr(item, "fixturenames", ()):
             item.add_marker(pytest.mark.slow)
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
