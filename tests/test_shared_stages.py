@@ -3,6 +3,7 @@ them identically, and exactly what those runs would have computed."""
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import pytest
@@ -17,19 +18,24 @@ SHARED = ["pretrain", "extend_hearing", "extend_touch"]
 def test_ablations_share_the_stages_before_map(tmp_path, data_dir, smoke_pipeline, shared_stages):
     """The session's smoke pipeline published its stages to `shared_stages`; an ablation of the
     same seed copies the stages before the map and trains its own map and navigation."""
-    def published() -> set[str]:
-        return {p.name for p in shared_stages.iterdir() if not p.name.startswith(".")}
+    # The ablation shares through a copy of what was published so far: other tests (on other
+    # workers, at the same time) publish to `shared_stages` too.
+    share = tmp_path / "share"
+    shutil.copytree(shared_stages, share, ignore=lambda _, names: [n for n in names
+                                                                    if n.startswith(".")])
 
-    # (other tests of the session publish stages there too: only this run's are counted)
+    def published() -> set[str]:
+        return {p.name for p in share.iterdir() if not p.name.startswith(".")}
+
     before = published()
     ablated = run_smoke_pipeline(tmp_path / "no_corr", data_dir, "ablation=no_corr",
-                                 "report=false", share=shared_stages)
+                                 "report=false", share=share)
     # it publishes its own map and navigation (the maps, so the navigations, differ) and no
     # other stage: those it copied from the ones the session pipeline published
     assert sorted(name.split("-")[0] for name in published() - before) == ["map", "navigate"]
     for key in SHARED:
         source = Path((tmp_path / "no_corr" / key / "shared_from.txt").read_text().strip())
-        assert source.parent == shared_stages.resolve() and source.name in before
+        assert source.parent == share.resolve() and source.name in before
         assert not (smoke_pipeline / key / "shared_from.txt").exists()
         # and the copy is what the run that trained it computed
         assert ablated[key] == json.loads((smoke_pipeline / key / "metrics.json").read_text())
