@@ -156,7 +156,7 @@ def test_the_plan_says_whether_the_navigator_went_through_the_wall():
                           np.tile([1.0, 1.0], (1, 5, 1))], axis=1)
     for motions, goes_through in ((through, True), (via, False)):
         path = execute(doorway, start.astype(np.float32), motions)
-        imagined = planned_path(start, motions)[:, 1:]  # a simulation that imagines the plan
+        imagined = planned_path(doorway, start, motions)[:, 1:]  # a simulation that imagines the plan
         plan = plans(doorway, path, motions, imagined, goal)
         assert plan["planned_through_wall"] == plan["imagined_through_wall"] == float(goes_through)
         assert plan["planned_error_mean"] == plan["imagined_error_mean"] == pytest.approx(0.0, abs=1e-9)

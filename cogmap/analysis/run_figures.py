@@ -168,8 +168,8 @@ def around_walls(run: Run, trials: int = 5) -> tuple[Figure | None, str]:
         panels["(c) imagined: h_t read by vision's probe"] = np.concatenate(
             [start[:, None], imagined[blocked]], axis=1)
     if "nav_motions" in nav:
-        panels["(d) planned: the motions, no inner walls"] = np.clip(
-            planned_path(start, nav["nav_motions"][blocked]), -run.room.half_size, run.room.half_size)
+        panels["(d) planned: the motions, no inner walls"] = planned_path(
+            run.room, start, nav["nav_motions"][blocked])
     return (figures.figure_around_walls(run.room, panels, goal, trials),
             f"The first {min(trials, len(goal))} of the {len(goal)} test pairs whose straight "
             "line meets a wall (circle: start, square: after T_nav steps, star: goal): (a) the "

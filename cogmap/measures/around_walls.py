@@ -51,10 +51,12 @@ def around_walls(room, path: np.ndarray, goal: np.ndarray, motions: np.ndarray |
     return out
 
 
-def planned_path(start: np.ndarray, motions: np.ndarray) -> np.ndarray:
-    """The motions (N, T, 2) walked from start (N, 2) with nothing in the way: (N, T + 1, 2)."""
+def planned_path(room, start: np.ndarray, motions: np.ndarray) -> np.ndarray:
+    """The motions (N, T, 2) walked from start (N, 2) with no inner wall in the way, the room's
+    outer walls bounding them: (N, T + 1, 2)."""
     start = np.asarray(start, np.float64)
-    return np.concatenate([start[:, None], start[:, None] + np.cumsum(motions, axis=1)], axis=1)
+    path = np.concatenate([start[:, None], start[:, None] + np.cumsum(motions, axis=1)], axis=1)
+    return np.clip(path, -room.half_size, room.half_size)
 
 
 def through_a_wall(room, path: np.ndarray) -> np.ndarray:
@@ -68,12 +70,11 @@ def plans(room, path: np.ndarray, motions: np.ndarray, imagined: np.ndarray,
     """Where the navigator's plan went on pairs whose straight line meets a wall: its executed
     path (N, T + 1, 2), motions (N, T, 2), imagined positions (N, T, 2) and goals (N, 2).
 
-    planned_*: the motions walked without inner walls (from the start, clipped to the room):
+    planned_*: the motions walked without inner walls (planned_path):
     the share that pass through a wall, and how near the goal they end. imagined_*: the
     positions the simulated states read as, from the start: the same two. stopped_share: the
     share of steps the walls shortened by more than half (the robot pressed against a wall)."""
-    planned = planned_path(path[:, 0], motions)
-    planned = np.clip(planned, -room.half_size, room.half_size)
+    planned = planned_path(room, path[:, 0], motions)
     imagined = np.concatenate([path[:, :1], imagined], axis=1)
     walked = np.linalg.norm(np.diff(path, axis=1), axis=-1)
     asked = np.linalg.norm(motions, axis=-1)
