@@ -180,17 +180,16 @@ def validate_modalities(cfg: DictConfig) -> None:
 
 
 def validate_trainer(cfg: DictConfig) -> None:
-    """The trainer.* values the project sets (conf/trainer/): Lightning's own messages for these
-    are tracebacks, some only after the first epoch."""
+    """The trainer.* values (conf/trainer/): typed by lightning.Trainer's signature, and the
+    ranges and choices its types do not say. Lightning's own messages for these are tracebacks,
+    some only after the first epoch."""
     check_trainer_keys(cfg)
+    check_types(cfg, "trainer")
     _number(cfg, "trainer.max_epochs", lo=0, integer=True)
     _number(cfg, "trainer.log_every_n_steps", lo=1, integer=True)
     _number(cfg, "trainer.check_val_every_n_epoch", lo=1, integer=True)
     _number(cfg, "trainer.num_sanity_val_steps", lo=0, integer=True)
-    _boolean(cfg, "trainer.deterministic")
-    _boolean(cfg, "trainer.enable_model_summary")
     _choice(cfg, "trainer.accelerator", ("cpu", "gpu", "cuda", "mps", "auto"))
-    _choice(cfg, "trainer.precision", ("32-true", "32", "16-mixed", "bf16-mixed", "64-true", "64"))
     limit = _get(cfg, "trainer.limit_val_batches")
     if isinstance(limit, float):
         _number(cfg, "trainer.limit_val_batches", 0, 1)

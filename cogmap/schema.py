@@ -54,6 +54,8 @@ def conforms(value, hint) -> bool:
         return True
     if origin in (typing.Union, types.UnionType):
         return any(conforms(value, a) for a in args)
+    if origin is typing.Literal:
+        return any(value == a and type(value) is type(a) for a in args)
     if hint is type(None):
         return value is None
     if hint is bool:
@@ -78,8 +80,10 @@ def conforms(value, hint) -> bool:
 
 def described(hint) -> str:
     origin, args = typing.get_origin(hint), typing.get_args(hint)
-    if origin in (typing.Union, types.UnionType):
-        return " or ".join(described(a) for a in args)
+    if origin in (typing.Union, types.UnionType):   # each choice once (64 and "64" read alike)
+        return " or ".join(dict.fromkeys(p for a in args for p in described(a).split(" or ")))
+    if origin is typing.Literal:
+        return " or ".join(str(a) for a in args)
     return {bool: "true or false", int: "an integer", float: "a number", str: "a string",
             type(None): "null"}.get(hint, "a list" if origin in (list, tuple) or hint in (list, tuple)
                                     else "a mapping" if origin is dict or hint is dict

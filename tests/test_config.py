@@ -127,6 +127,10 @@ def test_documented_trainer_and_motion_generator_choices_pass_validation(make_cf
      "cogmap.models.MotionGenerator)"),
     (["trainer.devices=[]"], "trainer.devices=[]: must be a count >= 1, a list of device indices "
                              "such as [1], or auto"),
+    (["trainer.deterministic=3"], "trainer.deterministic=3: must be true or false or warn or "
+                                  "null (Trainer's deterministic)"),
+    (["trainer.max_epochs=abc"], "trainer.max_epochs='abc': must be an integer or null "
+                                 "(Trainer's max_epochs)"),
     (["data.batch_size=0"], "data.batch_size=0: must be an integer >= 1"),
     (["stage=extend", "modality=vision"], "modality=vision: stage=extend takes modality hearing or touch"),
     (["stage=map", "modality=touch"], "modality=touch: stage=map takes modality map"),
