@@ -14,6 +14,7 @@ from cogmap.errors import CogmapError
 from cogmap.modalities import LEARNT_BY, check_shapes, learnt_by  # (and the resolvers)
 from cogmap.override_keys import check_trainer_keys
 from cogmap.resources import check_fits
+from cogmap.data.config import checked as checked_data  # (and the data_schema config node)
 from cogmap.room_config import validate_room  # (and the room/fields config node)
 from cogmap.schema import check_types, find_target
 
@@ -110,15 +111,7 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "stage.anchored_walks", lo=0, hi=1)
     _number(cfg, f"schedule.{cfg.stage.schedule_key}.n_train", lo=1, integer=True)
     _number(cfg, f"schedule.{cfg.stage.schedule_key}.steps", lo=1, integer=True)
-    _number(cfg, "data.batch_size", lo=1, integer=True)
-    _number(cfg, "data.n_train", lo=1, integer=True)
-    _number(cfg, "data.n_val", lo=2, integer=True)   # the probes need two halves
-    _number(cfg, "data.n_nav_train", lo=1, integer=True)
-    _number(cfg, "data.n_nav_val", lo=2, integer=True)
-    _number(cfg, "data.n_test", lo=2, integer=True)
-    _number(cfg, "data.n_nav_test", lo=2, integer=True)
-    _number(cfg, "data.steps", lo=1, integer=True)
-    _number(cfg, "data.num_workers", lo=0, integer=True)
+    checked_data(cfg.data)   # typed when composed (cogmap/data/config.py); its ranges here
     _number(cfg, "threads", lo=1, integer=True)
     _boolean(cfg, "report")
     _number(cfg, "model.hidden_size", lo=1, integer=True)

@@ -1,20 +1,26 @@
 """A key the config does not have is refused in one line naming the closest one it has:
 `shedule.map.epochs=3` or `methd=paper` on the command line (Hydra's own message for these is a
 paragraph about struct mode), or `+trainer.foo=1` that the Trainer would refuse only when the
-first stage starts."""
+first stage starts. A value of the wrong type for a typed node (`data.n_train=abc`) is refused in
+one line too, as OmegaConf refuses it when Hydra composes."""
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import inspect
+import typing
 from pathlib import Path
 
 from hydra import compose, initialize_config_dir
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import ValidationError
 
 from cogmap.errors import CogmapError
+from cogmap.schema import described
 
 _ABSENT = object()
+_DELETED = object()  # the value of ~key
 
 
 def config_keys(node: DictConfig, prefix: str = "") -> list[str]:
@@ -51,7 +57,8 @@ def check_override_keys(argv: list[str], conf_dir: str | Path) -> None:
             groups.append(o.input_line)
         elif not (key.startswith("hydra") or key in GROUPS or "/" in key or o.package
                   or o.is_add() or o.is_force_add()):
-            keys.append((key, o.input_line))
+            keys.append((key, o.input_line, _DELETED if o.is_delete() else
+                         None if o.is_sweep_override() else o.value()))
     if not keys:
         return
     try:
@@ -59,12 +66,33 @@ def check_override_keys(argv: list[str], conf_dir: str | Path) -> None:
             cfg = compose("config", overrides=groups)
     except Exception:  # the groups do not compose: Hydra says why
         return
-    for key, line in keys:
+    for key, line, value in keys:
         if OmegaConf.select(cfg, key, default=_ABSENT, throw_on_resolution_failure=False) \
                 is _ABSENT:
             add = "" if line.startswith("~") else f" (+{line} would add it)"
             raise CogmapError(f"{line}: the config has no key {key}"
                               f"{closest(key, [*config_keys(cfg), *GROUPS])}{add}")
+        if value is not None:
+            check_typed_value(cfg, key, value)
+
+
+def check_typed_value(cfg: DictConfig, key: str, value) -> None:
+    """Refuse `value` for `key` in one line where the key's node is typed (a structured config,
+    such as `data`) and OmegaConf would refuse it."""
+    parent_key, _, leaf = key.rpartition(".")
+    parent = OmegaConf.select(cfg, parent_key) if parent_key else cfg
+    schema = OmegaConf.get_type(parent) if isinstance(parent, DictConfig) else None
+    if not dataclasses.is_dataclass(schema):
+        return
+    if value is _DELETED:
+        raise CogmapError(f"~{key}: {schema.__name__} needs its {leaf}; set it instead "
+                          f"({key}=...)")
+    try:
+        OmegaConf.update(parent, leaf, value, merge=True)
+    except ValidationError:
+        hint = typing.get_type_hints(schema).get(leaf)
+        raise CogmapError(f"{key}={value!r}: must be {described(hint)} "
+                          f"({schema.__name__}'s {leaf})") from None
 
 
 def check_trainer_keys(cfg: DictConfig) -> None:

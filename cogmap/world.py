@@ -27,6 +27,7 @@ from cogmap.io import save_figure
 from cogmap.owned_files import OwnedFiles
 from cogmap.plotting import (plot_heatmap, plot_location_colors, plot_room, plot_walk,
                              room_grid, show_image)
+import cogmap.config  # noqa: F401  (registers the config nodes conf/config.yaml builds on)
 from cogmap.room_config import validate_room
 from cogmap.sim import Room, random_destination_walk
 

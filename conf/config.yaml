@@ -2,6 +2,7 @@
 # The paper's numbers live in the groups below and in this file; an experiment overrides them.
 defaults:
   - _self_
+  - data_schema   # the types of `data` (cogmap/data/config.py)
   - room: paper
   - model: cogmap
   # The run's modalities, each one unit (conf/modalities/<m>.yaml: its sense, encoder, decoder,

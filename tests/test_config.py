@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hydra.errors import ConfigCompositionException
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
@@ -287,6 +288,26 @@ def test_cli_refuses_a_room_with_a_bump_outside_in_one_line(tmp_path):
     assert result.returncode == 2
     assert [line for line in result.stderr.splitlines() if line.strip()] == [
         "cogmap: error: room.bumps: [0, 12] is outside the room (|x|, |y| <= half_size = 10)"]
+
+
+def test_the_data_node_is_typed_when_composed_and_refused_in_one_line(make_cfg, tmp_path):
+    """`data` builds on its schema (cogmap/data/config.py): OmegaConf refuses a value of the
+    wrong type as Hydra composes, and the command line says so in one line before that."""
+    with pytest.raises(ConfigCompositionException):
+        make_cfg("data.n_train=abc")
+    assert make_cfg("data.n_train=7").data.n_train == 7
+    for override, message in [
+            ("data.n_train=abc", "data.n_train='abc': must be an integer (DataConfig's n_train)"),
+            ("data.steps=2.5", "data.steps=2.5: must be an integer (DataConfig's steps)"),
+            ("~data.batch_size", "~data.batch_size: DataConfig needs its batch_size; set it "
+                                 "instead (data.batch_size=...)"),
+            ("data.n_val=1", "data.n_val=1: must be an integer >= 2")]:
+        result = run_cli("experiment=smoke", override, f"hydra.run.dir={tmp_path / 'run'}",
+                         cwd=tmp_path)
+        assert result.returncode == 2
+        assert [line for line in result.stderr.splitlines() if line.strip()] == [
+            f"cogmap: error: {message}"]
+    assert not (tmp_path / "run" / "checkpoints").exists()
 
 
 def test_cli_refuses_an_unknown_map_motion_source_in_one_line(tmp_path):
