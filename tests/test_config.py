@@ -128,10 +128,6 @@ def test_documented_trainer_and_motion_generator_choices_pass_validation(make_cf
      "cogmap.models.MotionGenerator)"),
     (["trainer.devices=[]"], "trainer.devices=[]: must be a count >= 1, a list of device indices "
                              "such as [1], or auto"),
-    (["trainer.deterministic=3"], "trainer.deterministic=3: must be true or false or warn or "
-                                  "null (Trainer's deterministic)"),
-    (["trainer.max_epochs=abc"], "trainer.max_epochs='abc': must be an integer or null "
-                                 "(Trainer's max_epochs)"),
     (["data.batch_size=0"], "data.batch_size=0: must be an integer >= 1"),
     (["stage=extend", "modality=vision"], "modality=vision: stage=extend takes modality hearing or touch"),
     (["stage=map", "modality=touch"], "modality=touch: stage=map takes modality map"),
@@ -288,6 +284,19 @@ def test_cli_refuses_a_room_with_a_bump_outside_in_one_line(tmp_path):
     assert result.returncode == 2
     assert [line for line in result.stderr.splitlines() if line.strip()] == [
         "cogmap: error: room.bumps: [0, 12] is outside the room (|x|, |y| <= half_size = 10)"]
+
+
+@pytest.mark.parametrize("override", ["trainer.deterministic=3", "trainer.max_epochs=abc",
+                                      "trainer.precision=12", "trainer.enable_model_summary=1"])
+def test_the_trainer_node_is_typed_by_lightnings_signature(make_cfg, override):
+    """What lightning.Trainer's argument types refuse is refused before anything is built, in
+    one line naming the key and the argument (its list of types is Lightning's, not checked)."""
+    key, _, value = override.partition("=")
+    with pytest.raises(CogmapError) as err:
+        validate(make_cfg(override))
+    message = str(err.value)
+    assert message.startswith(f"{key}=") and value in message.split(":")[0]
+    assert message.endswith(f"(Trainer's {key.removeprefix('trainer.')})") and "\n" not in message
 
 
 def test_the_data_node_is_typed_when_composed_and_refused_in_one_line(make_cfg, tmp_path):
