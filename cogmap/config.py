@@ -96,6 +96,8 @@ def validate(cfg: DictConfig) -> None:
     if modality not in allowed:
         raise CogmapError(f"modality={modality}: stage={stage} takes modality "
                           f"{' or '.join(allowed)}")
+    if _get(cfg, "seed") is None:  # every run is seeded: its results are the seed's
+        raise CogmapError("seed=None: must be an integer >= 0")
     _number(cfg, "seed", lo=0, integer=True)
     _number(cfg, f"schedule.{cfg.stage.schedule_key}.epochs", lo=0, integer=True)
     _number(cfg, "stage.epochs", lo=0, integer=True)

@@ -21,6 +21,7 @@ from cogmap.schema import described
 
 _ABSENT = object()
 _DELETED = object()  # the value of ~key
+_SWEPT = object()    # the values of a sweep, which Hydra checks one job at a time
 
 
 def config_keys(node: DictConfig, prefix: str = "") -> list[str]:
@@ -58,7 +59,7 @@ def check_override_keys(argv: list[str], conf_dir: str | Path) -> None:
         elif not (key.startswith("hydra") or key in GROUPS or "/" in key or o.package
                   or o.is_add() or o.is_force_add()):
             keys.append((key, o.input_line, _DELETED if o.is_delete() else
-                         None if o.is_sweep_override() else o.value()))
+                         _SWEPT if o.is_sweep_override() else o.value()))
     if not keys:
         return
     try:
@@ -72,7 +73,7 @@ def check_override_keys(argv: list[str], conf_dir: str | Path) -> None:
             add = "" if line.startswith("~") else f" (+{line} would add it)"
             raise CogmapError(f"{line}: the config has no key {key}"
                               f"{closest(key, [*config_keys(cfg), *GROUPS])}{add}")
-        if value is not None:
+        if value is not _SWEPT:
             check_typed_value(cfg, key, value)
 
 

@@ -129,6 +129,7 @@ def test_documented_trainer_and_motion_generator_choices_pass_validation(make_cf
     (["trainer.devices=[]"], "trainer.devices=[]: must be a count >= 1, a list of device indices "
                              "such as [1], or auto"),
     (["data.batch_size=0"], "data.batch_size=0: must be an integer >= 1"),
+    (["seed=null"], "seed=None: must be an integer >= 0"),
     (["stage=extend", "modality=vision"], "modality=vision: stage=extend takes modality hearing or touch"),
     (["stage=map", "modality=touch"], "modality=touch: stage=map takes modality map"),
     (["stage.module.lr=0"], "stage.module.lr=0: must be a number in (0, 1]"),
@@ -308,6 +309,7 @@ def test_the_data_node_is_typed_when_composed_and_refused_in_one_line(make_cfg, 
     for override, message in [
             ("data.n_train=abc", "data.n_train='abc': must be an integer (DataConfig's n_train)"),
             ("data.steps=2.5", "data.steps=2.5: must be an integer (DataConfig's steps)"),
+            ("data.n_test=null", "data.n_test=None: must be an integer (DataConfig's n_test)"),
             ("~data.batch_size", "~data.batch_size: DataConfig needs its batch_size; set it "
                                  "instead (data.batch_size=...)"),
             ("data.n_val=1", "data.n_val=1: must be an integer >= 2")]:

@@ -25,8 +25,8 @@ class DataConfig:
     seed: int = MISSING          # the simulated walks
     num_workers: int = MISSING
 
-    # The least of each (a class constant, not a field: it has no annotation); the probes fit on one half of the held-out sequences and score on the
-    # other, so those need two.
+    # The least of each (a class constant, not a field: it has no annotation); the probes fit on
+    # one half of the held-out sequences and score on the other, so those need two.
     LEAST = {"n_train": 1, "n_val": 2, "n_test": 2, "steps": 1, "n_nav_train": 1,
              "n_nav_val": 2, "n_nav_test": 2, "batch_size": 1, "num_workers": 0}
 
