@@ -1,5 +1,22 @@
 seed: 0
-modality: vision
+stage:
+  epochs: 100
+  module:
+    lr: 0.001
+    lr_schedule: constant
+    _target_: cogmap.stages.PredictionStage
+    modality: vision
+    trainable:
+    - lstm
+    - encoders.vision
+    - decoders.vision
+    prob_mask: 0.99
+    encode_all: true
+  name: pretrain
+  modalities:
+  - vision
+  requires: null
+  schedule_key: pretrain
 pipeline:
 - - pretrain
   - pretrain
@@ -432,24 +449,7 @@ modalities:
       n_val: 100
       n_test: 400
       render_frames: true
-stage:
-  name: pretrain
-  modalities:
-  - vision
-  requires: null
-  schedule_key: pretrain
-  epochs: 100
-  module:
-    _target_: cogmap.stages.PredictionStage
-    modality: vision
-    trainable:
-    - lstm
-    - encoders.vision
-    - decoders.vision
-    prob_mask: 0.99
-    encode_all: true
-    lr: 0.001
-    lr_schedule: constant
+modality: vision
 method:
   name: paper
   motion_generator: cogmap.models.MotionGenerator

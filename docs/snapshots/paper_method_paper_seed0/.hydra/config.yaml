@@ -1,5 +1,21 @@
 seed: 0
-modality: vision
+stage:
+  epochs: ${schedule.${stage.schedule_key}.epochs}
+  module:
+    lr: ${schedule.${stage.schedule_key}.lr}
+    lr_schedule: ${oc.select:schedule.${stage.schedule_key}.lr_schedule,constant}
+    _target_: cogmap.stages.PredictionStage
+    modality: ${modality}
+    trainable:
+    - lstm
+    - encoders.${modality}
+    - decoders.${modality}
+    prob_mask: ${mask.pretrain}
+    encode_all: ${modalities.${modality}.encode_all}
+  name: pretrain
+  modalities: ${cogmap_modalities:pretrain}
+  requires: null
+  schedule_key: pretrain
 pipeline: ${cogmap_pipeline:${pretraining.name}}
 schedule_name: paper
 init_from: null
@@ -274,23 +290,7 @@ modalities:
       n_val: ${data.n_val}
       n_test: ${data.n_test}
       render_frames: true
-stage:
-  name: pretrain
-  modalities: ${cogmap_modalities:pretrain}
-  requires: null
-  schedule_key: pretrain
-  epochs: ${schedule.${stage.schedule_key}.epochs}
-  module:
-    _target_: cogmap.stages.PredictionStage
-    modality: ${modality}
-    trainable:
-    - lstm
-    - encoders.${modality}
-    - decoders.${modality}
-    prob_mask: ${mask.pretrain}
-    encode_all: ${modalities.${modality}.encode_all}
-    lr: ${schedule.${stage.schedule_key}.lr}
-    lr_schedule: ${oc.select:schedule.${stage.schedule_key}.lr_schedule,constant}
+modality: vision
 method:
   name: paper
   motion_generator: cogmap.models.MotionGenerator

@@ -1,5 +1,51 @@
 seed: 0
-modality: map
+stage:
+  epochs: 100
+  module:
+    lr: 0.001
+    lr_schedule: constant
+    _target_: cogmap.stages.MapStage
+    trainable:
+    - encoders.map
+    - decoders.map
+    - motion_generator
+    prob_mask: 0.8
+    corr_weight: 1.0
+    reset_lstm: false
+    reference_prob_mask: 0.99
+    corr_grid: null
+    corr_batch: null
+    consistency_weight: 0.0
+    consistency_feed_steps: 1
+    walk_start: zero
+    corr_scale: 1.0
+    pair_weight: 0.0
+    pair_gain: false
+    path_weight: 0.0
+    pair_batch: null
+    motion_source: gen
+    unit_motion: false
+    diagnostics: false
+    goal_places: 400
+  name: map
+  modalities:
+  - map
+  requires: pretrain
+  schedule_key: map
+  fresh:
+  - encoders.map
+  - decoders.map
+  - motion_generator
+  anchored_walks: 0.0
+  reference:
+    _target_: cogmap.data.SequenceDataModule
+    modality: vision
+    sense:
+      _target_: cogmap.sim.senses.vision
+      _partial_: true
+    n_train: 1000
+    n_val: 100
+    n_test: 400
 pipeline:
 - - pretrain
   - pretrain
@@ -437,52 +483,7 @@ modalities:
       n_val: 100
       n_test: 400
       render_frames: true
-stage:
-  name: map
-  modalities:
-  - map
-  requires: pretrain
-  schedule_key: map
-  fresh:
-  - encoders.map
-  - decoders.map
-  - motion_generator
-  epochs: 100
-  anchored_walks: 0.0
-  module:
-    _target_: cogmap.stages.MapStage
-    trainable:
-    - encoders.map
-    - decoders.map
-    - motion_generator
-    prob_mask: 0.8
-    lr: 0.001
-    lr_schedule: constant
-    corr_weight: 1.0
-    reset_lstm: false
-    reference_prob_mask: 0.99
-    corr_grid: null
-    corr_batch: null
-    consistency_weight: 0.0
-    consistency_feed_steps: 1
-    walk_start: zero
-    corr_scale: 1.0
-    pair_weight: 0.0
-    pair_gain: false
-    path_weight: 0.0
-    motion_source: gen
-    unit_motion: false
-    diagnostics: false
-    goal_places: 400
-  reference:
-    _target_: cogmap.data.SequenceDataModule
-    modality: vision
-    sense:
-      _target_: cogmap.sim.senses.vision
-      _partial_: true
-    n_train: 1000
-    n_val: 100
-    n_test: 400
+modality: map
 method:
   name: paper
   motion_generator: cogmap.models.MotionGenerator
