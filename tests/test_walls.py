@@ -267,10 +267,16 @@ def test_the_pipeline_runs_in_each_room_with_walls(tmp_path, data_dir, name):
     room = ROOMS[name]
     for stage, modality in (("pretrain", "vision"), ("map", "map")):
         assert_on_the_floor(room, np.load(run / stage / "states.npz")[f"{modality}_positions"])
-    assert_on_the_floor(room, np.load(run / "navigate" / "states.npz")["nav_path"])
+    nav = np.load(run / "navigate" / "states.npz")
+    for path in ("nav_path", "nav_route_path"):
+        assert_on_the_floor(room, nav[path])
+    # along the route only where the straight line meets a wall; elsewhere the one-leg trial
+    in_sight = room.in_sight(nav["nav_path"][:, 0], nav["nav_goal"])
+    np.testing.assert_array_equal(nav["nav_route_path"][in_sight], nav["nav_path"][in_sight])
+    assert summary["navigate"]["route_error_mean"] >= 0.0
     analysis = json.loads((run / "analysis.json").read_text())
     walls = analysis["runs"][0]["navigation"]["around_walls"]
-    assert walls["n"] > 0 and set(walls["controllers"]) == {"navigation", "straight_line",
-                                                            "to_centre", "stand_still"}
+    assert walls["n"] > 0 and set(walls["controllers"]) == {
+        "navigation", "route", "straight_route", "straight_line", "to_centre", "stand_still"}
     report = (run / "report.md").read_text()
     assert "round the walls" in report and "navigation_around_walls.png" in report

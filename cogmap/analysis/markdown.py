@@ -121,7 +121,10 @@ def baseline_line(baselines: dict) -> str:
     return "- baselines on the same pairs, final error: " + "; ".join(parts)
 
 
-AROUND_WALLS_NAMES = {"navigation": "Gen^nav (this run)", "straight_line": "straight to the goal",
+AROUND_WALLS_NAMES = {"navigation": "Gen^nav (this run)",
+                      "route": "Gen^nav along the route read off the map",
+                      "straight_route": "straight along the same route",
+                      "straight_line": "straight to the goal",
                       "to_centre": "walk to the room's centre", "stand_still": "stand still"}
 
 

@@ -96,7 +96,8 @@ def measure_navigation(run: Run, endpoints: dict | None) -> dict | None:
         run.room, s["nav_path"][:, 0], s["nav_goal"], s["nav_path"].shape[1] - 1)
     probe = vision_probe(run)
     walls = around_walls(run.room, s["nav_path"], s["nav_goal"], s.get("nav_motions"),
-                         imagined_positions(run, probe))
+                         imagined_positions(run, probe), s.get("nav_route_path"),
+                         s.get("nav_route_waypoints"))
     if walls is not None:  # a room with inner walls or obstacles
         out["around_walls"] = walls
     stage = run.metrics("navigate") or {}

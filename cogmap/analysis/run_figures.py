@@ -170,6 +170,8 @@ def around_walls(run: Run, trials: int = 5) -> tuple[Figure | None, str]:
     if "nav_motions" in nav:
         panels["(d) planned: the motions, no inner walls"] = planned_path(
             run.room, start, nav["nav_motions"][blocked])
+    if "nav_route_path" in nav:
+        panels["(e) Gen^nav along the map's route"] = nav["nav_route_path"][blocked]
     return (figures.figure_around_walls(run.room, panels, goal, trials),
             f"The first {min(trials, len(goal))} of the {len(goal)} test pairs whose straight "
             "line meets a wall (circle: start, square: after T_nav steps, star: goal): (a) the "
@@ -177,7 +179,8 @@ def around_walls(run: Run, trials: int = 5) -> tuple[Figure | None, str]:
             "pairs, which the wall stops; (c) the path internal simulation imagined (the "
             "simulated states read as positions by vision's probe); (d) Gen^nav's motions "
             "walked with nothing in the way. A plan in (c, d) through the wall is a navigator "
-            f"that does not know the wall. Run {run.name}, seed {run.seed}.")
+            "that does not know the wall. (e) Gen^nav leg by leg along the route read off the "
+            f"map's drawing (where the run has it). Run {run.name}, seed {run.seed}.")
 
 
 def error_by_corr_distance(run: Run | None, analysis: dict) -> tuple[Figure | None, str]:

@@ -2,9 +2,10 @@
 straight line meets a wall, how near the goal each controller ends, how often within 1.5 units,
 and how long its path is against the shortest path that walks round the walls.
 
-The controllers are the trained Gen^nav (its path executed in the room) and the baselines of
-cogmap.measures.navigation on the same pairs: the straight-line controller, which the wall in the
-way stops (it slides along the wall, and through a doorway only where sliding takes it there),
+The controllers are the trained Gen^nav (its path executed in the room), where the run has
+them Gen^nav along the route read off the map and a perfect reader of that route, and the
+baselines of cogmap.measures.navigation on the same pairs: the straight-line controller, which
+the wall in the way stops (it slides along the wall, and through a doorway only where sliding takes it there),
 walking to the centre and standing still. Path length is summarised as SPL (Anderson et al.
 2018, "On evaluation of embodied navigation agents"): success x shortest / max(length, shortest),
 averaged over the pairs; 1 is every pair reached along a shortest path.
@@ -20,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from cogmap.measures.navigation import baseline_paths, standard_error
+from cogmap.route import walk_straight_along
 from cogmap.sim.shortest_path import shortest_path_lengths
 from cogmap.sim.walls import blocked as crosses
 
@@ -27,11 +29,15 @@ SUCCESS_RADIUS = 1.5  # room units: a trial that ends this near its goal reached
 
 
 def around_walls(room, path: np.ndarray, goal: np.ndarray, motions: np.ndarray | None = None,
-                 imagined: np.ndarray | None = None) -> dict | None:
+                 imagined: np.ndarray | None = None, routed: np.ndarray | None = None,
+                 waypoints: np.ndarray | None = None) -> dict | None:
     """The measures of the pairs whose straight line meets a wall, for the trained navigator's
     executed paths (N, T + 1, 2) towards goals (N, 2) and for the baselines; None in a room
     without inner walls. With its motions (N, T, 2) and its imagined path (N, T, 2: the
-    simulated states h_1 .. h_T read out as positions), also where its plan went (`plans`)."""
+    simulated states h_1 .. h_T read out as positions), also where its plan went (`plans`).
+    With the paths along the route read off the map (N, T + 1, 2) and that route's waypoints
+    (N, K, 2, NaN-padded), also Gen^nav along the route and a perfect reader of the same route
+    (straight to each waypoint in turn, cogmap.route.walk_straight_along)."""
     if not len(room.inner_segments):
         return None
     start, goal = path[:, 0].astype(np.float64), np.asarray(goal, np.float64)
@@ -41,8 +47,13 @@ def around_walls(room, path: np.ndarray, goal: np.ndarray, motions: np.ndarray |
         return out
     start, goal = start[blocked], goal[blocked]
     shortest = shortest_path_lengths(room, start, goal)
-    paths = {"navigation": path[blocked],
-             **baseline_paths(room, start, goal, path.shape[1] - 1)}
+    paths = {"navigation": path[blocked]}
+    if routed is not None and waypoints is not None:
+        paths["route"] = routed[blocked]
+        paths["straight_route"] = np.stack([
+            walk_straight_along(room, a, w[~np.isnan(w).any(axis=1)], path.shape[1] - 1)
+            for a, w in zip(start, waypoints[blocked])])
+    paths.update(baseline_paths(room, start, goal, path.shape[1] - 1))
     out = {**out, "straight_distance_mean": float(np.linalg.norm(goal - start, axis=1).mean()),
            "shortest_path_mean": float(shortest.mean()),
            "controllers": {name: controller(p, goal, shortest) for name, p in paths.items()}}

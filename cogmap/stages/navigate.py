@@ -14,6 +14,7 @@ from cogmap.stages.base import Stage, check_at_least, check_choice, check_number
 from cogmap.stages.held_out import Gathered
 from cogmap.stages.losses import state_loss
 from cogmap.stages.prediction import gather_states, states_of
+from cogmap.stages.route_trials import RouteTrials
 
 
 GOAL_SOURCES = ("map", "vision")
@@ -26,7 +27,8 @@ class NavigateStage(Stage):
                  reference_prob_mask: float = 0.99, steering_gain: float = 1.0,
                  lr_schedule: str = "constant", goal_feed_steps: int = 1,
                  goal_route: str = "held", pair_gain: bool = False,
-                 corr_grid: int | None = None, pair_batch: int | None = None):
+                 corr_grid: int | None = None, pair_batch: int | None = None,
+                 route_clearance: float = 1.0):
         """goal_source 'vision' is a diagnostic, not the paper's method: the goal state comes
         from the robot's own vision at the goal instead of the map, which takes the map stage
         out of the picture (does navigation work when the goal state is on vision's sheet?).
@@ -42,7 +44,9 @@ class NavigateStage(Stage):
         between the pairs arrive best (CogMap.pair_gain; False: Gen^m's motion as it is).
         corr_grid: the correspondence places read from, as the map stage's (None: the room's
         four pairs; n: an n x n grid). pair_batch k: the gain read on k of the ordered pairs of
-        places, one fixed draw (None: every pair)."""
+        places, one fixed draw (None: every pair). route_clearance: in a room with inner walls the
+        test also navigates along the route read off the map (cogmap.route), keeping this many
+        units from the walls it draws."""
         super().__init__(net, trainable, lr, seed=seed, lr_schedule=lr_schedule)
         check_choice("goal_source", goal_source, GOAL_SOURCES)
         check_at_least("steps", steps, 1)
@@ -56,6 +60,8 @@ class NavigateStage(Stage):
         self.pair_gain = pair_gain
         self.corr_grid = corr_grid
         check_at_least("pair_batch", pair_batch, 1)
+        check_number("route_clearance", route_clearance, 0)
+        self.route_clearance = route_clearance
         self.pair_batch = pair_batch
         self.gain = 1.0
         self.goal_feed_steps = goal_feed_steps
@@ -175,7 +181,29 @@ class NavigateStage(Stage):
             "steered_error_std": float(steered_error.std())}
         arrays = {"nav_h": run["h"], "nav_path": path, "nav_goal": run["goal"],
                   "nav_motions": run["motions"], "nav_error": error, "nav_goal_h": run["goal_h"]}
+        if len(room.inner_segments) and self.goal_source == "map":
+            routed = self.along_routes(room, path, run["goal"])
+            route_error = np.linalg.norm(routed["nav_route_path"][:, -1] - run["goal"], axis=1)
+            figures.update({"route_error_mean": float(route_error.mean()),
+                            "route_error_std": float(route_error.std()),
+                            "route_error_sem": standard_error(route_error)})
+            arrays.update(routed)
         return figures, arrays
+
+    def along_routes(self, room, path: np.ndarray, goal: np.ndarray) -> dict[str, np.ndarray]:
+        """The test pairs navigated along the route read off the map (RouteTrials): where a
+        pair's straight line meets a wall, the path of Gen^nav's legs; elsewhere the one-leg
+        trial's path. nav_route_path (N, T + 1, 2) and nav_route_waypoints (N, K, 2), each
+        pair's waypoints padded with NaN."""
+        trials = RouteTrials(self, room, self.route_clearance)
+        routed, waypoints = path.copy(), [goal[i:i + 1] for i in range(len(goal))]
+        for i in np.flatnonzero(~room.in_sight(path[:, 0], goal)):
+            trial = trials.trial(path[i, 0], room.external_map(goal[i:i + 1])[0])
+            routed[i], waypoints[i] = trial["path"], trial["waypoints"]
+        padded = np.full((len(goal), max(map(len, waypoints)), 2), np.nan, np.float32)
+        for i, w in enumerate(waypoints):
+            padded[i, :len(w)] = w
+        return {"nav_route_path": routed, "nav_route_waypoints": padded}
 
 
 def execute(room, start: np.ndarray, motions: np.ndarray) -> np.ndarray:

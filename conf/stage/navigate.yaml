@@ -29,6 +29,9 @@ stage:
     # held-out vision walks below, masked as in pretraining), m = tanh(gain x probe difference).
     reference_prob_mask: ${mask.pretrain}
     steering_gain: 1.0
+    # Ours, in a room with inner walls: the test also navigates along the route read off the
+    # map's drawing (cogmap.route), this many units clear of the walls it draws.
+    route_clearance: 1.0
   reference:
     _target_: cogmap.data.SequenceDataModule
     modality: vision
