@@ -16,6 +16,7 @@ from cogmap.override_keys import check_trainer_keys
 from cogmap.resources import check_fits
 from cogmap.data.config import checked as checked_data  # (and the data_schema config node)
 from cogmap.room_config import validate_room  # (and the room/fields config node)
+from cogmap.schedule import checked as checked_entry, schema_default  # (and schedule_schema)
 from cogmap.schema import check_types, find_target
 
 # Job directories of a sweep are named after the overrides that the sweep varies; with many
@@ -99,20 +100,15 @@ def validate(cfg: DictConfig) -> None:
     if _get(cfg, "seed") is None:  # every run is seeded: its results are the seed's
         raise CogmapError("seed=None: must be an integer >= 0")
     _number(cfg, "seed", lo=0, integer=True)
-    _number(cfg, f"schedule.{cfg.stage.schedule_key}.epochs", lo=0, integer=True)
+    # Typed when composed (cogmap/schedule.py); the ranges of the run's stages' entries here (an
+    # experiment's entry for a modality the run leaves out is never read).
+    for key in dict.fromkeys([cfg.stage.schedule_key, *(k for k, _, _ in cfg.pipeline)]):
+        checked_entry(cfg.schedule, key)
     _number(cfg, "stage.epochs", lo=0, integer=True)
     for key in ("pretrain", "extend", "map"):  # before the stage keys that read them
         _number(cfg, f"mask.{key}", 0, 1)
-    # The schedule entry: what a user sets (stage.module.lr reads it; Adam's steps are about lr
-    # long: > 1 diverges).
-    key = f"schedule.{cfg.stage.schedule_key}.lr"
-    _number(cfg, key, lo=0, lo_open=True)
-    if (_get(cfg, key) or 0) > 1:
-        raise CogmapError(f"{key}={_get(cfg, key)}: must be a number in (0, 1]")
     _module_class(cfg, "method.motion_generator")
     _number(cfg, "stage.anchored_walks", lo=0, hi=1)
-    _number(cfg, f"schedule.{cfg.stage.schedule_key}.n_train", lo=1, integer=True)
-    _number(cfg, f"schedule.{cfg.stage.schedule_key}.steps", lo=1, integer=True)
     checked_data(cfg.data)   # typed when composed (cogmap/data/config.py); its ranges here
     _number(cfg, "threads", lo=1, integer=True)
     _boolean(cfg, "report")
@@ -297,6 +293,8 @@ def result_config(cfg: DictConfig, keep: tuple[str, ...] | None = None,
             child = node._get_node(key)
             if isinstance(child, DictConfig) and not child._is_interpolation():
                 out[key] = walk(child, path + ".")
+            elif OmegaConf.is_missing(node, key):   # e.g. a schedule entry of a stage not run
+                out[key] = "???"
             else:
                 value = node[key]
                 out[key] = OmegaConf.to_container(value, resolve=True) \
@@ -332,10 +330,10 @@ def _default_of(target: object, key: str):
 def first_difference(old, new, prefix: str = "", target: object = None
                      ) -> tuple[str, object, object] | None:
     """(dotted key, old value, new value) of the first place where two plain configs differ; a
-    key that only the new config has is no difference when it is off or, inside a node with a
-    _target_, at that target's default."""
-    if old == "<unset>" and (_is_off(new) or (target is not None and
-                                               _default_of(target, prefix[:-1].rsplit(".", 1)[-1]) == new)):
+    key that only the new config has is no difference when it is off, at its schema's default
+    (cogmap/schedule.py) or, inside a node with a _target_, at that target's default."""
+    if old == "<unset>" and (_is_off(new) or schema_default(prefix[:-1]) == new or (
+            target is not None and _default_of(target, prefix[:-1].rsplit(".", 1)[-1]) == new)):
         return None
     if isinstance(old, dict) and isinstance(new, dict):
         for key in [*old, *(k for k in new if k not in old)]:

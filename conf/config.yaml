@@ -1,6 +1,7 @@
 # Primary config of cogmap-train (one stage) and cogmap-pipeline (all stages in order).
 # The paper's numbers live in the groups below and in this file; an experiment overrides them.
 defaults:
+  - schedule_schema   # the types of each `schedule` entry (cogmap/schedule.py)
   - _self_
   - data_schema   # the types of `data` (cogmap/data/config.py)
   - room: paper
@@ -29,7 +30,7 @@ stage:
   epochs: ${schedule.${stage.schedule_key}.epochs}
   module:
     lr: ${schedule.${stage.schedule_key}.lr}
-    lr_schedule: ${oc.select:schedule.${stage.schedule_key}.lr_schedule,constant}   # constant (the paper's) or cosine
+    lr_schedule: ${schedule.${stage.schedule_key}.lr_schedule}   # constant (the paper's) or cosine
 # The pipeline's steps, [summary key, stage, modality], in order: the pretrain modality, each
 # extend modality, the map, navigation; with pretraining=joint one joint stage replaces the
 # pretrain and extend steps. Derived from the modalities' learnt_by (cogmap/config.py).

@@ -13,7 +13,7 @@ from hydra.errors import ConfigCompositionException
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
-from cogmap.config import validate
+from cogmap.config import first_difference, result_config, validate
 from cogmap.errors import CogmapError
 from cogmap.sim import Room, random_destination_walk
 from cogmap.train import main as train_main
@@ -319,6 +319,38 @@ def test_the_data_node_is_typed_when_composed_and_refused_in_one_line(make_cfg, 
         assert [line for line in result.stderr.splitlines() if line.strip()] == [
             f"cogmap: error: {message}"]
     assert not (tmp_path / "run" / "checkpoints").exists()
+
+
+def test_the_schedule_entries_are_typed_when_composed_and_refused_in_one_line(make_cfg, tmp_path):
+    """Each `schedule` entry builds on ScheduleEntry (cogmap/schedule.py): a value of the wrong
+    type is refused as Hydra composes, a bad range when the config is checked, each in one line;
+    and a saved run whose entries predate a field at its schema default still resumes."""
+    with pytest.raises(ConfigCompositionException):
+        make_cfg("schedule.map.epochs=abc")
+    cfg = make_cfg("schedule.map.epochs=7")
+    assert cfg.schedule.map.epochs == 7 and cfg.schedule.map.lr_schedule == "constant"
+    with pytest.raises(CogmapError, match=r"^schedule.map.lr=-1: must be a number in \(0, 1\]$"):
+        validate(make_cfg("schedule.map.lr=-1"))   # another stage's entry is checked too
+    for override, message in [
+            ("schedule.pretrain.epochs=abc",
+             "schedule.pretrain.epochs='abc': must be an integer (ScheduleEntry's epochs)"),
+            ("schedule.pretrain.lr_schedule=linear",
+             "schedule.pretrain.lr_schedule='linear': must be one of constant, cosine"),
+            ("~schedule.pretrain.lr", "~schedule.pretrain.lr: ScheduleEntry needs its lr; set it "
+                                      "instead (schedule.pretrain.lr=...)"),
+            ("schedule.pretrain.n_train=0", "schedule.pretrain.n_train=0: must be an integer >= 1")]:
+        result = run_cli("experiment=smoke", override, f"hydra.run.dir={tmp_path / 'run'}",
+                         cwd=tmp_path)
+        assert result.returncode == 2
+        assert [line for line in result.stderr.splitlines() if line.strip()] == [
+            f"cogmap: error: {message}"]
+    saved = result_config(make_cfg())
+    for entry in saved["schedule"].values():   # saved before lr_schedule was a field
+        if entry["lr_schedule"] == "constant":
+            del entry["lr_schedule"]
+    assert first_difference(saved, result_config(make_cfg())) is None
+    assert first_difference(saved, result_config(make_cfg("schedule.map.lr_schedule=cosine"))) == (
+        "schedule.map.lr_schedule", "<unset>", "cosine")
 
 
 def test_cli_refuses_an_unknown_map_motion_source_in_one_line(tmp_path):

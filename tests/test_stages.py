@@ -20,6 +20,7 @@ from omegaconf import OmegaConf
 from cogmap.checkpoints import read_state_dict
 from cogmap.measures.probe import split_probe
 from cogmap.stages.prediction import held_out_states
+from cogmap.config import validate
 from cogmap.errors import CogmapError
 from cogmap.quiet import EVAL_MODE, RANK_ZERO_LOGGERS, TIP
 from cogmap.sim import Room, senses
@@ -658,7 +659,7 @@ def test_cosine_lr_schedule_decays_the_map_stages_lr_to_zero_and_is_checkpointed
     training steps (stepped every batch), and the scheduler's state is in the checkpoint, so a
     resumed stage goes on where it stopped. The paper's constant lr stays the default."""
     assert make_cfg("stage=map").stage.module.lr_schedule == "constant"
-    cfg = make_cfg("stage=map", "+schedule.map.lr_schedule=cosine")
+    cfg = make_cfg("stage=map", "schedule.map.lr_schedule=cosine")
     module = instantiate(cfg.stage.module, net=instantiate(cfg.model.net))
     module._trainer = SimpleNamespace(estimated_stepping_batches=10)
     configured = module.configure_optimizers()
@@ -674,7 +675,7 @@ def test_cosine_lr_schedule_decays_the_map_stages_lr_to_zero_and_is_checkpointed
     assert optimizer.param_groups[0]["lr"] == pytest.approx(0.0, abs=1e-12)
 
     train_map_variant(pipeline_dir, make_cfg, tmp_path / "map_cosine",
-                      "+schedule.map.lr_schedule=cosine")
+                      "schedule.map.lr_schedule=cosine")
     checkpoint = torch.load(tmp_path / "map_cosine" / "checkpoints" / "last.ckpt",
                             weights_only=True)
     (state,) = checkpoint["lr_schedulers"]
@@ -686,13 +687,16 @@ def test_cosine_lr_schedule_decays_the_map_stages_lr_to_zero_and_is_checkpointed
 def test_every_stage_takes_its_schedule_entrys_lr_schedule(make_cfg, stage, key):
     extra = ["modality=touch"] if stage == "extend" else []
     assert make_cfg(f"stage={stage}", *extra).stage.module.lr_schedule == "constant"
-    cfg = make_cfg(f"stage={stage}", *extra, f"+schedule.{key}.lr_schedule=cosine")
+    cfg = make_cfg(f"stage={stage}", *extra, f"schedule.{key}.lr_schedule=cosine")
     module = instantiate(cfg.stage.module, net=instantiate(cfg.model.net))
     module._trainer = SimpleNamespace(estimated_stepping_batches=10)
     assert module.configure_optimizers()["lr_scheduler"]["scheduler"].T_max == 10
 
 
 def test_an_unknown_lr_schedule_is_refused(make_cfg):
-    cfg = make_cfg("stage=map", "+schedule.map.lr_schedule=linear")
+    cfg = make_cfg("stage=map", "schedule.map.lr_schedule=linear")
+    with pytest.raises(CogmapError, match=r"^schedule.map.lr_schedule='linear': must be one of "
+                                          r"constant, cosine$"):
+        validate(cfg)
     with pytest.raises(Exception, match="lr_schedule=linear: must be one of constant, cosine"):   # Hydra wraps it
         instantiate(cfg.stage.module, net=instantiate(cfg.model.net))
