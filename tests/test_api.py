@@ -142,6 +142,10 @@ def test_navigation_trials_are_the_stages_and_end_where_their_error_says(run, sm
                                atol=1e-6)
     with pytest.raises(CogmapError, match="inside the room's walls"):
         run.navigate([[0.0, 0.0]], [[30.0, 0.0]])
+    # in a room with no inner walls the route is the goal alone: the one-leg trial again
+    routed = run.navigate(nav["nav_path"][:, 0], nav["nav_goal"], along_route=True)
+    assert all(len(w) == 1 for w in routed["waypoints"])
+    np.testing.assert_allclose(routed["route_path"], trials["path"], atol=1e-3)   # (one by one)
 
 
 def test_the_reports_figures_of_the_run_and_of_given_trials(run):

@@ -10,6 +10,7 @@ import json
 import numpy as np
 import pytest
 
+from cogmap.api import load_run
 from cogmap.errors import CogmapError
 from cogmap.measures.around_walls import around_walls, path_lengths, planned_path, plans
 from cogmap.sim import Room, random_destination_walk
@@ -274,6 +275,11 @@ def test_the_pipeline_runs_in_each_room_with_walls(tmp_path, data_dir, name):
     in_sight = room.in_sight(nav["nav_path"][:, 0], nav["nav_goal"])
     np.testing.assert_array_equal(nav["nav_route_path"][in_sight], nav["nav_path"][in_sight])
     assert summary["navigate"]["route_error_mean"] >= 0.0
+    # the API's trials along the route are the test's
+    blocked = ~in_sight
+    trials = load_run(run).navigate(nav["nav_path"][blocked, 0], nav["nav_goal"][blocked],
+                                    along_route=True)
+    np.testing.assert_allclose(trials["route_path"], nav["nav_route_path"][blocked], atol=1e-2)
     analysis = json.loads((run / "analysis.json").read_text())
     walls = analysis["runs"][0]["navigation"]["around_walls"]
     assert walls["n"] > 0 and set(walls["controllers"]) == {

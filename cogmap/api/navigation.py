@@ -13,20 +13,24 @@ from cogmap.api import inputs
 from cogmap.errors import CogmapError
 from cogmap.measures.navigation import navigation_baselines
 from cogmap.stages.navigate import execute
+from cogmap.stages.route_trials import RouteTrials
 
 if TYPE_CHECKING:
     from cogmap.api.load import LoadedRun
 
 
 @torch.no_grad()
-def navigate(run: LoadedRun, starts, goals) -> dict:
+def navigate(run: LoadedRun, starts, goals, along_route: bool = False) -> dict:
     """Trials from starts (N, 2) to goals (N, 2), in room units.
 
     Returns path (N, T_nav + 1, 2), the robot's positions in the room; error (N,), its final
     distance to the goal; motions (N, T_nav, 2); h (N, T_nav, H), the simulated states h_1 ..
     h_T; h_start and h_goal (N, H); start and goal (N, 2); baselines, the final error (mean,
     std) on the same pairs of controllers that need no map (stand still, walk to the centre,
-    walk straight to the goal)."""
+    walk straight to the goal). along_route: each pair also navigated along the route read off
+    the map's drawing, leg by leg (cogmap.stages.route_trials): route_path (N, T_nav + 1, 2),
+    route_error (N,) and waypoints, each pair's (K, 2), the goal last (where the map shows the
+    goal in sight, the goal alone: the one-leg trial again)."""
     stage = run.module("navigate")
     start = inputs.places("starts", starts, run.room)
     goal = inputs.places("goals", goals, run.room)
@@ -35,8 +39,20 @@ def navigate(run: LoadedRun, starts, goals) -> dict:
     start_vision = inputs.sensed(run, "vision", start)
     out = stage(start_vision, inputs.sensed(run, stage.goal_source, goal))
     path = execute(run.room, start, out["motions"].numpy())
-    return {"path": path, "error": np.linalg.norm(path[:, -1] - goal, axis=1),
+    routed = along_routes(run, stage, start, goal) if along_route else {}
+    return {**routed, "path": path, "error": np.linalg.norm(path[:, -1] - goal, axis=1),
             "motions": out["motions"].numpy(), "h": out["h"].numpy(),
             "h_start": run.net.state_of("vision", start_vision)[0].numpy(),
             "h_goal": out["goal_h"].numpy(), "start": start, "goal": goal,
             "baselines": navigation_baselines(run.room, start, goal, stage.steps)}
+
+
+def along_routes(run: LoadedRun, stage, start: np.ndarray, goal: np.ndarray) -> dict:
+    if stage.goal_source != "map":
+        raise CogmapError("along_route: the route is read off the map, and this run's goals are "
+                          f"its {stage.goal_source} (diagnostic=vision_goal)")
+    trials = RouteTrials(stage, run.room, stage.route_clearance)
+    routed = [trials.trial(a, f) for a, f in zip(start, run.room.external_map(goal))]
+    path = np.stack([t["path"] for t in routed])
+    return {"route_path": path, "route_error": np.linalg.norm(path[:, -1] - goal, axis=1),
+            "waypoints": [t["waypoints"] for t in routed]}
