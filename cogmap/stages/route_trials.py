@@ -2,7 +2,7 @@
 the test of a room with inner walls beside the paper's one-leg trial.
 
 Each trial has the paper's T_nav steps in all, shared among its legs in proportion to their
-lengths. A leg starts from the robot's vision where the last one left it (the robot looks
+lengths from where the robot located itself. A leg starts from the robot's vision where the last one left it (the robot looks
 again at each bend), aims at the bend drawn as a map frame, and is planned by internal
 simulation as the paper's trial is; its motions are then executed in the room. A pair whose
 route is straight is the paper's trial itself.
@@ -45,11 +45,12 @@ class RouteTrials:
         """Where on the map each state (N, H) is: the place whose map state is nearest it (N, 2)."""
         return self.places[torch.cdist(h, self.place_states).argmin(1).cpu().numpy()]
 
-    def route(self, start_h: torch.Tensor, goal_frame: np.ndarray) -> np.ndarray:
-        """The waypoints (K, 2) from the start's state (1, H) to the goal its map frame marks."""
+    def route(self, start_h: torch.Tensor, goal_frame: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Where the start's state (1, H) is on the map (2,), and the waypoints (K, 2) from there
+        to the goal its map frame marks."""
         start = self.locate(start_h)[0]
-        return map_route(self.room, goal_frame, start, square_centre(self.room, goal_frame),
-                         self.clearance)
+        return start, map_route(self.room, goal_frame, start, square_centre(self.room, goal_frame),
+                                self.clearance)
 
     @torch.no_grad()
     def trial(self, start: np.ndarray, goal_frame: np.ndarray) -> dict:
@@ -57,13 +58,14 @@ class RouteTrials:
         (T_nav + 1, 2), its motions (T_nav, 2) and the waypoints (K, 2)."""
         stage, room = self.stage, self.room
         state = stage.net.state_of("vision", self.sensed_vision(start[None]))
-        waypoints = self.route(state[0], goal_frame)
+        located, waypoints = self.route(state[0], goal_frame)
         path, motions = [np.asarray(start, np.float32)[None]], []
-        for waypoint, steps in zip(waypoints, leg_steps(start, waypoints, stage.steps)):
+        # the steps shared by the legs as the robot knows them: from where it located itself
+        for k, steps in enumerate(leg_steps(located, waypoints, stage.steps)):
             if steps == 0:
                 continue
-            last = waypoint is waypoints[-1]
-            frame = goal_frame[None] if last else room.external_map(waypoint[None])
+            last = k == len(waypoints) - 1
+            frame = goal_frame[None] if last else room.external_map(waypoints[k][None])
             goal = stage.goal_state(torch.as_tensor(frame, device=self.device))
             state = stage.net.state_of("vision", self.sensed_vision(path[-1]))
             leg = stage.net.navigate(goal, state, steps)["motions"][0].cpu().numpy()
