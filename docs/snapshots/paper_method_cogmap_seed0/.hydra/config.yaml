@@ -1,9 +1,40 @@
+schedule:
+  navigate:
+    epochs: 100
+    n_train: ${data.n_nav_train}
+    steps: ${data.steps}
+    lr: 0.001
+    lr_schedule: constant
+  pretrain:
+    epochs: 100
+    n_train: ${data.n_train}
+    steps: ${data.steps}
+    lr: 0.001
+    lr_schedule: constant
+  extend_hearing:
+    epochs: 300
+    n_train: ${data.n_train}
+    steps: ${data.steps}
+    lr: 0.001
+    lr_schedule: constant
+  extend_touch:
+    epochs: 300
+    n_train: ${data.n_train}
+    steps: ${data.steps}
+    lr: 0.001
+    lr_schedule: constant
+  map:
+    epochs: 100
+    n_train: ${data.n_train}
+    steps: ${data.steps}
+    lr: 0.001
+    lr_schedule: constant
 seed: 0
 stage:
   epochs: ${schedule.${stage.schedule_key}.epochs}
   module:
     lr: ${schedule.${stage.schedule_key}.lr}
-    lr_schedule: ${oc.select:schedule.${stage.schedule_key}.lr_schedule,constant}
+    lr_schedule: ${schedule.${stage.schedule_key}.lr_schedule}
     _target_: cogmap.stages.PredictionStage
     modality: ${modality}
     trainable:
@@ -23,32 +54,6 @@ ckpt_path: null
 threads: 1
 report: true
 share_stages_dir: null
-schedule:
-  navigate:
-    epochs: 100
-    n_train: ${data.n_nav_train}
-    steps: ${data.steps}
-    lr: 0.001
-  pretrain:
-    epochs: 100
-    n_train: ${data.n_train}
-    steps: ${data.steps}
-    lr: 0.001
-  extend_hearing:
-    epochs: 300
-    n_train: ${data.n_train}
-    steps: ${data.steps}
-    lr: 0.001
-  extend_touch:
-    epochs: 300
-    n_train: ${data.n_train}
-    steps: ${data.steps}
-    lr: 0.001
-  map:
-    epochs: 100
-    n_train: ${data.n_train}
-    steps: ${data.steps}
-    lr: 0.001
 mask:
   pretrain: 0.99
   extend: 0.99
@@ -292,11 +297,18 @@ modalities:
       render_frames: true
 modality: vision
 method:
-  name: paper
-  motion_generator: cogmap.models.MotionGenerator
+  name: cogmap
+  motion_generator: cogmap.models.SoftArgmaxMotionGenerator
   corr_grid: null
-  corr_batch: null
+  corr_batch: 100
   goal_settle_steps: 0
+  pair_weight: 10.0
+  consistency_weight: 1.0
+  walk_start: from_pair
+  goal_route: from_pair
+  pair_gain: true
+  path_weight: 1.0
+  pair_batch: 12
 pretraining:
   name: sequential
 ablation:

@@ -1,51 +1,53 @@
+schedule:
+  navigate:
+    epochs: 100
+    n_train: 1000
+    steps: 100
+    lr: 0.001
+    lr_schedule: constant
+  pretrain:
+    epochs: 100
+    n_train: 1000
+    steps: 100
+    lr: 0.001
+    lr_schedule: constant
+  extend_hearing:
+    epochs: 300
+    n_train: 1000
+    steps: 100
+    lr: 0.001
+    lr_schedule: constant
+  extend_touch:
+    epochs: 300
+    n_train: 1000
+    steps: 100
+    lr: 0.001
+    lr_schedule: constant
+  map:
+    epochs: 100
+    n_train: 1000
+    steps: 100
+    lr: 0.001
+    lr_schedule: constant
 seed: 0
 stage:
   epochs: 100
   module:
     lr: 0.001
     lr_schedule: constant
-    _target_: cogmap.stages.MapStage
-    trainable:
-    - encoders.map
-    - decoders.map
-    - motion_generator
-    prob_mask: 0.8
-    corr_weight: 1.0
-    reset_lstm: false
-    reference_prob_mask: 0.99
-    corr_grid: null
-    corr_batch: null
-    consistency_weight: 0.0
-    consistency_feed_steps: 1
-    walk_start: zero
-    corr_scale: 1.0
-    pair_weight: 0.0
-    pair_gain: false
-    path_weight: 0.0
-    pair_batch: null
-    motion_source: gen
-    unit_motion: false
-    diagnostics: false
-    goal_places: 400
-  name: map
-  modalities:
-  - map
-  requires: pretrain
-  schedule_key: map
-  fresh:
-  - encoders.map
-  - decoders.map
-  - motion_generator
-  anchored_walks: 0.0
-  reference:
-    _target_: cogmap.data.SequenceDataModule
+    _target_: cogmap.stages.PredictionStage
     modality: vision
-    sense:
-      _target_: cogmap.sim.senses.vision
-      _partial_: true
-    n_train: 1000
-    n_val: 100
-    n_test: 400
+    trainable:
+    - lstm
+    - encoders.vision
+    - decoders.vision
+    prob_mask: 0.99
+    encode_all: true
+  name: pretrain
+  modalities:
+  - vision
+  requires: null
+  schedule_key: pretrain
 pipeline:
 - - pretrain
   - pretrain
@@ -63,37 +65,6 @@ pipeline:
   - navigate
   - navigation
 schedule_name: paper
-init_from: /work/main/outputs/paper_seed0/extend_touch/model.pt
-ckpt_path: null
-threads: 1
-report: true
-share_stages_dir: null
-schedule:
-  navigate:
-    epochs: 100
-    n_train: 1000
-    steps: 100
-    lr: 0.001
-  pretrain:
-    epochs: 100
-    n_train: 1000
-    steps: 100
-    lr: 0.001
-  extend_hearing:
-    epochs: 300
-    n_train: 1000
-    steps: 100
-    lr: 0.001
-  extend_touch:
-    epochs: 300
-    n_train: 1000
-    steps: 100
-    lr: 0.001
-  map:
-    epochs: 100
-    n_train: 1000
-    steps: 100
-    lr: 0.001
 mask:
   pretrain: 0.99
   extend: 0.99
@@ -337,7 +308,7 @@ model:
         loop: false
         in_size: 128
     motion_generator:
-      _target_: cogmap.models.MotionGenerator
+      _target_: cogmap.models.SoftArgmaxMotionGenerator
       feature_size: 64
       hidden_size: 128
       motion_size: 2
@@ -483,13 +454,20 @@ modalities:
       n_val: 100
       n_test: 400
       render_frames: true
-modality: map
+modality: vision
 method:
-  name: paper
-  motion_generator: cogmap.models.MotionGenerator
+  name: cogmap
+  motion_generator: cogmap.models.SoftArgmaxMotionGenerator
   corr_grid: null
-  corr_batch: null
+  corr_batch: 100
   goal_settle_steps: 0
+  pair_weight: 10.0
+  consistency_weight: 1.0
+  walk_start: from_pair
+  goal_route: from_pair
+  pair_gain: true
+  path_weight: 1.0
+  pair_batch: 12
 pretraining:
   name: sequential
 ablation:
@@ -500,12 +478,9 @@ diagnostic:
   name: none
   motion_source: gen
   unit_motion: false
-  map_diagnostics: false
   goal_source: map
 trainer:
   _target_: lightning.Trainer
-  accelerator: cpu
-  devices: 1
   precision: 32-true
   max_epochs: 100
   deterministic: true
@@ -514,36 +489,3 @@ trainer:
   limit_val_batches: null
   num_sanity_val_steps: 0
   enable_model_summary: false
-  plugins:
-  - _target_: cogmap.checkpoint_io.AtomicCheckpointIO
-logger:
-  _target_: lightning.pytorch.loggers.TensorBoardLogger
-  save_dir: /work/main/outputs/paper_seed0/map
-  name: tb
-  version: ''
-  default_hp_metric: false
-callbacks:
-  last:
-    _target_: lightning.pytorch.callbacks.ModelCheckpoint
-    dirpath: /work/main/outputs/paper_seed0/map/checkpoints
-    filename: last
-    monitor: null
-    save_top_k: 1
-    every_n_epochs: 1
-    enable_version_counter: false
-  best:
-    _target_: lightning.pytorch.callbacks.ModelCheckpoint
-    dirpath: /work/main/outputs/paper_seed0/map/checkpoints
-    filename: best
-    monitor: val/loss
-    mode: min
-    save_top_k: 1
-    every_n_epochs: 1
-    enable_version_counter: false
-  progress_bar:
-    _target_: lightning.pytorch.callbacks.TQDMProgressBar
-    refresh_rate: 10
-paths:
-  data_dir: data
-  output_dir: /work/main/outputs/paper_seed0
-  stage_dir: /work/main/outputs/paper_seed0/map

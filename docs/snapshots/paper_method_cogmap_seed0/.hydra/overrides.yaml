@@ -1,4 +1,4 @@
 - experiment=paper
-- method=paper
+- method=cogmap
 - seed=0
 - threads=1
