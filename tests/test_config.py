@@ -300,6 +300,14 @@ def test_the_trainer_node_is_typed_by_lightnings_signature(make_cfg, override):
     assert message.endswith(f"(Trainer's {key.removeprefix('trainer.')})") and "\n" not in message
 
 
+def assert_refused_in_one_line(tmp_path, override: str, message: str) -> None:
+    """cogmap-train on the smoke schedule with `override` exits 2 saying `message`, one line."""
+    result = run_cli("experiment=smoke", override, f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path)
+    assert result.returncode == 2
+    assert [line for line in result.stderr.splitlines() if line.strip()] == [
+        f"cogmap: error: {message}"]
+
+
 def test_the_data_node_is_typed_when_composed_and_refused_in_one_line(make_cfg, tmp_path):
     """`data` builds on its schema (cogmap/data/config.py): OmegaConf refuses a value of the
     wrong type as Hydra composes, and the command line says so in one line before that."""
@@ -313,11 +321,7 @@ def test_the_data_node_is_typed_when_composed_and_refused_in_one_line(make_cfg, 
             ("~data.batch_size", "~data.batch_size: DataConfig needs its batch_size; set it "
                                  "instead (data.batch_size=...)"),
             ("data.n_val=1", "data.n_val=1: must be an integer >= 2")]:
-        result = run_cli("experiment=smoke", override, f"hydra.run.dir={tmp_path / 'run'}",
-                         cwd=tmp_path)
-        assert result.returncode == 2
-        assert [line for line in result.stderr.splitlines() if line.strip()] == [
-            f"cogmap: error: {message}"]
+        assert_refused_in_one_line(tmp_path, override, message)
     assert not (tmp_path / "run" / "checkpoints").exists()
 
 
@@ -339,11 +343,7 @@ def test_the_schedule_entries_are_typed_when_composed_and_refused_in_one_line(ma
             ("~schedule.pretrain.lr", "~schedule.pretrain.lr: ScheduleEntry needs its lr; set it "
                                       "instead (schedule.pretrain.lr=...)"),
             ("schedule.pretrain.n_train=0", "schedule.pretrain.n_train=0: must be an integer >= 1")]:
-        result = run_cli("experiment=smoke", override, f"hydra.run.dir={tmp_path / 'run'}",
-                         cwd=tmp_path)
-        assert result.returncode == 2
-        assert [line for line in result.stderr.splitlines() if line.strip()] == [
-            f"cogmap: error: {message}"]
+        assert_refused_in_one_line(tmp_path, override, message)
     saved = result_config(make_cfg())
     for entry in saved["schedule"].values():   # saved before lr_schedule was a field
         if entry["lr_schedule"] == "constant":
