@@ -18,21 +18,32 @@ from cogmap.errors import CogmapError
 from cogmap.io import is_disk_full
 from cogmap.override_keys import check_override_keys
 from cogmap.resume import resume_command
+from cogmap.schema import register_schemas
 
 CONFIG_PATH = str(CONF_DIR)
+
+
+def search_dirs(argv: list[str]) -> list[Path] | None:
+    """The config directories `hydra.searchpath=[file://...]` adds (None: a package's configs,
+    which Hydra alone can read)."""
+    dirs = []
+    for arg in argv:
+        key, _, value = arg.lstrip("+~").partition("=")
+        if key == "hydra.searchpath":
+            paths = [p.strip() for p in value.strip("[]").split(",") if p.strip()]
+            if any(not p.startswith("file://") for p in paths):
+                return None
+            dirs += [Path(p.removeprefix("file://")) for p in paths]
+    return dirs
 
 
 def check_group_choices(argv: list[str], conf_dir: str | Path) -> None:
     """Refuse `stage=fly` or `modalities=[vision,smell]` without a smell.yaml in one line before
     Hydra composes anything (Hydra's own message for an unknown option is a paragraph)."""
-    dirs = [Path(conf_dir)]
-    for arg in argv:
-        key, _, value = arg.lstrip("+~").partition("=")
-        if key == "hydra.searchpath":  # more config directories (file://...)
-            paths = [p.strip() for p in value.strip("[]").split(",") if p.strip()]
-            if any(not p.startswith("file://") for p in paths):
-                return  # a package's configs: Hydra alone can tell what they hold
-            dirs += [Path(p.removeprefix("file://")) for p in paths]
+    more = search_dirs(argv)
+    if more is None:
+        return
+    dirs = [Path(conf_dir), *more]
     for arg in argv:
         key, sep, value = arg.lstrip("+~").partition("=")
         if not sep or key not in GROUPS or value in ("null", "", "[]"):
@@ -122,6 +133,8 @@ def checked_group_choices(hydra_main):
     @functools.wraps(hydra_main)
     def entry():
         try:
+            for conf_dir in search_dirs(sys.argv[1:]) or []:   # a user's own typed nodes
+                register_schemas(conf_dir)
             check_group_choices(sys.argv[1:], CONFIG_PATH)
             check_override_keys(sys.argv[1:], CONFIG_PATH)
             check_output_dir(sys.argv[1:])

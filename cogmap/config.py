@@ -12,12 +12,11 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from cogmap.errors import CogmapError
 from cogmap.modalities import LEARNT_BY, check_shapes, learnt_by  # (and the resolvers)
-from cogmap.override_keys import check_trainer_keys
 from cogmap.resources import check_fits
 from cogmap.data.config import checked as checked_data  # (and the data_schema config node)
 from cogmap.room_config import validate_room  # (and the room/fields config node)
 from cogmap.schedule import checked as checked_entry, schema_default  # (and schedule_schema)
-from cogmap.schema import check_types, find_target
+from cogmap.schema import check_types, config_value, find_target, register_schemas
 
 # Job directories of a sweep are named after the overrides that the sweep varies; with many
 # overrides that name passes the file system's 255 bytes. Long names keep their start and get a
@@ -36,6 +35,7 @@ if not OmegaConf.has_resolver("cogmap_dirname"):
 
 
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
+register_schemas(CONF_DIR)   # the nodes the config files type by their classes (/schema@...)
 
 GROUPS = ("stage", "modalities", "method", "pretraining", "ablation", "diagnostic", "experiment",
           "trainer", "room", "model", "logger", "callbacks", "paths")
@@ -174,7 +174,6 @@ def validate_trainer(cfg: DictConfig) -> None:
     """The trainer.* values (conf/trainer/): typed by lightning.Trainer's signature, and the
     ranges and choices its types do not say. Lightning's own messages for these are tracebacks,
     some only after the first epoch."""
-    check_trainer_keys(cfg)
     check_types(cfg, "trainer")
     _number(cfg, "trainer.max_epochs", lo=0, integer=True)
     _number(cfg, "trainer.log_every_n_steps", lo=1, integer=True)
@@ -324,7 +323,8 @@ def _default_of(target: object, key: str):
         param = inspect.signature(get_method(str(target))).parameters.get(key)
     except Exception:
         return "<unset>"
-    return "<unset>" if param is None or param.default is param.empty else param.default
+    return "<unset>" if param is None or param.default is param.empty else \
+        config_value(param.default)   # as a schema holds it (a tuple as a list)
 
 
 def first_difference(old, new, prefix: str = "", target: object = None

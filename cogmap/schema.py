@@ -1,24 +1,39 @@
-"""Config nodes typed from one source: the constructor they build. A node with a `_target_`
-(a stage, the network and its parts) takes the types of its target's arguments, so a value of
-the wrong type is refused in one line that names the key the user typed, before anything is
-built; ranges are the constructors' own checks (they run when the pipeline builds every stage
-once, before the first trains). Nothing is listed twice: a new argument, or a new class named
-by `_target_`, is typed by its signature alone."""
+"""Config nodes typed from one source: the constructor they build.
+
+A config file types a node by naming its class in its defaults list,
+`- /schema@stage.module: cogmap.stages.MapStage`: the node then builds on a structured config
+made from that constructor's signature (`structured_config`), whose `_target_` is the class, so
+OmegaConf refuses a value of the wrong type, or an argument the class does not take, as Hydra
+composes; the command line says it in one line (cogmap/override_keys.py). Ranges are the
+constructors' own checks (they run when the pipeline builds every stage once, before the first
+trains). A node whose class is chosen by an interpolation (`_target_: ${method.motion_generator}`)
+or written inline, as a user's own modality file may, is typed the same way from its signature
+when the config is validated (`check_types`), before anything is built. Nothing is listed twice:
+a new argument, or a new class, is typed by its signature alone."""
 from __future__ import annotations
 
+import dataclasses
+import difflib
 import functools
 import importlib
 import inspect
 import math
 import types
 import typing
+from collections.abc import Mapping, Sequence
 from numbers import Integral, Real
+from pathlib import Path
 
-from omegaconf import DictConfig, OmegaConf
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, DictConfig, OmegaConf
 
 from cogmap.errors import CogmapError
 
 HYDRA_KEYS = ("_target_", "_partial_", "_recursive_", "_convert_", "_args_")
+# Arguments the code gives when it builds the object, never read from its node: the network a
+# stage trains, the run's seed, the Trainer's logger and callbacks (built from their own nodes).
+GIVEN_WHEN_BUILT = ("net", "seed", "logger", "callbacks")
+SCHEMA_GROUP = "schema"
 
 
 def find_target(target: str):
@@ -45,6 +60,82 @@ def argument_types(target: str) -> dict[str, object] | None:
     params = inspect.signature(init).parameters
     return {k: hints.get(k, typing.Any) for k, p in params.items()
             if k != "self" and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)}
+
+
+_PRIMITIVES = (int, float, bool, str, type(None))
+
+
+def config_type(hint):
+    """The type OmegaConf keeps for an argument of type `hint`: the hint itself where OmegaConf
+    can check it (int, float, bool, str, their unions and Optional, lists and mappings of them),
+    Any elsewhere (a module, a callable, a Literal: the constructor or `check_types` checks it)."""
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if hint in _PRIMITIVES:
+        return hint
+    if origin in (typing.Union, types.UnionType) and all(a in _PRIMITIVES for a in args):
+        return typing.Union[args]
+    if origin in (list, tuple, Sequence) or hint in (list, tuple):
+        inner = [a for a in args if a is not Ellipsis]
+        return typing.List[config_type(inner[0]) if len(inner) == 1 else typing.Any]
+    if origin in (dict, Mapping) and len(args) == 2 and args[0] is str:
+        inner = config_type(args[1])
+        return typing.Dict[str, inner] if inner is not typing.Any else typing.Any
+    return typing.Any
+
+
+def config_value(value):
+    """A constructor's default as the config holds it (a tuple as a list); `_ABSENT` where a
+    config cannot hold it."""
+    if isinstance(value, _PRIMITIVES):
+        return value
+    if isinstance(value, (list, tuple)) and all(isinstance(v, _PRIMITIVES) for v in value):
+        return list(value)
+    return _ABSENT
+
+
+_ABSENT = object()
+
+
+@functools.lru_cache(maxsize=None)
+def structured_config(target: str) -> type:
+    """A dataclass of the arguments of the class a dotted path names: each typed by
+    `config_type`, at its constructor's default (an argument without one is required: ???),
+    and `_target_`, the class. Left out: the arguments given when the object is built
+    (GIVEN_WHEN_BUILT), *args and **kwargs, and a default no config can hold (it stays the
+    constructor's)."""
+    found = find_target(target)
+    if found is None:
+        raise CogmapError(f"/{SCHEMA_GROUP}: {target} is not an importable class")
+    init = found.__init__ if isinstance(found, type) else found
+    try:
+        hints = typing.get_type_hints(init)
+    except Exception:   # a hint that names what its module does not import: untyped
+        hints = {}
+    fields = [("_target_", str, dataclasses.field(default=target))]
+    for name, param in inspect.signature(init).parameters.items():
+        if name == "self" or name in GIVEN_WHEN_BUILT or \
+                param.kind in (param.VAR_POSITIONAL, param.VAR_KEYWORD):
+            continue
+        default = MISSING if param.default is param.empty else config_value(param.default)
+        if default is _ABSENT:
+            continue
+        kind = config_type(hints.get(name, typing.Any))
+        fields.append((name, kind, dataclasses.field(default_factory=lambda d=default: list(d))
+                       if isinstance(default, list) else dataclasses.field(default=default)))
+    return dataclasses.make_dataclass(f"{found.__name__}Config", fields)
+
+
+def register_schemas(conf_dir: str | Path) -> None:
+    """Register in Hydra's ConfigStore the structured config of every class that a file under
+    `conf_dir` names in its defaults list (`/schema@<node>: <class>`), before Hydra composes."""
+    store = ConfigStore.instance()
+    for path in sorted(Path(conf_dir).rglob("*.yaml")):
+        for entry in OmegaConf.load(path).get("defaults") or []:
+            if isinstance(entry, DictConfig):
+                for key, target in entry.items():
+                    if str(key).lstrip("/").split("@")[0] == SCHEMA_GROUP:
+                        store.store(group=SCHEMA_GROUP, name=str(target),
+                                    node=structured_config(str(target)))
 
 
 def conforms(value, hint) -> bool:
@@ -84,10 +175,21 @@ def described(hint) -> str:
         return " or ".join(dict.fromkeys(p for a in args for p in described(a).split(" or ")))
     if origin is typing.Literal:
         return " or ".join(str(a) for a in args)
+    if origin in (list, tuple, Sequence) and len(args) == 1 and args[0] in PLURALS:
+        return f"a list of {PLURALS[args[0]]}"
     return {bool: "true or false", int: "an integer", float: "a number", str: "a string",
             type(None): "null"}.get(hint, "a list" if origin in (list, tuple) or hint in (list, tuple)
                                     else "a mapping" if origin is dict or hint is dict
                                     else getattr(hint, "__name__", str(hint)))
+
+
+PLURALS = {int: "integers", float: "numbers", str: "strings", bool: "true or false values"}
+
+
+def closest(key: str, known: list[str]) -> str:
+    """"; did you mean <the known key most like it>?", or nothing where none is close."""
+    found = difflib.get_close_matches(key, known, n=1, cutoff=0.6)
+    return f"; did you mean {found[0]}?" if found else ""
 
 
 def check_types(cfg: DictConfig, key: str) -> None:
@@ -108,7 +210,8 @@ def _check(node, key: str) -> None:
                 if arg in HYDRA_KEYS:
                     continue
                 if arg not in types_:
-                    raise CogmapError(f"{key}.{arg}: {name} takes no argument {arg}")
+                    raise CogmapError(f"{key}.{arg}: not an argument of {target}"
+                                      f"{closest(f'{key}.{arg}', [f'{key}.{a}' for a in types_])}")
                 if isinstance(value, dict) and "_target_" in value:
                     continue   # built by Hydra from its own node (checked below)
                 if not conforms(value, types_[arg]):

@@ -2,14 +2,16 @@
 # The paper's numbers live in the groups below and in this file; an experiment overrides them.
 defaults:
   - schedule_schema   # the types of each `schedule` entry (cogmap/schedule.py)
-  - _self_
-  - data_schema   # the types of `data` (cogmap/data/config.py)
   - room: paper
   - model: cogmap
   # The run's modalities, each one unit (conf/modalities/<m>.yaml: its sense, encoder, decoder,
   # data and schedule entry); their order is the pipeline's within a stage kind and the reports'.
   - modalities: [vision, hearing, touch, map]
   - stage: pretrain
+  # This file's values, after the stage's file: its `stage` node (what every stage reads from
+  # its schedule entry) goes over the stage's schema (cogmap/schema.py).
+  - _self_
+  - data_schema   # the types of `data` (cogmap/data/config.py)
   - method: cogmap      # cogmap's method; method=paper: the paper's exactly (conf/method/)
   - pretraining: sequential   # or joint: the pretrain and extend modalities at once (cogmap-pipeline)
   - ablation: none

@@ -109,15 +109,12 @@ def test_documented_trainer_and_motion_generator_choices_pass_validation(make_cf
 
 @pytest.mark.parametrize("overrides, message", [
     (["stage.module.prob_mask=1.5"], "stage.module.prob_mask=1.5: must be a number in [0, 1]"),
-    (["stage.module.prob_mask=abc"], "stage.module.prob_mask='abc': must be a number "
-                                     "(PredictionStage's prob_mask)"),
-    (["stage=map", "stage.module.unit_motion=3"], "stage.module.unit_motion=3: must be true or "
-                                                  "false (MapStage's unit_motion)"),
-    (["stage=map", "+stage.module.walk_far=true"],
-     "stage.module.walk_far: MapStage takes no argument walk_far"),
-    (["stage=map", "model.net.motion_generator.hidden_size=abc"],
+    (["stage=map", "model.net.motion_generator.hidden_size=abc"],   # its class: an interpolation
      "model.net.motion_generator.hidden_size='abc': must be an integer "
      "(SoftArgmaxMotionGenerator's hidden_size)"),
+    (["stage=map", "+model.net.motion_generator.hidden_sise=3"],
+     "model.net.motion_generator.hidden_sise: not an argument of "
+     "cogmap.models.SoftArgmaxMotionGenerator; did you mean model.net.motion_generator.hidden_size?"),
     (["schedule.pretrain.epochs=-1"], "schedule.pretrain.epochs=-1: must be an integer >= 0"),
     (["schedule.pretrain.lr=2"], "schedule.pretrain.lr=2: must be a number in (0, 1]"),
     (["method.motion_generator=cogmap.models.Nowhere"],
@@ -287,11 +284,11 @@ def test_cli_refuses_a_room_with_a_bump_outside_in_one_line(tmp_path):
         "cogmap: error: room.bumps: [0, 12] is outside the room (|x|, |y| <= half_size = 10)"]
 
 
-@pytest.mark.parametrize("override", ["trainer.deterministic=3", "trainer.max_epochs=abc",
-                                      "trainer.precision=12", "trainer.enable_model_summary=1"])
+@pytest.mark.parametrize("override", ["trainer.deterministic=3", "trainer.precision=12"])
 def test_the_trainer_node_is_typed_by_lightnings_signature(make_cfg, override):
-    """What lightning.Trainer's argument types refuse is refused before anything is built, in
-    one line naming the key and the argument (its list of types is Lightning's, not checked)."""
+    """What lightning.Trainer's argument types refuse and no OmegaConf type can say (a choice of
+    values) is refused before anything is built, in one line naming the key and the argument
+    (its list of types is Lightning's, not checked)."""
     key, _, value = override.partition("=")
     with pytest.raises(CogmapError) as err:
         validate(make_cfg(override))
@@ -351,6 +348,63 @@ def test_the_schedule_entries_are_typed_when_composed_and_refused_in_one_line(ma
     assert first_difference(saved, result_config(make_cfg())) is None
     assert first_difference(saved, result_config(make_cfg("schedule.map.lr_schedule=cosine"))) == (
         "schedule.map.lr_schedule", "<unset>", "cosine")
+
+
+def test_the_stage_network_and_trainer_nodes_are_typed_by_their_classes_when_composed(
+        make_cfg, tmp_path):
+    """The nodes a config file types by its class (`/schema@<node>: <class>`, cogmap/schema.py)
+    build on a structured config made from the constructor's signature: every argument at the
+    constructor's default unless set, a value of the wrong type or an argument the class does
+    not take refused as Hydra composes, in one line on the command line; and a run saved before
+    the nodes were typed (without those defaults) is still the same run."""
+    from cogmap.override_keys import check_override_keys
+    cfg = make_cfg("stage=map")
+    for key, cls in [("stage.module", "MapStage"), ("model.net", "CogMap"),
+                     ("model.net.lstm", "SharedLSTM"), ("modalities.vision.encoder", "ConvEncoder"),
+                     ("modalities.touch.decoder", "MLPDecoder"), ("trainer", "Trainer"),
+                     ("callbacks.best", "ModelCheckpoint")]:
+        node = OmegaConf.select(cfg, key)
+        assert OmegaConf.get_type(node).__name__ == f"{cls}Config"
+        assert node._target_.rpartition(".")[2] == cls
+    assert cfg.modalities.vision.encoder.channels_last is True   # ConvEncoder's default
+    assert cfg.trainer.gradient_clip_val is None          # a Trainer argument set without +
+    assert make_cfg("trainer.gradient_clip_val=0.5").trainer.gradient_clip_val == 0.5
+    assert cfg.modalities.vision.encoder.fc == [64, 64]   # a list of integers, interpolated
+    for override, message in [
+            ("stage.module.prob_mask=abc", "stage.module.prob_mask='abc': must be a number "
+                                           "(MapStage's prob_mask)"),
+            ("+stage.module.walk_far=true", "stage.module.walk_far: not an argument of "
+             "cogmap.stages.MapStage; did you mean stage.module.walk_start?"),
+            ("model.net.lstm.hidden_size=1.5", "model.net.lstm.hidden_size=1.5: must be an integer "
+                                               "(SharedLSTM's hidden_size)"),
+            ("modalities.vision.encoder.fc=[64,x]", "modalities.vision.encoder.fc=[64, 'x']: must "
+                                                    "be a list of integers (ConvEncoder's fc)"),
+            ("trainer.max_epochs=abc", "trainer.max_epochs='abc': must be an integer or null "
+                                       "(Trainer's max_epochs)"),
+            ("+trainer.gradient_clip_vall=1", "trainer.gradient_clip_vall: not an argument of "
+             "lightning.Trainer; did you mean trainer.gradient_clip_val?"),
+            ("callbacks.best.save_top_k=x", "callbacks.best.save_top_k='x': must be an integer "
+                                            "(ModelCheckpoint's save_top_k)")]:
+        with pytest.raises(CogmapError) as err:
+            check_override_keys(["stage=map", override], CONF)
+        assert str(err.value) == message
+        if override.startswith("+"):   # Hydra adds it (an added key opens the node): the check
+            with pytest.raises(CogmapError, match=f"^{message.split(';')[0]}"):
+                validate(make_cfg("stage=map", override))
+        else:
+            with pytest.raises(ConfigCompositionException):
+                make_cfg("stage=map", override)
+    assert_refused_in_one_line(tmp_path, "stage.module.prob_mask=abc",
+                               "stage.module.prob_mask='abc': must be a number "
+                               "(PredictionStage's prob_mask)")
+    saved = result_config(cfg)   # as a run saved it before: the defaults it did not set absent
+    for node, keys in [(saved["trainer"], ["gradient_clip_val", "max_steps", "barebones"]),
+                       (saved["model"]["net"]["encoders"]["vision"], ["channels_last"])]:
+        for key in keys:
+            del node[key]
+    assert first_difference(saved, result_config(cfg)) is None
+    assert first_difference(saved, result_config(make_cfg("stage=map", "trainer.max_steps=5"))) \
+        == ("trainer.max_steps", "<unset>", 5)
 
 
 def test_cli_refuses_an_unknown_map_motion_source_in_one_line(tmp_path):
@@ -414,7 +468,7 @@ def test_a_trainer_argument_of_ones_own_is_refused_before_the_run_directory_reco
         tmp_path, data_dir):
     from tests.conftest import run_smoke_pipeline
     run = tmp_path / "run"
-    with pytest.raises(CogmapError, match=r"^trainer.foo: not an argument of lightning.Trainer$"):
+    with pytest.raises(CogmapError, match=r"^trainer.foo: not an argument of lightning.Trainer"):
         run_smoke_pipeline(run, data_dir, "+trainer.foo=1")
     assert not (run / "run_config.yaml").exists()   # so the corrected command is not refused
 

@@ -67,7 +67,7 @@ def check_number(key: str, value: float | None, lo: float | None = None, hi: flo
            else f" > {lo}" if lo_open else f" >= {lo}" if lo is not None else "")
     if (lo is not None and (value <= lo if lo_open else value < lo)) or (hi is not None
                                                                          and value > hi):
-        raise CogmapError(f"stage.module.{key}={value}: must be a number{rng}")
+        raise CogmapError(f"stage.module.{key}={value:g}: must be a number{rng}")
 
 
 def check_at_least(key: str, value: int | None, lo: int) -> None:

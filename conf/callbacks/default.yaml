@@ -1,7 +1,11 @@
 # Checkpoints at the end of every epoch: the last one (to resume) and the best by validation loss.
 # Two callbacks, because Lightning's save_last only refreshes last.ckpt when a new best was saved.
+defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+  - /schema@last: lightning.pytorch.callbacks.ModelCheckpoint
+  - /schema@best: lightning.pytorch.callbacks.ModelCheckpoint
+  - /schema@progress_bar: lightning.pytorch.callbacks.TQDMProgressBar
+  - _self_
 last:
-  _target_: lightning.pytorch.callbacks.ModelCheckpoint
   dirpath: ${paths.stage_dir}/checkpoints
   filename: last
   monitor: null
@@ -9,7 +13,6 @@ last:
   every_n_epochs: 1
   enable_version_counter: false
 best:
-  _target_: lightning.pytorch.callbacks.ModelCheckpoint
   dirpath: ${paths.stage_dir}/checkpoints
   filename: best
   monitor: val/loss
@@ -18,5 +21,4 @@ best:
   every_n_epochs: 1
   enable_version_counter: false
 progress_bar:
-  _target_: lightning.pytorch.callbacks.TQDMProgressBar
   refresh_rate: 10

@@ -1,5 +1,9 @@
 # @package _global_
 # Sound pressure of the four corner sources, one channel per frequency (Section 3.2).
+defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+  - /schema@modalities.hearing.encoder: cogmap.models.MLPEncoder
+  - /schema@modalities.hearing.decoder: cogmap.models.MLPDecoder
+  - _self_
 modalities:
   hearing:
     sense: {_target_: cogmap.sim.senses.hearing, _partial_: true}
@@ -10,11 +14,9 @@ modalities:
     # other), for touch a lot (conf/modalities/touch.yaml).
     encode_all: true
     encoder:   # Figure 3 (c): three fc of 64
-      _target_: cogmap.models.MLPEncoder
       in_size: 4
       hidden: [64, 64, "${model.feature_size}"]
     decoder:   # Figure 3 (d)
-      _target_: cogmap.models.MLPDecoder
       out_size: 4
       hidden: [64, 64]
       in_size: ${model.hidden_size}

@@ -1,17 +1,19 @@
 # @package _global_
 # The external map: a 64x64 top view with the gray square on a virtual walk (Section 4.1).
+defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+  - /schema@modalities.map.encoder: cogmap.models.ConvEncoder
+  - /schema@modalities.map.decoder: cogmap.models.ConvDecoder
+  - _self_
 modalities:
   map:
     sense: {_target_: cogmap.sim.senses.external_map, _partial_: true}
     learnt_by: map        # the pipeline stage that learns it: pretrain, extend or map
     encoder:   # Figure 7 (b): four convs (16, 32, 64, 64), zero padding
-      _target_: cogmap.models.ConvEncoder
       in_shape: [3, 64, 64]
       channels: [16, 32, 64, 64]
       fc: [64, "${model.feature_size}"]
       loop: false
     decoder:   # Figure 7 (c): five convs (64, 32, 16, 16, 3)
-      _target_: cogmap.models.ConvDecoder
       out_shape: [3, 64, 64]
       fc: [64, 64]
       channels: [64, 32, 16, 16, 3]

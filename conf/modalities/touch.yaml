@@ -1,5 +1,9 @@
 # @package _global_
 # The 16 floor bumps; sequences start inside a bump region (Section 3.3).
+defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+  - /schema@modalities.touch.encoder: cogmap.models.MLPEncoder
+  - /schema@modalities.touch.decoder: cogmap.models.MLPDecoder
+  - _self_
 modalities:
   touch:
     sense: {_target_: cogmap.sim.senses.touch, _partial_: true}
@@ -10,11 +14,9 @@ modalities:
     # sees later.
     encode_all: true
     encoder:
-      _target_: cogmap.models.MLPEncoder
       in_size: 16
       hidden: [64, 64, "${model.feature_size}"]
     decoder:
-      _target_: cogmap.models.MLPDecoder
       out_size: 16
       hidden: [64, 64]
       in_size: ${model.hidden_size}

@@ -1,5 +1,9 @@
 # @package _global_
 # Omnidirectional RGB vision, 16x64 (Section 3.2): learnt first, it trains the shared LSTM.
+defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+  - /schema@modalities.vision.encoder: cogmap.models.ConvEncoder
+  - /schema@modalities.vision.decoder: cogmap.models.ConvDecoder
+  - _self_
 modalities:
   vision:
     sense: {_target_: cogmap.sim.senses.vision, _partial_: true}
@@ -10,13 +14,11 @@ modalities:
     # per epoch it learns slower (probe 0.82 against 0.57 after 5 epochs; docs/findings.md, "Touch").
     encode_all: false
     encoder:   # Figure 3 (a): three 3x3 convs, 2x2 max pooling, two fc of 64; loop padding
-      _target_: cogmap.models.ConvEncoder
       in_shape: [3, 16, 64]
       channels: [16, 32, 64]
       fc: [64, "${model.feature_size}"]
       loop: true
     decoder:   # Figure 3 (b): fc 64, 64, then to the first feature map; convs (32, 16, 16, 3)
-      _target_: cogmap.models.ConvDecoder
       out_shape: [3, 16, 64]
       fc: [64, 64]
       channels: [32, 16, 16, 3]

@@ -1,12 +1,15 @@
 # The whole network of every stage (Figures 2 (a), 3, 5 (c), 7, 10). One state dict across stages:
 # each stage trains some parts and freezes the rest.
+defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+  - /schema@net: cogmap.models.CogMap
+  - /schema@net.lstm: cogmap.models.SharedLSTM
+  - /schema@net.navigator: cogmap.models.NavigationModule
+  - _self_
 feature_size: 64   # encoded feature f_t (Section 3.3)
 hidden_size: 128   # shared LSTM and Gen^m (Sections 3.3, 4.3)
 motion_size: 2     # 2-D displacement m_t (Section 3.2)
 net:
-  _target_: cogmap.models.CogMap
   lstm:
-    _target_: cogmap.models.SharedLSTM
     feature_size: ${model.feature_size}
     motion_size: ${model.motion_size}
     hidden_size: ${model.hidden_size}
@@ -20,6 +23,5 @@ net:
     hidden_size: ${model.hidden_size}
     motion_size: ${model.motion_size}
   navigator:          # Section 5.2: one linear layer of the motion's size, tanh
-    _target_: cogmap.models.NavigationModule
     hidden_size: ${model.hidden_size}
     motion_size: ${model.motion_size}

@@ -1,5 +1,8 @@
 # @package _global_
 # Section 3.3.1: hearing or touch with the pretrained LSTM frozen; only the new Enc/Dec train.
+defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+  - /schema@stage.module: cogmap.stages.PredictionStage
+  - _self_
 modality: hearing   # cogmap-train stage=extend alone; the pipeline runs each extend modality
 stage:
   name: extend
@@ -7,7 +10,6 @@ stage:
   requires: pretrain
   schedule_key: extend_${modality}   # each extend modality has its own schedule
   module:
-    _target_: cogmap.stages.PredictionStage
     modality: ${modality}
     trainable: ["encoders.${modality}", "decoders.${modality}"]
     prob_mask: ${mask.extend}

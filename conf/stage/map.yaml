@@ -1,5 +1,8 @@
 # @package _global_
 # Section 4: external-map prediction with the motion generator and the correspondence loss.
+defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+  - /schema@stage.module: cogmap.stages.MapStage
+  - _self_
 modality: map
 stage:
   name: map
@@ -13,7 +16,6 @@ stage:
   # (0: the paper's walks, which start anywhere from the zero state; conf/method/).
   anchored_walks: ${oc.select:method.anchored_walks,0.0}
   module:
-    _target_: cogmap.stages.MapStage
     trainable: [encoders.map, decoders.map, motion_generator]
     prob_mask: ${mask.map}
     corr_weight: ${ablation.corr_weight}

@@ -1,5 +1,8 @@
 # @package _global_
 # Section 5: navigation by internal simulation; only Gen^nav trains. Then the test in the room.
+defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+  - /schema@stage.module: cogmap.stages.NavigateStage
+  - _self_
 modality: navigation   # not a sensing modality: the stage's own data below
 stage:
   name: navigate
@@ -13,7 +16,6 @@ stage:
     n_val: ${data.n_nav_val}
     n_test: ${data.n_nav_test}
   module:
-    _target_: cogmap.stages.NavigateStage
     trainable: [navigator]
     steps: 30                       # T_nav (Section 5.2)
     goal_settle_steps: ${method.goal_settle_steps}   # 0: the paper's one-step goal state (conf/method/)

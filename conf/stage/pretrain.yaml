@@ -1,5 +1,8 @@
 # @package _global_
 # Section 3.3: vision predictive learning trains Enc/Dec^vision and the shared LSTM.
+defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+  - /schema@stage.module: cogmap.stages.PredictionStage
+  - _self_
 modality: vision   # the pretrain modality (a modality whose learnt_by is pretrain: conf/modalities/)
 stage:
   name: pretrain
@@ -7,7 +10,6 @@ stage:
   requires: null                # the stage whose weights it starts from (init_from)
   schedule_key: pretrain        # its entry in `schedule` (epochs, n_train, steps, lr)
   module:
-    _target_: cogmap.stages.PredictionStage
     modality: ${modality}
     trainable: [lstm, "encoders.${modality}", "decoders.${modality}"]
     prob_mask: ${mask.pretrain}

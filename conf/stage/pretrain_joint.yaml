@@ -3,6 +3,9 @@
 # instead of vision first and hearing and touch on the frozen LSTM. In a pipeline it replaces
 # the pretrain and all extend stages: cogmap-pipeline pretraining=joint. Its modalities are those
 # learnt by pretrain and extend (conf/modalities/), each with its own settings.
+defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+  - /schema@stage.module: cogmap.stages.JointPredictionStage
+  - _self_
 modality: joint
 stage:
   name: pretrain_joint
@@ -16,7 +19,6 @@ stage:
     parts: ${cogmap_each:datamodule,pretrain,extend}
     senses: ${cogmap_each:sense,pretrain,extend}
   module:
-    _target_: cogmap.stages.JointPredictionStage
     modalities: ${cogmap_modalities:pretrain,extend}
     trainable: [lstm]   # and each of its modalities' encoder and decoder
     prob_mask: ${mask.pretrain}

@@ -1,4 +1,6 @@
-_target_: lightning.Trainer
+defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+  - /schema@_here_: lightning.Trainer
+  - _self_
 accelerator: cpu
 devices: 1
 precision: 32-true
