@@ -16,7 +16,7 @@ from cogmap.resources import check_fits
 from cogmap.data.config import checked as checked_data  # (and the data_schema config node)
 from cogmap.room_config import validate_room  # (and the room/fields config node)
 from cogmap.schedule import checked as checked_entry, schema_default  # (and schedule_schema)
-from cogmap.schema import check_types, config_value, find_target, register_schemas
+from cogmap.schema import arguments, check_types, config_value, find_target, register_schemas
 
 # Job directories of a sweep are named after the overrides that the sweep varies; with many
 # overrides that name passes the file system's 255 bytes. Long names keep their start and get a
@@ -114,11 +114,13 @@ def validate(cfg: DictConfig) -> None:
     _boolean(cfg, "report")
     _number(cfg, "model.hidden_size", lo=1, integer=True)
     _number(cfg, "model.feature_size", lo=1, integer=True)
-    # The stage's and the network's arguments: typed by their constructors (cogmap/schema.py),
-    # their ranges checked by the constructors themselves (check_stage_arguments, below). After
-    # the keys above, which are what a user sets and these nodes read.
-    check_types(cfg, "stage.module")
-    check_types(cfg, "model.net")
+    # Every node with a `_target_`, typed by its constructor (cogmap/schema.py): those a file
+    # types by its class were checked as Hydra composed; this is for the rest (a class chosen by
+    # an interpolation, a node written inline) and for the values interpolations resolve to.
+    # The ranges are the constructors' own (check_stage_arguments, below). After the keys
+    # above, which are what a user sets and these nodes read.
+    for key in ("stage", "model", "modalities", "logger", "callbacks"):
+        check_types(cfg, key)
     validate_trainer(cfg)
     check_fits(cfg)   # before anything is built for real: a network may not fit the memory
     check_stage_arguments(cfg)
@@ -316,15 +318,20 @@ def _is_off(value) -> bool:
 
 
 def _default_of(target: object, key: str):
-    """The default of argument `key` of the callable named by `target` ("<unset>" if none)."""
+    """The default of argument `key` of the class or function named by `target` ("<unset>" if
+    none), as a schema holds it (a tuple as a list); a class's own or, where its constructor
+    passes **kwargs on, its base's (cogmap/schema.py)."""
     import inspect
-    from hydra.utils import get_method
-    try:
-        param = inspect.signature(get_method(str(target))).parameters.get(key)
-    except Exception:
+    found = find_target(str(target))
+    if isinstance(found, type):
+        params = {name: p for name, p, _ in arguments(found)[0]}
+    elif callable(found):
+        params = dict(inspect.signature(found).parameters)
+    else:
         return "<unset>"
+    param = params.get(key)
     return "<unset>" if param is None or param.default is param.empty else \
-        config_value(param.default)   # as a schema holds it (a tuple as a list)
+        config_value(param.default)
 
 
 def first_difference(old, new, prefix: str = "", target: object = None

@@ -30,9 +30,19 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 from cogmap.errors import CogmapError
 
 HYDRA_KEYS = ("_target_", "_partial_", "_recursive_", "_convert_", "_args_")
-# Arguments the code gives when it builds the object, never read from its node: the network a
-# stage trains, the run's seed, the Trainer's logger and callbacks (built from their own nodes).
-GIVEN_WHEN_BUILT = ("net", "seed", "logger", "callbacks")
+# Arguments the code gives when it builds an object, never read from its node (so not in its
+# schema), by the class that takes them and its subclasses: the network a stage trains and the
+# run's seed; the Trainer's logger and callbacks (built from their own nodes); the room, cache,
+# walk length, seed and batches of every data set (from `data` and the stage's schedule entry,
+# cogmap/stage_data.py), and what a modality's data is told of it.
+GIVEN_WHEN_BUILT = {
+    "cogmap.stages.base.Stage": ("net", "seed"),
+    "lightning.Trainer": ("logger", "callbacks"),
+    "cogmap.data.modules.CogmapDataModule": ("room", "data_dir", "steps", "seed", "batch_size",
+                                             "num_workers", "reference"),
+    "cogmap.data.modules.SequenceDataModule": ("modality", "sense"),
+    "cogmap.data.modules.MapDataModule": ("anchored",),
+}
 SCHEMA_GROUP = "schema"
 
 
@@ -46,20 +56,24 @@ def find_target(target: str):
 
 
 @functools.lru_cache(maxsize=None)
-def argument_types(target: str) -> dict[str, object] | None:
-    """{argument: type hint} of the class or function a `_target_` names (None: not importable,
-    which instantiation reports itself)."""
+def argument_types(target: str) -> tuple[dict[str, object], bool] | None:
+    """({argument: type hint}, whether it takes any other keyword too) of the class or function
+    a `_target_` names (None: not importable, which instantiation reports itself)."""
     found = find_target(target)
     if found is None:
         return None
-    init = found.__init__ if isinstance(found, type) else found
-    try:
-        hints = typing.get_type_hints(init)
-    except Exception:   # a hint that names what its module does not import: untyped
-        hints = {}
-    params = inspect.signature(init).parameters
-    return {k: hints.get(k, typing.Any) for k, p in params.items()
-            if k != "self" and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)}
+    if isinstance(found, type):
+        named, takes_more = arguments(found)
+    else:
+        try:
+            hints = typing.get_type_hints(found)
+        except Exception:   # a hint that names what its module does not import: untyped
+            hints = {}
+        params = inspect.signature(found).parameters.values()
+        named = [(p.name, p, hints.get(p.name, typing.Any)) for p in params
+                 if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]
+        takes_more = any(p.kind is p.VAR_KEYWORD for p in params)
+    return {name: hint for name, _, hint in named}, takes_more
 
 
 _PRIMITIVES = (int, float, bool, str, type(None))
@@ -98,31 +112,50 @@ _ABSENT = object()
 
 @functools.lru_cache(maxsize=None)
 def structured_config(target: str) -> type:
-    """A dataclass of the arguments of the class a dotted path names: each typed by
-    `config_type`, at its constructor's default (an argument without one is required: ???),
+    """A dataclass of the arguments of the class a dotted path names (`arguments`): each typed
+    by `config_type`, at its constructor's default (an argument without one is required: ???),
     and `_target_`, the class. Left out: the arguments given when the object is built
-    (GIVEN_WHEN_BUILT), *args and **kwargs, and a default no config can hold (it stays the
-    constructor's)."""
+    (GIVEN_WHEN_BUILT), and a default no config can hold (it stays the constructor's)."""
     found = find_target(target)
-    if found is None:
+    if not isinstance(found, type):
         raise CogmapError(f"/{SCHEMA_GROUP}: {target} is not an importable class")
-    init = found.__init__ if isinstance(found, type) else found
-    try:
-        hints = typing.get_type_hints(init)
-    except Exception:   # a hint that names what its module does not import: untyped
-        hints = {}
+    given = {name for path, names in GIVEN_WHEN_BUILT.items()
+             if isinstance(base := find_target(path), type) and issubclass(found, base)
+             for name in names}
     fields = [("_target_", str, dataclasses.field(default=target))]
-    for name, param in inspect.signature(init).parameters.items():
-        if name == "self" or name in GIVEN_WHEN_BUILT or \
-                param.kind in (param.VAR_POSITIONAL, param.VAR_KEYWORD):
+    for name, param, hint in arguments(found)[0]:
+        if name in given:
             continue
         default = MISSING if param.default is param.empty else config_value(param.default)
         if default is _ABSENT:
             continue
-        kind = config_type(hints.get(name, typing.Any))
+        kind = config_type(hint)
         fields.append((name, kind, dataclasses.field(default_factory=lambda d=default: list(d))
                        if isinstance(default, list) else dataclasses.field(default=default)))
     return dataclasses.make_dataclass(f"{found.__name__}Config", fields)
+
+
+def arguments(cls: type) -> tuple[list[tuple[str, inspect.Parameter, object]], bool]:
+    """(name, parameter, type hint) of each named argument of a class's constructor, where it
+    passes **kwargs on those of the constructor it passes them to (the next in its MRO); and
+    whether some **kwargs go elsewhere (any other keyword is taken, and not typed)."""
+    found, seen = [], set()
+    for owner in cls.__mro__:
+        if "__init__" not in vars(owner) or owner is object:
+            continue
+        try:
+            hints = typing.get_type_hints(owner.__init__)
+        except Exception:   # a hint that names what its module does not import: untyped
+            hints = {}
+        params = inspect.signature(owner.__init__).parameters.values()
+        for p in params:
+            if p.name != "self" and p.name not in seen and \
+                    p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD):
+                seen.add(p.name)
+                found.append((p.name, p, hints.get(p.name, typing.Any)))
+        if not any(p.kind is p.VAR_KEYWORD for p in params):
+            return found, False
+    return found, True
 
 
 def register_schemas(conf_dir: str | Path) -> None:
@@ -203,11 +236,12 @@ def check_types(cfg: DictConfig, key: str) -> None:
 def _check(node, key: str) -> None:
     if isinstance(node, dict):
         target = node.get("_target_")
-        types_ = argument_types(target) if isinstance(target, str) else None
-        if types_ is not None:
+        found = argument_types(target) if isinstance(target, str) else None
+        if found is not None:
+            types_, takes_more = found
             name = target.rpartition(".")[2]
             for arg, value in node.items():
-                if arg in HYDRA_KEYS:
+                if arg in HYDRA_KEYS or (arg not in types_ and takes_more):
                     continue
                 if arg not in types_:
                     raise CogmapError(f"{key}.{arg}: not an argument of {target}"

@@ -362,11 +362,14 @@ def test_the_stage_network_and_trainer_nodes_are_typed_by_their_classes_when_com
     for key, cls in [("stage.module", "MapStage"), ("model.net", "CogMap"),
                      ("model.net.lstm", "SharedLSTM"), ("modalities.vision.encoder", "ConvEncoder"),
                      ("modalities.touch.decoder", "MLPDecoder"), ("trainer", "Trainer"),
-                     ("callbacks.best", "ModelCheckpoint")]:
+                     ("callbacks.best", "ModelCheckpoint"),
+                     ("modalities.map.datamodule", "MapDataModule")]:
         node = OmegaConf.select(cfg, key)
         assert OmegaConf.get_type(node).__name__ == f"{cls}Config"
         assert node._target_.rpartition(".")[2] == cls
     assert cfg.modalities.vision.encoder.channels_last is True   # ConvEncoder's default
+    assert cfg.modalities.map.datamodule.start == "uniform"   # its base's, through **kwargs
+    assert "steps" not in cfg.modalities.map.datamodule       # given when it is built
     assert cfg.trainer.gradient_clip_val is None          # a Trainer argument set without +
     assert make_cfg("trainer.gradient_clip_val=0.5").trainer.gradient_clip_val == 0.5
     assert cfg.modalities.vision.encoder.fc == [64, 64]   # a list of integers, interpolated
@@ -394,6 +397,13 @@ def test_the_stage_network_and_trainer_nodes_are_typed_by_their_classes_when_com
         else:
             with pytest.raises(ConfigCompositionException):
                 make_cfg("stage=map", override)
+    # a node written inline is typed by its class when the config is checked; a class that
+    # passes **kwargs to what its signature does not say (TensorBoard's writer) takes any
+    with pytest.raises(CogmapError, match=r"^stage.reference.n_trian: not an argument of "
+                                          r"cogmap.data.SequenceDataModule; did you mean "
+                                          r"stage.reference.n_train\?$"):
+        validate(make_cfg("stage=navigate", "+stage.reference.n_trian=3"))
+    validate(make_cfg("+logger.flush_secs=30"))
     assert_refused_in_one_line(tmp_path, "stage.module.prob_mask=abc",
                                "stage.module.prob_mask='abc': must be a number "
                                "(PredictionStage's prob_mask)")

@@ -26,15 +26,26 @@ class Sniffer:
         self.net, self.gain, self.sizes, self.name, self.mode = net, gain, sizes, name, mode
 
 
+class LoudSniffer(Sniffer):
+    def __init__(self, *args, volume: int = 3, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.volume = volume
+
+
 def test_a_constructor_gives_its_arguments_types_and_defaults():
     schema = structured_config(f"{__name__}.Sniffer")
     fields = {f.name: f for f in dataclasses.fields(schema)}
-    # the network and the seed are given when it is built; **extra has no type
-    assert list(fields) == ["_target_", "gain", "sizes", "name", "mode"]
+    # **extra has no type; what cogmap's own classes are given when built is left out (below)
+    assert list(fields) == ["_target_", "net", "gain", "sizes", "name", "mode", "seed"]
     assert fields["_target_"].default == f"{__name__}.Sniffer"
     assert fields["gain"].default is MISSING                       # required: ???
     assert fields["sizes"].default_factory() == [8, 8]             # a tuple held as a list
     assert fields["mode"].type is typing.Any                      # a Literal: the class checks it
+    # a constructor that passes **kwargs on: its own arguments, then its base's
+    loud = [f.name for f in dataclasses.fields(structured_config(f"{__name__}.LoudSniffer"))]
+    assert loud == ["_target_", "volume", "net", "gain", "sizes", "name", "mode", "seed"]
+    stage = [f.name for f in dataclasses.fields(structured_config("cogmap.stages.MapStage"))]
+    assert "net" not in stage and "seed" not in stage   # a stage is given them (GIVEN_WHEN_BUILT)
     assert config_type(typing.Optional[int]) == typing.Optional[int]
     assert config_type(list[float]) == typing.List[float]
     assert config_type(dict[str, typing.Callable]) is typing.Any

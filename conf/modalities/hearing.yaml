@@ -3,6 +3,7 @@
 defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
   - /schema@modalities.hearing.encoder: cogmap.models.MLPEncoder
   - /schema@modalities.hearing.decoder: cogmap.models.MLPDecoder
+  - /schema@modalities.hearing.datamodule: cogmap.data.SequenceDataModule
   - _self_
 modalities:
   hearing:
@@ -21,7 +22,6 @@ modalities:
       hidden: [64, 64]
       in_size: ${model.hidden_size}
     datamodule:
-      _target_: cogmap.data.SequenceDataModule
       n_train: ${schedule.${stage.schedule_key}.n_train}
       n_val: ${data.n_val}
       n_test: ${data.n_test}

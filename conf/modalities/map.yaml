@@ -3,6 +3,7 @@
 defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
   - /schema@modalities.map.encoder: cogmap.models.ConvEncoder
   - /schema@modalities.map.decoder: cogmap.models.ConvDecoder
+  - /schema@modalities.map.datamodule: cogmap.data.MapDataModule
   - _self_
 modalities:
   map:
@@ -20,8 +21,7 @@ modalities:
       start_channels: 64
       loop: false
       in_size: ${model.hidden_size}
-    datamodule:
-      _target_: cogmap.data.MapDataModule   # the walks and the correspondence pairs (Section 4.2.1)
+    datamodule:  # the walks and the correspondence pairs (Section 4.2.1)
       n_train: ${schedule.${stage.schedule_key}.n_train}
       n_val: ${data.n_val}
       n_test: ${data.n_test}

@@ -3,6 +3,7 @@
 defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
   - /schema@modalities.touch.encoder: cogmap.models.MLPEncoder
   - /schema@modalities.touch.decoder: cogmap.models.MLPDecoder
+  - /schema@modalities.touch.datamodule: cogmap.data.SequenceDataModule
   - _self_
 modalities:
   touch:
@@ -21,7 +22,6 @@ modalities:
       hidden: [64, 64]
       in_size: ${model.hidden_size}
     datamodule:
-      _target_: cogmap.data.SequenceDataModule
       start: bump   # "the robot is placed in one of the bump regions at the initial step"
       n_train: ${schedule.${stage.schedule_key}.n_train}
       n_val: ${data.n_val}

@@ -3,6 +3,7 @@
 defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
   - /schema@modalities.vision.encoder: cogmap.models.ConvEncoder
   - /schema@modalities.vision.decoder: cogmap.models.ConvDecoder
+  - /schema@modalities.vision.datamodule: cogmap.data.SequenceDataModule
   - _self_
 modalities:
   vision:
@@ -26,7 +27,6 @@ modalities:
       loop: true
       in_size: ${model.hidden_size}
     datamodule:
-      _target_: cogmap.data.SequenceDataModule
       n_train: ${schedule.${stage.schedule_key}.n_train}
       n_val: ${data.n_val}
       n_test: ${data.n_test}

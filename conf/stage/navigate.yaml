@@ -2,6 +2,7 @@
 # Section 5: navigation by internal simulation; only Gen^nav trains. Then the test in the room.
 defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
   - /schema@stage.module: cogmap.stages.NavigateStage
+  - /schema@stage.datamodule: cogmap.data.NavigationDataModule
   - _self_
 modality: navigation   # not a sensing modality: the stage's own data below
 stage:
@@ -11,7 +12,6 @@ stage:
   schedule_key: navigate
   # Navigation pairs: a start vision and a goal map drawn independently (Section 5.2).
   datamodule:
-    _target_: cogmap.data.NavigationDataModule
     n_train: ${data.n_nav_train}
     n_val: ${data.n_nav_val}
     n_test: ${data.n_nav_test}
