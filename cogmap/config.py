@@ -2,7 +2,6 @@
 that names the key, the value and what is allowed."""
 from __future__ import annotations
 
-import functools
 import hashlib
 import math
 from numbers import Integral, Real
@@ -15,8 +14,8 @@ from cogmap.modalities import LEARNT_BY, check_shapes, learnt_by  # (and the res
 from cogmap.resources import check_fits
 from cogmap.data.config import checked as checked_data  # (and the data_schema config node)
 from cogmap.room_config import validate_room  # (and the room/fields config node)
-from cogmap.schedule import checked as checked_entry, schema_default  # (and schedule_schema)
-from cogmap.schema import arguments, check_types, config_value, find_target, register_schemas
+from cogmap.schedule import checked as checked_entry  # (and schedule_schema)
+from cogmap.schema import check_types, find_target, register_schemas
 
 # Job directories of a sweep are named after the overrides that the sweep varies; with many
 # overrides that name passes the file system's 255 bytes. Long names keep their start and get a
@@ -195,178 +194,3 @@ def validate_trainer(cfg: DictConfig) -> None:
                                                                     and devices >= 1)):
         raise CogmapError(f"trainer.devices={devices!r}: must be a count >= 1, a list of device "
                           f"indices such as [1], or auto")
-
-
-def option_values(group: str, name: str) -> dict:
-    """The keys of conf/<group>/<name>.yaml, with those of the options it builds on (its
-    defaults list) beneath them; {} for an option that does not exist (any more)."""
-    return dict(_option_values(group, name))
-
-
-@functools.cache  # the package's own files: a report labels every run with them
-def _option_values(group: str, name: str) -> dict:
-    path = CONF_DIR / group / f"{name}.yaml"
-    if not path.is_file():
-        return {}
-    raw = OmegaConf.to_container(OmegaConf.load(path))
-    values = {}
-    for base in raw.pop("defaults", []):
-        if isinstance(base, str) and base != "_self_":
-            values.update(_option_values(group, base))
-    return {**values, **raw}
-
-
-def option_label(node: DictConfig | None, group: str, default: str,
-                 measures_only: tuple[str, ...] = ()) -> str:
-    """A run's option of `group` as reports name it: the option's name, with every key the run
-    set otherwise than that option does ("cogmap+corr_grid=4"), so that a run with a key changed
-    by hand never reads as the option itself; keys in `measures_only` add measurements and
-    change no result, so they do not count."""
-    values = {} if node is None else OmegaConf.to_container(node, resolve=True)
-    name = str(values.get("name", default))
-    option = option_values(group, name)
-    changed = [f"{k}={v}" for k, v in values.items()
-               if k != "name" and k not in measures_only and option.get(k, v) != v]
-    return "+".join([name, *changed])
-
-
-def method_label(cfg: DictConfig) -> str:
-    """The run's method, any research probe on it, and joint pretraining if it had it:
-    "cogmap", "paper+walk_motion", "cogmap+joint_pretraining", ... Runs made before the method
-    group existed ran the paper's method."""
-    method = option_label(OmegaConf.select(cfg, "method"), "method", "paper")
-    probe = option_label(OmegaConf.select(cfg, "diagnostic"), "diagnostic", "none",
-                         measures_only=tuple(k.removeprefix("diagnostic.") for k in RESULT_FREE
-                                             if k.startswith("diagnostic.")))
-    probe = probe.removeprefix("none+") if probe != "none" else ""
-    steps = OmegaConf.select(cfg, "pipeline") or []   # (runs of any age keep their steps)
-    joint = any(list(step)[1] == "pretrain_joint" for step in steps)
-    return "+".join([method, *([probe] if probe else []), *(["joint_pretraining"] if joint else [])])
-
-
-# What one stage's result depends on, besides its schedule entry and its starting weights.
-STAGE_RESULT_KEYS = ("seed", "room", "model", "modality", "modalities", "stage", "data",
-                     "trainer")
-
-
-def stage_result_keys(cfg: DictConfig) -> tuple[str, ...]:
-    return (*STAGE_RESULT_KEYS, f"schedule.{cfg.stage.schedule_key}")
-
-
-# Parts of the network that only the stage training them uses: what they are cannot change
-# another stage's result (a pretrained LSTM is the same whichever Gen^m the map stage will use).
-OWN_STAGE_PARTS = ("motion_generator", "navigator")
-
-
-def stage_result_free(cfg: DictConfig) -> tuple[str, ...]:
-    trained = set(OmegaConf.select(cfg, "stage.module.trainable") or ())
-    return tuple(f"model.net.{part}" for part in OWN_STAGE_PARTS if part not in trained)
-
-
-# What a run's results do not depend on: where it writes, how it logs and shows progress, how
-# many threads and which devices compute it, how checkpoints are written, where its starting
-# weights lie, whether the map stage also measures how its motions were learnt (more figures,
-# the same results), and whether the pipeline ends with the report.
-RESULT_FREE = ("paths", "hydra", "logger", "callbacks", "threads", "share_stages_dir", "report",
-               "init_from", "ckpt_path", "trainer.accelerator", "trainer.devices",
-               "trainer.strategy", "trainer.num_nodes", "trainer.plugins",
-               "diagnostic.map_diagnostics", "stage.module.diagnostics")
-
-
-def result_config(cfg: DictConfig, keep: tuple[str, ...] | None = None,
-                  drop: tuple[str, ...] = ()) -> dict:
-    """The resolved config less RESULT_FREE (and only the dotted keys in `keep`, if given):
-    what two runs must share to be the same run. The keys left out are never resolved (a
-    Hydra-only path may not resolve outside a job)."""
-
-    def wanted(key: str) -> bool:
-        if key in RESULT_FREE or key in drop:
-            return False
-        return keep is None or any(key == k or key.startswith(k + ".") or k.startswith(key + ".")
-                                   for k in keep)
-
-    def walk(node: DictConfig, prefix: str) -> dict:
-        out = {}
-        for key in node.keys():
-            path = f"{prefix}{key}"
-            if not wanted(path):
-                continue
-            child = node._get_node(key)
-            if isinstance(child, DictConfig) and not child._is_interpolation():
-                out[key] = walk(child, path + ".")
-            elif OmegaConf.is_missing(node, key):   # e.g. a schedule entry of a stage not run
-                out[key] = "???"
-            else:
-                value = node[key]
-                out[key] = OmegaConf.to_container(value, resolve=True) \
-                    if isinstance(value, (DictConfig, ListConfig)) else value
-        return out
-
-    try:
-        return walk(cfg, "")
-    except Exception as err:  # an interpolation that points nowhere
-        raise CogmapError(f"the config does not resolve: {err}".splitlines()[0]) from None
-
-
-# An option added after a run was saved, left off (null, empty, false) or at the default of the
-# class it configures, keeps the run what it was: a saved run still resumes.
-OFF_VALUES = (None, [], {}, False)
-
-
-def _is_off(value) -> bool:
-    return any(value is v or (value == v and type(value) is type(v)) for v in OFF_VALUES)
-
-
-def _default_of(target: object, key: str):
-    """The default of argument `key` of the class or function named by `target` ("<unset>" if
-    none), as a schema holds it (a tuple as a list); a class's own or, where its constructor
-    passes **kwargs on, its base's (cogmap/schema.py)."""
-    import inspect
-    found = find_target(str(target))
-    if isinstance(found, type):
-        params = {name: p for name, p, _ in arguments(found)[0]}
-    elif callable(found):
-        params = dict(inspect.signature(found).parameters)
-    else:
-        return "<unset>"
-    param = params.get(key)
-    return "<unset>" if param is None or param.default is param.empty else \
-        config_value(param.default)
-
-
-def first_difference(old, new, prefix: str = "", target: object = None
-                     ) -> tuple[str, object, object] | None:
-    """(dotted key, old value, new value) of the first place where two plain configs differ; a
-    key that only the new config has is no difference when it is off, at its schema's default
-    (cogmap/schedule.py) or, inside a node with a _target_, at that target's default."""
-    if old == "<unset>" and (_is_off(new) or schema_default(prefix[:-1]) == new or (
-            target is not None and _default_of(target, prefix[:-1].rsplit(".", 1)[-1]) == new)):
-        return None
-    if isinstance(old, dict) and isinstance(new, dict):
-        for key in [*old, *(k for k in new if k not in old)]:
-            found = first_difference(old.get(key, "<unset>"), new.get(key, "<unset>"),
-                                     f"{prefix}{key}.", new.get("_target_"))
-            if found:
-                return found
-        return None
-    return None if old == new else (prefix[:-1], old, new)
-
-
-def check_same_run(saved: Path, cfg: DictConfig, what: str,
-                   keep: tuple[str, ...] | None = None, drop: tuple[str, ...] = ()) -> None:
-    """Refuse to go on in a directory whose saved config differs from `cfg` in what changes
-    results (result_config)."""
-    if not saved.is_file():
-        return
-    now = result_config(cfg, keep, drop)
-    try:
-        old = result_config(OmegaConf.load(saved), keep, drop)
-    except Exception:
-        raise CogmapError(f"{saved} is unreadable; delete {saved.parent} to start the {what} "
-                          f"afresh") from None
-    found = first_difference(old, now)
-    if found:
-        key, was, is_now = found
-        raise CogmapError(f"{saved.parent} holds a {what} of another config: {key} is {was!r} "
-                          f"there and {is_now!r} now; run it with its own config to resume it, "
-                          f"or give this one a new directory")

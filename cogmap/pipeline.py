@@ -19,7 +19,8 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 from rich.console import Console
 from rich.table import Table
 
-from cogmap.config import check_same_run, result_config, validate
+from cogmap.config import validate
+from cogmap.run_identity import check_same_run, result_config
 from cogmap.errors import CogmapError
 from cogmap.io import write_json, write_text
 from cogmap.report import write_report

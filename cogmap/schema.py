@@ -97,6 +97,9 @@ def config_type(hint):
     return typing.Any
 
 
+_ABSENT = object()   # a default no config can hold
+
+
 def config_value(value):
     """A constructor's default as the config holds it (a tuple as a list); `_ABSENT` where a
     config cannot hold it."""
@@ -105,9 +108,6 @@ def config_value(value):
     if isinstance(value, (list, tuple)) and all(isinstance(v, _PRIMITIVES) for v in value):
         return list(value)
     return _ABSENT
-
-
-_ABSENT = object()
 
 
 @functools.lru_cache(maxsize=None)

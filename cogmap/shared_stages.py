@@ -18,7 +18,7 @@ from typing import Callable
 
 from omegaconf import DictConfig, OmegaConf
 
-from cogmap.config import STAGE_RESULT_KEYS
+from cogmap.run_identity import STAGE_RESULT_KEYS
 from cogmap.data.cache import cache_key, locked
 
 log = logging.getLogger("cogmap")

@@ -20,11 +20,12 @@ from omegaconf import DictConfig, OmegaConf
 
 from cogmap.checkpoints import check_resumable, kept_checkpoint, load_into, save_model
 from cogmap.cli import CONFIG_PATH, checked_group_choices, report_errors
-from cogmap.config import check_same_run, stage_result_free, stage_result_keys, validate
+from cogmap.config import validate
 from cogmap.errors import CogmapError
 from cogmap.evaluation import evaluate, evaluate_again
 from cogmap.io import save_npz, write_json, write_text
 from cogmap.process import set_up_process
+from cogmap.run_identity import check_same_run, stage_result_free, stage_result_keys
 from cogmap.run_lock import holding
 from cogmap.stage_data import stage_datamodule
 

@@ -13,7 +13,8 @@ from hydra.errors import ConfigCompositionException
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
-from cogmap.config import first_difference, result_config, validate
+from cogmap.config import validate
+from cogmap.run_identity import first_difference, result_config
 from cogmap.errors import CogmapError
 from cogmap.sim import Room, random_destination_walk
 from cogmap.train import main as train_main
@@ -215,7 +216,7 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
     stages), adds L_pair and L_cons, starts the map walks and reads the goal from the nearest
     correspondence place at the pairs' gain; it keeps the paper's four pairs and every other
     value of the paper."""
-    from cogmap.config import option_values
+    from cogmap.labels import option_values
     mine, paper = option_values("method", "cogmap"), option_values("method", "paper")
     departures = {k for k in mine if mine[k] != paper.get(k, "<unset>")}
     assert departures == {"name", "motion_generator", "pair_weight", "consistency_weight",
@@ -496,7 +497,7 @@ def test_a_run_is_labelled_with_its_method_any_key_changed_by_hand_and_any_probe
     """Reports compare runs method by method: a method key set by hand, or a probe, shows in the
     label, so that such a run never reads as the method itself."""
     from cogmap.analysis.rundir import Run
-    from cogmap.config import method_label
+    from cogmap.labels import method_label
 
     def label(*overrides):
         return method_label(make_cfg("stage=navigate", *overrides))

@@ -596,7 +596,7 @@ def test_a_full_disk_leaves_the_previous_file_whole_and_says_what_it_needed(tmp_
 
 def test_an_option_added_since_a_run_was_saved_keeps_the_run_while_it_is_off(tmp_path):
     from omegaconf import OmegaConf
-    from cogmap.config import check_same_run
+    from cogmap.run_identity import check_same_run
     saved = tmp_path / "config.yaml"
     saved.write_text(OmegaConf.to_yaml(OmegaConf.create({"seed": 0, "room": {"half_size": 10}})))
     for off in (None, [], {}, False):   # the new option off: the same run, it resumes
@@ -610,7 +610,7 @@ def test_an_option_added_since_a_run_was_saved_keeps_the_run_while_it_is_off(tmp
 
 def test_an_option_added_at_its_class_default_keeps_the_run_and_any_other_value_does_not(tmp_path):
     from omegaconf import OmegaConf
-    from cogmap.config import check_same_run
+    from cogmap.run_identity import check_same_run
     saved = tmp_path / "config.yaml"
     target = "cogmap.stages.map.MapStage"
     saved.write_text(OmegaConf.to_yaml(OmegaConf.create(

@@ -17,7 +17,7 @@ from omegaconf import OmegaConf
 
 from cogmap.analysis.claims import get
 from cogmap.analysis.rundir import Run
-from cogmap.config import option_label
+from cogmap.labels import option_label
 
 FIGURES = {  # what each curve shows: label, keys into an analyse_run() dict
     "navigation error": ("navigation", "error_mean"),

@@ -13,7 +13,7 @@ import numpy as np
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
-from cogmap.config import method_label
+from cogmap.labels import method_label
 from cogmap.data.modules import correspondence_places
 from cogmap.errors import CogmapError
 from cogmap.sim import Room

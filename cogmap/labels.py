@@ -1,0 +1,58 @@
+"""How reports name a run's options: an option's name, with every key the run set otherwise
+than the option's file does ("cogmap+corr_grid=4"), so that a run with a key changed by hand
+never reads as the option itself."""
+from __future__ import annotations
+
+import functools
+
+from omegaconf import DictConfig, OmegaConf
+
+from cogmap.config import CONF_DIR
+from cogmap.run_identity import RESULT_FREE
+
+
+def option_values(group: str, name: str) -> dict:
+    """The keys of conf/<group>/<name>.yaml, with those of the options it builds on (its
+    defaults list) beneath them; {} for an option that does not exist (any more)."""
+    return dict(_option_values(group, name))
+
+
+@functools.cache  # the package's own files: a report labels every run with them
+def _option_values(group: str, name: str) -> dict:
+    path = CONF_DIR / group / f"{name}.yaml"
+    if not path.is_file():
+        return {}
+    raw = OmegaConf.to_container(OmegaConf.load(path))
+    values = {}
+    for base in raw.pop("defaults", []):
+        if isinstance(base, str) and base != "_self_":
+            values.update(_option_values(group, base))
+    return {**values, **raw}
+
+
+def option_label(node: DictConfig | None, group: str, default: str,
+                 measures_only: tuple[str, ...] = ()) -> str:
+    """A run's option of `group` as reports name it: the option's name, with every key the run
+    set otherwise than that option does ("cogmap+corr_grid=4"), so that a run with a key changed
+    by hand never reads as the option itself; keys in `measures_only` add measurements and
+    change no result, so they do not count."""
+    values = {} if node is None else OmegaConf.to_container(node, resolve=True)
+    name = str(values.get("name", default))
+    option = option_values(group, name)
+    changed = [f"{k}={v}" for k, v in values.items()
+               if k != "name" and k not in measures_only and option.get(k, v) != v]
+    return "+".join([name, *changed])
+
+
+def method_label(cfg: DictConfig) -> str:
+    """The run's method, any research probe on it, and joint pretraining if it had it:
+    "cogmap", "paper+walk_motion", "cogmap+joint_pretraining", ... Runs made before the method
+    group existed ran the paper's method."""
+    method = option_label(OmegaConf.select(cfg, "method"), "method", "paper")
+    probe = option_label(OmegaConf.select(cfg, "diagnostic"), "diagnostic", "none",
+                         measures_only=tuple(k.removeprefix("diagnostic.") for k in RESULT_FREE
+                                             if k.startswith("diagnostic.")))
+    probe = probe.removeprefix("none+") if probe != "none" else ""
+    steps = OmegaConf.select(cfg, "pipeline") or []   # (runs of any age keep their steps)
+    joint = any(list(step)[1] == "pretrain_joint" for step in steps)
+    return "+".join([method, *([probe] if probe else []), *(["joint_pretraining"] if joint else [])])
