@@ -55,6 +55,13 @@ def find_target(target: str):
         return None
 
 
+def type_hints(function) -> dict[str, object]:
+    try:
+        return typing.get_type_hints(function)
+    except Exception:   # a hint that names what its module does not import: untyped
+        return {}
+
+
 @functools.lru_cache(maxsize=None)
 def argument_types(target: str) -> tuple[dict[str, object], bool] | None:
     """({argument: type hint}, whether it takes any other keyword too) of the class or function
@@ -65,10 +72,7 @@ def argument_types(target: str) -> tuple[dict[str, object], bool] | None:
     if isinstance(found, type):
         named, takes_more = arguments(found)
     else:
-        try:
-            hints = typing.get_type_hints(found)
-        except Exception:   # a hint that names what its module does not import: untyped
-            hints = {}
+        hints = type_hints(found)
         params = inspect.signature(found).parameters.values()
         named = [(p.name, p, hints.get(p.name, typing.Any)) for p in params
                  if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]
@@ -143,10 +147,7 @@ def arguments(cls: type) -> tuple[list[tuple[str, inspect.Parameter, object]], b
     for owner in cls.__mro__:
         if "__init__" not in vars(owner) or owner is object:
             continue
-        try:
-            hints = typing.get_type_hints(owner.__init__)
-        except Exception:   # a hint that names what its module does not import: untyped
-            hints = {}
+        hints = type_hints(owner.__init__)
         params = inspect.signature(owner.__init__).parameters.values()
         for p in params:
             if p.name != "self" and p.name not in seen and \
