@@ -37,7 +37,7 @@ CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 register_schemas(CONF_DIR)   # the nodes the config files type by their classes (/schema@...)
 
 GROUPS = ("stage", "modalities", "method", "pretraining", "ablation", "diagnostic", "experiment",
-          "trainer", "room", "model", "logger", "callbacks", "paths")
+          "trainer", "room", "model", "model/motion_generator", "logger", "callbacks", "paths")
 
 
 def _get(cfg: DictConfig, key: str):
@@ -106,7 +106,7 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "stage.epochs", lo=0, integer=True)
     for key in ("pretrain", "extend", "map"):  # before the stage keys that read them
         _number(cfg, f"mask.{key}", 0, 1)
-    _module_class(cfg, "method.motion_generator")
+    _module_class(cfg, "model.net.motion_generator._target_")
     _number(cfg, "stage.anchored_walks", lo=0, hi=1)
     checked_data(cfg.data)   # typed when composed (cogmap/data/config.py); its ranges here
     _number(cfg, "threads", lo=1, integer=True)

@@ -9,11 +9,17 @@ from omegaconf import DictConfig, OmegaConf
 
 from cogmap.config import CONF_DIR
 from cogmap.run_identity import RESULT_FREE
+from cogmap.schema import SCHEMA_GROUP
+
+
+GENERATORS = "model/motion_generator"   # Gen^m's group: a method chooses its option
 
 
 def option_values(group: str, name: str) -> dict:
     """The keys of conf/<group>/<name>.yaml, with those of the options it builds on (its
-    defaults list) beneath them; {} for an option that does not exist (any more)."""
+    defaults list) beneath them, and the options of other groups it chooses there (as
+    "<group>": option, e.g. "model/motion_generator": "soft_argmax"); {} for an option that
+    does not exist (any more)."""
     return dict(_option_values(group, name))
 
 
@@ -27,7 +33,35 @@ def _option_values(group: str, name: str) -> dict:
     for base in raw.pop("defaults", []):
         if isinstance(base, str) and base != "_self_":
             values.update(_option_values(group, base))
+        elif isinstance(base, dict):
+            for key, option in base.items():
+                other = key.removeprefix("override ").split("@")[0]
+                other = other[1:] if other.startswith("/") else f"{group}/{other}"
+                if other != SCHEMA_GROUP:
+                    values[other] = option
     return {**values, **raw}
+
+
+def generator_class(option: str) -> str | None:
+    """The class a Gen^m option (conf/model/motion_generator/<option>.yaml) is typed by."""
+    for entry in (OmegaConf.load(path).get("defaults") or []
+                  if (path := CONF_DIR / GENERATORS / f"{option}.yaml").is_file() else []):
+        if isinstance(entry, DictConfig):
+            return next((str(v) for k, v in entry.items()
+                         if str(k).lstrip("/").split("@")[0] == SCHEMA_GROUP), None)
+    return None
+
+
+def generator_label(cfg: DictConfig, method: str) -> list[str]:
+    """["motion_generator=<option>"] where the run's Gen^m is not its method's, else []."""
+    used = OmegaConf.select(cfg, "model.net.motion_generator._target_")
+    chosen = option_values("method", method).get(GENERATORS) or \
+        option_values("model", "cogmap").get(GENERATORS)
+    if used is None or used == generator_class(chosen):
+        return []
+    named = [p.stem for p in sorted((CONF_DIR / GENERATORS).glob("*.yaml"))
+             if generator_class(p.stem) == used]
+    return [f"motion_generator={named[0] if named else used}"]
 
 
 def option_label(node: DictConfig | None, group: str, default: str,
@@ -48,7 +82,8 @@ def method_label(cfg: DictConfig) -> str:
     """The run's method, any research probe on it, and joint pretraining if it had it:
     "cogmap", "paper+walk_motion", "cogmap+joint_pretraining", ... Runs made before the method
     group existed ran the paper's method."""
-    method = option_label(OmegaConf.select(cfg, "method"), "method", "paper")
+    method = "+".join([option_label(OmegaConf.select(cfg, "method"), "method", "paper"),
+                       *generator_label(cfg, OmegaConf.select(cfg, "method.name") or "paper")])
     probe = option_label(OmegaConf.select(cfg, "diagnostic"), "diagnostic", "none",
                          measures_only=tuple(k.removeprefix("diagnostic.") for k in RESULT_FREE
                                              if k.startswith("diagnostic.")))

@@ -120,6 +120,32 @@ def first_difference(old, new, prefix: str = "", target: object = None
     return None if old == new else (prefix[:-1], old, new)
 
 
+# Keys a config saved with an earlier layout may hold where the config now keeps them
+# elsewhere: such a run is compared with the value at its place now (a method named its Gen^m's
+# class; the model's Gen^m option now gives it, as model.net.motion_generator._target_).
+MOVED = {"method.motion_generator": "model.net.motion_generator._target_"}
+
+
+def with_moved_keys(saved: dict) -> dict:
+    """A saved plain config with each MOVED key at its place now."""
+    def parent(path: str, make: bool):
+        node = saved
+        for key in path.split(".")[:-1]:
+            if not isinstance(node, dict) or (key not in node and not make):
+                return None
+            node = node.setdefault(key, {})
+        return node if isinstance(node, dict) else None
+
+    for was, now in MOVED.items():
+        old_parent = parent(was, make=False)
+        if old_parent is None or was.rsplit(".", 1)[-1] not in old_parent:
+            continue
+        value = old_parent.pop(was.rsplit(".", 1)[-1])
+        if (new_parent := parent(now, make=True)) is not None:
+            new_parent.setdefault(now.rsplit(".", 1)[-1], value)
+    return saved
+
+
 def check_same_run(saved: Path, cfg: DictConfig, what: str,
                    keep: tuple[str, ...] | None = None, drop: tuple[str, ...] = ()) -> None:
     """Refuse to go on in a directory whose saved config differs from `cfg` in what changes
@@ -128,7 +154,7 @@ def check_same_run(saved: Path, cfg: DictConfig, what: str,
         return
     now = result_config(cfg, keep, drop)
     try:
-        old = result_config(OmegaConf.load(saved), keep, drop)
+        old = with_moved_keys(result_config(OmegaConf.load(saved), keep, drop))
     except Exception:
         raise CogmapError(f"{saved} is unreadable; delete {saved.parent} to start the {what} "
                           f"afresh") from None

@@ -6,9 +6,9 @@ made from that constructor's signature (`structured_config`), whose `_target_` i
 OmegaConf refuses a value of the wrong type, or an argument the class does not take, as Hydra
 composes; the command line says it in one line (cogmap/override_keys.py). Ranges are the
 constructors' own checks (they run when the pipeline builds every stage once, before the first
-trains). A node whose class is chosen by an interpolation (`_target_: ${method.motion_generator}`)
-or written inline, as a user's own modality file may, is typed the same way from its signature
-when the config is validated (`check_types`), before anything is built. Nothing is listed twice:
+trains). A node written inline, as a user's own modality file may, or one whose `_target_` is
+set by hand, is typed the same way from its signature when the config is validated
+(`check_types`), before anything is built. Nothing is listed twice:
 a new argument, or a new class, is typed by its signature alone."""
 from __future__ import annotations
 
@@ -40,8 +40,20 @@ GIVEN_WHEN_BUILT = {
     "lightning.Trainer": ("logger", "callbacks"),
     "cogmap.data.modules.CogmapDataModule": ("room", "data_dir", "steps", "seed", "batch_size",
                                              "num_workers", "reference"),
-    "cogmap.data.modules.SequenceDataModule": ("modality", "sense"),
     "cogmap.data.modules.MapDataModule": ("anchored",),
+    "cogmap.data.joint.JointDataModule": ("parts",),
+}
+# Arguments the code gives when it builds the object unless its node sets them: null in the
+# schema. A modality's data is given the modality's name and sense; the held-out walks a stage
+# reads besides its own (stage.reference) name theirs.
+GIVEN_UNLESS_SET = {
+    "cogmap.data.modules.SequenceDataModule": ("modality", "sense"),
+}
+# Where a class's **kwargs go to an object it makes rather than to its base: that object's
+# class, less the arguments the class gives it itself (TensorBoard's writer, its log_dir).
+KWARGS_GO_TO = {
+    "lightning.pytorch.loggers.tensorboard.TensorBoardLogger":
+        ("torch.utils.tensorboard.SummaryWriter", ("log_dir",)),
 }
 SCHEMA_GROUP = "schema"
 
@@ -123,12 +135,13 @@ def structured_config(target: str) -> type:
     found = find_target(target)
     if not isinstance(found, type):
         raise CogmapError(f"/{SCHEMA_GROUP}: {target} is not an importable class")
-    given = {name for path, names in GIVEN_WHEN_BUILT.items()
-             if isinstance(base := find_target(path), type) and issubclass(found, base)
-             for name in names}
+    given, unless_set = given_arguments(found, GIVEN_WHEN_BUILT), given_arguments(found, GIVEN_UNLESS_SET)
     fields = [("_target_", str, dataclasses.field(default=target))]
     for name, param, hint in arguments(found)[0]:
         if name in given:
+            continue
+        if name in unless_set:
+            fields.append((name, typing.Optional[config_type(hint)], dataclasses.field(default=None)))
             continue
         default = MISSING if param.default is param.empty else config_value(param.default)
         if default is _ABSENT:
@@ -139,23 +152,42 @@ def structured_config(target: str) -> type:
     return dataclasses.make_dataclass(f"{found.__name__}Config", fields)
 
 
+def given_arguments(cls: type, table: dict[str, tuple[str, ...]]) -> set[str]:
+    """The arguments `table` (GIVEN_WHEN_BUILT or GIVEN_UNLESS_SET) lists for a class or its bases."""
+    return {name for path, names in table.items()
+            if isinstance(base := find_target(path), type) and issubclass(cls, base)
+            for name in names}
+
+
 def arguments(cls: type) -> tuple[list[tuple[str, inspect.Parameter, object]], bool]:
     """(name, parameter, type hint) of each named argument of a class's constructor, where it
-    passes **kwargs on those of the constructor it passes them to (the next in its MRO); and
-    whether some **kwargs go elsewhere (any other keyword is taken, and not typed)."""
+    passes **kwargs on those of the constructor it passes them to (the next in its MRO, or the
+    class KWARGS_GO_TO names); and whether some **kwargs go elsewhere (any other keyword is
+    taken, and not typed)."""
     found, seen = [], set()
+
+    def add(function, skip=(), by_default=False):
+        """by_default: an argument without a hint is typed by its default's type (a writer's
+        flush_secs=120: an integer), where a library leaves its arguments untyped."""
+        hints = type_hints(function)
+        params = inspect.signature(function).parameters.values()
+        for p in params:
+            if p.name != "self" and p.name not in seen and p.name not in skip and \
+                    p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD):
+                seen.add(p.name)
+                hint = hints.get(p.name, type(p.default) if by_default and
+                                 type(p.default) in (int, float, bool, str) else typing.Any)
+                found.append((p.name, p, hint))
+        return any(p.kind is p.VAR_KEYWORD for p in params)
+
     for owner in cls.__mro__:
         if "__init__" not in vars(owner) or owner is object:
             continue
-        hints = type_hints(owner.__init__)
-        params = inspect.signature(owner.__init__).parameters.values()
-        for p in params:
-            if p.name != "self" and p.name not in seen and \
-                    p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD):
-                seen.add(p.name)
-                found.append((p.name, p, hints.get(p.name, typing.Any)))
-        if not any(p.kind is p.VAR_KEYWORD for p in params):
+        if not add(owner.__init__):
             return found, False
+        if (passed := KWARGS_GO_TO.get(f"{owner.__module__}.{owner.__qualname__}")) and \
+                isinstance(to := find_target(passed[0]), type):
+            return found, add(to.__init__, skip=passed[1], by_default=True)
     return found, True
 
 
@@ -241,8 +273,11 @@ def _check(node, key: str) -> None:
         if found is not None:
             types_, takes_more = found
             name = target.rpartition(".")[2]
+            cls = find_target(target)
+            unset = given_arguments(cls, GIVEN_UNLESS_SET) if isinstance(cls, type) else set()
             for arg, value in node.items():
-                if arg in HYDRA_KEYS or (arg not in types_ and takes_more):
+                if arg in HYDRA_KEYS or (arg not in types_ and takes_more) or \
+                        (value is None and arg in unset):   # given when it is built
                     continue
                 if arg not in types_:
                     raise CogmapError(f"{key}.{arg}: not an argument of {target}"

@@ -13,19 +13,27 @@ def datamodule(cfg: DictConfig, node: DictConfig, room, steps: int, **given):
                 batch_size=cfg.data.batch_size, num_workers=cfg.data.num_workers, **given)
 
 
+def modality_datamodule(cfg: DictConfig, modality: str, room, steps: int, **given):
+    """A modality's data (modalities.<m>.datamodule), given the modality's name and sense."""
+    spec = cfg.modalities[modality]
+    return datamodule(cfg, spec.datamodule, room, steps, modality=modality,
+                      sense=instantiate(spec.sense), **given)
+
+
 def stage_datamodule(cfg: DictConfig, room):
-    """The stage's data: its own where it has some (stage.datamodule: the navigation pairs, the
-    joint stage's walks), else its modality's (modalities.<m>.datamodule, given the modality's
-    name and sense); with the held-out vision walks of stage.reference, where the stage has one,
-    for its final evaluation."""
+    """The stage's data: its own where it has some (stage.datamodule: the navigation pairs; the
+    joint stage's walks, one data module of each of its modalities, stage.parts), else its
+    modality's; with the held-out vision walks of stage.reference, where the stage has one, for
+    its final evaluation."""
     steps = cfg.schedule[cfg.stage.schedule_key].steps
     given = {}
     if "reference" in cfg.stage:
         given["reference"] = datamodule(cfg, cfg.stage.reference, room, cfg.data.steps)
+    if "parts" in cfg.stage:
+        parts = {m: modality_datamodule(cfg, m, room, steps) for m in cfg.stage.parts}
+        return instantiate(cfg.stage.datamodule, _partial_=True)(parts=parts, **given)
     if "datamodule" in cfg.stage:
         return datamodule(cfg, cfg.stage.datamodule, room, steps, **given)
     if cfg.stage.get("anchored_walks"):   # the map stage's walks that start at a pair place
         given["anchored"] = cfg.stage.anchored_walks
-    spec = cfg.modalities[cfg.modality]
-    return datamodule(cfg, spec.datamodule, room, steps, modality=cfg.modality,
-                      sense=instantiate(spec.sense), **given)
+    return modality_datamodule(cfg, cfg.modality, room, steps, **given)

@@ -2,6 +2,7 @@
 and bad values are refused with one line naming the key, the value and what is allowed."""
 from __future__ import annotations
 
+import copy
 import dataclasses
 import subprocess
 import sys
@@ -14,7 +15,7 @@ from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
 from cogmap.config import validate
-from cogmap.run_identity import first_difference, result_config
+from cogmap.run_identity import check_same_run, first_difference, result_config
 from cogmap.errors import CogmapError
 from cogmap.sim import Room, random_destination_walk
 from cogmap.train import main as train_main
@@ -101,29 +102,28 @@ def test_extend_takes_its_modalitys_schedule(make_cfg):
 
 
 def test_documented_trainer_and_motion_generator_choices_pass_validation(make_cfg):
-    """What conf/trainer/gpu.yaml documents (the second GPU) and a Gen^m named by its class
-    path, without a list of known classes to edit."""
+    """What conf/trainer/gpu.yaml documents (the second GPU), and a Gen^m other than the
+    method's (conf/model/motion_generator/, without a list of known classes to edit)."""
     validate(make_cfg("trainer=gpu", "trainer.devices=[1]"))
     validate(make_cfg("trainer=gpu", "trainer.devices=auto"))
-    validate(make_cfg("stage=map", "method.motion_generator=cogmap.models.DisplacementMotionGenerator"))
+    cfg = make_cfg("stage=map", "model/motion_generator=displacement")
+    validate(cfg)
+    assert cfg.model.net.motion_generator._target_ == "cogmap.models.DisplacementMotionGenerator"
 
 
 @pytest.mark.parametrize("overrides, message", [
     (["stage.module.prob_mask=1.5"], "stage.module.prob_mask=1.5: must be a number in [0, 1]"),
-    (["stage=map", "model.net.motion_generator.hidden_size=abc"],   # its class: an interpolation
-     "model.net.motion_generator.hidden_size='abc': must be an integer "
-     "(SoftArgmaxMotionGenerator's hidden_size)"),
     (["stage=map", "+model.net.motion_generator.hidden_sise=3"],
      "model.net.motion_generator.hidden_sise: not an argument of "
      "cogmap.models.SoftArgmaxMotionGenerator; did you mean model.net.motion_generator.hidden_size?"),
     (["schedule.pretrain.epochs=-1"], "schedule.pretrain.epochs=-1: must be an integer >= 0"),
     (["schedule.pretrain.lr=2"], "schedule.pretrain.lr=2: must be a number in (0, 1]"),
-    (["method.motion_generator=cogmap.models.Nowhere"],
-     "method.motion_generator=cogmap.models.Nowhere: not an importable torch module class (e.g. "
-     "cogmap.models.MotionGenerator)"),
-    (["method.motion_generator=numpy.ndarray"],
-     "method.motion_generator=numpy.ndarray: not an importable torch module class (e.g. "
-     "cogmap.models.MotionGenerator)"),
+    (["model.net.motion_generator._target_=cogmap.models.Nowhere"],
+     "model.net.motion_generator._target_=cogmap.models.Nowhere: not an importable torch module "
+     "class (e.g. cogmap.models.MotionGenerator)"),
+    (["model.net.motion_generator._target_=numpy.ndarray"],
+     "model.net.motion_generator._target_=numpy.ndarray: not an importable torch module class "
+     "(e.g. cogmap.models.MotionGenerator)"),
     (["trainer.devices=[]"], "trainer.devices=[]: must be a count >= 1, a list of device indices "
                              "such as [1], or auto"),
     (["data.batch_size=0"], "data.batch_size=0: must be an integer >= 1"),
@@ -167,7 +167,9 @@ def test_bad_values_are_refused(make_cfg, overrides, message):
 METHODS = sorted(p.stem for p in (Path(CONF) / "method").glob("*.yaml"))
 
 
-GROUPS_ON_DISK = sorted(d.name for d in Path(CONF).iterdir() if d.is_dir() and d.name != "hydra")
+GROUPS_ON_DISK = sorted(str(d.relative_to(CONF)) for d in Path(CONF).rglob("*")   # model/motion_generator too
+                        if d.is_dir() and d.relative_to(CONF).parts[0] != "hydra"
+                        and any(d.glob("*.yaml")))
 
 
 @pytest.mark.parametrize("group", GROUPS_ON_DISK)
@@ -219,7 +221,7 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
     from cogmap.labels import option_values
     mine, paper = option_values("method", "cogmap"), option_values("method", "paper")
     departures = {k for k in mine if mine[k] != paper.get(k, "<unset>")}
-    assert departures == {"name", "motion_generator", "pair_weight", "consistency_weight",
+    assert departures == {"name", "model/motion_generator", "pair_weight", "consistency_weight",
                           "path_weight", "walk_start", "goal_route", "pair_gain", "pair_batch",
                           "corr_batch"}
     # the draws of pairs and places only thin out a denser grid: the four pairs are all read
@@ -364,7 +366,9 @@ def test_the_stage_network_and_trainer_nodes_are_typed_by_their_classes_when_com
                      ("model.net.lstm", "SharedLSTM"), ("modalities.vision.encoder", "ConvEncoder"),
                      ("modalities.touch.decoder", "MLPDecoder"), ("trainer", "Trainer"),
                      ("callbacks.best", "ModelCheckpoint"),
-                     ("modalities.map.datamodule", "MapDataModule")]:
+                     ("modalities.map.datamodule", "MapDataModule"),
+                     ("model.net.motion_generator", "SoftArgmaxMotionGenerator"),   # the method's
+                     ("stage.reference", "SequenceDataModule"), ("logger", "TensorBoardLogger")]:
         node = OmegaConf.select(cfg, key)
         assert OmegaConf.get_type(node).__name__ == f"{cls}Config"
         assert node._target_.rpartition(".")[2] == cls
@@ -374,6 +378,13 @@ def test_the_stage_network_and_trainer_nodes_are_typed_by_their_classes_when_com
     assert cfg.trainer.gradient_clip_val is None          # a Trainer argument set without +
     assert make_cfg("trainer.gradient_clip_val=0.5").trainer.gradient_clip_val == 0.5
     assert cfg.modalities.vision.encoder.fc == [64, 64]   # a list of integers, interpolated
+    assert cfg.modalities.vision.datamodule.modality is None     # given when built, unless set:
+    assert cfg.stage.reference.modality == "vision"              # the held-out walks name theirs
+    assert cfg.logger.flush_secs == 120   # its writer's argument, through the logger's **kwargs
+    joint = make_cfg("stage=pretrain_joint").stage.datamodule    # its parts given when built
+    assert OmegaConf.get_type(joint).__name__ == "JointDataModuleConfig" and list(joint) == ["_target_"]
+    assert OmegaConf.select(make_cfg("stage=map", "method=paper"),
+                            "model.net.motion_generator._target_") == "cogmap.models.MotionGenerator"
     for override, message in [
             ("stage.module.prob_mask=abc", "stage.module.prob_mask='abc': must be a number "
                                            "(MapStage's prob_mask)"),
@@ -388,7 +399,15 @@ def test_the_stage_network_and_trainer_nodes_are_typed_by_their_classes_when_com
             ("+trainer.gradient_clip_vall=1", "trainer.gradient_clip_vall: not an argument of "
              "lightning.Trainer; did you mean trainer.gradient_clip_val?"),
             ("callbacks.best.save_top_k=x", "callbacks.best.save_top_k='x': must be an integer "
-                                            "(ModelCheckpoint's save_top_k)")]:
+                                            "(ModelCheckpoint's save_top_k)"),
+            ("model.net.motion_generator.lr_scale=x", "model.net.motion_generator.lr_scale='x': "
+             "must be a number (SoftArgmaxMotionGenerator's lr_scale)"),
+            ("stage.reference.n_test=x", "stage.reference.n_test='x': must be an integer "
+                                         "(SequenceDataModule's n_test)"),
+            ("logger.flush_secs=x", "logger.flush_secs='x': must be an integer "
+                                    "(TensorBoardLogger's flush_secs)"),
+            ("+logger.flush_sec=3", "logger.flush_sec: not an argument of "
+             "lightning.pytorch.loggers.TensorBoardLogger; did you mean logger.flush_secs?")]:
         with pytest.raises(CogmapError) as err:
             check_override_keys(["stage=map", override], CONF)
         assert str(err.value) == message
@@ -398,22 +417,32 @@ def test_the_stage_network_and_trainer_nodes_are_typed_by_their_classes_when_com
         else:
             with pytest.raises(ConfigCompositionException):
                 make_cfg("stage=map", override)
-    # a node written inline is typed by its class when the config is checked; a class that
-    # passes **kwargs to what its signature does not say (TensorBoard's writer) takes any
-    with pytest.raises(CogmapError, match=r"^stage.reference.n_trian: not an argument of "
-                                          r"cogmap.data.SequenceDataModule; did you mean "
-                                          r"stage.reference.n_train\?$"):
-        validate(make_cfg("stage=navigate", "+stage.reference.n_trian=3"))
-    validate(make_cfg("+logger.flush_secs=30"))
+    assert make_cfg("logger.flush_secs=30").logger.flush_secs == 30
+    # a `_target_` set by hand is typed by its class when the config is checked
+    with pytest.raises(CogmapError, match=r"^model.net.motion_generator.in_channels: not an "
+                                          r"argument of cogmap.models.MotionGenerator"):
+        validate(make_cfg("stage=map", "model.net.motion_generator._target_="
+                                       "cogmap.models.MotionGenerator"))
     assert_refused_in_one_line(tmp_path, "stage.module.prob_mask=abc",
                                "stage.module.prob_mask='abc': must be a number "
                                "(PredictionStage's prob_mask)")
     saved = result_config(cfg)   # as a run saved it before: the defaults it did not set absent
     for node, keys in [(saved["trainer"], ["gradient_clip_val", "max_steps", "barebones"]),
-                       (saved["model"]["net"]["encoders"]["vision"], ["channels_last"])]:
+                       (saved["model"]["net"]["encoders"]["vision"], ["channels_last"]),
+                       (saved["model"]["net"]["motion_generator"], ["channels", "lr_scale"]),
+                       (saved["modalities"]["vision"]["datamodule"], ["modality", "sense"])]:
         for key in keys:
             del node[key]
     assert first_difference(saved, result_config(cfg)) is None
+    # ... and the method named its Gen^m's class, which the model's Gen^m option now gives
+    earlier = copy.deepcopy(saved)
+    earlier["method"]["motion_generator"] = "cogmap.models.SoftArgmaxMotionGenerator"
+    saved_file = tmp_path / "saved_run.yaml"
+    OmegaConf.save(OmegaConf.create(earlier), saved_file)
+    check_same_run(saved_file, cfg, "run")
+    with pytest.raises(CogmapError, match="model.net.motion_generator._target_ is "
+                                          "'cogmap.models.SoftArgmaxMotionGenerator' there"):
+        check_same_run(saved_file, make_cfg("stage=map", "model/motion_generator=recurrent"), "run")
     assert first_difference(saved, result_config(make_cfg("stage=map", "trainer.max_steps=5"))) \
         == ("trainer.max_steps", "<unset>", 5)
 
@@ -509,6 +538,10 @@ def test_a_run_is_labelled_with_its_method_any_key_changed_by_hand_and_any_probe
     assert label("method=paper", "diagnostic=walk_motion") == "paper+walk_motion"
     assert label("diagnostic.goal_source=vision") == "cogmap+goal_source=vision"
     assert label("pretraining=joint", "method=paper") == "paper+joint_pretraining"
+    assert label("model/motion_generator=displacement") == "cogmap+motion_generator=displacement"
+    assert label("method=paper", "model/motion_generator=soft_argmax") == \
+        "paper+motion_generator=soft_argmax"
+    assert label("method=dense_pairs") == "dense_pairs"   # its own Gen^m (conf/method/)
     assert method_label(OmegaConf.create({"seed": 0})) == "paper"  # runs made before methods
     (tmp_path / ".hydra").mkdir()
     OmegaConf.save(make_cfg("stage=navigate", "method=paper", "method.corr_grid=6"),

@@ -426,7 +426,7 @@ def test_any_method_trains_its_map_and_navigation_on_any_schedule(make_cfg, smok
         if stage == "map":
             assert module.prob_mask == cfg.mask.map
             assert type(module.net.motion_generator).__name__ == \
-                cfg.method.motion_generator.rsplit(".", 1)[-1]
+                cfg.model.net.motion_generator._target_.rsplit(".", 1)[-1]
         before = {k: v.clone() for k, v in module.net.state_dict().items()}
         loss = module.training_step(smoke_batches[stage], 0)
         assert torch.isfinite(loss)

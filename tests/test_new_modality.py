@@ -119,7 +119,7 @@ def test_the_pipeline_follows_the_modalities_list(make_cfg):
     assert list(instantiate(cfg.model.net).encoders) == ["touch", "map", "vision", "hearing"]
     joint = make_cfg("stage=pretrain_joint", "modalities=[vision,touch,map]")
     assert list(joint.stage.module.modalities) == ["vision", "touch"]
-    assert list(joint.stage.datamodule.parts) == ["vision", "touch"]
+    assert list(joint.stage.parts) == ["vision", "touch"]
 
 
 def test_runs_made_before_modalities_were_listed_read_as_the_papers():

@@ -355,7 +355,7 @@ def test_stage_refuses_a_directory_of_another_config(make_cfg, tmp_path):
     with pytest.raises(CogmapError, match="stage.module.prob_mask is 0.99 there and 0.5 now"):
         run_stage(make_cfg("stage.module.prob_mask=0.5", stage_dir=tmp_path / "s"))
     # a part that only a later stage uses is not the pretrained stage's result: it is reused
-    other = "method.motion_generator=cogmap.models.StateDisplacementMotionGenerator"
+    other = "model/motion_generator=state_displacement"
     assert run_stage(make_cfg(other, stage_dir=tmp_path / "s")) == run_stage(
         make_cfg(stage_dir=tmp_path / "s"))
 

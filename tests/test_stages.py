@@ -272,7 +272,7 @@ def test_map_with_another_motion_generator_starts_it_fresh(pipeline_dir, make_cf
     displacement form, untrained) does not fit the paper's, so the map stage starts that one
     from its own initialisation; every other part loads as usual. Outside `stage.fresh` a
     mismatch is still refused."""
-    swap = "method.motion_generator=cogmap.models.MotionGenerator"
+    swap = "model/motion_generator=recurrent"
     before, after = train_map_variant(pipeline_dir, make_cfg, tmp_path / "map_disp", swap)
     assert part(after, "motion_generator").keys() != part(before, "motion_generator").keys()
     assert_same(part(before, "lstm"), part(after, "lstm"))

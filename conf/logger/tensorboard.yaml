@@ -1,4 +1,6 @@
-_target_: lightning.pytorch.loggers.TensorBoardLogger
+defaults:   # typed by its class's constructor and its writer's (cogmap/schema.py)
+  - /schema@_here_: lightning.pytorch.loggers.TensorBoardLogger
+  - _self_
 save_dir: ${paths.stage_dir}
 name: tb
 version: ""

@@ -5,13 +5,14 @@
 # it does. The figures behind each are in docs/findings.md ("Map reading from four pairs").
 defaults:
   - paper
+  # 1. Gen^m reads how the map moved, in the map's own coordinates: m_t = A (c(x_{t+1}) - c(x_t)),
+  #    c a learnt spatial soft-argmax of the map frame (cogmap/models/soft_argmax_generator.py).
+  #    Its motions telescope, so they cannot code absolute place, and they follow the square from
+  #    the first steps; the 2 x 2 map A is what the pairs must fix.
+  #    (Gen^m's option, conf/model/motion_generator/; the group's entry named from the root)
+  - override /model/motion_generator@_global_.model.motion_generator: soft_argmax
   - _self_
 name: cogmap
-# 1. Gen^m reads how the map moved, in the map's own coordinates: m_t = A (c(x_{t+1}) - c(x_t)),
-#    c a learnt spatial soft-argmax of the map frame (cogmap/models/soft_argmax_generator.py).
-#    Its motions telescope, so they cannot code absolute place, and they follow the square from
-#    the first steps; the 2 x 2 map A is what the pairs must fix.
-motion_generator: cogmap.models.SoftArgmaxMotionGenerator
 # 2. L_pair: Gen^m's motion between two pair places, integrated by the frozen LSTM from the
 #    first place's vision state, must arrive at the second's. The LSTM learnt from vision how a
 #    motion moves its state, so this fixes A's rotation, reflection and scale from the pairs

@@ -4,6 +4,9 @@ defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
   - /schema@net: cogmap.models.CogMap
   - /schema@net.lstm: cogmap.models.SharedLSTM
   - /schema@net.navigator: cogmap.models.NavigationModule
+  # Gen^m, one file each (conf/model/motion_generator/): the paper's; a method chooses its own
+  # (conf/method/), model/motion_generator=<name> any.
+  - motion_generator: recurrent
   - _self_
 feature_size: 64   # encoded feature f_t (Section 3.3)
 hidden_size: 128   # shared LSTM and Gen^m (Sections 3.3, 4.3)
@@ -17,8 +20,7 @@ net:
   # order of the modalities list: the order their weights are drawn in.
   encoders: ${cogmap_each:encoder}
   decoders: ${cogmap_each:decoder}
-  motion_generator:   # Figure 7 (a): LSTM of 128 and fc to the motion, tanh
-    _target_: ${method.motion_generator}   # the paper's Gen^m or cogmap's displacement form (conf/method/)
+  motion_generator:   # reads the map frames' features, gives the motions
     feature_size: ${model.feature_size}
     hidden_size: ${model.hidden_size}
     motion_size: ${model.motion_size}

@@ -2,6 +2,7 @@
 # Section 4: external-map prediction with the motion generator and the correspondence loss.
 defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
   - /schema@stage.module: cogmap.stages.MapStage
+  - /schema@stage.reference: cogmap.data.SequenceDataModule
   - _self_
 modality: map
 stage:
@@ -38,7 +39,6 @@ stage:
     goal_places: 400                # ours: places (none a correspondence place) at which one-step map and vision states are compared (> 128 + 1, the probe's parameters per axis)
   # Held-out vision sequences for the cross-modal probe (a vision-fitted probe read out on map states).
   reference:
-    _target_: cogmap.data.SequenceDataModule
     modality: vision
     sense: ${modalities.vision.sense}
     n_train: ${data.n_train}

@@ -3,6 +3,7 @@
 defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
   - /schema@stage.module: cogmap.stages.NavigateStage
   - /schema@stage.datamodule: cogmap.data.NavigationDataModule
+  - /schema@stage.reference: cogmap.data.SequenceDataModule
   - _self_
 modality: navigation   # not a sensing modality: the stage's own data below
 stage:
@@ -35,7 +36,6 @@ stage:
     # map's drawing (cogmap.route), this many units clear of the walls it draws.
     route_clearance: 1.0
   reference:
-    _target_: cogmap.data.SequenceDataModule
     modality: vision
     sense: ${modalities.vision.sense}
     n_train: ${data.n_train}

@@ -5,6 +5,7 @@
 # learnt by pretrain and extend (conf/modalities/), each with its own settings.
 defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
   - /schema@stage.module: cogmap.stages.JointPredictionStage
+  - /schema@stage.datamodule: cogmap.data.JointDataModule
   - _self_
 modality: joint
 stage:
@@ -12,14 +13,11 @@ stage:
   modalities: [joint]
   requires: null
   schedule_key: pretrain
-  # Each batch holds one batch of each modality's walks.
-  datamodule:
-    _target_: cogmap.data.JointDataModule
-    _recursive_: false   # JointDataModule builds each part with the shared room, cache and seed
-    parts: ${cogmap_each:datamodule,pretrain,extend}
-    senses: ${cogmap_each:sense,pretrain,extend}
+  # Each batch holds one batch of each modality's walks: the data of each modality in `parts`,
+  # as its own stage would read it (its file's datamodule and sense), in one data module.
+  parts: ${cogmap_modalities:pretrain,extend}
   module:
-    modalities: ${cogmap_modalities:pretrain,extend}
+    modalities: ${stage.parts}
     trainable: [lstm]   # and each of its modalities' encoder and decoder
     prob_mask: ${mask.pretrain}
     encode_all: ${cogmap_each:encode_all,pretrain,extend}   # as each modality's file sets it (and says why)
