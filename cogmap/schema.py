@@ -135,13 +135,15 @@ def structured_config(target: str) -> type:
     found = find_target(target)
     if not isinstance(found, type):
         raise CogmapError(f"/{SCHEMA_GROUP}: {target} is not an importable class")
-    given, unless_set = given_arguments(found, GIVEN_WHEN_BUILT), given_arguments(found, GIVEN_UNLESS_SET)
+    given = given_arguments(found, GIVEN_WHEN_BUILT)
+    unless_set = given_arguments(found, GIVEN_UNLESS_SET)
     fields = [("_target_", str, dataclasses.field(default=target))]
     for name, param, hint in arguments(found)[0]:
         if name in given:
             continue
         if name in unless_set:
-            fields.append((name, typing.Optional[config_type(hint)], dataclasses.field(default=None)))
+            fields.append((name, typing.Optional[config_type(hint)],
+                           dataclasses.field(default=None)))
             continue
         default = MISSING if param.default is param.empty else config_value(param.default)
         if default is _ABSENT:
@@ -153,7 +155,7 @@ def structured_config(target: str) -> type:
 
 
 def given_arguments(cls: type, table: dict[str, tuple[str, ...]]) -> set[str]:
-    """The arguments `table` (GIVEN_WHEN_BUILT or GIVEN_UNLESS_SET) lists for a class or its bases."""
+    """The arguments `table` (GIVEN_WHEN_BUILT, GIVEN_UNLESS_SET) lists for a class or its bases."""
     return {name for path, names in table.items()
             if isinstance(base := find_target(path), type) and issubclass(cls, base)
             for name in names}
