@@ -674,6 +674,26 @@ def test_cosine_lr_schedule_decays_the_map_stages_lr_to_zero_and_is_checkpointed
     assert all(a > b for a, b in zip(lrs, lrs[1:]))
     assert optimizer.param_groups[0]["lr"] == pytest.approx(0.0, abs=1e-12)
 
+    # a part held at the stage's lr: Gen^m's lr stays while the map's encoder and decoder's falls
+    held = make_cfg("stage=map", "schedule.map.lr_schedule=cosine",
+                    "stage.module.constant_lr_parts=[motion_generator]")
+    module = instantiate(held.stage.module, net=instantiate(held.model.net))
+    module._trainer = SimpleNamespace(estimated_stepping_batches=10)
+    configured = module.configure_optimizers()
+    optimizer, scheduler = configured["optimizer"], configured["lr_scheduler"]["scheduler"]
+    generator = {id(p) for p in module.net.motion_generator.parameters()}
+    decaying, constant = optimizer.param_groups
+    assert {id(p) for p in constant["params"]} == generator
+    assert not generator & {id(p) for p in decaying["params"]} and decaying["params"]
+    for step in range(10):
+        assert decaying["lr"] == pytest.approx(lrs[step]) and constant["lr"] == cfg.schedule.map.lr
+        optimizer.step()
+        scheduler.step()
+    assert decaying["lr"] == pytest.approx(0.0, abs=1e-12)
+    with pytest.raises(CogmapError, match="^stage.module.constant_lr_parts: 'wings' is not a "
+                                          "part this stage trains"):
+        validate(make_cfg("stage=map", "stage.module.constant_lr_parts=[wings]"))
+
     train_map_variant(pipeline_dir, make_cfg, tmp_path / "map_cosine",
                       "schedule.map.lr_schedule=cosine")
     checkpoint = torch.load(tmp_path / "map_cosine" / "checkpoints" / "last.ckpt",

@@ -3,6 +3,7 @@ optimizer, deterministic masks, and the hooks that log what a stage learnt."""
 from __future__ import annotations
 
 import inspect
+import math
 from numbers import Integral
 
 import lightning as L
@@ -88,9 +89,10 @@ class Stage(L.LightningModule):
     refuses an RNN's backward pass in eval mode."""
 
     def __init__(self, net: nn.Module, trainable: list[str], lr: float, reset: list[str] = (),
-                 seed: int = 0, lr_schedule: str = "constant"):
+                 seed: int = 0, lr_schedule: str = "constant", constant_lr_parts: list[str] = ()):
         """lr_schedule: 'constant' (the paper's Adam at lr throughout) or 'cosine' (from lr down
-        to 0 over the stage's training steps, stepped every batch)."""
+        to 0 over the stage's training steps, stepped every batch); constant_lr_parts: trained
+        parts whose lr stays at lr under the cosine (the others' decays)."""
         super().__init__()
         self.keep_hyperparameters(inspect.currentframe())
         check_choice("lr_schedule", lr_schedule, LR_SCHEDULES)
@@ -100,6 +102,11 @@ class Stage(L.LightningModule):
         self.lr_schedule = lr_schedule
         self.seed = seed
         available = parts(net)
+        self.constant_lr_parts = list(constant_lr_parts)
+        for name in self.constant_lr_parts:
+            if name not in trainable:
+                raise CogmapError(f"stage.module.constant_lr_parts: '{name}' is not a part this "
+                                  f"stage trains ({', '.join(trainable)})")
         for name in [*trainable, *reset]:
             if name not in available:
                 raise CogmapError(f"stage.module.trainable: unknown part '{name}' "
@@ -154,11 +161,22 @@ class Stage(L.LightningModule):
         return [p for p in self.parameters() if p.requires_grad]
 
     def configure_optimizers(self):
-        optimizer = torch.optim.Adam(self.trainable_parameters(), lr=self.lr)
         if self.lr_schedule == "constant":
-            return optimizer
+            return torch.optim.Adam(self.trainable_parameters(), lr=self.lr)
         steps = max(1, int(self.trainer.estimated_stepping_batches))
-        scheduler = torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, T_max=steps)
+        if not self.constant_lr_parts:
+            optimizer = torch.optim.Adam(self.trainable_parameters(), lr=self.lr)
+            scheduler = torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, T_max=steps)
+        else:   # two groups: the decaying parts, then those held at lr
+            available = parts(self.net)
+            held = {id(p) for name in self.constant_lr_parts for p in available[name].parameters()}
+            trained = self.trainable_parameters()
+            optimizer = torch.optim.Adam([{"params": [p for p in trained if id(p) not in held]},
+                                          {"params": [p for p in trained if id(p) in held]}],
+                                         lr=self.lr)
+            scheduler = torch.optim.lr_scheduler.LambdaLR(optimizer, [
+                lambda step: 0.5 * (1 + math.cos(math.pi * min(step, steps) / steps)),
+                lambda step: 1.0])
         return {"optimizer": optimizer, "lr_scheduler": {"scheduler": scheduler, "interval": "step"}}
 
     def mask_generator(self, step: int, split: str = "train") -> torch.Generator:

@@ -60,7 +60,7 @@ class MapStage(Stage):
                  consistency_weight: float = 0.0, corr_scale: float = 1.0,
                  pair_weight: float = 0.0, consistency_feed_steps: int = 1,
                  walk_start: str = "zero", pair_gain: bool = False, path_weight: float = 0.0,
-                 pair_batch: int | None = None):
+                 pair_batch: int | None = None, constant_lr_parts: list[str] = ()):
         """corr_grid n puts L_corr on an n x n grid of places instead of the paper's 4 pairs;
         corr_batch k: each step's L_corr reads k of the pairs, drawn anew every step (None: all).
         motion_source and unit_motion are research probes, not the method: 'walk' drives the
@@ -83,7 +83,8 @@ class MapStage(Stage):
         of the ordered pairs of places, drawn anew every step, and the gain is read on k drawn
         once (None: every pair)."""
         super().__init__(net, [*trainable, "lstm"] if reset_lstm else list(trainable), lr,
-                         reset=["lstm"] if reset_lstm else [], seed=seed, lr_schedule=lr_schedule)
+                         reset=["lstm"] if reset_lstm else [], seed=seed, lr_schedule=lr_schedule,
+                         constant_lr_parts=constant_lr_parts)
         check_choice("motion_source", motion_source, MOTION_SOURCES)
         for key, value, hi in (("prob_mask", prob_mask, 1), ("reference_prob_mask",
                                                              reference_prob_mask, 1),
