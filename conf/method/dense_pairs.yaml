@@ -1,8 +1,9 @@
 # Dense pairs: the paper's method with the correspondence loss told 400 places instead of 4, and
 # two more departures. It reads the map because it is told where 400 places are: dense
 # supervision of place, kept as the reference that map reading from four pairs (method=cogmap)
-# is measured against, not as the paper's claim. Each departure is a key of this file; set it
-# back to the paper's value (conf/method/paper.yaml) to see what it does. The figures behind
+# is measured against, not as the paper's claim. Each departure is a key of this file (the
+# first, Gen^m, an entry of its defaults list); set it back to the paper's value
+# (conf/method/paper.yaml; model/motion_generator=recurrent) to see what it does. The figures behind
 # each, with their commands, are in docs/findings.md ("method=dense_pairs").
 defaults:
   - paper
