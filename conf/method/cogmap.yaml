@@ -2,7 +2,8 @@
 # with the departures below, none of which reads a position or a true motion (Gen^m sees map
 # frames only; the four pairs are the only place where map and vision are told to agree). Each
 # is a key of this file (the first, Gen^m, an entry of its defaults list); set it back to the
-# paper's value (conf/method/paper.yaml; model/motion_generator=recurrent) to see what it does. The figures behind each are in docs/findings.md ("Map reading from four pairs").
+# paper's value (conf/method/paper.yaml; model/motion_generator=recurrent) to see what it does.
+# The figures behind each are in docs/findings.md ("Map reading from four pairs").
 defaults:
   - paper
   # 1. Gen^m reads how the map moved, in the map's own coordinates: m_t = A (c(x_{t+1}) - c(x_t)),
