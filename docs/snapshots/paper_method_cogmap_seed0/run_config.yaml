@@ -1,10 +1,4 @@
 schedule:
-  navigate:
-    epochs: 100
-    n_train: 1000
-    steps: 100
-    lr: 0.001
-    lr_schedule: constant
   pretrain:
     epochs: 100
     n_train: 1000
@@ -29,57 +23,12 @@ schedule:
     steps: 100
     lr: 0.001
     lr_schedule: constant
-seed: 0
-stage:
-  epochs: 100
-  module:
+  navigate:
+    epochs: 100
+    n_train: 1000
+    steps: 100
     lr: 0.001
     lr_schedule: constant
-    _target_: cogmap.stages.PredictionStage
-    modality: vision
-    trainable:
-    - lstm
-    - encoders.vision
-    - decoders.vision
-    prob_mask: 0.99
-    encode_all: true
-  name: pretrain
-  modalities:
-  - vision
-  requires: null
-  schedule_key: pretrain
-pipeline:
-- - pretrain
-  - pretrain
-  - vision
-- - extend_hearing
-  - extend
-  - hearing
-- - extend_touch
-  - extend
-  - touch
-- - map
-  - map
-  - map
-- - navigate
-  - navigate
-  - navigation
-schedule_name: paper
-mask:
-  pretrain: 0.99
-  extend: 0.99
-  map: 0.8
-data:
-  n_train: 1000
-  n_val: 100
-  n_test: 400
-  steps: 100
-  n_nav_train: 1000
-  n_nav_val: 100
-  n_nav_test: 1000
-  batch_size: 10
-  seed: 0
-  num_workers: 0
 room:
   _target_: cogmap.sim.Room
   half_size: 10.0
@@ -203,9 +152,6 @@ room:
   - - -5.0
     - -5.0
 model:
-  feature_size: 64
-  hidden_size: 128
-  motion_size: 2
   net:
     _target_: cogmap.models.CogMap
     lstm:
@@ -228,6 +174,9 @@ model:
         - 64
         - 64
         loop: true
+        channels_last: true
+        relu_after_pool: true
+        compact_pool: true
       hearing:
         _target_: cogmap.models.MLPEncoder
         in_size: 4
@@ -257,6 +206,9 @@ model:
         - 64
         - 64
         loop: false
+        channels_last: true
+        relu_after_pool: true
+        compact_pool: true
     decoders:
       vision:
         _target_: cogmap.models.ConvDecoder
@@ -272,9 +224,11 @@ model:
         - 16
         - 16
         - 3
-        start_channels: 64
         loop: true
         in_size: 128
+        start_channels: 64
+        channels_last: true
+        phase_upsample: true
       hearing:
         _target_: cogmap.models.MLPDecoder
         out_size: 4
@@ -304,9 +258,11 @@ model:
         - 16
         - 16
         - 3
-        start_channels: 64
         loop: false
         in_size: 128
+        start_channels: 64
+        channels_last: true
+        phase_upsample: true
     motion_generator:
       _target_: cogmap.models.SoftArgmaxMotionGenerator
       feature_size: 64
@@ -316,13 +272,11 @@ model:
       _target_: cogmap.models.NavigationModule
       hidden_size: 128
       motion_size: 2
+  feature_size: 64
+  hidden_size: 128
+  motion_size: 2
 modalities:
   vision:
-    sense:
-      _target_: cogmap.sim.senses.vision
-      _partial_: true
-    learnt_by: pretrain
-    encode_all: true
     encoder:
       _target_: cogmap.models.ConvEncoder
       in_shape:
@@ -337,6 +291,9 @@ modalities:
       - 64
       - 64
       loop: true
+      channels_last: true
+      relu_after_pool: true
+      compact_pool: true
     decoder:
       _target_: cogmap.models.ConvDecoder
       out_shape:
@@ -351,20 +308,24 @@ modalities:
       - 16
       - 16
       - 3
-      start_channels: 64
       loop: true
       in_size: 128
+      start_channels: 64
+      channels_last: true
+      phase_upsample: true
     datamodule:
       _target_: cogmap.data.SequenceDataModule
+      start: uniform
+      render_frames: false
       n_train: 1000
       n_val: 100
       n_test: 400
-  hearing:
     sense:
-      _target_: cogmap.sim.senses.hearing
+      _target_: cogmap.sim.senses.vision
       _partial_: true
-    learnt_by: extend
+    learnt_by: pretrain
     encode_all: true
+  hearing:
     encoder:
       _target_: cogmap.models.MLPEncoder
       in_size: 4
@@ -381,15 +342,17 @@ modalities:
       in_size: 128
     datamodule:
       _target_: cogmap.data.SequenceDataModule
+      start: uniform
+      render_frames: false
       n_train: 1000
       n_val: 100
       n_test: 400
-  touch:
     sense:
-      _target_: cogmap.sim.senses.touch
+      _target_: cogmap.sim.senses.hearing
       _partial_: true
     learnt_by: extend
     encode_all: true
+  touch:
     encoder:
       _target_: cogmap.models.MLPEncoder
       in_size: 16
@@ -407,14 +370,16 @@ modalities:
     datamodule:
       _target_: cogmap.data.SequenceDataModule
       start: bump
+      render_frames: false
       n_train: 1000
       n_val: 100
       n_test: 400
-  map:
     sense:
-      _target_: cogmap.sim.senses.external_map
+      _target_: cogmap.sim.senses.touch
       _partial_: true
-    learnt_by: map
+    learnt_by: extend
+    encode_all: true
+  map:
     encoder:
       _target_: cogmap.models.ConvEncoder
       in_shape:
@@ -430,6 +395,9 @@ modalities:
       - 64
       - 64
       loop: false
+      channels_last: true
+      relu_after_pool: true
+      compact_pool: true
     decoder:
       _target_: cogmap.models.ConvDecoder
       out_shape:
@@ -445,16 +413,75 @@ modalities:
       - 16
       - 16
       - 3
-      start_channels: 64
       loop: false
       in_size: 128
+      start_channels: 64
+      channels_last: true
+      phase_upsample: true
     datamodule:
       _target_: cogmap.data.MapDataModule
+      start: uniform
+      render_frames: true
       n_train: 1000
       n_val: 100
       n_test: 400
-      render_frames: true
+    sense:
+      _target_: cogmap.sim.senses.external_map
+      _partial_: true
+    learnt_by: map
+stage:
+  module:
+    _target_: cogmap.stages.PredictionStage
+    modality: vision
+    trainable:
+    - lstm
+    - encoders.vision
+    - decoders.vision
+    prob_mask: 0.99
+    lr: 0.001
+    reset: []
+    encode_all: true
+    lr_schedule: constant
+  name: pretrain
+  modalities:
+  - vision
+  requires: null
+  schedule_key: pretrain
+  epochs: 100
 modality: vision
+seed: 0
+pipeline:
+- - pretrain
+  - pretrain
+  - vision
+- - extend_hearing
+  - extend
+  - hearing
+- - extend_touch
+  - extend
+  - touch
+- - map
+  - map
+  - map
+- - navigate
+  - navigate
+  - navigation
+schedule_name: paper
+mask:
+  pretrain: 0.99
+  extend: 0.99
+  map: 0.8
+data:
+  n_train: 1000
+  n_val: 100
+  n_test: 400
+  steps: 100
+  n_nav_train: 1000
+  n_nav_val: 100
+  n_nav_test: 1000
+  batch_size: 10
+  seed: 0
+  num_workers: 0
 method:
   name: cogmap
   motion_generator: cogmap.models.SoftArgmaxMotionGenerator
@@ -482,10 +509,36 @@ diagnostic:
 trainer:
   _target_: lightning.Trainer
   precision: 32-true
+  fast_dev_run: false
   max_epochs: 100
-  deterministic: true
-  log_every_n_steps: 10
-  check_val_every_n_epoch: 1
+  min_epochs: null
+  max_steps: -1
+  min_steps: null
+  max_time: null
+  limit_train_batches: null
   limit_val_batches: null
+  limit_test_batches: null
+  limit_predict_batches: null
+  overfit_batches: 0.0
+  val_check_interval: null
+  check_val_every_n_epoch: 1
   num_sanity_val_steps: 0
+  log_every_n_steps: 10
+  enable_checkpointing: null
+  enable_progress_bar: null
   enable_model_summary: false
+  accumulate_grad_batches: 1
+  gradient_clip_val: null
+  gradient_clip_algorithm: null
+  deterministic: true
+  benchmark: null
+  inference_mode: true
+  use_distributed_sampler: true
+  profiler: null
+  detect_anomaly: false
+  barebones: false
+  sync_batchnorm: false
+  reload_dataloaders_every_n_epochs: 0
+  default_root_dir: null
+  enable_autolog_hparams: true
+  model_registry: null

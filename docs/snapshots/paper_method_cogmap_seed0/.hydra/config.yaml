@@ -1,10 +1,4 @@
 schedule:
-  navigate:
-    epochs: 100
-    n_train: ${data.n_nav_train}
-    steps: ${data.steps}
-    lr: 0.001
-    lr_schedule: constant
   pretrain:
     epochs: 100
     n_train: ${data.n_train}
@@ -29,46 +23,12 @@ schedule:
     steps: ${data.steps}
     lr: 0.001
     lr_schedule: constant
-seed: 0
-stage:
-  epochs: ${schedule.${stage.schedule_key}.epochs}
-  module:
-    lr: ${schedule.${stage.schedule_key}.lr}
-    lr_schedule: ${schedule.${stage.schedule_key}.lr_schedule}
-    _target_: cogmap.stages.PredictionStage
-    modality: ${modality}
-    trainable:
-    - lstm
-    - encoders.${modality}
-    - decoders.${modality}
-    prob_mask: ${mask.pretrain}
-    encode_all: ${modalities.${modality}.encode_all}
-  name: pretrain
-  modalities: ${cogmap_modalities:pretrain}
-  requires: null
-  schedule_key: pretrain
-pipeline: ${cogmap_pipeline:${pretraining.name}}
-schedule_name: paper
-init_from: null
-ckpt_path: null
-threads: 1
-report: true
-share_stages_dir: null
-mask:
-  pretrain: 0.99
-  extend: 0.99
-  map: 0.8
-data:
-  n_train: 1000
-  n_val: 100
-  n_test: 400
-  steps: 100
-  n_nav_train: 1000
-  n_nav_val: 100
-  n_nav_test: 1000
-  batch_size: 10
-  seed: ${seed}
-  num_workers: 0
+  navigate:
+    epochs: 100
+    n_train: ${data.n_nav_train}
+    steps: ${data.steps}
+    lr: 0.001
+    lr_schedule: constant
 room:
   _target_: cogmap.sim.Room
   half_size: 10.0
@@ -136,9 +96,6 @@ room:
   wall_clearance: 0.001
   correspondence_positions: ${cogmap_room_layout:correspondence_positions,${room.half_size}}
 model:
-  feature_size: 64
-  hidden_size: 128
-  motion_size: 2
   net:
     _target_: cogmap.models.CogMap
     lstm:
@@ -157,13 +114,11 @@ model:
       _target_: cogmap.models.NavigationModule
       hidden_size: ${model.hidden_size}
       motion_size: ${model.motion_size}
+  feature_size: 64
+  hidden_size: 128
+  motion_size: 2
 modalities:
   vision:
-    sense:
-      _target_: cogmap.sim.senses.vision
-      _partial_: true
-    learnt_by: pretrain
-    encode_all: true
     encoder:
       _target_: cogmap.models.ConvEncoder
       in_shape:
@@ -178,6 +133,9 @@ modalities:
       - 64
       - ${model.feature_size}
       loop: true
+      channels_last: true
+      relu_after_pool: true
+      compact_pool: true
     decoder:
       _target_: cogmap.models.ConvDecoder
       out_shape:
@@ -192,20 +150,24 @@ modalities:
       - 16
       - 16
       - 3
-      start_channels: 64
       loop: true
       in_size: ${model.hidden_size}
+      start_channels: 64
+      channels_last: true
+      phase_upsample: true
     datamodule:
       _target_: cogmap.data.SequenceDataModule
+      start: uniform
+      render_frames: false
       n_train: ${schedule.${stage.schedule_key}.n_train}
       n_val: ${data.n_val}
       n_test: ${data.n_test}
-  hearing:
     sense:
-      _target_: cogmap.sim.senses.hearing
+      _target_: cogmap.sim.senses.vision
       _partial_: true
-    learnt_by: extend
+    learnt_by: pretrain
     encode_all: true
+  hearing:
     encoder:
       _target_: cogmap.models.MLPEncoder
       in_size: 4
@@ -222,15 +184,17 @@ modalities:
       in_size: ${model.hidden_size}
     datamodule:
       _target_: cogmap.data.SequenceDataModule
+      start: uniform
+      render_frames: false
       n_train: ${schedule.${stage.schedule_key}.n_train}
       n_val: ${data.n_val}
       n_test: ${data.n_test}
-  touch:
     sense:
-      _target_: cogmap.sim.senses.touch
+      _target_: cogmap.sim.senses.hearing
       _partial_: true
     learnt_by: extend
     encode_all: true
+  touch:
     encoder:
       _target_: cogmap.models.MLPEncoder
       in_size: 16
@@ -248,14 +212,16 @@ modalities:
     datamodule:
       _target_: cogmap.data.SequenceDataModule
       start: bump
+      render_frames: false
       n_train: ${schedule.${stage.schedule_key}.n_train}
       n_val: ${data.n_val}
       n_test: ${data.n_test}
-  map:
     sense:
-      _target_: cogmap.sim.senses.external_map
+      _target_: cogmap.sim.senses.touch
       _partial_: true
-    learnt_by: map
+    learnt_by: extend
+    encode_all: true
+  map:
     encoder:
       _target_: cogmap.models.ConvEncoder
       in_shape:
@@ -271,6 +237,9 @@ modalities:
       - 64
       - ${model.feature_size}
       loop: false
+      channels_last: true
+      relu_after_pool: true
+      compact_pool: true
     decoder:
       _target_: cogmap.models.ConvDecoder
       out_shape:
@@ -286,16 +255,64 @@ modalities:
       - 16
       - 16
       - 3
-      start_channels: 64
       loop: false
       in_size: ${model.hidden_size}
+      start_channels: 64
+      channels_last: true
+      phase_upsample: true
     datamodule:
       _target_: cogmap.data.MapDataModule
+      start: uniform
+      render_frames: true
       n_train: ${schedule.${stage.schedule_key}.n_train}
       n_val: ${data.n_val}
       n_test: ${data.n_test}
-      render_frames: true
+    sense:
+      _target_: cogmap.sim.senses.external_map
+      _partial_: true
+    learnt_by: map
+stage:
+  module:
+    _target_: cogmap.stages.PredictionStage
+    modality: ${modality}
+    trainable:
+    - lstm
+    - encoders.${modality}
+    - decoders.${modality}
+    prob_mask: ${mask.pretrain}
+    lr: ${schedule.${stage.schedule_key}.lr}
+    reset: []
+    encode_all: ${modalities.${modality}.encode_all}
+    lr_schedule: ${schedule.${stage.schedule_key}.lr_schedule}
+  name: pretrain
+  modalities: ${cogmap_modalities:pretrain}
+  requires: null
+  schedule_key: pretrain
+  epochs: ${schedule.${stage.schedule_key}.epochs}
 modality: vision
+seed: 0
+pipeline: ${cogmap_pipeline:${pretraining.name}}
+schedule_name: paper
+init_from: null
+ckpt_path: null
+threads: 1
+report: true
+share_stages_dir: null
+mask:
+  pretrain: 0.99
+  extend: 0.99
+  map: 0.8
+data:
+  n_train: 1000
+  n_val: 100
+  n_test: 400
+  steps: 100
+  n_nav_train: 1000
+  n_nav_val: 100
+  n_nav_test: 1000
+  batch_size: 10
+  seed: ${seed}
+  num_workers: 0
 method:
   name: cogmap
   motion_generator: cogmap.models.SoftArgmaxMotionGenerator
@@ -324,17 +341,45 @@ diagnostic:
 trainer:
   _target_: lightning.Trainer
   accelerator: cpu
+  strategy: auto
   devices: 1
+  num_nodes: 1
   precision: 32-true
+  fast_dev_run: false
   max_epochs: ${stage.epochs}
-  deterministic: true
-  log_every_n_steps: 10
-  check_val_every_n_epoch: 1
+  min_epochs: null
+  max_steps: -1
+  min_steps: null
+  max_time: null
+  limit_train_batches: null
   limit_val_batches: null
+  limit_test_batches: null
+  limit_predict_batches: null
+  overfit_batches: 0.0
+  val_check_interval: null
+  check_val_every_n_epoch: 1
   num_sanity_val_steps: 0
+  log_every_n_steps: 10
+  enable_checkpointing: null
+  enable_progress_bar: null
   enable_model_summary: false
+  accumulate_grad_batches: 1
+  gradient_clip_val: null
+  gradient_clip_algorithm: null
+  deterministic: true
+  benchmark: null
+  inference_mode: true
+  use_distributed_sampler: true
+  profiler: null
+  detect_anomaly: false
+  barebones: false
   plugins:
   - _target_: cogmap.checkpoint_io.AtomicCheckpointIO
+  sync_batchnorm: false
+  reload_dataloaders_every_n_epochs: 0
+  default_root_dir: null
+  enable_autolog_hparams: true
+  model_registry: null
 logger:
   _target_: lightning.pytorch.loggers.TensorBoardLogger
   save_dir: ${paths.stage_dir}
@@ -347,21 +392,40 @@ callbacks:
     dirpath: ${paths.stage_dir}/checkpoints
     filename: last
     monitor: null
+    verbose: false
+    save_last: null
     save_top_k: 1
+    save_on_exception: false
+    save_weights_only: false
+    mode: min
+    auto_insert_metric_name: true
+    every_n_train_steps: null
+    train_time_interval: null
     every_n_epochs: 1
+    save_on_train_epoch_end: null
     enable_version_counter: false
   best:
     _target_: lightning.pytorch.callbacks.ModelCheckpoint
     dirpath: ${paths.stage_dir}/checkpoints
     filename: best
     monitor: val/loss
-    mode: min
+    verbose: false
+    save_last: null
     save_top_k: 1
+    save_on_exception: false
+    save_weights_only: false
+    mode: min
+    auto_insert_metric_name: true
+    every_n_train_steps: null
+    train_time_interval: null
     every_n_epochs: 1
+    save_on_train_epoch_end: null
     enable_version_counter: false
   progress_bar:
     _target_: lightning.pytorch.callbacks.TQDMProgressBar
     refresh_rate: 10
+    process_position: 0
+    leave: false
 paths:
   data_dir: ${oc.env:COGMAP_DATA_DIR,data}
   output_dir: ${hydra:runtime.output_dir}

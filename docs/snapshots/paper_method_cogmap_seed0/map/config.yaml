@@ -1,10 +1,4 @@
 schedule:
-  navigate:
-    epochs: 100
-    n_train: 1000
-    steps: 100
-    lr: 0.001
-    lr_schedule: constant
   pretrain:
     epochs: 100
     n_train: 1000
@@ -29,91 +23,12 @@ schedule:
     steps: 100
     lr: 0.001
     lr_schedule: constant
-seed: 0
-stage:
-  epochs: 100
-  module:
+  navigate:
+    epochs: 100
+    n_train: 1000
+    steps: 100
     lr: 0.001
     lr_schedule: constant
-    _target_: cogmap.stages.MapStage
-    trainable:
-    - encoders.map
-    - decoders.map
-    - motion_generator
-    prob_mask: 0.8
-    corr_weight: 1.0
-    reset_lstm: false
-    reference_prob_mask: 0.99
-    corr_grid: null
-    corr_batch: 100
-    consistency_weight: 1.0
-    consistency_feed_steps: 1
-    walk_start: from_pair
-    corr_scale: 1.0
-    pair_weight: 10.0
-    pair_gain: false
-    path_weight: 1.0
-    pair_batch: 12
-    motion_source: gen
-    unit_motion: false
-    diagnostics: false
-    goal_places: 400
-  name: map
-  modalities:
-  - map
-  requires: pretrain
-  schedule_key: map
-  fresh:
-  - encoders.map
-  - decoders.map
-  - motion_generator
-  anchored_walks: 0.0
-  reference:
-    _target_: cogmap.data.SequenceDataModule
-    modality: vision
-    sense:
-      _target_: cogmap.sim.senses.vision
-      _partial_: true
-    n_train: 1000
-    n_val: 100
-    n_test: 400
-pipeline:
-- - pretrain
-  - pretrain
-  - vision
-- - extend_hearing
-  - extend
-  - hearing
-- - extend_touch
-  - extend
-  - touch
-- - map
-  - map
-  - map
-- - navigate
-  - navigate
-  - navigation
-schedule_name: paper
-init_from: /work/main/outputs/paper_cogmap_seed0/extend_touch/model.pt
-ckpt_path: null
-threads: 1
-report: true
-share_stages_dir: null
-mask:
-  pretrain: 0.99
-  extend: 0.99
-  map: 0.8
-data:
-  n_train: 1000
-  n_val: 100
-  n_test: 400
-  steps: 100
-  n_nav_train: 1000
-  n_nav_val: 100
-  n_nav_test: 1000
-  batch_size: 10
-  seed: 0
-  num_workers: 0
 room:
   _target_: cogmap.sim.Room
   half_size: 10.0
@@ -237,9 +152,6 @@ room:
   - - -5.0
     - -5.0
 model:
-  feature_size: 64
-  hidden_size: 128
-  motion_size: 2
   net:
     _target_: cogmap.models.CogMap
     lstm:
@@ -262,6 +174,9 @@ model:
         - 64
         - 64
         loop: true
+        channels_last: true
+        relu_after_pool: true
+        compact_pool: true
       hearing:
         _target_: cogmap.models.MLPEncoder
         in_size: 4
@@ -291,6 +206,9 @@ model:
         - 64
         - 64
         loop: false
+        channels_last: true
+        relu_after_pool: true
+        compact_pool: true
     decoders:
       vision:
         _target_: cogmap.models.ConvDecoder
@@ -306,9 +224,11 @@ model:
         - 16
         - 16
         - 3
-        start_channels: 64
         loop: true
         in_size: 128
+        start_channels: 64
+        channels_last: true
+        phase_upsample: true
       hearing:
         _target_: cogmap.models.MLPDecoder
         out_size: 4
@@ -338,9 +258,11 @@ model:
         - 16
         - 16
         - 3
-        start_channels: 64
         loop: false
         in_size: 128
+        start_channels: 64
+        channels_last: true
+        phase_upsample: true
     motion_generator:
       _target_: cogmap.models.SoftArgmaxMotionGenerator
       feature_size: 64
@@ -350,13 +272,11 @@ model:
       _target_: cogmap.models.NavigationModule
       hidden_size: 128
       motion_size: 2
+  feature_size: 64
+  hidden_size: 128
+  motion_size: 2
 modalities:
   vision:
-    sense:
-      _target_: cogmap.sim.senses.vision
-      _partial_: true
-    learnt_by: pretrain
-    encode_all: true
     encoder:
       _target_: cogmap.models.ConvEncoder
       in_shape:
@@ -371,6 +291,9 @@ modalities:
       - 64
       - 64
       loop: true
+      channels_last: true
+      relu_after_pool: true
+      compact_pool: true
     decoder:
       _target_: cogmap.models.ConvDecoder
       out_shape:
@@ -385,20 +308,24 @@ modalities:
       - 16
       - 16
       - 3
-      start_channels: 64
       loop: true
       in_size: 128
+      start_channels: 64
+      channels_last: true
+      phase_upsample: true
     datamodule:
       _target_: cogmap.data.SequenceDataModule
+      start: uniform
+      render_frames: false
       n_train: 1000
       n_val: 100
       n_test: 400
-  hearing:
     sense:
-      _target_: cogmap.sim.senses.hearing
+      _target_: cogmap.sim.senses.vision
       _partial_: true
-    learnt_by: extend
+    learnt_by: pretrain
     encode_all: true
+  hearing:
     encoder:
       _target_: cogmap.models.MLPEncoder
       in_size: 4
@@ -415,15 +342,17 @@ modalities:
       in_size: 128
     datamodule:
       _target_: cogmap.data.SequenceDataModule
+      start: uniform
+      render_frames: false
       n_train: 1000
       n_val: 100
       n_test: 400
-  touch:
     sense:
-      _target_: cogmap.sim.senses.touch
+      _target_: cogmap.sim.senses.hearing
       _partial_: true
     learnt_by: extend
     encode_all: true
+  touch:
     encoder:
       _target_: cogmap.models.MLPEncoder
       in_size: 16
@@ -441,14 +370,16 @@ modalities:
     datamodule:
       _target_: cogmap.data.SequenceDataModule
       start: bump
+      render_frames: false
       n_train: 1000
       n_val: 100
       n_test: 400
-  map:
     sense:
-      _target_: cogmap.sim.senses.external_map
+      _target_: cogmap.sim.senses.touch
       _partial_: true
-    learnt_by: map
+    learnt_by: extend
+    encode_all: true
+  map:
     encoder:
       _target_: cogmap.models.ConvEncoder
       in_shape:
@@ -464,6 +395,9 @@ modalities:
       - 64
       - 64
       loop: false
+      channels_last: true
+      relu_after_pool: true
+      compact_pool: true
     decoder:
       _target_: cogmap.models.ConvDecoder
       out_shape:
@@ -479,16 +413,108 @@ modalities:
       - 16
       - 16
       - 3
-      start_channels: 64
       loop: false
       in_size: 128
+      start_channels: 64
+      channels_last: true
+      phase_upsample: true
     datamodule:
       _target_: cogmap.data.MapDataModule
+      start: uniform
+      render_frames: true
       n_train: 1000
       n_val: 100
       n_test: 400
-      render_frames: true
+    sense:
+      _target_: cogmap.sim.senses.external_map
+      _partial_: true
+    learnt_by: map
+stage:
+  module:
+    _target_: cogmap.stages.MapStage
+    trainable:
+    - encoders.map
+    - decoders.map
+    - motion_generator
+    prob_mask: 0.8
+    lr: 0.001
+    corr_weight: 1.0
+    reset_lstm: false
+    reference_prob_mask: 0.99
+    goal_places: 400
+    motion_source: gen
+    unit_motion: false
+    corr_grid: null
+    corr_batch: 100
+    diagnostics: false
+    lr_schedule: constant
+    consistency_weight: 1.0
+    corr_scale: 1.0
+    pair_weight: 10.0
+    consistency_feed_steps: 1
+    walk_start: from_pair
+    pair_gain: false
+    path_weight: 1.0
+    pair_batch: 12
+  name: map
+  modalities:
+  - map
+  requires: pretrain
+  schedule_key: map
+  fresh:
+  - encoders.map
+  - decoders.map
+  - motion_generator
+  anchored_walks: 0.0
+  reference:
+    _target_: cogmap.data.SequenceDataModule
+    modality: vision
+    sense:
+      _target_: cogmap.sim.senses.vision
+      _partial_: true
+    n_train: 1000
+    n_val: 100
+    n_test: 400
+  epochs: 100
 modality: map
+seed: 0
+pipeline:
+- - pretrain
+  - pretrain
+  - vision
+- - extend_hearing
+  - extend
+  - hearing
+- - extend_touch
+  - extend
+  - touch
+- - map
+  - map
+  - map
+- - navigate
+  - navigate
+  - navigation
+schedule_name: paper
+init_from: /work/main/outputs/paper_cogmap_seed0/extend_touch/model.pt
+ckpt_path: null
+threads: 1
+report: true
+share_stages_dir: null
+mask:
+  pretrain: 0.99
+  extend: 0.99
+  map: 0.8
+data:
+  n_train: 1000
+  n_val: 100
+  n_test: 400
+  steps: 100
+  n_nav_train: 1000
+  n_nav_val: 100
+  n_nav_test: 1000
+  batch_size: 10
+  seed: 0
+  num_workers: 0
 method:
   name: cogmap
   motion_generator: cogmap.models.SoftArgmaxMotionGenerator
@@ -517,17 +543,45 @@ diagnostic:
 trainer:
   _target_: lightning.Trainer
   accelerator: cpu
+  strategy: auto
   devices: 1
+  num_nodes: 1
   precision: 32-true
+  fast_dev_run: false
   max_epochs: 100
-  deterministic: true
-  log_every_n_steps: 10
-  check_val_every_n_epoch: 1
+  min_epochs: null
+  max_steps: -1
+  min_steps: null
+  max_time: null
+  limit_train_batches: null
   limit_val_batches: null
+  limit_test_batches: null
+  limit_predict_batches: null
+  overfit_batches: 0.0
+  val_check_interval: null
+  check_val_every_n_epoch: 1
   num_sanity_val_steps: 0
+  log_every_n_steps: 10
+  enable_checkpointing: null
+  enable_progress_bar: null
   enable_model_summary: false
+  accumulate_grad_batches: 1
+  gradient_clip_val: null
+  gradient_clip_algorithm: null
+  deterministic: true
+  benchmark: null
+  inference_mode: true
+  use_distributed_sampler: true
+  profiler: null
+  detect_anomaly: false
+  barebones: false
   plugins:
   - _target_: cogmap.checkpoint_io.AtomicCheckpointIO
+  sync_batchnorm: false
+  reload_dataloaders_every_n_epochs: 0
+  default_root_dir: null
+  enable_autolog_hparams: true
+  model_registry: null
 logger:
   _target_: lightning.pytorch.loggers.TensorBoardLogger
   save_dir: /work/main/outputs/paper_cogmap_seed0/map
@@ -540,21 +594,40 @@ callbacks:
     dirpath: /work/main/outputs/paper_cogmap_seed0/map/checkpoints
     filename: last
     monitor: null
+    verbose: false
+    save_last: null
     save_top_k: 1
+    save_on_exception: false
+    save_weights_only: false
+    mode: min
+    auto_insert_metric_name: true
+    every_n_train_steps: null
+    train_time_interval: null
     every_n_epochs: 1
+    save_on_train_epoch_end: null
     enable_version_counter: false
   best:
     _target_: lightning.pytorch.callbacks.ModelCheckpoint
     dirpath: /work/main/outputs/paper_cogmap_seed0/map/checkpoints
     filename: best
     monitor: val/loss
-    mode: min
+    verbose: false
+    save_last: null
     save_top_k: 1
+    save_on_exception: false
+    save_weights_only: false
+    mode: min
+    auto_insert_metric_name: true
+    every_n_train_steps: null
+    train_time_interval: null
     every_n_epochs: 1
+    save_on_train_epoch_end: null
     enable_version_counter: false
   progress_bar:
     _target_: lightning.pytorch.callbacks.TQDMProgressBar
     refresh_rate: 10
+    process_position: 0
+    leave: false
 paths:
   data_dir: data
   output_dir: /work/main/outputs/paper_cogmap_seed0
