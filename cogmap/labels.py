@@ -42,6 +42,7 @@ def _option_values(group: str, name: str) -> dict:
     return {**values, **raw}
 
 
+@functools.cache  # the package's own files, read once for every run a report labels
 def generator_class(option: str) -> str | None:
     """The class a Gen^m option (conf/model/motion_generator/<option>.yaml) is typed by."""
     for entry in (OmegaConf.load(path).get("defaults") or []
