@@ -1,4 +1,5 @@
 """Neural networks of the cognitive-map model (plain torch modules)."""
+from .change_argmax_generator import ChangeArgmaxMotionGenerator
 from .cogmap_net import CogMap
 from .conv import ConvDecoder, ConvEncoder
 from .displacement_generator import DisplacementMotionGenerator
@@ -11,6 +12,7 @@ from .soft_argmax_generator import SoftArgmaxMotionGenerator
 from .state_displacement_generator import StateDisplacementMotionGenerator
 
 __all__ = [
+    "ChangeArgmaxMotionGenerator",
     "CogMap",
     "ConvEncoder",
     "ConvDecoder",
