@@ -249,6 +249,31 @@ def test_encoder_pooling_levers_compute_exactly_the_plain_function(net, modality
     encoder.eval()
 
 
+def test_a_centring_encoder_subtracts_the_training_inputs_running_mean_and_nothing_else():
+    """centre_input: the first training batch sets the mean input, later ones move it by batch
+    norm's momentum (0.1), eval mode keeps it; the encoder is the plain one on the input less
+    that mean, and the mean is saved with the weights."""
+    torch.manual_seed(3)
+    shape = SHAPES["map"]
+    centring = ConvEncoder(shape, (16, 32, 64, 64), (64, FEATURE), loop=False, centre_input=True)
+    plain = ConvEncoder(shape, (16, 32, 64, 64), (64, FEATURE), loop=False)
+    plain.load_state_dict({k: v for k, v in centring.state_dict().items()
+                           if not k.startswith("input_")})
+    first, second = torch.rand(6, *shape), torch.rand(6, *shape)
+    centring(first), plain(first - first.mean(0))   # (the same batch-norm statistics)
+    torch.testing.assert_close(centring.input_mean, first.mean(0))
+    mean = first.mean(0).lerp(second.mean(0), 0.1)
+    centring(second), plain(second - mean)
+    torch.testing.assert_close(centring.input_mean, mean)
+    centring.eval(), plain.eval()
+    torch.testing.assert_close(centring(first), plain(first - mean))
+    torch.testing.assert_close(centring.input_mean, mean)
+    loaded = ConvEncoder(shape, (16, 32, 64, 64), (64, FEATURE), loop=False, centre_input=True)
+    loaded.load_state_dict(centring.state_dict())
+    torch.testing.assert_close(loaded.eval()(second), centring(second))
+    assert not hasattr(plain, "input_mean")
+
+
 @pytest.mark.parametrize("modality", ["vision", "map"])
 def test_memory_format_does_not_change_the_function(net, modality):
     net.eval()

@@ -59,9 +59,17 @@ class ConvEncoder(nn.Module):
         channels_last: bool = True,
         relu_after_pool: bool = True,
         compact_pool: bool = True,
+        centre_input: bool = False,
     ):
         super().__init__()
         self.channels_last = channels_last
+        # ours: each input less the inputs' running mean (per pixel and colour, kept from the
+        # training batches as batch norm keeps its statistics): what every image shows alike
+        # (an external map's plan) is gone before the first convolution.
+        self.centre_input = bool(centre_input)
+        if self.centre_input:
+            self.register_buffer("input_mean", torch.zeros(int_tuple(in_shape)))
+            self.register_buffer("input_seen", torch.zeros((), dtype=torch.bool))
         self.relu_after_pool = relu_after_pool
         self.compact_pool = compact_pool
         in_channels, height, width = int_tuple(in_shape)
@@ -81,6 +89,14 @@ class ConvEncoder(nn.Module):
         self.out_size = fc[-1] if fc else flat_size
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
+        if self.centre_input:
+            if self.training:
+                with torch.no_grad():
+                    seen = x.detach().mean(0).to(self.input_mean.dtype)
+                    self.input_mean.copy_(self.input_mean.lerp(seen, 0.1) if self.input_seen
+                                          else seen)
+                    self.input_seen.fill_(True)
+            x = x - self.input_mean
         if self.channels_last:
             x = x.contiguous(memory_format=torch.channels_last)
         blocks = list(self.convs)  # (conv, bn, relu), pool, (conv, bn, relu), pool, ...
