@@ -56,6 +56,6 @@ class ChangeArgmaxMotionGenerator(SoftArgmaxMotionGenerator):
 
     def score(self, frames: torch.Tensor) -> torch.Tensor:
         """Frames (N, C, H, W) -> one score per pixel (N, 1, H, W): the squared change from the
-        running mean frame (from the frames' own mean before any training walk)."""
-        mean = self.running_frame if self.frames_seen else frames.mean(0)
-        return (frames - mean).pow(2).sum(1, keepdim=True)
+        running mean frame (zero before any training walk: then each frame's own brightness, so
+        that a frame's c never depends on the frames read with it)."""
+        return (frames - self.running_frame).pow(2).sum(1, keepdim=True)
