@@ -2,7 +2,6 @@
 and bad values are refused with one line naming the key, the value and what is allowed."""
 from __future__ import annotations
 
-import copy
 import dataclasses
 import subprocess
 import sys
@@ -115,7 +114,7 @@ def test_documented_trainer_and_motion_generator_choices_pass_validation(make_cf
     (["stage.module.prob_mask=1.5"], "stage.module.prob_mask=1.5: must be a number in [0, 1]"),
     (["stage=map", "+model.net.motion_generator.hidden_sise=3"],
      "model.net.motion_generator.hidden_sise: not an argument of "
-     "cogmap.models.SoftArgmaxMotionGenerator; did you mean model.net.motion_generator.hidden_size?"),
+     "cogmap.models.ChangeArgmaxMotionGenerator; did you mean model.net.motion_generator.hidden_size?"),
     (["schedule.pretrain.epochs=-1"], "schedule.pretrain.epochs=-1: must be an integer >= 0"),
     (["schedule.pretrain.lr=2"], "schedule.pretrain.lr=2: must be a number in (0, 1]"),
     (["model.net.motion_generator._target_=cogmap.models.Nowhere"],
@@ -230,7 +229,7 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
         default, theirs_cfg = make_cfg(f"stage={stage}"), make_cfg(f"stage={stage}", "method=paper")
         assert default.method.name == "cogmap"
         assert default.model.net.motion_generator._target_ == \
-            "cogmap.models.SoftArgmaxMotionGenerator"
+            "cogmap.models.ChangeArgmaxMotionGenerator"
         assert default.schedule == theirs_cfg.schedule and default.data == theirs_cfg.data
         ours = OmegaConf.to_container(default.stage.module, resolve=True)
         theirs = OmegaConf.to_container(theirs_cfg.stage.module, resolve=True)
@@ -367,7 +366,7 @@ def test_the_stage_network_and_trainer_nodes_are_typed_by_their_classes_when_com
                      ("modalities.touch.decoder", "MLPDecoder"), ("trainer", "Trainer"),
                      ("callbacks.best", "ModelCheckpoint"),
                      ("modalities.map.datamodule", "MapDataModule"),
-                     ("model.net.motion_generator", "SoftArgmaxMotionGenerator"),   # the method's
+                     ("model.net.motion_generator", "ChangeArgmaxMotionGenerator"),   # the method's
                      ("stage.reference", "SequenceDataModule"), ("logger", "TensorBoardLogger")]:
         node = OmegaConf.select(cfg, key)
         assert OmegaConf.get_type(node).__name__ == f"{cls}Config"
@@ -401,7 +400,7 @@ def test_the_stage_network_and_trainer_nodes_are_typed_by_their_classes_when_com
             ("callbacks.best.save_top_k=x", "callbacks.best.save_top_k='x': must be an integer "
                                             "(ModelCheckpoint's save_top_k)"),
             ("model.net.motion_generator.lr_scale=x", "model.net.motion_generator.lr_scale='x': "
-             "must be a number (SoftArgmaxMotionGenerator's lr_scale)"),
+             "must be a number (ChangeArgmaxMotionGenerator's lr_scale)"),
             ("stage.reference.n_test=x", "stage.reference.n_test='x': must be an integer "
                                          "(SequenceDataModule's n_test)"),
             ("logger.flush_secs=x", "logger.flush_secs='x': must be an integer "
@@ -419,7 +418,7 @@ def test_the_stage_network_and_trainer_nodes_are_typed_by_their_classes_when_com
                 make_cfg("stage=map", override)
     assert make_cfg("logger.flush_secs=30").logger.flush_secs == 30
     # a `_target_` set by hand is typed by its class when the config is checked
-    with pytest.raises(CogmapError, match=r"^model.net.motion_generator.in_channels: not an "
+    with pytest.raises(CogmapError, match=r"^model.net.motion_generator.frame_shape: not an "
                                           r"argument of cogmap.models.MotionGenerator"):
         validate(make_cfg("stage=map", "model.net.motion_generator._target_="
                                        "cogmap.models.MotionGenerator"))
@@ -429,17 +428,23 @@ def test_the_stage_network_and_trainer_nodes_are_typed_by_their_classes_when_com
     saved = result_config(cfg)   # as a run saved it before: the defaults it did not set absent
     for node, keys in [(saved["trainer"], ["gradient_clip_val", "max_steps", "barebones"]),
                        (saved["model"]["net"]["encoders"]["vision"], ["channels_last"]),
-                       (saved["model"]["net"]["motion_generator"], ["channels", "lr_scale"]),
+                       (saved["model"]["net"]["motion_generator"], ["sharpness", "lr_scale"]),
                        (saved["modalities"]["vision"]["datamodule"], ["modality", "sense"])]:
         for key in keys:
             del node[key]
     assert first_difference(saved, result_config(cfg)) is None
-    # ... and the method named its Gen^m's class, which the model's Gen^m option now gives
-    earlier = copy.deepcopy(saved)
+    # ... and the method named its Gen^m's class (cogmap's then: the learnt soft-argmax), which
+    # the model's Gen^m option now gives
+    soft = make_cfg("stage=map", "model/motion_generator=soft_argmax")
+    earlier = result_config(soft)
+    del earlier["model"]["net"]["motion_generator"]["channels"]
     earlier["method"]["motion_generator"] = "cogmap.models.SoftArgmaxMotionGenerator"
     saved_file = tmp_path / "saved_run.yaml"
     OmegaConf.save(OmegaConf.create(earlier), saved_file)
-    check_same_run(saved_file, cfg, "run")
+    check_same_run(saved_file, soft, "run")
+    with pytest.raises(CogmapError, match="model.net.motion_generator._target_ is "
+                                          "'cogmap.models.SoftArgmaxMotionGenerator' there"):
+        check_same_run(saved_file, cfg, "run")   # the default's Gen^m is another now
     with pytest.raises(CogmapError, match="model.net.motion_generator._target_ is "
                                           "'cogmap.models.SoftArgmaxMotionGenerator' there"):
         check_same_run(saved_file, make_cfg("stage=map", "model/motion_generator=recurrent"), "run")

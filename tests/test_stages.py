@@ -247,9 +247,11 @@ def test_map_driven_by_the_walk_leaves_gen_m_untrained(pipeline_dir, make_cfg, t
     before, after = train_map_variant(pipeline_dir, make_cfg, tmp_path / "map_walk",
                                       "stage.module.motion_source=walk",
                                       "stage.module.pair_weight=0.0")
-    # (its scale, a running estimate from the walks it sees, moves; no weight does)
+    # (its scale and mean map frame, running estimates from the walks it sees, move; no weight
+    # does)
     weights = lambda state: {k: v for k, v in part(state, "motion_generator").items()
-                             if not k.endswith((".gain", ".running_rms"))}
+                             if not k.endswith((".gain", ".running_rms", ".running_frame",
+                                                ".frames_seen"))}
     assert_same(weights(before), weights(after))
     assert_changed(part(before, "encoders.map"), part(after, "encoders.map"))
 

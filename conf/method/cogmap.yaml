@@ -7,11 +7,14 @@
 defaults:
   - paper
   # 1. Gen^m reads how the map moved, in the map's own coordinates: m_t = A (c(x_{t+1}) - c(x_t)),
-  #    c a learnt spatial soft-argmax of the map frame (cogmap/models/soft_argmax_generator.py).
-  #    Its motions telescope, so they cannot code absolute place, and they follow the square from
-  #    the first steps; the 2 x 2 map A is what the pairs must fix.
+  #    c the spatial soft-argmax of what the map frame shows that the mean map frame does not:
+  #    the gray square (cogmap/models/change_argmax_generator.py). Its motions telescope, so they
+  #    cannot code absolute place, and they follow the square from the first step, beside walls
+  #    and obstacles too; the 2 x 2 map A is all it learns, and what the pairs must fix. (A
+  #    learnt score of the whole frame, model/motion_generator=soft_argmax, lets c slide off the
+  #    square where it covers drawn walls.)
   #    (Gen^m's option, conf/model/motion_generator/; the group's entry named from the root)
-  - override /model/motion_generator@_global_.model.motion_generator: soft_argmax
+  - override /model/motion_generator@_global_.model.motion_generator: change_argmax
   - _self_
 name: cogmap
 # 2. L_pair: Gen^m's motion between two pair places, integrated by the frozen LSTM from the
