@@ -268,6 +268,10 @@ model:
       feature_size: 64
       hidden_size: 128
       motion_size: 2
+      in_channels: 3
+      channels: 8
+      momentum: 0.1
+      lr_scale: 30.0
     navigator:
       _target_: cogmap.models.NavigationModule
       hidden_size: 128
@@ -315,6 +319,8 @@ modalities:
       phase_upsample: true
     datamodule:
       _target_: cogmap.data.SequenceDataModule
+      modality: null
+      sense: null
       start: uniform
       render_frames: false
       n_train: 1000
@@ -342,6 +348,8 @@ modalities:
       in_size: 128
     datamodule:
       _target_: cogmap.data.SequenceDataModule
+      modality: null
+      sense: null
       start: uniform
       render_frames: false
       n_train: 1000
@@ -369,6 +377,8 @@ modalities:
       in_size: 128
     datamodule:
       _target_: cogmap.data.SequenceDataModule
+      modality: null
+      sense: null
       start: bump
       render_frames: false
       n_train: 1000
@@ -420,6 +430,8 @@ modalities:
       phase_upsample: true
     datamodule:
       _target_: cogmap.data.MapDataModule
+      modality: null
+      sense: null
       start: uniform
       render_frames: true
       n_train: 1000
@@ -484,7 +496,6 @@ data:
   num_workers: 0
 method:
   name: cogmap
-  motion_generator: cogmap.models.SoftArgmaxMotionGenerator
   corr_grid: null
   corr_batch: 100
   goal_settle_steps: 0

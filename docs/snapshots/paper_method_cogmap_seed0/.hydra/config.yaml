@@ -106,10 +106,14 @@ model:
     encoders: ${cogmap_each:encoder}
     decoders: ${cogmap_each:decoder}
     motion_generator:
-      _target_: ${method.motion_generator}
+      _target_: cogmap.models.SoftArgmaxMotionGenerator
       feature_size: ${model.feature_size}
       hidden_size: ${model.hidden_size}
       motion_size: ${model.motion_size}
+      in_channels: 3
+      channels: 8
+      momentum: 0.1
+      lr_scale: 30.0
     navigator:
       _target_: cogmap.models.NavigationModule
       hidden_size: ${model.hidden_size}
@@ -157,6 +161,8 @@ modalities:
       phase_upsample: true
     datamodule:
       _target_: cogmap.data.SequenceDataModule
+      modality: null
+      sense: null
       start: uniform
       render_frames: false
       n_train: ${schedule.${stage.schedule_key}.n_train}
@@ -184,6 +190,8 @@ modalities:
       in_size: ${model.hidden_size}
     datamodule:
       _target_: cogmap.data.SequenceDataModule
+      modality: null
+      sense: null
       start: uniform
       render_frames: false
       n_train: ${schedule.${stage.schedule_key}.n_train}
@@ -211,6 +219,8 @@ modalities:
       in_size: ${model.hidden_size}
     datamodule:
       _target_: cogmap.data.SequenceDataModule
+      modality: null
+      sense: null
       start: bump
       render_frames: false
       n_train: ${schedule.${stage.schedule_key}.n_train}
@@ -262,6 +272,8 @@ modalities:
       phase_upsample: true
     datamodule:
       _target_: cogmap.data.MapDataModule
+      modality: null
+      sense: null
       start: uniform
       render_frames: true
       n_train: ${schedule.${stage.schedule_key}.n_train}
@@ -315,7 +327,6 @@ data:
   num_workers: 0
 method:
   name: cogmap
-  motion_generator: cogmap.models.SoftArgmaxMotionGenerator
   corr_grid: null
   corr_batch: 100
   goal_settle_steps: 0
@@ -385,7 +396,15 @@ logger:
   save_dir: ${paths.stage_dir}
   name: tb
   version: ''
+  log_graph: false
   default_hp_metric: false
+  prefix: ''
+  sub_dir: null
+  comment: ''
+  purge_step: null
+  max_queue: 10
+  flush_secs: 120
+  filename_suffix: ''
 callbacks:
   last:
     _target_: lightning.pytorch.callbacks.ModelCheckpoint

@@ -268,6 +268,10 @@ model:
       feature_size: 64
       hidden_size: 128
       motion_size: 2
+      in_channels: 3
+      channels: 8
+      momentum: 0.1
+      lr_scale: 30.0
     navigator:
       _target_: cogmap.models.NavigationModule
       hidden_size: 128
@@ -315,6 +319,8 @@ modalities:
       phase_upsample: true
     datamodule:
       _target_: cogmap.data.SequenceDataModule
+      modality: null
+      sense: null
       start: uniform
       render_frames: false
       n_train: 1000
@@ -342,6 +348,8 @@ modalities:
       in_size: 128
     datamodule:
       _target_: cogmap.data.SequenceDataModule
+      modality: null
+      sense: null
       start: uniform
       render_frames: false
       n_train: 1000
@@ -369,6 +377,8 @@ modalities:
       in_size: 128
     datamodule:
       _target_: cogmap.data.SequenceDataModule
+      modality: null
+      sense: null
       start: bump
       render_frames: false
       n_train: 1000
@@ -420,6 +430,8 @@ modalities:
       phase_upsample: true
     datamodule:
       _target_: cogmap.data.MapDataModule
+      modality: null
+      sense: null
       start: uniform
       render_frames: true
       n_train: 1000
@@ -456,6 +468,18 @@ stage:
     pair_gain: false
     path_weight: 1.0
     pair_batch: 12
+    constant_lr_parts: []
+  reference:
+    _target_: cogmap.data.SequenceDataModule
+    modality: vision
+    sense:
+      _target_: cogmap.sim.senses.vision
+      _partial_: true
+    start: uniform
+    render_frames: false
+    n_train: 1000
+    n_val: 100
+    n_test: 400
   name: map
   modalities:
   - map
@@ -466,15 +490,6 @@ stage:
   - decoders.map
   - motion_generator
   anchored_walks: 0.0
-  reference:
-    _target_: cogmap.data.SequenceDataModule
-    modality: vision
-    sense:
-      _target_: cogmap.sim.senses.vision
-      _partial_: true
-    n_train: 1000
-    n_val: 100
-    n_test: 400
   epochs: 100
 modality: map
 seed: 0
@@ -517,7 +532,6 @@ data:
   num_workers: 0
 method:
   name: cogmap
-  motion_generator: cogmap.models.SoftArgmaxMotionGenerator
   corr_grid: null
   corr_batch: 100
   goal_settle_steps: 0
@@ -587,7 +601,15 @@ logger:
   save_dir: /work/main/outputs/paper_cogmap_seed0/map
   name: tb
   version: ''
+  log_graph: false
   default_hp_metric: false
+  prefix: ''
+  sub_dir: null
+  comment: ''
+  purge_step: null
+  max_queue: 10
+  flush_secs: 120
+  filename_suffix: ''
 callbacks:
   last:
     _target_: lightning.pytorch.callbacks.ModelCheckpoint
