@@ -140,6 +140,7 @@ modalities:
       channels_last: true
       relu_after_pool: true
       compact_pool: true
+      centre_input: false
     decoder:
       _target_: cogmap.models.ConvDecoder
       out_shape:
@@ -250,6 +251,7 @@ modalities:
       channels_last: true
       relu_after_pool: true
       compact_pool: true
+      centre_input: false
     decoder:
       _target_: cogmap.models.ConvDecoder
       out_shape:

@@ -1,4 +1,5 @@
 - experiment=paper
 - method=cogmap
+- model/motion_generator=soft_argmax
 - seed=0
 - threads=1

@@ -177,6 +177,7 @@ model:
         channels_last: true
         relu_after_pool: true
         compact_pool: true
+        centre_input: false
       hearing:
         _target_: cogmap.models.MLPEncoder
         in_size: 4
@@ -209,6 +210,7 @@ model:
         channels_last: true
         relu_after_pool: true
         compact_pool: true
+        centre_input: false
     decoders:
       vision:
         _target_: cogmap.models.ConvDecoder
@@ -298,6 +300,7 @@ modalities:
       channels_last: true
       relu_after_pool: true
       compact_pool: true
+      centre_input: false
     decoder:
       _target_: cogmap.models.ConvDecoder
       out_shape:
@@ -408,6 +411,7 @@ modalities:
       channels_last: true
       relu_after_pool: true
       compact_pool: true
+      centre_input: false
     decoder:
       _target_: cogmap.models.ConvDecoder
       out_shape:
