@@ -15,6 +15,7 @@ from omegaconf import DictConfig
 from cogmap.checkpoints import load_into
 from cogmap.io import save_npz
 from cogmap.process import set_up_process
+from cogmap.run_identity import untrained_own_parts
 from cogmap.stage_data import stage_datamodule
 
 log = logging.getLogger("cogmap")
@@ -41,7 +42,9 @@ def evaluate_again(cfg: DictConfig) -> dict:
     set_up_process(cfg)
     data = stage_datamodule(cfg, instantiate(cfg.room))
     module = instantiate(cfg.stage.module, net=instantiate(cfg.model.net), seed=cfg.seed)
-    load_into(module.net, stage_dir / "model.pt")   # after the stage's own re-initialisations
+    # After the stage's own re-initialisations. A part the stage does not train may have been
+    # built otherwise by the run that wrote model.pt (a shared stage): it keeps this model's.
+    load_into(module.net, stage_dir / "model.pt", fresh=untrained_own_parts(cfg))
     trainer = instantiate(cfg.trainer, logger=False, callbacks=[], enable_checkpointing=False,
                           default_root_dir=str(stage_dir))
     metrics, arrays = evaluate(module, data, trainer)

@@ -26,9 +26,15 @@ def stage_result_keys(cfg: DictConfig) -> tuple[str, ...]:
 OWN_STAGE_PARTS = ("motion_generator", "navigator")
 
 
-def stage_result_free(cfg: DictConfig) -> tuple[str, ...]:
+def untrained_own_parts(cfg: DictConfig) -> tuple[str, ...]:
+    """The OWN_STAGE_PARTS this stage does not train: its model.pt may hold them as another
+    run built them (a stage shared by runs that differ only there)."""
     trained = set(OmegaConf.select(cfg, "stage.module.trainable") or ())
-    return tuple(f"model.net.{part}" for part in OWN_STAGE_PARTS if part not in trained)
+    return tuple(part for part in OWN_STAGE_PARTS if part not in trained)
+
+
+def stage_result_free(cfg: DictConfig) -> tuple[str, ...]:
+    return tuple(f"model.net.{part}" for part in untrained_own_parts(cfg))
 
 
 # What a run's results do not depend on: where it writes, how it logs and shows progress, how

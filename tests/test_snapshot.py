@@ -11,7 +11,8 @@ from lightning.pytorch.callbacks import Callback
 
 from cogmap import snapshot
 from cogmap.errors import CogmapError
-from tests.conftest import run_smoke_pipeline
+from cogmap.train import run_stage
+from tests.conftest import run_smoke_pipeline, smoke_cfg
 
 
 class Cut(Exception):
@@ -101,3 +102,21 @@ def test_a_damaged_snapshot_or_a_used_directory_is_refused(tmp_path):
         snapshot.save(used, tmp_path / "snap2")
     with pytest.raises(CogmapError, match="not a cogmap snapshot"):
         snapshot.save(tmp_path / "new", used)
+
+
+@pytest.mark.slow
+def test_a_shared_stage_written_with_another_gen_m_is_evaluated_again(tmp_path, data_dir):
+    """A run may share its pretrain stage with a run that differs only in Gen^m (which pretrain
+    neither trains nor uses), so a restored pretrain's model.pt can hold another Gen^m's weights:
+    evaluated again for its states.npz, it gives the same figures and held-out states."""
+    stage = tmp_path / "pretrain"
+    cfg = lambda *more: smoke_cfg(data_dir, tmp_path, "stage=pretrain", "threads=1", *more,
+                                  stage_dir=stage)
+    recorded = run_stage(cfg("model/motion_generator=soft_argmax"))
+    with np.load(stage / "states.npz") as saved:
+        expected = {k: saved[k] for k in saved.files}
+    (stage / "states.npz").unlink()   # as a snapshot leaves it
+    assert run_stage(cfg("model/motion_generator=change_argmax")) == recorded
+    with np.load(stage / "states.npz") as again:
+        assert again.files == list(expected)
+        assert all(np.array_equal(again[k], expected[k]) for k in again.files)
