@@ -108,6 +108,12 @@ def validate(cfg: DictConfig) -> None:
         _number(cfg, f"mask.{key}", 0, 1)
     _module_class(cfg, "model.net.motion_generator._target_")
     _number(cfg, "stage.anchored_walks", lo=0, hi=1)
+    _boolean(cfg, "ablation.correspondence")
+    if _get(cfg, "ablation.correspondence") is False and _get(cfg, "stage.anchored_walks"):
+        raise CogmapError(f"ablation={_get(cfg, 'ablation.name')} tells the map stage nothing of "
+                          f"the correspondence places, but stage.anchored_walks="
+                          f"{_get(cfg, 'stage.anchored_walks')} starts walks at them: set "
+                          f"method.anchored_walks=0")
     checked_data(cfg.data)   # typed when composed (cogmap/data/config.py); its ranges here
     _number(cfg, "threads", lo=1, integer=True)
     _boolean(cfg, "report")

@@ -130,10 +130,16 @@ def first_difference(old, new, prefix: str = "", target: object = None
 # elsewhere: such a run is compared with the value at its place now (a method named its Gen^m's
 # class; the model's Gen^m option now gives it, as model.net.motion_generator._target_).
 MOVED = {"method.motion_generator": "model.net.motion_generator._target_"}
+# Saved keys whose value the config now states with another key: (key, value) -> (key, value).
+# The full model's ablation weighted L_corr 1, which is what telling the map stage the places
+# means now; the no_corr runs of before kept the other uses of the places, so they stay another
+# run.
+RESTATED = {("ablation.corr_weight", 1.0): ("ablation.correspondence", True)}
 
 
 def with_moved_keys(saved: dict) -> dict:
-    """A saved plain config with each MOVED key at its place now."""
+    """A saved plain config with each MOVED key at its place now, and each RESTATED key said
+    as it is now."""
     def parent(path: str, make: bool):
         node = saved
         for key in path.split(".")[:-1]:
@@ -149,6 +155,13 @@ def with_moved_keys(saved: dict) -> dict:
         value = old_parent.pop(was.rsplit(".", 1)[-1])
         if (new_parent := parent(now, make=True)) is not None:
             new_parent.setdefault(now.rsplit(".", 1)[-1], value)
+    for (was, value), (now, stated) in RESTATED.items():
+        old_parent = parent(was, make=False)
+        if old_parent is None or old_parent.get(was.rsplit(".", 1)[-1], "<unset>") != value:
+            continue
+        old_parent.pop(was.rsplit(".", 1)[-1])
+        if (new_parent := parent(now, make=True)) is not None:
+            new_parent.setdefault(now.rsplit(".", 1)[-1], stated)
     return saved
 
 

@@ -86,7 +86,7 @@ def measure_navigation(run: Run, endpoints: dict | None) -> dict | None:
     places = run.correspondence_places()
     out = {**navigation.navigation_stats(s["nav_error"]),
            "histogram": navigation.error_histogram(s["nav_error"]),
-           "by_corr_distance": None if places is None else navigation.error_by_distance(
+           "by_corr_distance": None if places is None or not len(places) else navigation.error_by_distance(
                s["nav_error"], navigation.nearest_distance(s["nav_goal"], places)),
            **navigation.approach(s["nav_path"], s["nav_goal"], s["nav_h"], e.get("h_start"),
                                  e.get("h_goal"))}

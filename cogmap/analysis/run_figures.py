@@ -187,7 +187,7 @@ def error_by_corr_distance(run: Run | None, analysis: dict) -> tuple[Figure | No
     nav = run.states("navigate") if run is not None else None
     places = run.correspondence_places() if run is not None else None
     binned = get(analysis, "navigation", "by_corr_distance")
-    if nav is None or places is None or not binned:
+    if nav is None or places is None or not len(places) or not binned:
         return None, "Navigation error against the correspondence places: not run."
     distances = nearest_distance(nav["nav_goal"], places)
     return (figures.figure_error_by_corr_distance(distances, nav["nav_error"], binned, places,

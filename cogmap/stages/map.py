@@ -60,8 +60,11 @@ class MapStage(Stage):
                  consistency_weight: float = 0.0, corr_scale: float = 1.0,
                  pair_weight: float = 0.0, consistency_feed_steps: int = 1,
                  walk_start: str = "zero", pair_gain: bool = False, path_weight: float = 0.0,
-                 pair_batch: int | None = None, constant_lr_parts: list[str] = ()):
-        """corr_grid n puts L_corr on an n x n grid of places instead of the paper's 4 pairs;
+                 pair_batch: int | None = None, constant_lr_parts: list[str] = (),
+                 correspondence: bool = True):
+        """correspondence False (Figure 8 (b)): the stage is told nothing of where map and vision
+        agree, whatever the other arguments say: no L_corr, no L_pair, no pairs' gain, walks from
+        the zero state, and no correspondence places recorded. corr_grid n puts L_corr on an n x n grid of places instead of the paper's 4 pairs;
         corr_batch k: each step's L_corr reads k of the pairs, drawn anew every step (None: all).
         motion_source and unit_motion are research probes, not the method: 'walk' drives the
         LSTM with the walk's own displacements instead of Gen^m's; unit_motion scales Gen^m's
@@ -97,6 +100,9 @@ class MapStage(Stage):
         check_at_least("corr_batch", corr_batch, 1)
         check_at_least("pair_batch", pair_batch, 1)
         check_choice("walk_start", walk_start, WALK_STARTS)
+        self.correspondence = bool(correspondence)
+        if not self.correspondence:
+            corr_weight, pair_weight, pair_gain, walk_start = 0.0, 0.0, False, "zero"
         self.walk_start = walk_start
         self.prob_mask = prob_mask
         self.corr_weight = corr_weight
@@ -128,6 +134,11 @@ class MapStage(Stage):
         # stream's for the final figure
         self.goals = {split: datamodule.goal_places(self.goal_places, split)
                       for split in ("val", "test")}
+
+    def told_places(self) -> np.ndarray:
+        """The places (K, 2) where the stage was told that map and vision agree (none without
+        correspondence)."""
+        return self.corr_positions if self.correspondence else self.corr_positions[:0]
 
     def read_anchors(self, room) -> None:
         """The correspondence places (L_corr's) as vision and map frames: where anchored walks
@@ -323,7 +334,7 @@ class MapStage(Stage):
         steps = states["h"].shape[1]
         generated = flat(states["motions"])
         figures = {
-            **self.goal_alignment("test"), "corr_places": len(self.corr_positions),
+            **self.goal_alignment("test"), "corr_places": len(self.told_places()),
             "pair_gain": self.gain,
             "motion_r2": motion_r2(generated, flat(walks.cat("actual_motions"))),
             "motion_position_r2": motion_position_r2(generated, flat(states["positions"])),
@@ -333,7 +344,7 @@ class MapStage(Stage):
             **sheet_alignment(vision["h"], vision["positions"], states["h"], states["positions"]),
             "vision_probe_error": split_probe(vision["h"], vision["positions"])["error"]}
         arrays = {**state_arrays("map", states), **state_arrays("vision", vision),
-                  "corr_positions": self.corr_positions}
+                  "corr_positions": self.told_places()}
         for callback in self.trainer.callbacks:
             if isinstance(callback, MapDiagnostics):
                 figures.update(callback.figures)

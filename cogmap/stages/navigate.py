@@ -28,7 +28,7 @@ class NavigateStage(Stage):
                  lr_schedule: str = "constant", goal_feed_steps: int = 1,
                  goal_route: str = "held", pair_gain: bool = False,
                  corr_grid: int | None = None, pair_batch: int | None = None,
-                 route_clearance: float = 1.0):
+                 route_clearance: float = 1.0, correspondence: bool = True):
         """goal_source 'vision' is a diagnostic, not the paper's method: the goal state comes
         from the robot's own vision at the goal instead of the map, which takes the map stage
         out of the picture (does navigation work when the goal state is on vision's sheet?).
@@ -46,7 +46,9 @@ class NavigateStage(Stage):
         four pairs; n: an n x n grid). pair_batch k: the gain read on k of the ordered pairs of
         places, one fixed draw (None: every pair). route_clearance: in a room with inner walls the
         test also navigates along the route read off the map (cogmap.route), keeping this many
-        units from the walls it draws."""
+        units from the walls it draws. correspondence False (Figure 8 (b), the map stage told
+        nothing of the correspondence places): no goal read from them, whatever goal_route and
+        pair_gain say; the goal map frame is seen, as in the paper."""
         super().__init__(net, trainable, lr, seed=seed, lr_schedule=lr_schedule)
         check_choice("goal_source", goal_source, GOAL_SOURCES)
         check_at_least("steps", steps, 1)
@@ -56,6 +58,8 @@ class NavigateStage(Stage):
         check_at_least("goal_settle_steps", goal_settle_steps, 0)
         check_at_least("goal_feed_steps", goal_feed_steps, 1)
         check_choice("goal_route", goal_route, GOAL_ROUTES)
+        if not correspondence:
+            goal_route, pair_gain = "held", False
         self.goal_route = goal_route
         self.pair_gain = pair_gain
         self.corr_grid = corr_grid

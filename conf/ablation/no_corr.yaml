@@ -1,4 +1,6 @@
-# Figure 8 (b): the map stage without the correspondence loss.
+# Figure 8 (b): the map stage told nothing of where map and vision agree. Without L_corr, and,
+# under a method that reads more from the correspondence places (L_pair, walks and goals read
+# from a place, the places' gain: conf/method/cogmap.yaml), without those too.
 name: no_corr
-corr_weight: 0.0
+correspondence: false
 reset_lstm: false

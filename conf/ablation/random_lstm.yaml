@@ -1,4 +1,4 @@
 # Figure 9: the shared LSTM not pretrained on vision; freshly initialised and trained with the map parts.
 name: random_lstm
-corr_weight: 1.0
+correspondence: true
 reset_lstm: true

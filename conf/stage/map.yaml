@@ -19,7 +19,8 @@ stage:
   module:
     trainable: [encoders.map, decoders.map, motion_generator]
     prob_mask: ${mask.map}
-    corr_weight: ${ablation.corr_weight}
+    corr_weight: 1.0   # L_corr's (Eq. 5), the paper's; method.corr_scale multiplies it
+    correspondence: ${ablation.correspondence}   # false: told nothing of the correspondence places (Figure 8 (b))
     reset_lstm: ${ablation.reset_lstm}
     reference_prob_mask: ${mask.pretrain}   # vision states for the cross-modal probe, masked as in pretraining
     corr_grid: ${method.corr_grid}               # null: the paper's 4 pairs (conf/method/)

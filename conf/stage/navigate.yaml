@@ -21,6 +21,7 @@ stage:
     steps: 30                       # T_nav (Section 5.2)
     goal_settle_steps: ${method.goal_settle_steps}   # 0: the paper's one-step goal state (conf/method/)
     goal_feed_steps: ${oc.select:method.goal_feed_steps,1}   # 1: the goal frame seen once, as in the paper
+    correspondence: ${ablation.correspondence}   # false: no goal read from a correspondence place
     goal_route: ${oc.select:method.goal_route,held}   # held: the goal map frame seen, as in the paper
     pair_gain: ${oc.select:method.pair_gain,false}   # false: Gen^m's motions as they are
     corr_grid: ${method.corr_grid}   # the places a goal is read from (null: the paper's 4 pairs)

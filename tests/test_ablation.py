@@ -1,0 +1,104 @@
+"""Figure 8 (b)'s ablation under any method: `ablation=no_corr` tells the map and navigation
+stages nothing of where map and vision agree, however many ways the method reads the
+correspondence places; the other ablations leave the method as it is."""
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+import torch
+from omegaconf import OmegaConf
+
+from cogmap.config import validate
+from cogmap.errors import CogmapError
+from cogmap.run_identity import check_same_run, result_config
+from tests.conftest import stage_on_smoke_data
+from tests.test_method import spread_batch_norm
+
+# four places none of the room's correspondence places, whose frames stand in for theirs
+ELSEWHERE = np.array([[-3.0, 2.0], [4.0, 4.5], [1.0, -5.0], [-6.0, -1.5]])
+
+
+@pytest.fixture(autouse=True)
+def small_tensors(one_thread):
+    """Smoke batches: one thread (conftest's one_thread)."""
+
+
+def frames_elsewhere(module, room, prefixes):
+    """The module with each named place buffer (<prefix>_vision, <prefix>_map) holding the
+    frames of ELSEWHERE instead of the correspondence places'."""
+    moved = copy.deepcopy(module)
+    for prefix in prefixes:
+        for sense, frames in (("vision", room.vision(ELSEWHERE)), ("map", room.external_map(ELSEWHERE))):
+            buffer = getattr(moved, f"{prefix}_{sense}")
+            buffer.copy_(torch.as_tensor(frames, dtype=buffer.dtype))
+    return moved
+
+
+@pytest.mark.parametrize("ablation, told", [("none", True), ("no_corr", False)])
+def test_no_corr_leaves_the_map_stages_loss_blind_to_the_correspondence_places(ablation, told,
+                                                                              make_cfg):
+    """The default method reads the places through L_corr, L_pair and the walks' start; under no_corr its training loss is the same whatever frames those places show
+    (batch norm on its running statistics, so that the places' frames enter no statistic),
+    and it records no place as told. The full model's loss moves with them."""
+    module, data = stage_on_smoke_data(make_cfg("stage=map", "method=cogmap",
+                                                f"ablation={ablation}"))
+    assert (module.pair_weight > 0, module.walk_start == "from_pair") == (told, told)
+    assert len(module.told_places()) == (4 if told else 0)
+    module.eval()
+    spread_batch_norm(module.net)
+    batch = {k: v[:, :5] if k != "motions" else v[:, :4] for k, v in
+             next(iter(data.train_dataloader())).items()}
+    moved = frames_elsewhere(module, data.room, ("corr", "anchor"))
+    with torch.no_grad():
+        loss, moved_loss = module.training_step(batch, 0), moved.training_step(batch, 0)
+    assert loss.isfinite() and (not torch.equal(loss, moved_loss)) == told
+
+
+@pytest.mark.parametrize("ablation, told", [("none", True), ("no_corr", False)])
+def test_no_corr_reads_no_goal_from_a_correspondence_place(ablation, told, make_cfg):
+    """The default method reads the goal from the nearest correspondence place, at the pairs'
+    gain; under no_corr
+    the goal map frame itself is seen (the paper's goal), whatever the places show."""
+    module, data = stage_on_smoke_data(make_cfg("stage=navigate", "method=cogmap",
+                                                f"ablation={ablation}"))
+    assert (module.goal_route == "from_pair", module.pair_gain) == (told, told)
+    module.eval()
+    spread_batch_norm(module.net)
+    goals = torch.as_tensor(data.room.external_map(np.array([[2.0, 1.0], [-4.0, 3.0]])),
+                            dtype=module.pair_map.dtype)
+    moved = frames_elsewhere(module, data.room, ("pair",))
+    with torch.no_grad():
+        goal, moved_goal = module.goal_state(goals), moved.goal_state(goals)
+    same = all(torch.equal(a, b) for a, b in zip(goal, moved_goal)) if isinstance(goal, tuple) \
+        else torch.equal(goal, moved_goal)
+    assert same != told
+
+
+def test_no_corr_refuses_walks_started_at_the_correspondence_places(make_cfg):
+    with pytest.raises(CogmapError, match="ablation=no_corr tells the map stage nothing.*"
+                                          "method.anchored_walks=0"):
+        validate(make_cfg("stage=map", "ablation=no_corr", "+method.anchored_walks=0.5"))
+    validate(make_cfg("stage=map", "ablation=none", "+method.anchored_walks=0.5"))
+
+
+@pytest.mark.parametrize("ablation", ["none", "no_corr"])
+def test_a_run_saved_when_the_ablation_weighted_l_corr_is_judged_by_what_it_ran(ablation,
+                                                                              make_cfg, tmp_path):
+    """Runs saved before the ablation said whether the map stage is told the places named
+    L_corr's weight instead: the full model's (1) is the same run as the full model's now; a
+    no_corr run of then (L_corr off, the method's other uses of the places on) is another run."""
+    cfg = make_cfg("stage=map", f"ablation={ablation}")
+    earlier = result_config(cfg)
+    told = earlier["ablation"].pop("correspondence")
+    earlier["ablation"]["corr_weight"] = 1.0 if told else 0.0
+    earlier["stage"]["module"]["corr_weight"] = 1.0 if told else 0.0
+    del earlier["stage"]["module"]["correspondence"]
+    saved = tmp_path / "saved_run.yaml"
+    OmegaConf.save(OmegaConf.create(earlier), saved)
+    if told:
+        check_same_run(saved, cfg, "run")
+    else:
+        with pytest.raises(CogmapError, match="corr_weight is 0.0 there and 1.0 now"):
+            check_same_run(saved, cfg, "run")
