@@ -1,6 +1,6 @@
 """Stages that several runs of a sweep would train identically, trained once.
 
-The paper's ablations change only the map stage, so the full model, `no_corr` and `random_lstm`
+The paper's ablations change only the map and navigation stages, so the full model, `no_corr` and `random_lstm`
 of one seed would each train the same pretrain and extend stages. With `share_stages_dir` set
 (experiment=ablations sets it to the sweep's directory), a finished stage is published there
 under a key of everything that determines it — its resolved stage, modality, room, model, data,

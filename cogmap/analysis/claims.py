@@ -3,10 +3,10 @@ a criterion stated in words, so a reader can disagree with the threshold and sti
 numbers.
 
 A check looks at a *group*: the runs of one method and one seed, keyed by ablation ("none",
-"no_corr", "random_lstm"), each an analyse_run() dict. Ablations change only the map stage, so
-claims about vision, hearing and touch read any run of the group (the full model's first). Over
-several seeds a claim holds when it holds on at least two thirds of the seeds where it could be
-evaluated; a target, when it holds on every one."""
+"no_corr", "random_lstm"), each an analyse_run() dict. Ablations change only the map and
+navigation stages, so claims about vision, hearing and touch read any run of the group (the
+full model's first). Over several seeds a claim holds when it holds on at least two thirds of
+the seeds where it could be evaluated; a target, when it holds on every one."""
 from __future__ import annotations
 
 import math
