@@ -44,6 +44,7 @@ def run_shared(cfg: DictConfig, run: Callable[[DictConfig], dict]) -> dict:
         # (Under DDP every process would take the lock in turn and wait for the others forever.)
         return run(cfg)
     store = Path(cfg.share_stages_dir)
+    store.mkdir(parents=True, exist_ok=True)   # the first stage of a sweep finds none
     key = stage_key(cfg)
     published = store / key
     with locked(store / f".{key}.lock"):

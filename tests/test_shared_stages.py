@@ -8,7 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from cogmap.shared_stages import stage_key
+from omegaconf import open_dict
+
+from cogmap.shared_stages import run_shared, stage_key
 from tests.conftest import run_smoke_pipeline
 
 SHARED = ["pretrain", "extend_hearing", "extend_touch"]
@@ -55,3 +57,26 @@ def test_stage_key_follows_what_changes_the_stage(make_cfg, tmp_path):
     assert stage_key(base) != stage_key(make_cfg("stage=map", "seed=1"))
     assert stage_key(make_cfg("stage=pretrain")) == stage_key(
         make_cfg("stage=pretrain", "ablation=no_corr"))
+
+
+def test_the_first_stage_of_a_sweep_makes_the_shared_directory(make_cfg, tmp_path):
+    """A sweep starts with no shared directory: its first stage makes it and publishes there,
+    and a second run of the same stage copies that instead of training."""
+    trained = []
+
+    def train(cfg):
+        stage_dir = Path(cfg.paths.stage_dir)
+        if not (stage_dir / "metrics.json").exists():
+            trained.append(stage_dir.name)
+            stage_dir.mkdir(parents=True, exist_ok=True)
+            (stage_dir / "metrics.json").write_text(json.dumps({"loss": 0.5}))
+        return json.loads((stage_dir / "metrics.json").read_text())
+
+    store = tmp_path / "sweep" / "shared_stages"
+    for job in ("first", "second"):
+        cfg = make_cfg("stage=pretrain", stage_dir=tmp_path / job / "pretrain")
+        with open_dict(cfg):
+            cfg.share_stages_dir = str(store)
+        assert run_shared(cfg, train) == {"loss": 0.5}
+    assert trained == ["pretrain"] and (tmp_path / "second" / "pretrain" / "shared_from.txt").is_file()
+    assert [p.name.split("-")[0] for p in store.iterdir() if not p.name.startswith(".")] == ["pretrain"]
