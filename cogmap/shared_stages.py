@@ -1,13 +1,14 @@
 """Stages that several runs of a sweep would train identically, trained once.
 
-The paper's ablations change only the map and navigation stages, so the full model, `no_corr` and `random_lstm`
-of one seed would each train the same pretrain and extend stages. With `share_stages_dir` set
-(experiment=ablations sets it to the sweep's directory), a finished stage is published there
-under a key of everything that determines it — its resolved stage, modality, room, model, data,
-trainer and schedule config, the seed, the thread count, and the bytes of the weights it starts
-from — and a run that needs the same stage copies it instead of training it again. Training is
-deterministic for a seed (tests/test_faults.py), so the copy is what the run would have computed.
-A lock per key makes a second job wait for the first instead of training the stage twice."""
+The paper's ablations change only the map and navigation stages, so the full model, `no_corr` and
+`random_lstm` of one seed would each train the same pretrain and extend stages. With
+`share_stages_dir` set (experiment=ablations sets it to the sweep's directory), a finished stage is
+published there under a key of everything that determines it — its resolved stage, modality, room,
+model, data, trainer and schedule config, the seed, the thread count, and the bytes of the weights
+it starts from — and a run that needs the same stage copies it instead of training it again.
+Training is deterministic for a seed (tests/test_faults.py), so the copy is what the run would have
+computed. A lock per key makes a second job wait for the first instead of training the stage
+twice."""
 from __future__ import annotations
 
 import hashlib

@@ -30,7 +30,8 @@ def frames_elsewhere(module, room, prefixes):
     frames of ELSEWHERE instead of the correspondence places'."""
     moved = copy.deepcopy(module)
     for prefix in prefixes:
-        for sense, frames in (("vision", room.vision(ELSEWHERE)), ("map", room.external_map(ELSEWHERE))):
+        for sense, frames in (("vision", room.vision(ELSEWHERE)),
+                              ("map", room.external_map(ELSEWHERE))):
             buffer = getattr(moved, f"{prefix}_{sense}")
             buffer.copy_(torch.as_tensor(frames, dtype=buffer.dtype))
     return moved
@@ -39,9 +40,10 @@ def frames_elsewhere(module, room, prefixes):
 @pytest.mark.parametrize("ablation, told", [("none", True), ("no_corr", False)])
 def test_no_corr_leaves_the_map_stages_loss_blind_to_the_correspondence_places(ablation, told,
                                                                               make_cfg):
-    """The default method reads the places through L_corr, L_pair and the walks' start; under no_corr its training loss is the same whatever frames those places show
-    (batch norm on its running statistics, so that the places' frames enter no statistic),
-    and it records no place as told. The full model's loss moves with them."""
+    """The default method reads the places through L_corr, L_pair and the walks' start; under
+    no_corr its training loss is the same whatever frames those places show (batch norm on its
+    running statistics, so that the places' frames enter no statistic), and it records no place as
+    told. The full model's loss moves with them."""
     module, data = stage_on_smoke_data(make_cfg("stage=map", "method=cogmap",
                                                 f"ablation={ablation}"))
     assert (module.pair_weight > 0, module.walk_start == "from_pair") == (told, told)

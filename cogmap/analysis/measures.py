@@ -83,10 +83,11 @@ def measure_navigation(run: Run, endpoints: dict | None) -> dict | None:
     if s is None:
         return None
     e = endpoints or {}
-    places = run.correspondence_places()
+    places = run.correspondence_places()   # none told: ablation no_corr
+    told = places is not None and len(places) > 0
     out = {**navigation.navigation_stats(s["nav_error"]),
            "histogram": navigation.error_histogram(s["nav_error"]),
-           "by_corr_distance": None if places is None or not len(places) else navigation.error_by_distance(
+           "by_corr_distance": None if not told else navigation.error_by_distance(
                s["nav_error"], navigation.nearest_distance(s["nav_goal"], places)),
            **navigation.approach(s["nav_path"], s["nav_goal"], s["nav_h"], e.get("h_start"),
                                  e.get("h_goal"))}

@@ -64,27 +64,26 @@ class MapStage(Stage):
                  correspondence: bool = True):
         """correspondence False (Figure 8 (b)): the stage is told nothing of where map and vision
         agree, whatever the other arguments say: no L_corr, no L_pair, no pairs' gain, walks from
-        the zero state, and no correspondence places recorded. corr_grid n puts L_corr on an n x n grid of places instead of the paper's 4 pairs;
-        corr_batch k: each step's L_corr reads k of the pairs, drawn anew every step (None: all).
-        motion_source and unit_motion are research probes, not the method: 'walk' drives the
-        LSTM with the walk's own displacements instead of Gen^m's; unit_motion scales Gen^m's
-        motions to unit length (as the robot's are). diagnostics: the final evaluation also
-        measures how Gen^m's motions were learnt (cogmap.stages.map_diagnostics), at five more
-        runs of the network on each held-out walk. consistency_weight: the weight of L_cons, which
-        pulls the one-step state of each walk frame (its frame held consistency_feed_steps
-        steps) onto the state the walk reached there (`consistency_loss`; 0: the paper's losses
-        only). walk_start: the LSTM's state before a walk's first step, 'zero' (the paper's) or
-        'from_pair': where the walk's first map frame is read from the nearest correspondence
-        place (CogMap.state_from_pair), so that the walk runs on vision's sheet from its first
-        step. corr_scale multiplies L_corr's weight
-        (the ablation's corr_weight, 0 or 1): the paper's 1 leaves four pairs a loss hundreds of
-        times smaller than L_pred's. pair_weight: the weight of L_pair (`pair_loss`; 0: none).
-        pair_gain: Gen^m's motions, wherever they move the LSTM (walks, their start, L_pair),
-        scaled by the gain at which walks between the pairs arrive best (CogMap.pair_gain),
-        read again before every step from the pairs alone (False: Gen^m's motions as they are).
-        path_weight: the weight of L_path (`path_loss`; 0: none). pair_batch k: L_pair walks k
-        of the ordered pairs of places, drawn anew every step, and the gain is read on k drawn
-        once (None: every pair)."""
+        the zero state, and no correspondence places recorded. corr_grid n puts L_corr on an n x n
+        grid of places instead of the paper's 4 pairs; corr_batch k: each step's L_corr reads k of
+        the pairs, drawn anew every step (None: all). motion_source and unit_motion are research
+        probes, not the method: 'walk' drives the LSTM with the walk's own displacements instead of
+        Gen^m's; unit_motion scales Gen^m's motions to unit length (as the robot's are).
+        diagnostics: the final evaluation also measures how Gen^m's motions were learnt
+        (cogmap.stages.map_diagnostics), at five more runs of the network on each held-out walk.
+        consistency_weight: the weight of L_cons, which pulls the one-step state of each walk frame
+        (its frame held consistency_feed_steps steps) onto the state the walk reached there
+        (`consistency_loss`; 0: the paper's losses only). walk_start: the LSTM's state before a
+        walk's first step, 'zero' (the paper's) or 'from_pair': where the walk's first map frame is
+        read from the nearest correspondence place (CogMap.state_from_pair), so that the walk runs
+        on vision's sheet from its first step. corr_scale multiplies L_corr's weight
+        (corr_weight): the paper's weight leaves four pairs a loss hundreds of times smaller than
+        L_pred's. pair_weight: the weight of L_pair (`pair_loss`; 0: none). pair_gain: Gen^m's
+        motions, wherever they move the LSTM (walks, their start, L_pair), scaled by the gain at
+        which walks between the pairs arrive best (CogMap.pair_gain), read again before every step
+        from the pairs alone (False: Gen^m's motions as they are). path_weight: the weight of L_path
+        (`path_loss`; 0: none). pair_batch k: L_pair walks k of the ordered pairs of places, drawn
+        anew every step, and the gain is read on k drawn once (None: every pair)."""
         super().__init__(net, [*trainable, "lstm"] if reset_lstm else list(trainable), lr,
                          reset=["lstm"] if reset_lstm else [], seed=seed, lr_schedule=lr_schedule,
                          constant_lr_parts=constant_lr_parts)
