@@ -1,5 +1,0 @@
-- experiment=paper
-- method=cogmap
-- model/motion_generator=soft_argmax
-- seed=0
-- threads=1
