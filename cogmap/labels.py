@@ -3,6 +3,7 @@ than the option's file does ("cogmap+corr_grid=4"), so that a run with a key cha
 never reads as the option itself."""
 from __future__ import annotations
 
+import dataclasses
 import functools
 
 from omegaconf import DictConfig, OmegaConf
@@ -92,3 +93,33 @@ def method_label(cfg: DictConfig) -> str:
     steps = OmegaConf.select(cfg, "pipeline") or []   # (runs of any age keep their steps)
     joint = any(list(step)[1] == "pretrain_joint" for step in steps)
     return "+".join([method, *([probe] if probe else []), *(["joint_pretraining"] if joint else [])])
+
+
+# Fields a room label lists before it calls the room one of its own.
+ROOM_CHANGES_SHOWN = 3
+
+
+@functools.cache  # the package's own files, read once for every run a report labels
+def shipped_rooms() -> dict:
+    """The rooms of conf/room/*.yaml by name, each built as its file sets it over Room's
+    defaults (its `fields` base)."""
+    from cogmap.sim import Room
+    rooms = {}
+    for path in sorted((CONF_DIR / "room").glob("*.yaml")):
+        values = OmegaConf.to_container(OmegaConf.load(path))
+        values.pop("defaults", None)
+        rooms[path.stem] = Room(**values)
+    return rooms
+
+
+def room_label(room) -> str:
+    """The room as reports name it: the shipped room it is ("paper", "doorway"), with every field
+    it sets otherwise ("doorway+walk_into_walls=1.0"); a room further from every shipped one
+    than ROOM_CHANGES_SHOWN fields is "own room" (its fields: the run's config)."""
+    def changes(shipped) -> list[str]:
+        return [f"{f.name}={getattr(room, f.name)}" for f in dataclasses.fields(room)
+                if getattr(room, f.name) != getattr(shipped, f.name)]
+
+    name, changed = min(((n, changes(r)) for n, r in shipped_rooms().items()),
+                        key=lambda item: len(item[1]))
+    return "+".join([name, *changed]) if len(changed) <= ROOM_CHANGES_SHOWN else "own room"

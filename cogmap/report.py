@@ -32,6 +32,7 @@ from cogmap.analysis.tensorboard import log_report  # noqa: E402
 from cogmap.config import CONF_DIR  # noqa: E402
 from cogmap.errors import CogmapError  # noqa: E402
 from cogmap.io import save_figure, write_json, write_text  # noqa: E402
+from cogmap.labels import room_label  # noqa: E402
 from cogmap.owned_files import OwnedFiles  # noqa: E402
 from cogmap.run_lock import serialised  # noqa: E402
 
@@ -70,11 +71,12 @@ def run_lines(runs: list[Run], analyses: list[dict]) -> str:
     # every run's stages, in the order of the run that has most (a joint run has no extends)
     by_length = sorted((r.stages for r in runs), key=len, reverse=True)
     stages = list(dict.fromkeys(s for run_stages in by_length for s in run_stages))
-    rows = [[r.name, r.method, r.schedule, r.ablation, r.seed, md.fmt_places(a.get("corr_places")),
+    rows = [[r.name, r.method, r.schedule, r.ablation, r.seed, room_label(r.room),
+             md.fmt_places(a.get("corr_places")),
              *("✓" if a["stages"].get(s) == "done" else "not run" for s in stages)]
             for r, a in zip(runs, analyses)]
-    return md.table(["run", "method", "schedule", "ablation", "seed", "correspondence places",
-                     *stages], rows)
+    return md.table(["run", "method", "schedule", "ablation", "seed", "room",
+                     "correspondence places", *stages], rows)
 
 
 def method_note(method: str) -> str:

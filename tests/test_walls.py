@@ -4,6 +4,7 @@ shortest path walks round the walls, and the paper's room generates exactly the 
 has."""
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 
@@ -11,12 +12,15 @@ import numpy as np
 import pytest
 
 from cogmap.api import load_run
+from cogmap.data import generate
+from cogmap.data.cache import cache_key
 from cogmap.errors import CogmapError
+from cogmap.labels import room_label
 from cogmap.measures.around_walls import around_walls, path_lengths, planned_path, plans
 from cogmap.sim import Room, random_destination_walk
 from cogmap.sim.external_map import map_background, map_pixel_coords
 from cogmap.sim.shortest_path import shortest_path_lengths
-from cogmap.sim.walls import blocked, inside_rectangles
+from cogmap.sim.walls import blocked, distance_to_walls, inside_rectangles
 from cogmap.stages.navigate import execute
 from cogmap.world import load_room
 from tests.conftest import run_smoke_pipeline
@@ -72,6 +76,56 @@ def test_walks_never_pass_through_a_wall_and_still_cover_the_room(name):
         y_at_wall = (y0 + (0 - x0) / (x1 - x0) * (y1 - y0))[passing]
         assert len(y_at_wall) > 20 and np.abs(y_at_wall).max() < 2.0  # through the doorway only
 
+
+# A digest of walks (3 seeds' rng, 20 walks of 50 steps: positions then motions) in each room
+# with walls, as they were before a room could send the robot into its walls.
+WALLED_WALK_DIGESTS = {"doorway": "2e45a4163b097406", "pillar": "d60b79fb3ad1ac31"}
+
+
+@pytest.mark.parametrize("name", ROOMS)
+def test_a_walk_sent_into_the_walls_is_stopped_by_them_and_feels_its_command(name):
+    room = ROOMS[name]
+    # Left at 0, the walks are what they always were.
+    positions, motions = random_destination_walk(room, np.random.default_rng(3), 20, 50)
+    digest = hashlib.sha256(positions.tobytes() + motions.tobytes()).hexdigest()[:16]
+    assert digest == WALLED_WALK_DIGESTS[name]
+    into = dataclasses.replace(room, walk_into_walls=1.0)
+    positions, motions = random_destination_walk(into, np.random.default_rng(1), 100, 100)
+    assert_on_the_floor(into, positions)
+    # The motion input is the commanded step, of full length, even where a wall stopped it ...
+    np.testing.assert_allclose(np.linalg.norm(motions, axis=-1), room.step_length, atol=1e-5)
+    moved = np.diff(positions, axis=1)
+    stopped = np.linalg.norm(moved - motions, axis=-1) > 1e-4
+    assert 0.05 < stopped.mean() < 0.4
+    # ... and it did exactly where the commanded step meets a wall, the robot moving no further
+    # than a step (the command less the part into the wall: `Room.move`).
+    starts = positions[:, :-1]
+    np.testing.assert_array_equal(stopped, ~into.in_sight(starts.reshape(-1, 2), (starts + motions).reshape(-1, 2)).reshape(stopped.shape))
+    shortened = np.linalg.norm(moved[stopped], axis=-1)
+    assert shortened.max() <= room.step_length + 1e-5
+    # A robot a wall holds to less than half a step heads somewhere else next: no walk stays
+    # pressed against a wall.
+    held = np.linalg.norm(moved, axis=-1)[:, :-1] < 0.5 * room.step_length
+    turned = np.linalg.norm(motions[:, 1:] - motions[:, :-1], axis=-1) > 1e-3
+    assert held.sum() > 20 and turned[held].all()
+    quarter = 2 * (positions[..., 0] > 0) + (positions[..., 1] > 0)
+    assert np.all(np.bincount(quarter.ravel(), minlength=4) > 0.15 * quarter.size)
+    # Another walk is other data: the cache keys it apart.
+    assert cache_key(generate.room_spec(into)) != cache_key(generate.room_spec(room))
+    # In the paper's room every destination is in sight: the walk is the same either way.
+    for share in (0.0, 1.0):
+        walk = random_destination_walk(Room(walk_into_walls=share), np.random.default_rng(3), 20, 50)
+        np.testing.assert_array_equal(walk[1], np.diff(walk[0], axis=1))
+
+
+
+def test_a_report_names_the_room_a_run_walked_in():
+    assert room_label(Room()) == "paper"
+    assert room_label(ROOMS["pillar"]) == "pillar"
+    into = dataclasses.replace(ROOMS["doorway"], walk_into_walls=1.0)
+    assert room_label(into) == "doorway+walk_into_walls=1.0"
+    assert room_label(Room(half_size=12.0, bump_radius=2.0, step_length=0.5, walk_margin=2.0)) \
+        == "own room"
 
 def test_vision_differs_on_the_two_sides_of_a_wall():
     doorway, paper = ROOMS["doorway"], Room()
@@ -179,6 +233,7 @@ def test_the_plan_says_whether_the_navigator_went_through_the_wall():
     ({"inner_walls": [[0, 2, 0, 8]]}, "room.inner_walls=[[0, 2, 0, 8]]: must be a list of "
                                       "[[x0, y0], [x1, y1]] segments"),
     ({"inner_walls": [[[1, 1], [1, 1]]]}, "room.inner_walls: [[1, 1], [1, 1]] has no length"),
+    ({"walk_into_walls": 1.5}, "room.walk_into_walls=1.5: must be a share between 0 and 1"),
     ({"obstacles": [[8, 8, 12, 12]]},
      "room.obstacles: [8, 8, 12, 12] reaches outside the room (|x|, |y| <= half_size = 10)"),
     ({"obstacles": [[3, 3, 1, 5]]},
@@ -286,3 +341,4 @@ def test_the_pipeline_runs_in_each_room_with_walls(tmp_path, data_dir, name):
         "navigation", "route", "straight_route", "straight_line", "to_centre", "stand_still"}
     report = (run / "report.md").read_text()
     assert "round the walls" in report and "navigation_around_walls.png" in report
+    assert f"| {name} |" in report   # the runs table names the room

@@ -61,11 +61,16 @@ def rng_for(seed: int, modality: str, split: str) -> np.random.Generator:
     return np.random.default_rng([seed, SPLITS[split], *code])
 
 
+# Fields whose value here changes no walk of a room that leaves them so.
+OFF = {"walk_into_walls": 0.0}
+
+
 def room_spec(room: Room) -> dict:
     """What of the room determines its data. Fields left empty (no inner walls, no obstacles)
-    are left out: a room's key names what it holds, so a room without walls keys its data as
-    the square room always has."""
-    fields = {k: v for k, v in dataclasses.asdict(room).items() if v != ()}
+    or off are left out: a room's key names what it holds, so a room without walls keys its
+    data as the square room always has."""
+    fields = {k: v for k, v in dataclasses.asdict(room).items()
+              if v != () and not (k in OFF and v == OFF[k])}
     return {"version": GENERATOR_VERSION, "room": fields}
 
 

@@ -121,6 +121,11 @@ class Room:
     walk_margin: float = 1.0  # ours: starts and destinations keep this far from the walls
     step_length: float = 1.0
     wall_clearance: float = 1e-3  # ours: how close `move` (and any sensed position) gets to a wall
+    # ours (the paper's room has no inner walls): the share of destinations drawn without regard
+    # to the inner walls. The robot heads straight for one, a wall stops it (`move`), and its
+    # motion input is the step it commanded (the paper's motor command), so that the LSTM meets
+    # motions a wall absorbed. 0: every destination in sight, every motion the displacement.
+    walk_into_walls: float = 0.0
 
     # --- correspondence pairs (Section 4.2.1, Figure 6); unset: the paper's, to scale ---
     correspondence_positions: tuple[Point, ...] | None = None
@@ -174,6 +179,10 @@ class Room:
             raise CogmapError(f"room.half_size={h:g}: at most {largest:g}, or the external map's "
                               f"square (room.map_square_size={self.map_square_size:g}) covers "
                               f"less than one of its pixels (room.map_size={self.map_size})")
+        if isinstance(self.walk_into_walls, bool) or not isinstance(self.walk_into_walls, (int, float)) \
+                or not 0.0 <= self.walk_into_walls <= 1.0:
+            raise CogmapError(f"room.walk_into_walls={self.walk_into_walls!r}: must be a share "
+                              f"between 0 and 1")
         if not self.step_length < h - self.walk_margin:
             # Otherwise a walk could wait forever for a destination more than one step away.
             raise CogmapError(f"room.walk_margin={self.walk_margin:g}: the area inside it must be "

@@ -11,6 +11,13 @@ previous position and a destination, so the walk never leaves the room. In a roo
 walls a destination is also redrawn until it is in sight (the straight line to it passes no
 wall), so the walk never passes through one: it goes through a doorway when a destination
 beyond it is in sight through it.
+
+A room may instead send the robot into its walls (`Room.walk_into_walls`, a share of the
+destinations drawn without regard to the inner walls): it heads straight for such a destination,
+a wall stops it and it slides along (`Room.move`), and its motion input is the step it commanded,
+so that a motion a wall absorbed is seen as what it is. Held to less than half a step, it gets a
+new destination. The paper's room has no inner walls: there every destination is in sight and
+the walk is the same either way.
 """
 
 from __future__ import annotations
@@ -37,31 +44,55 @@ def random_destination_walk(
     positions inside the room.
 
     Returns positions (n_sequences, n_steps + 1, 2) and motions (n_sequences, n_steps, 2),
-    both float32, with motions[:, t] = positions[:, t + 1] - positions[:, t].
+    both float32, with motions[:, t] = positions[:, t + 1] - positions[:, t] where no wall
+    stopped the robot (every step, unless room.walk_into_walls > 0).
     """
     pos = _start_positions(room, rng, n_sequences, start)
     step = room.step_length
+    into_walls = room.walk_into_walls > 0 and len(room.inner_segments) > 0
     trajectory = np.empty((n_sequences, n_steps + 1, 2), dtype=np.float64)
     trajectory[:, 0] = pos
+    commands = np.empty((n_sequences, n_steps, 2), dtype=np.float64)
     destination = room.sample_positions(rng, n_sequences).astype(np.float64)
+    blind = _blind(room, rng, n_sequences, into_walls)
+    stuck = np.zeros(n_sequences, dtype=bool)
     for t in range(n_steps):
         offset = destination - pos
         dist = np.linalg.norm(offset, axis=1)
-        redraw = (dist <= step) | ~room.in_sight(pos, destination)
+        redraw = (dist <= step) | stuck | (~blind & ~room.in_sight(pos, destination))
         # Redraw, only for the robots that need it, until every destination is out of reach
-        # and in sight.
+        # and in sight (or drawn blind).
         while redraw.any():
             destination[redraw] = room.sample_positions(rng, int(redraw.sum()))
+            blind[redraw] = _blind(room, rng, int(redraw.sum()), into_walls)
             offset = destination - pos
             dist = np.linalg.norm(offset, axis=1)
-            redraw[redraw] = (dist[redraw] <= step) | ~room.in_sight(pos[redraw], destination[redraw])
-        pos = pos + step * offset / dist[:, None]
+            redraw[redraw] = (dist[redraw] <= step) | (
+                ~blind[redraw] & ~room.in_sight(pos[redraw], destination[redraw]))
+        commands[:, t] = step * offset / dist[:, None]
+        if into_walls:
+            moved = room.move(pos, commands[:, t]).astype(np.float64)
+            stuck = np.linalg.norm(moved - pos, axis=1) < 0.5 * step
+            pos = moved
+        else:
+            pos = pos + commands[:, t]
         trajectory[:, t + 1] = pos
 
     positions = trajectory.astype(np.float32)
     # Differences of the stored float32 positions, so the identity above holds exactly.
     motions = np.diff(positions, axis=1)
+    if into_walls:
+        stopped = np.linalg.norm(motions - commands, axis=-1) > 1e-4 * step
+        motions[stopped] = commands[stopped]
     return positions, motions
+
+
+def _blind(room: Room, rng: np.random.Generator, n: int, into_walls: bool) -> np.ndarray:
+    """Which of n new destinations are drawn without regard to the inner walls (none unless
+    the room sends the robot into them: the walk then draws nothing from rng here)."""
+    if not into_walls:
+        return np.zeros(n, dtype=bool)
+    return rng.random(n) < room.walk_into_walls
 
 
 def _start_positions(room: Room, rng: np.random.Generator, n: int, start) -> np.ndarray:
