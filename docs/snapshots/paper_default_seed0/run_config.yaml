@@ -142,6 +142,7 @@ room:
   walk_margin: 1.0
   step_length: 1.0
   wall_clearance: 0.001
+  walk_into_walls: 0.0
   correspondence_positions:
   - - 5.0
     - 5.0

@@ -94,6 +94,7 @@ room:
   walk_margin: 1.0
   step_length: 1.0
   wall_clearance: 0.001
+  walk_into_walls: 0.0
   correspondence_positions: ${cogmap_room_layout:correspondence_positions,${room.half_size}}
 model:
   net:
