@@ -123,3 +123,16 @@ def room_label(room) -> str:
     name, changed = min(((n, changes(r)) for n, r in shipped_rooms().items()),
                         key=lambda item: len(item[1]))
     return "+".join([name, *changed]) if len(changed) <= ROOM_CHANGES_SHOWN else "own room"
+
+
+ROOM_SEPARATOR = " in "
+
+
+def with_rooms(labels: list[str], rooms: list) -> list[str]:
+    """Labels of runs (a method, ...), each with its room ("cogmap in doorway") where the runs
+    walked in more than one room: what a report groups by, so that no room's runs are taken
+    for seeds of another's."""
+    names = [room_label(room) for room in rooms]
+    if len(set(names)) <= 1:
+        return list(labels)
+    return [f"{label}{ROOM_SEPARATOR}{name}" for label, name in zip(labels, names)]

@@ -32,7 +32,7 @@ from cogmap.analysis.tensorboard import log_report  # noqa: E402
 from cogmap.config import CONF_DIR  # noqa: E402
 from cogmap.errors import CogmapError  # noqa: E402
 from cogmap.io import save_figure, write_json, write_text  # noqa: E402
-from cogmap.labels import room_label  # noqa: E402
+from cogmap.labels import ROOM_SEPARATOR, room_label, with_rooms  # noqa: E402
 from cogmap.owned_files import OwnedFiles  # noqa: E402
 from cogmap.run_lock import serialised  # noqa: E402
 
@@ -43,26 +43,41 @@ OWNED = ("report.md", "analysis.json", FIGURE_DIR, TB_DIR)   # what a report may
 SCRATCH = ".cogmap-tb-"   # the TensorBoard files are written here first, then moved in
 
 
-def methods_of(runs: list[Run]) -> list[str]:
-    """The methods the runs hold, cogmap's first, then the paper's, then the rest in run order."""
-    found = list(dict.fromkeys(r.method for r in runs))
-    return sorted(found, key=lambda m: (m != "cogmap", m != "paper", found.index(m)))
+def group_labels(runs: list[Run]) -> list[str]:
+    """Each run's group in the report, whose runs are its seeds and ablations: its method, with
+    its room where the runs walked in more than one (cogmap.labels.with_rooms)."""
+    return with_rooms([r.method for r in runs], [r.room for r in runs])
 
 
-def shown_runs(runs: list[Run], method: str) -> dict[str, Run]:
-    """One run of `method` per ablation, its lowest seed: the one whose figures the report shows."""
+def methods_of(labels: list[str]) -> list[str]:
+    """The groups the runs hold (each run's label), cogmap's first, then the paper's, then the
+    rest in run order."""
+    found = list(dict.fromkeys(labels))
+    return sorted(found, key=lambda m: (method_of(m) != "cogmap", method_of(m) != "paper",
+                                        found.index(m)))
+
+
+def method_of(label: str) -> str:
+    return label.split(ROOM_SEPARATOR)[0]
+
+
+def shown_runs(runs: list[Run], labels: list[str], method: str) -> dict[str, Run]:
+    """One run of the group `method` per ablation, its lowest seed: the one whose figures the
+    report shows."""
     shown: dict[str, Run] = {}
-    for run in sorted(runs, key=lambda r: r.seed):
-        if run.method == method:
+    for run, label in sorted(zip(runs, labels), key=lambda r: r[0].seed):
+        if label == method:
             shown.setdefault(run.ablation, run)
     return shown
 
 
-def seed_groups(runs: list[Run], analyses: list[dict], method: str) -> dict[int, dict[str, dict]]:
-    """The analyses of `method`'s runs, by seed, then by ablation: what claims.py checks."""
+def seed_groups(runs: list[Run], labels: list[str], analyses: list[dict],
+                method: str) -> dict[int, dict[str, dict]]:
+    """The analyses of the group `method`'s runs, by seed, then by ablation: what claims.py
+    checks."""
     groups: dict[int, dict[str, dict]] = defaultdict(dict)
-    for run, a in zip(runs, analyses):
-        if run.method == method:
+    for run, label, a in zip(runs, labels, analyses):
+        if label == method:
             groups[run.seed].setdefault(run.ablation, a)
     return dict(sorted(groups.items()))
 
@@ -79,7 +94,8 @@ def run_lines(runs: list[Run], analyses: list[dict]) -> str:
                      "correspondence places", *stages], rows)
 
 
-def method_note(method: str) -> str:
+def method_note(label: str) -> str:
+    method = method_of(label)
     if method == "paper":
         return "the paper's method exactly (`conf/method/paper.yaml`)"
     if (CONF_DIR / "method" / f"{method}.yaml").is_file():   # cogmap, dense_pairs, ...
@@ -89,7 +105,7 @@ def method_note(method: str) -> str:
             "on it (`conf/method/`, `conf/diagnostic/`)")
 
 
-def render(out: Path, kind: str, runs: list[Run], analyses: list[dict],
+def render(out: Path, kind: str, runs: list[Run], labels: list[str], analyses: list[dict],
            checks: dict[str, tuple[list[dict], list[dict]]],
            captions: dict[str, tuple[str | None, str]], main: Run,
            swept: dict[str, dict] | None = None) -> str:
@@ -108,9 +124,9 @@ def render(out: Path, kind: str, runs: list[Run], analyses: list[dict],
         "no map on the same pairs (walking to the centre ends about 7 units off in the paper's room; "
         "walking straight to the goal is what a perfect map reader reaches). Mean ± std over "
         "seeds where there are several; full model (ablation none) only.",
-        md.results_table([(m, [a for r, a in zip(runs, analyses)
-                               if r.method == m and r.ablation == "none"],
-                           sorted({r.schedule for r in runs if r.method == m}))
+        md.results_table([(m, [a for r, label, a in zip(runs, labels, analyses)
+                               if label == m and r.ablation == "none"],
+                           sorted({r.schedule for r, label in zip(runs, labels) if label == m}))
                           for m in checks]),
         *(f"- `{m}`: {method_note(m)}" for m in checks),
         "## Runs", run_lines(runs, analyses),
@@ -129,9 +145,9 @@ def render(out: Path, kind: str, runs: list[Run], analyses: list[dict],
         ]
     if kind == "sweep":
         by_variant: dict[str, list[dict]] = defaultdict(list)
-        for run, a in zip(runs, analyses):
-            by_variant[run.method if run.ablation == "none"
-                       else f"{run.method}, {run.ablation}"].append(a)
+        for run, label, a in zip(runs, labels, analyses):
+            by_variant[label if run.ablation == "none"
+                       else f"{label}, {run.ablation}"].append(a)
         parts += ["## Seeds aggregated (mean ± std over seeds)", md.aggregate_table(by_variant)]
     for key, by_method in (swept or {}).items():
         parts += [f"## Curve: against {key}", md.table(*curve_table(key, by_method)),
@@ -178,21 +194,22 @@ def _write_report(out: Path, kind: str, runs: list[Run]) -> Path:
             shutil.rmtree(stale, ignore_errors=True)
     endpoints = [nav_endpoints(r) for r in runs]
     analyses = [analyse_run(r, e) for r, e in zip(runs, endpoints)]
-    methods = methods_of(runs)
+    labels = group_labels(runs)
+    methods = methods_of(labels)
     checks = {}
     for method in methods:
-        groups = seed_groups(runs, analyses, method)
+        groups = seed_groups(runs, labels, analyses, method)
         checks[method] = ([{**row, "method": method} for row in claims(groups)],
                           [{**row, "method": method} for row in targets(groups)])
 
     # The figures are the lead method's (cogmap's, where it ran).
-    shown = shown_runs(runs, methods[0])
+    shown = shown_runs(runs, labels, methods[0])
     shown_analyses = {ab: analyses[runs.index(r)] for ab, r in shown.items()}
     shown_endpoints = {ab: endpoints[runs.index(r)] for ab, r in shown.items()}
     figures = all_figures(shown, shown_analyses, shown_endpoints)
     main = shown[lead(shown)]
     for method in methods[1:]:  # the others' modalities beside the lead's (Figure 4)
-        other = shown_runs(runs, method)
+        other = shown_runs(runs, labels, method)
         figures[f"fig4_ica_modalities_{method}"] = figure4(other[lead(other)])
     swept = curves(runs, analyses) if kind == "sweep" else {}
     for key, by_method in swept.items():
@@ -220,7 +237,7 @@ def _write_report(out: Path, kind: str, runs: list[Run]) -> Path:
         "figures": {n: {"png": p, "caption": c} for n, (p, c) in captions.items()},
         "curves": swept, "runs": analyses})
     report = paths["report.md"]
-    text = render(out, kind, runs, analyses, checks, captions, main, swept)
+    text = render(out, kind, runs, labels, analyses, checks, captions, main, swept)
     write_text(report, text)
 
     drawn = {n: paths[png] for n, (png, _) in captions.items() if png}
@@ -229,8 +246,9 @@ def _write_report(out: Path, kind: str, runs: list[Run]) -> Path:
         if kind == "run":
             log_report(scratch, drawn, analyses[0], runs[0], text)
         else:  # one TensorBoard run per job: seeds and ablations side by side in the scalars
-            for run, a in zip(runs, analyses):
-                job = f"{run.name.split('_', 1)[0]}_{run.method}_{run.ablation}_seed{run.seed}"
+            for run, label, a in zip(runs, labels, analyses):
+                job = (f"{run.name.split('_', 1)[0]}_{label.replace(ROOM_SEPARATOR, '_')}_"
+                       f"{run.ablation}_seed{run.seed}")
                 log_report(scratch / job, drawn if run is main else {}, a,
                            run if run in shown.values() else None, text if run is main else None)
         owned.move_in(scratch, TB_DIR)

@@ -173,6 +173,31 @@ def test_a_sweep_over_a_method_key_is_drawn_as_a_curve_per_method(smoke_run, tmp
     assert curves["mask.map"]["paper"]["x"] == [0.8, 0.99] and "paper" not in curves["corr_grid"]
 
 
+def test_a_sweep_over_rooms_keeps_each_rooms_runs_apart(smoke_run, tmp_path):
+    """Jobs of one method and seed in two rooms are two groups, each checked on its own, not
+    one room's run taken for another seed of the other's (smoke states: the plumbing only)."""
+    from omegaconf import OmegaConf
+    sweep = tmp_path / "sweep"
+    for i, walls in enumerate([[], [[[0.0, -10.0], [0.0, -2.0]], [[0.0, 2.0], [0.0, 10.0]]]]):
+        job = sweep / f"{i}_job"
+        shutil.copytree(smoke_run, job, ignore=shutil.ignore_patterns(
+            "report.md", "figures", "tb_report", "analysis.json", ".cogmap-written.json"))
+        cfg = OmegaConf.load(job / "run_config.yaml")
+        cfg.room.inner_walls = walls
+        cfg.room.inner_wall_colors = [[0.8, 0.2, 0.8], [0.0, 0.8, 0.8]][:len(walls)]
+        OmegaConf.save(cfg, job / "run_config.yaml")
+        text = write_report(sweep).read_text()
+        analysis = json.loads((sweep / "analysis.json").read_text())
+        if i == 0:   # one room's runs alone: one group, named by its method only
+            (method,) = analysis["methods"]
+    groups = [f"{method} in paper", f"{method} in doorway"]
+    assert analysis["methods"] == groups
+    assert {row["method"] for row in analysis["claims"]} == set(groups)
+    for group in groups:
+        assert f"## The paper's claims, checked on method {group}" in text
+        assert f"method {group} (smoke; 1 seed)" in text
+
+
 def test_steering_verdict_follows_the_numbers():
     nav = {"error_mean": 2.8, "nav_loss": 0.36}
     assert "minimum is not at the goal" in steering_verdict(

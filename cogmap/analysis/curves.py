@@ -17,7 +17,7 @@ from omegaconf import OmegaConf
 
 from cogmap.analysis.claims import get
 from cogmap.analysis.rundir import Run
-from cogmap.labels import option_label
+from cogmap.labels import option_label, with_rooms
 
 FIGURES = {  # what each curve shows: label, keys into an analyse_run() dict
     "navigation error": ("navigation", "error_mean"),
@@ -45,10 +45,11 @@ def curves(runs: list[Run], analyses: list[dict]) -> dict[str, dict[str, dict]]:
     for each method key that varies within one method's full-model runs (a curve needs two
     values at least)."""
     by_method: dict[str, list[tuple[dict, dict]]] = defaultdict(list)
-    for run, analysis in zip(runs, analyses):
+    names = with_rooms([method_values(run).get("name") for run in runs], [r.room for r in runs])
+    for run, name, analysis in zip(runs, names, analyses):
         probe = option_label(OmegaConf.select(run.config, "diagnostic"), "diagnostic", "none")
         if run.ablation == "none" and probe == "none" and method_values(run).get("name"):
-            by_method[method_values(run)["name"]].append((method_values(run), analysis))
+            by_method[name].append((method_values(run), analysis))
     found: dict[str, dict[str, dict]] = defaultdict(dict)
     for name, members in by_method.items():
         keys = {k for values, _ in members for k in values if k != "name"}
