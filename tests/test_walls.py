@@ -10,6 +10,7 @@ import json
 
 import numpy as np
 import pytest
+import torch
 
 from cogmap.api import load_run
 from cogmap.data import generate
@@ -21,6 +22,7 @@ from cogmap.sim import Room, random_destination_walk
 from cogmap.sim.external_map import map_background, map_pixel_coords
 from cogmap.sim.shortest_path import shortest_path_lengths
 from cogmap.sim.walls import blocked, distance_to_walls, inside_rectangles
+from cogmap.stages.map_diagnostics import square_moves
 from cogmap.stages.navigate import execute
 from cogmap.world import load_room
 from tests.conftest import run_smoke_pipeline
@@ -117,6 +119,17 @@ def test_a_walk_sent_into_the_walls_is_stopped_by_them_and_feels_its_command(nam
         walk = random_destination_walk(Room(walk_into_walls=share), np.random.default_rng(3), 20, 50)
         np.testing.assert_array_equal(walk[1], np.diff(walk[0], axis=1))
 
+
+def test_gen_m_is_measured_against_how_the_square_moved_not_the_command():
+    # the map stage's motion R² compares Gen^m with the square's displacement: in the walks of
+    # before exactly the motion input, in walks sent into the walls less where a wall held it
+    for share in (0.0, 1.0):
+        room = dataclasses.replace(ROOMS["doorway"], walk_into_walls=share)
+        positions, motions = random_destination_walk(room, np.random.default_rng(2), 20, 50)
+        moved = square_moves({"positions": torch.as_tensor(positions)}).numpy()
+        np.testing.assert_array_equal(moved, np.diff(positions, axis=1))
+        held = np.linalg.norm(moved - motions, axis=-1) > 1e-4
+        assert held.any() == (share > 0)
 
 
 def test_a_report_names_the_room_a_run_walked_in():

@@ -17,7 +17,8 @@ from cogmap.stages.base import Stage, check_at_least, check_choice, check_number
 from cogmap.stages.held_out import Gathered
 from cogmap.stages.images import log_comparison
 from cogmap.stages.losses import prediction_loss, state_loss
-from cogmap.stages.map_diagnostics import MapDiagnostics, motion_r2, motion_position_r2
+from cogmap.stages.map_diagnostics import (MapDiagnostics, motion_r2, motion_position_r2,
+                                           square_moves)
 from cogmap.stages.prediction import gather_states, state_arrays, states_of
 
 MOTION_SOURCES = ("gen", "zero", "walk")
@@ -268,7 +269,7 @@ class MapStage(Stage):
         self.log_losses("val", {k: out[k] for k in LOSSES if k in out}, len(batch["obs"]))
         self.collect_val_states(out["h"], batch["positions"][:, 1:])
         self.val_motions.append((out["motions"].detach().float().cpu().numpy(),
-                                 batch["motions"].detach().float().cpu().numpy()))
+                                 square_moves(batch).detach().float().cpu().numpy()))
         if batch_idx == 0 and self.logger is not None:
             log_comparison(self.logger, "predictions/map", batch["obs"][0, 1:], out["pred"][0],
                            self.current_epoch)
@@ -314,7 +315,7 @@ class MapStage(Stage):
             gather_states(self.net, "vision", batch, self.reference_prob_mask, self.vision)
             return
         out = self(batch, self.walks.generator)
-        self.walks.add(h=out["h"], motions=out["motions"], actual_motions=batch["motions"],
+        self.walks.add(h=out["h"], motions=out["motions"], actual_motions=square_moves(batch),
                        keep=out["keep"], positions=batch["positions"][:, 1:])
         self.walks.add_loss(out["pred_loss"], len(batch["obs"]))
         self.walks.corr_loss = out["corr_loss"].item()   # the same pairs for every batch
@@ -348,3 +349,4 @@ class MapStage(Stage):
             if isinstance(callback, MapDiagnostics):
                 figures.update(callback.figures)
         return figures, arrays
+

@@ -84,7 +84,7 @@ def motion_gradients(stage, batch: dict, gathered: Gathered) -> None:
         (grad,) = torch.autograd.grad(out["pred_loss"], out["motions"])
     stage.net.lstm.eval()
     gathered.arrays["pushes"].append(-flat(grad[:, 1:].float().cpu().numpy()))
-    gathered.arrays["displacements"].append(flat(batch["motions"][:, 1:].float().cpu().numpy()))
+    gathered.arrays["displacements"].append(flat(square_moves(batch)[:, 1:].float().cpu().numpy()))
 
 
 def same_mask_baseline(vision: dict, same: dict) -> dict[str, float]:
@@ -96,6 +96,13 @@ def same_mask_baseline(vision: dict, same: dict) -> dict[str, float]:
     return {"vision_at_map_mask_cross_error": cross["error"],
             "vision_at_map_mask_readout_r2": sheet["vision_readout_affine_r2"],
             "vision_at_map_mask_off_sheet_ratio": sheet["off_sheet_ratio"]}
+
+
+def square_moves(batch: dict) -> torch.Tensor:
+    """How the map's square moved at each step of a batch of walks (B, T, 2): what Gen^m can
+    see, and what its motions are measured against. The walk's motion input, except where a
+    wall absorbed a commanded step (room.walk_into_walls): there the square moved less."""
+    return batch["positions"].diff(dim=1)
 
 
 def motion_r2(generated: np.ndarray, actual: np.ndarray) -> float:
