@@ -337,21 +337,34 @@ def test_the_pipeline_runs_in_each_room_with_walls(tmp_path, data_dir, name):
     for stage, modality in (("pretrain", "vision"), ("map", "map")):
         assert_on_the_floor(room, np.load(run / stage / "states.npz")[f"{modality}_positions"])
     nav = np.load(run / "navigate" / "states.npz")
-    for path in ("nav_path", "nav_route_path"):
+    for path in ("nav_path", "nav_route_path", "nav_imagined_route_path"):
         assert_on_the_floor(room, nav[path])
     # along the route only where the straight line meets a wall; elsewhere the one-leg trial
     in_sight = room.in_sight(nav["nav_path"][:, 0], nav["nav_goal"])
     np.testing.assert_array_equal(nav["nav_route_path"][in_sight], nav["nav_path"][in_sight])
     assert summary["navigate"]["route_error_mean"] >= 0.0
+    assert summary["navigate"]["imagined_route_error_mean"] >= 0.0
     # the API's trials along the route are the test's
     blocked = ~in_sight
-    trials = load_run(run).navigate(nav["nav_path"][blocked, 0], nav["nav_goal"][blocked],
-                                    along_route=True)
+    loaded = load_run(run)
+    trials = loaded.navigate(nav["nav_path"][blocked, 0], nav["nav_goal"][blocked],
+                             along_route=True)
     np.testing.assert_allclose(trials["route_path"], nav["nav_route_path"][blocked], atol=1e-2)
+    # the route planned by imagined legs instead: the test's, the goal last
+    imagined = loaded.navigate(nav["nav_path"][blocked, 0], nav["nav_goal"][blocked],
+                               along_route=True, planner="imagined")
+    np.testing.assert_allclose(imagined["route_path"], nav["nav_imagined_route_path"][blocked],
+                               atol=1e-2)
+    for waypoints, goal in zip(imagined["waypoints"], nav["nav_goal"][blocked]):
+        np.testing.assert_allclose(waypoints[-1], goal, atol=0.05)
+    with pytest.raises(CogmapError, match="planner='dream'"):
+        loaded.navigate(nav["nav_path"][:1, 0], nav["nav_goal"][:1], along_route=True,
+                        planner="dream")
     analysis = json.loads((run / "analysis.json").read_text())
     walls = analysis["runs"][0]["navigation"]["around_walls"]
     assert walls["n"] > 0 and set(walls["controllers"]) == {
-        "navigation", "route", "straight_route", "straight_line", "to_centre", "stand_still"}
+        "navigation", "route", "straight_route", "imagined_route", "straight_imagined_route",
+        "straight_line", "to_centre", "stand_still"}
     report = (run / "report.md").read_text()
     assert "round the walls" in report and "navigation_around_walls.png" in report
     assert f"| {name} |" in report   # the runs table names the room

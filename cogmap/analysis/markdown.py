@@ -124,6 +124,8 @@ def baseline_line(baselines: dict) -> str:
 AROUND_WALLS_NAMES = {"navigation": "Gen^nav (this run)",
                       "route": "Gen^nav along the route read off the map",
                       "straight_route": "straight along the same route",
+                      "imagined_route": "Gen^nav along the route planned by imagined legs",
+                      "straight_imagined_route": "straight along the imagined route",
                       "straight_line": "straight to the goal",
                       "to_centre": "walk to the room's centre", "stand_still": "stand still"}
 

@@ -96,9 +96,10 @@ def measure_navigation(run: Run, endpoints: dict | None) -> dict | None:
     out["baselines"] = navigation.navigation_baselines(
         run.room, s["nav_path"][:, 0], s["nav_goal"], s["nav_path"].shape[1] - 1)
     probe = vision_probe(run)
+    routes = {name: (s[f"nav_{name}_path"], s[f"nav_{name}_waypoints"])
+              for name in ("route", "imagined_route") if f"nav_{name}_path" in s}
     walls = around_walls(run.room, s["nav_path"], s["nav_goal"], s.get("nav_motions"),
-                         imagined_positions(run, probe), s.get("nav_route_path"),
-                         s.get("nav_route_waypoints"))
+                         imagined_positions(run, probe), routes)
     if walls is not None:  # a room with inner walls or obstacles
         out["around_walls"] = walls
     stage = run.metrics("navigate") or {}

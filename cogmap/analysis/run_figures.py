@@ -172,6 +172,8 @@ def around_walls(run: Run, trials: int = 5) -> tuple[Figure | None, str]:
             run.room, start, nav["nav_motions"][blocked])
     if "nav_route_path" in nav:
         panels["(e) Gen^nav along the map's route"] = nav["nav_route_path"][blocked]
+    if "nav_imagined_route_path" in nav:
+        panels["(f) Gen^nav along the imagined route"] = nav["nav_imagined_route_path"][blocked]
     return (figures.figure_around_walls(run.room, panels, goal, trials),
             f"The first {min(trials, len(goal))} of the {len(goal)} test pairs whose straight "
             "line meets a wall (circle: start, square: after T_nav steps, star: goal): (a) the "
@@ -180,7 +182,8 @@ def around_walls(run: Run, trials: int = 5) -> tuple[Figure | None, str]:
             "simulated states read as positions by vision's probe); (d) Gen^nav's motions "
             "walked with nothing in the way. A plan in (c, d) through the wall is a navigator "
             "that does not know the wall. (e) Gen^nav leg by leg along the route read off the "
-            f"map's drawing (where the run has it). Run {run.name}, seed {run.seed}.")
+            "map's drawing, (f) along the route planned by imagined legs between the map's "
+            f"places (where the run has them). Run {run.name}, seed {run.seed}.")
 
 
 def error_by_corr_distance(run: Run | None, analysis: dict) -> tuple[Figure | None, str]:

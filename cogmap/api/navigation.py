@@ -15,12 +15,15 @@ from cogmap.measures.navigation import navigation_baselines
 from cogmap.stages.navigate import execute
 from cogmap.stages.route_trials import RouteTrials
 
+PLANNERS = ("drawing", "imagined")
+
 if TYPE_CHECKING:
     from cogmap.api.load import LoadedRun
 
 
 @torch.no_grad()
-def navigate(run: LoadedRun, starts, goals, along_route: bool = False) -> dict:
+def navigate(run: LoadedRun, starts, goals, along_route: bool = False,
+             planner: str = "drawing") -> dict:
     """Trials from starts (N, 2) to goals (N, 2), in room units.
 
     Returns path (N, T_nav + 1, 2), the robot's positions in the room; error (N,), its final
@@ -30,7 +33,9 @@ def navigate(run: LoadedRun, starts, goals, along_route: bool = False) -> dict:
     walk straight to the goal). along_route: each pair also navigated along the route read off
     the map's drawing, leg by leg (cogmap.stages.route_trials): route_path (N, T_nav + 1, 2),
     route_error (N,) and waypoints, each pair's (K, 2), the goal last (where the map shows the
-    goal in sight, the goal alone: the one-leg trial again)."""
+    goal in sight, the goal alone: the one-leg trial again). planner 'imagined': the route
+    planned instead by imagined legs between the map's places (cogmap.imagined_route), no
+    wall read off the drawing."""
     stage = run.module("navigate")
     start = inputs.places("starts", starts, run.room)
     goal = inputs.places("goals", goals, run.room)
@@ -39,7 +44,7 @@ def navigate(run: LoadedRun, starts, goals, along_route: bool = False) -> dict:
     start_vision = inputs.sensed(run, "vision", start)
     out = stage(start_vision, inputs.sensed(run, stage.goal_source, goal))
     path = execute(run.room, start, out["motions"].numpy())
-    routed = along_routes(run, stage, start, goal) if along_route else {}
+    routed = along_routes(run, stage, start, goal, planner) if along_route else {}
     return {**routed, "path": path, "error": np.linalg.norm(path[:, -1] - goal, axis=1),
             "motions": out["motions"].numpy(), "h": out["h"].numpy(),
             "h_start": run.net.state_of("vision", start_vision)[0].numpy(),
@@ -47,11 +52,14 @@ def navigate(run: LoadedRun, starts, goals, along_route: bool = False) -> dict:
             "baselines": navigation_baselines(run.room, start, goal, stage.steps)}
 
 
-def along_routes(run: LoadedRun, stage, start: np.ndarray, goal: np.ndarray) -> dict:
+def along_routes(run: LoadedRun, stage, start: np.ndarray, goal: np.ndarray,
+                 planner: str) -> dict:
+    if planner not in PLANNERS:
+        raise CogmapError(f"planner={planner!r}: must be one of {', '.join(PLANNERS)}")
     if stage.goal_source != "map":
         raise CogmapError("along_route: the route is read off the map, and this run's goals are "
                           f"its {stage.goal_source} (diagnostic=vision_goal)")
-    trials = RouteTrials(stage, run.room, stage.route_clearance)
+    trials = RouteTrials(stage, run.room, stage.route_clearance, planner)
     routed = [trials.trial(a, f) for a, f in zip(start, run.room.external_map(goal))]
     path = np.stack([t["path"] for t in routed])
     return {"route_path": path, "route_error": np.linalg.norm(path[:, -1] - goal, axis=1),

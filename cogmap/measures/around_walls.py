@@ -29,15 +29,17 @@ SUCCESS_RADIUS = 1.5  # room units: a trial that ends this near its goal reached
 
 
 def around_walls(room, path: np.ndarray, goal: np.ndarray, motions: np.ndarray | None = None,
-                 imagined: np.ndarray | None = None, routed: np.ndarray | None = None,
-                 waypoints: np.ndarray | None = None) -> dict | None:
+                 imagined: np.ndarray | None = None,
+                 routes: dict[str, tuple[np.ndarray, np.ndarray]] | None = None) -> dict | None:
     """The measures of the pairs whose straight line meets a wall, for the trained navigator's
     executed paths (N, T + 1, 2) towards goals (N, 2) and for the baselines; None in a room
     without inner walls. With its motions (N, T, 2) and its imagined path (N, T, 2: the
     simulated states h_1 .. h_T read out as positions), also where its plan went (`plans`).
-    With the paths along the route read off the map (N, T + 1, 2) and that route's waypoints
-    (N, K, 2, NaN-padded), also Gen^nav along the route and a perfect reader of the same route
-    (straight to each waypoint in turn, cogmap.route.walk_straight_along)."""
+    With routes, {name: (the paths of Gen^nav along a route (N, T + 1, 2), that route's
+    waypoints (N, K, 2, NaN-padded))} (the route read off the map, "route"; the route planned
+    by imagined legs, "imagined_route"), also Gen^nav along each and a perfect reader of the
+    same route, "straight_<name>" (straight to each waypoint in turn,
+    cogmap.route.walk_straight_along)."""
     if not len(room.inner_segments):
         return None
     start, goal = path[:, 0].astype(np.float64), np.asarray(goal, np.float64)
@@ -48,9 +50,9 @@ def around_walls(room, path: np.ndarray, goal: np.ndarray, motions: np.ndarray |
     start, goal = start[blocked], goal[blocked]
     shortest = shortest_path_lengths(room, start, goal)
     paths = {"navigation": path[blocked]}
-    if routed is not None and waypoints is not None:
-        paths["route"] = routed[blocked]
-        paths["straight_route"] = np.stack([
+    for name, (routed, waypoints) in (routes or {}).items():
+        paths[name] = routed[blocked]
+        paths[f"straight_{name}"] = np.stack([
             walk_straight_along(room, a, w[~np.isnan(w).any(axis=1)], path.shape[1] - 1)
             for a, w in zip(start, waypoints[blocked])])
     paths.update(baseline_paths(room, start, goal, path.shape[1] - 1))

@@ -28,7 +28,8 @@ class NavigateStage(Stage):
                  lr_schedule: str = "constant", goal_feed_steps: int = 1,
                  goal_route: str = "held", pair_gain: bool = False,
                  corr_grid: int | None = None, pair_batch: int | None = None,
-                 route_clearance: float = 1.0, correspondence: bool = True):
+                 route_clearance: float = 1.0, correspondence: bool = True,
+                 imagined_route: bool = True):
         """goal_source 'vision' is a diagnostic, not the paper's method: the goal state comes
         from the robot's own vision at the goal instead of the map, which takes the map stage
         out of the picture (does navigation work when the goal state is on vision's sheet?).
@@ -46,7 +47,9 @@ class NavigateStage(Stage):
         four pairs; n: an n x n grid). pair_batch k: the gain read on k of the ordered pairs of
         places, one fixed draw (None: every pair). route_clearance: in a room with inner walls the
         test also navigates along the route read off the map (cogmap.route), keeping this many
-        units from the walls it draws. correspondence False (Figure 8 (b), the map stage told
+        units from the walls it draws; with imagined_route, every pair also along a route
+        planned by imagined legs between the map's places (cogmap.imagined_route), no wall read
+        off the drawing. correspondence False (Figure 8 (b), the map stage told
         nothing of the correspondence places): no goal read from them, whatever goal_route and
         pair_gain say; the goal map frame is seen, as in the paper."""
         super().__init__(net, trainable, lr, seed=seed, lr_schedule=lr_schedule)
@@ -66,6 +69,7 @@ class NavigateStage(Stage):
         check_at_least("pair_batch", pair_batch, 1)
         check_number("route_clearance", route_clearance, 0)
         self.route_clearance = route_clearance
+        self.imagined_route = imagined_route
         self.pair_batch = pair_batch
         self.gain = 1.0
         self.goal_feed_steps = goal_feed_steps
@@ -107,12 +111,15 @@ class NavigateStage(Stage):
 
     def goal_state(self, goal_input: torch.Tensor) -> torch.Tensor:
         """h_goal (N, H) from the goal's map frames (or vision frames, goal_source 'vision')."""
+        return self.settle(self.place_state(goal_input))
+
+    def place_state(self, goal_input: torch.Tensor):
+        """The state (h, c) that the goal's frames evoke, before it settles: where the goal
+        state comes from, and where a walk imagined from the goal's place starts."""
         if self.goal_route == "from_pair" and self.goal_source == "map":
-            state = self.net.state_from_pair("map", goal_input, self.pair_vision, self.pair_map,
-                                             self.gain)
-        else:
-            state = self.net.held_state(self.goal_source, goal_input, self.goal_feed_steps)
-        return self.settle(state)
+            return self.net.state_from_pair("map", goal_input, self.pair_vision, self.pair_map,
+                                            self.gain)
+        return self.net.held_state(self.goal_source, goal_input, self.goal_feed_steps)
 
     def settle(self, state) -> torch.Tensor:
         """The goal state h_goal. The paper's is the one-step state (Eq. 5), fresh from an
@@ -186,28 +193,36 @@ class NavigateStage(Stage):
         arrays = {"nav_h": run["h"], "nav_path": path, "nav_goal": run["goal"],
                   "nav_motions": run["motions"], "nav_error": error, "nav_goal_h": run["goal_h"]}
         if len(room.inner_segments) and self.goal_source == "map":
-            routed = self.along_routes(room, path, run["goal"])
-            route_error = np.linalg.norm(routed["nav_route_path"][:, -1] - run["goal"], axis=1)
-            figures.update({"route_error_mean": float(route_error.mean()),
-                            "route_error_std": float(route_error.std()),
-                            "route_error_sem": standard_error(route_error)})
-            arrays.update(routed)
+            planners = {"route": "drawing",
+                        **({"imagined_route": "imagined"} if self.imagined_route else {})}
+            for name, planner in planners.items():
+                routed = self.along_routes(room, path, run["goal"], planner)
+                error = np.linalg.norm(routed["path"][:, -1] - run["goal"], axis=1)
+                figures.update({f"{name}_error_mean": float(error.mean()),
+                                f"{name}_error_std": float(error.std()),
+                                f"{name}_error_sem": standard_error(error)})
+                arrays.update({f"nav_{name}_path": routed["path"],
+                               f"nav_{name}_waypoints": routed["waypoints"]})
         return figures, arrays
 
-    def along_routes(self, room, path: np.ndarray, goal: np.ndarray) -> dict[str, np.ndarray]:
-        """The test pairs navigated along the route read off the map (RouteTrials): where a
-        pair's straight line meets a wall, the path of Gen^nav's legs; elsewhere the one-leg
-        trial's path. nav_route_path (N, T + 1, 2) and nav_route_waypoints (N, K, 2), each
-        pair's waypoints padded with NaN."""
-        trials = RouteTrials(self, room, self.route_clearance)
+    def along_routes(self, room, path: np.ndarray, goal: np.ndarray,
+                     planner: str = "drawing") -> dict[str, np.ndarray]:
+        """The test pairs navigated along a route (RouteTrials): path (N, T + 1, 2), the path
+        of Gen^nav's legs, and waypoints (N, K, 2), each pair's padded with NaN. The route read
+        off the map's drawing (planner 'drawing') only where a pair's straight line meets a
+        wall, elsewhere the one-leg trial; the route planned by imagined legs ('imagined') on
+        every pair, the planner telling for itself where the way is straight."""
+        trials = RouteTrials(self, room, self.route_clearance, planner)
         routed, waypoints = path.copy(), [goal[i:i + 1] for i in range(len(goal))]
-        for i in np.flatnonzero(~room.in_sight(path[:, 0], goal)):
+        every = np.ones(len(goal), bool) if planner == "imagined" else \
+            ~room.in_sight(path[:, 0], goal)
+        for i in np.flatnonzero(every):
             trial = trials.trial(path[i, 0], room.external_map(goal[i:i + 1])[0])
             routed[i], waypoints[i] = trial["path"], trial["waypoints"]
         padded = np.full((len(goal), max(map(len, waypoints)), 2), np.nan, np.float32)
         for i, w in enumerate(waypoints):
             padded[i, :len(w)] = w
-        return {"nav_route_path": routed, "nav_route_waypoints": padded}
+        return {"path": routed, "waypoints": padded}
 
 
 def execute(room, start: np.ndarray, motions: np.ndarray) -> np.ndarray:

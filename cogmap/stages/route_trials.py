@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from cogmap.imagined_route import ImaginedRoutes
 from cogmap.route import leg_steps, map_route, square_centre
 
 LOCATE_SPACING = 0.5   # room units between the map's places that a start is compared with
@@ -21,10 +22,14 @@ class RouteTrials:
     """Trials along routes read off the map, for a NavigateStage (its network, goal states and
     T_nav) in its room, keeping `clearance` units from the walls the map draws."""
 
-    def __init__(self, stage, room, clearance: float):
+    def __init__(self, stage, room, clearance: float, planner: str = "drawing", **imagined):
+        """planner 'drawing': the route read off the map's drawing (cogmap.route); 'imagined':
+        planned by imagined legs between the map's places (cogmap.imagined_route; `imagined`:
+        ImaginedRoutes' options)."""
         self.stage, self.room, self.clearance = stage, room, clearance
         self.device = next(stage.net.parameters()).device
         self.places, self.place_states = self.map_places()
+        self.imagined = ImaginedRoutes(self, **imagined) if planner == "imagined" else None
 
     @torch.no_grad()
     def map_places(self) -> tuple[np.ndarray, torch.Tensor]:
@@ -45,12 +50,14 @@ class RouteTrials:
         """Where on the map each state (N, H) is: the place whose map state is nearest it (N, 2)."""
         return self.places[torch.cdist(h, self.place_states).argmin(1).cpu().numpy()]
 
-    def route(self, start_h: torch.Tensor, goal_frame: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Where the start's state (1, H) is on the map (2,), and the waypoints (K, 2) from there
-        to the goal its map frame marks."""
-        start = self.locate(start_h)[0]
-        return start, map_route(self.room, goal_frame, start, square_centre(self.room, goal_frame),
-                                self.clearance)
+    def route(self, start_state, goal_frame: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Where the start's state (h, c) (1, H) is on the map (2,), and the waypoints (K, 2)
+        from there to the goal its map frame marks."""
+        start = self.locate(start_state[0])[0]
+        goal = square_centre(self.room, goal_frame)
+        if self.imagined is not None:
+            return start, self.imagined.plan(start_state, start, goal_frame, goal)
+        return start, map_route(self.room, goal_frame, start, goal, self.clearance)
 
     @torch.no_grad()
     def trial(self, start: np.ndarray, goal_frame: np.ndarray) -> dict:
@@ -58,7 +65,7 @@ class RouteTrials:
         (T_nav + 1, 2), its motions (T_nav, 2) and the waypoints (K, 2)."""
         stage, room = self.stage, self.room
         state = stage.net.state_of("vision", self.sensed_vision(start[None]))
-        located, waypoints = self.route(state[0], goal_frame)
+        located, waypoints = self.route(state, goal_frame)
         path, motions = [np.asarray(start, np.float32)[None]], []
         # the steps shared by the legs as the robot knows them: from where it located itself
         for k, steps in enumerate(leg_steps(located, waypoints, stage.steps)):
