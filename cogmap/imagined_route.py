@@ -19,10 +19,10 @@ the robot stopped at the wall, and a leg through it left short of its end.
 """
 from __future__ import annotations
 
-import heapq
-
 import numpy as np
 import torch
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
 
 
 class ImaginedRoutes:
@@ -96,13 +96,12 @@ class ImaginedRoutes:
             self.leg_steps)
         # the graph: the places 0 .. n-1, the start n, the goal n + 1
         points = np.concatenate([self.nodes, start[None], goal[None]])
-        legs = {k: list(np.flatnonzero(self.open[k])) for k in range(n)}
-        legs[n] = list(near_start[from_start])
-        if np.linalg.norm(goal - start) <= self.reach and self.arrives(
-                start_state, goal_h, goal[None], self.leg_steps)[0]:
-            legs[n].append(n + 1)
-        for k in near_goal[to_goal]:
-            legs[k] = legs[k] + [n + 1]
+        legs = np.zeros((n + 2, n + 2), bool)
+        legs[:n, :n] = self.open
+        legs[n, near_start[from_start]] = True
+        legs[near_goal[to_goal], n + 1] = True
+        legs[n, n + 1] = np.linalg.norm(goal - start) <= self.reach and self.arrives(
+            start_state, goal_h, goal[None], self.leg_steps)[0]
         path = shortest_chain(points, legs, n, n + 1)
         if path is None:
             return goal[None]
@@ -122,24 +121,18 @@ def pulled_straight(chain: np.ndarray, within: float) -> np.ndarray:
     return np.stack([*kept, chain[-1]])
 
 
-def shortest_chain(points: np.ndarray, legs: dict, source: int, target: int) -> list | None:
-    """The shortest chain of legs (Dijkstra, each leg as long as the straight line between its
-    points (N, 2)) from source to target: the points' indices, source first; None where none."""
-    dist, before, queue = {source: 0.0}, {}, [(0.0, source)]
-    while queue:
-        d, here = heapq.heappop(queue)
-        if here == target:
-            break
-        if d > dist[here]:
-            continue
-        for there in legs.get(here, ()):
-            step = d + float(np.linalg.norm(points[there] - points[here]))
-            if step < dist.get(there, np.inf):
-                dist[there], before[there] = step, here
-                heapq.heappush(queue, (step, there))
-    if target not in dist:
+def shortest_chain(points: np.ndarray, legs: np.ndarray, source: int, target: int) -> list | None:
+    """The shortest chain of legs from source to target, legs[a, b] (M, M) saying which legs
+    there are, each as long as the straight line between its points (M, 2): the points'
+    indices, source first; None where none connects them."""
+    a, b = np.nonzero(legs)
+    # (a leg of no length would be no leg to csgraph: each gets a hair more)
+    length = np.linalg.norm(points[a] - points[b], axis=1) + 1e-9
+    graph = csr_matrix((length, (a, b)), shape=legs.shape)
+    distance, before = dijkstra(graph, indices=source, return_predecessors=True)
+    if not np.isfinite(distance[target]):
         return None
     path = [target]
     while path[-1] != source:
-        path.append(before[path[-1]])
+        path.append(int(before[path[-1]]))
     return path[::-1]

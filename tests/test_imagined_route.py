@@ -103,7 +103,12 @@ def test_a_chain_is_pulled_straight_where_its_bends_lie_near_the_line():
 
 
 def test_the_shortest_chain_takes_the_short_way_and_says_when_there_is_none():
-    points = np.array([[0.0, 0.0], [1.0, 1.0], [1.0, -3.0], [2.0, 0.0]])
-    legs = {0: [1, 2], 1: [3], 2: [3]}
+    points = np.array([[0.0, 0.0], [1.0, 1.0], [1.0, -3.0], [2.0, 0.0], [0.0, 0.0]])
+    legs = np.zeros((5, 5), bool)
+    legs[0, [1, 2]] = legs[1, 3] = legs[2, 3] = True
     assert shortest_chain(points, legs, 0, 3) == [0, 1, 3]
-    assert shortest_chain(points, {0: [1], 2: [3]}, 0, 3) is None
+    legs[0, 4] = legs[4, 3] = True      # a leg of no length (a start on a place) is a leg
+    assert shortest_chain(points, legs, 0, 3) == [0, 4, 3]
+    legs[:] = False
+    legs[0, 1] = legs[2, 3] = True
+    assert shortest_chain(points, legs, 0, 3) is None
