@@ -10,12 +10,14 @@ the map as the place whose state is nearest, within `tolerance` units of the sec
 route is the shortest chain of open legs from the start (the robot's vision) to the goal, each
 leg at most `reach` units long and imagined for `leg_steps` steps, the direct leg too: a long
 imagined walk that presses against a wall for many steps (which no training walk did) can drift
-through it in the imagination.
+through it in the imagination. The route's bends that lie within `straighten` units of the line
+between their neighbours are dropped: fewer legs for Gen^nav to walk.
 
 What it can find depends on what the LSTM learnt of walls. One that only walked where the robot
-could go integrates a motion through a wall as through open floor, imagines every leg open and
-plans the straight line; one whose walks pressed into the walls (room.walk_into_walls) imagines
-the robot stopped at the wall, and a leg through it left short of its end.
+could go integrates a motion through a wall as through open floor, imagines most legs through
+it open and plans through it; one whose walks pressed into the walls (room.walk_into_walls)
+imagines the robot stopped at the wall, a leg through it left short of its end, and plans round
+it (docs/findings.md, "A route planned by imagined legs").
 """
 from __future__ import annotations
 
