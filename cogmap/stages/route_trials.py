@@ -1,5 +1,6 @@
-"""Navigation along a route read off the map (cogmap.route), leg by leg with the trained Gen^nav:
-the test of a room with inner walls beside the paper's one-leg trial.
+"""Navigation along a route, leg by leg with the trained Gen^nav: the test of a room with inner
+walls beside the paper's one-leg trial. The route is read off the map's drawing (cogmap.route)
+or planned by imagined legs between the map's places (cogmap.imagined_route).
 
 Each trial has the paper's T_nav steps in all, shared among its legs in proportion to their
 lengths from where the robot located itself. A leg starts from the robot's vision where the last one left it (the robot looks
@@ -19,8 +20,8 @@ LOCATE_SPACING = 0.5   # room units between the map's places that a start is com
 
 
 class RouteTrials:
-    """Trials along routes read off the map, for a NavigateStage (its network, goal states and
-    T_nav) in its room, keeping `clearance` units from the walls the map draws."""
+    """Trials along routes on the map, for a NavigateStage (its network, goal states and T_nav)
+    in its room; a route read off the drawing keeps `clearance` units from the walls it draws."""
 
     def __init__(self, stage, room, clearance: float, planner: str = "drawing", **imagined):
         """planner 'drawing': the route read off the map's drawing (cogmap.route); 'imagined':
