@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import hashlib
 
 from omegaconf import DictConfig, OmegaConf
 
@@ -115,14 +116,17 @@ def shipped_rooms() -> dict:
 def room_label(room) -> str:
     """The room as reports name it: the shipped room it is ("paper", "doorway"), with every field
     it sets otherwise ("doorway+walk_into_walls=1.0"); a room further from every shipped one
-    than ROOM_CHANGES_SHOWN fields is "own room" (its fields: the run's config)."""
+    than ROOM_CHANGES_SHOWN fields is "own room <digest>", the digest of its fields (they are in
+    the run's config), so that two such rooms are never taken for one."""
     def changes(shipped) -> list[str]:
         return [f"{f.name}={getattr(room, f.name)}" for f in dataclasses.fields(room)
                 if getattr(room, f.name) != getattr(shipped, f.name)]
 
     name, changed = min(((n, changes(r)) for n, r in shipped_rooms().items()),
                         key=lambda item: len(item[1]))
-    return "+".join([name, *changed]) if len(changed) <= ROOM_CHANGES_SHOWN else "own room"
+    if len(changed) <= ROOM_CHANGES_SHOWN:
+        return "+".join([name, *changed])
+    return f"own room {hashlib.sha1(repr(room).encode()).hexdigest()[:6]}"
 
 
 ROOM_SEPARATOR = " in "

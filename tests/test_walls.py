@@ -16,7 +16,7 @@ from cogmap.api import load_run
 from cogmap.data import generate
 from cogmap.data.cache import cache_key
 from cogmap.errors import CogmapError
-from cogmap.labels import room_label
+from cogmap.labels import room_label, with_rooms
 from cogmap.measures.around_walls import around_walls, path_lengths, planned_path, plans
 from cogmap.sim import Room, random_destination_walk
 from cogmap.sim.external_map import map_background, map_pixel_coords
@@ -137,8 +137,15 @@ def test_a_report_names_the_room_a_run_walked_in():
     assert room_label(ROOMS["pillar"]) == "pillar"
     into = dataclasses.replace(ROOMS["doorway"], walk_into_walls=1.0)
     assert room_label(into) == "doorway+walk_into_walls=1.0"
+    own = Room(half_size=12.0, bump_radius=2.0, step_length=0.5, walk_margin=2.0)
+    assert room_label(own).startswith("own room ")
+    # the same room is named alike in every report; another room of its own is not
     assert room_label(Room(half_size=12.0, bump_radius=2.0, step_length=0.5, walk_margin=2.0)) \
-        == "own room"
+        == room_label(own)
+    assert room_label(dataclasses.replace(own, walk_margin=1.5)) != room_label(own)
+    assert len(set(with_rooms(["cogmap"] * 2, [own, dataclasses.replace(own, sound_decay=5.0)])))\
+        == 2
+
 
 def test_vision_differs_on_the_two_sides_of_a_wall():
     doorway, paper = ROOMS["doorway"], Room()
