@@ -2,22 +2,25 @@
 places of the map and keeps the legs that its imagination completes.
 
 The map's route (cogmap.route) is read off the drawing by a hand-written reader of its walls.
-Here the map gives only places, every `spacing` units over the floor, each with the state its
-map frame evokes (the goal state of the navigate stage). Whether a leg between two of them is
-open is asked of the shared LSTM: from the first place's state Gen^nav walks towards the
-second's in internal simulation, and the leg is open where the imagined walk ends, located on
-the map as the place whose state is nearest, within `tolerance` units of the second place. The
-route is the shortest chain of open legs from the start (the robot's vision) to the goal, each
-leg at most `reach` units long and imagined for `leg_steps` steps, the direct leg too: a long
-imagined walk that presses against a wall for many steps (which no training walk did) can drift
-through it in the imagination. The route's bends that lie within `straighten` units of the line
-between their neighbours are dropped: fewer legs for Gen^nav to walk.
+Here the drawing gives only places: the points of a grid every `spacing` units where it shows
+floor (`places="drawing"`; `"square"`: every point of the grid, the drawing not read at all),
+each with the state its map frame evokes (the goal state of the navigate stage). Whether a leg
+between two of them is open is asked of the shared LSTM: from the first place's state Gen^nav
+walks towards the second's in internal simulation, and the leg is open where the imagined walk
+ends, located on the map as the place whose state is nearest, within `tolerance` units of the
+second place. The route is the shortest chain of open legs from the start (the robot's vision)
+to the goal, each leg at most `reach` units long and imagined for `leg_steps` steps, the direct
+leg too: a long imagined walk that presses against a wall for many steps (which no training walk
+did) can drift through it in the imagination. The route's bends that lie within `straighten`
+units of the line between their neighbours are dropped: fewer legs for Gen^nav to walk.
 
 What it can find depends on what the LSTM learnt of walls. One that only walked where the robot
 could go integrates a motion through a wall as through open floor, imagines most legs through
 it open and plans through it; one whose walks pressed into the walls (room.walk_into_walls)
 imagines the robot stopped at the wall, a leg through it left short of its end, and plans round
-it (docs/findings.md, "A route planned by imagined legs").
+it (docs/findings.md, "A route planned by imagined legs"). The places matter too: points on the
+wall's line, where the drawing is not read, are legs' ends that a walk stopped at the wall
+reaches, and the imagination then steps on through the wall from them.
 """
 from __future__ import annotations
 
@@ -26,12 +29,20 @@ import torch
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from cogmap.errors import CogmapError
+from cogmap.route import drawn_floor_at
+
+PLACES = ("drawing", "square")
+
 
 class ImaginedRoutes:
     """Routes planned by imagined legs, for a RouteTrials (its stage, room and map places)."""
 
     def __init__(self, trials, spacing: float = 2.0, reach: float = 4.5,
-                 tolerance: float = 1.5, leg_steps: int = 8, straighten: float = 0.5):
+                 tolerance: float = 1.5, leg_steps: int = 8, straighten: float = 0.5,
+                 places: str = "drawing"):
+        if places not in PLACES:
+            raise CogmapError(f"places={places!r}: one of {', '.join(PLACES)}")
         self.trials, self.stage = trials, trials.stage
         self.reach, self.tolerance, self.leg_steps = reach, tolerance, leg_steps
         self.straighten = straighten
@@ -40,7 +51,7 @@ class ImaginedRoutes:
         half = (room.half_size - room.walk_margin) // spacing * spacing
         grid = np.arange(-half, half + 1e-9, spacing)
         nodes = np.stack(np.meshgrid(grid, grid), -1).reshape(-1, 2)
-        self.nodes = nodes[room.clear(nodes, room.walk_margin)]
+        self.nodes = nodes[drawn_floor_at(room, nodes)] if places == "drawing" else nodes
         self.node_state, self.node_goal = self.map_states(self.nodes)
         self.open = self.node_legs()
 

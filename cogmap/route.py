@@ -33,6 +33,17 @@ def floor_pixels(room, frame: np.ndarray, tolerance: float = 0.1) -> np.ndarray:
     return np.linalg.norm(frame - (floor + t * towards), axis=0) <= tolerance
 
 
+def drawn_floor_at(room, positions: np.ndarray) -> np.ndarray:
+    """Whether the map's drawing shows floor at each position (N, 2): (N,) bool. Read off two
+    frames whose squares lie in opposite corners of the room, so that no wall is hidden under
+    the square in both."""
+    corner = room.half_size - room.walk_margin
+    frames = room.external_map(np.array([[-corner, -corner], [corner, corner]]))
+    floor = floor_pixels(room, frames[0]) & floor_pixels(room, frames[1])
+    pixels = to_pixel(room, positions)
+    return floor[pixels[:, 0], pixels[:, 1]]
+
+
 def clear_pixels(floor: np.ndarray, margin_px: int) -> np.ndarray:
     """The floor pixels (S, S) at least margin_px pixels (in the chessboard sense) from every
     other pixel: the floor eroded margin_px times."""

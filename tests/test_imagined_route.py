@@ -2,8 +2,10 @@
 network whose state is the place itself: an imagination that knows the walls finds the way
 through the doorway, one that does not plans the straight line."""
 import numpy as np
+import pytest
 import torch
 
+from cogmap.errors import CogmapError
 from cogmap.imagined_route import ImaginedRoutes, pulled_straight, shortest_chain
 from cogmap.route import square_centre, walk_straight_along
 from cogmap.world import load_room
@@ -55,8 +57,8 @@ class PlaceTrials:
         return np.asarray(h, np.float64)
 
 
-def plan(knows_walls: bool, start, goal):
-    routes = ImaginedRoutes(PlaceTrials(DOORWAY, knows_walls))
+def plan(knows_walls: bool, start, goal, places: str = "drawing"):
+    routes = ImaginedRoutes(PlaceTrials(DOORWAY, knows_walls), places=places)
     start, goal = np.asarray(start, np.float64), np.asarray(goal, np.float64)
     state = (torch.as_tensor(start[None]), torch.zeros(1, 2))
     return routes, routes.plan(state, start, DOORWAY.external_map(goal[None])[0], goal)
@@ -80,6 +82,34 @@ def test_an_imagination_that_knows_the_walls_plans_through_the_doorway():
     by_the_wall = crossing & (np.abs(ends[0][:, 1]) >= 4) & (np.abs(ends[1][:, 1]) >= 4)
     assert by_the_wall.sum() > 10 and not opened[by_the_wall].any()
     assert opened[in_sight & ~crossing].all()
+
+
+def test_the_places_are_the_grid_points_the_drawing_shows_as_floor(monkeypatch):
+    """The planner's places are read off the map's drawing, the room's own geometry not asked:
+    the points the doorway's wall covers are left out, the doorway's kept; 'square' keeps every
+    point of the grid."""
+    def no_room_geometry(*_):
+        raise AssertionError("the planner asked the room where its walls are")
+    monkeypatch.setattr(type(DOORWAY), "clear", no_room_geometry)
+    drawn = ImaginedRoutes(PlaceTrials(DOORWAY, True)).nodes
+    square = ImaginedRoutes(PlaceTrials(DOORWAY, True), places="square").nodes
+    assert len(square) == 81                      # every 2 units from -8 to 8
+    on_the_wall = square[(square[:, 0] == 0) & (np.abs(square[:, 1]) >= 2)]
+    assert len(on_the_wall) == 8
+    drawn_set = {tuple(p) for p in drawn}
+    assert drawn_set == {tuple(p) for p in square} - {tuple(p) for p in on_the_wall}
+    assert (0.0, 0.0) in drawn_set                # the doorway
+    with pytest.raises(CogmapError, match="places='map'"):
+        ImaginedRoutes(PlaceTrials(DOORWAY, True), places="map")
+
+
+def test_points_on_the_wall_are_stepping_stones_through_it():
+    """With places on the wall's line too, even an imagination that knows the walls plans
+    through the wall: a walk stopped at the wall ends at a place, and from there it steps on."""
+    _, waypoints = plan(True, [-6.0, 7.0], [6.0, 7.0], places="square")
+    legs = np.concatenate([[[-6.0, 7.0]], waypoints])
+    assert not DOORWAY.in_sight(legs[:-1], legs[1:]).all()
+    assert np.abs(waypoints[:, 1]).min() > 4.0            # nowhere near the doorway
 
 
 def test_an_imagination_that_walks_through_walls_plans_through_the_wall():

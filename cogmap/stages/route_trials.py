@@ -14,7 +14,7 @@ import numpy as np
 import torch
 
 from cogmap.imagined_route import ImaginedRoutes
-from cogmap.route import leg_steps, map_route, square_centre
+from cogmap.route import drawn_floor_at, leg_steps, map_route, square_centre
 
 LOCATE_SPACING = 0.5   # room units between the map's places that a start is compared with
 
@@ -34,12 +34,13 @@ class RouteTrials:
 
     @torch.no_grad()
     def map_places(self) -> tuple[np.ndarray, torch.Tensor]:
-        """Places over the room's floor every LOCATE_SPACING units and the goal state that the
-        map with its square at each evokes: what a start state is matched against."""
+        """Places every LOCATE_SPACING units where the map's drawing shows floor and the goal
+        state that the map with its square at each evokes: what a start state is matched
+        against."""
         reach = self.room.half_size - self.room.walk_margin
         grid = np.arange(-reach, reach + 1e-9, LOCATE_SPACING)
         places = np.stack(np.meshgrid(grid, grid), -1).reshape(-1, 2)
-        places = places[self.room.clear(places, self.room.walk_margin)]
+        places = places[drawn_floor_at(self.room, places)]
         return places, self.goal_states(places)
 
     def goal_states(self, positions: np.ndarray) -> torch.Tensor:

@@ -36,8 +36,8 @@ stage:
     # Ours, in a room with inner walls: the test also navigates along the route read off the
     # map's drawing (cogmap.route), this many units clear of the walls it draws.
     route_clearance: 1.0
-    # ... and along a route planned by imagined legs between the map's places, no wall read off
-    # the drawing (cogmap.imagined_route).
+    # ... and along a route planned by imagined legs between the map's places, the drawing read
+    # only for which of them are floor (cogmap.imagined_route).
     imagined_route: true
   reference:
     modality: vision

@@ -6,12 +6,19 @@ the Python API:
    wall, and among those it meets.
 2. Pairs navigated along the imagined route, against Gen^nav alone and along the route read off
    the map's drawing: error, share within 1.5 units and SPL on the pairs behind the wall, and
-   the error over all pairs. `--pairs test`: the navigate stage's test pairs (the test split's
+   the error over all pairs. The drawing's route twice: as the navigate stage tests it (on the
+   pairs whose straight line meets a wall in the room, elsewhere the stage's one-leg trial) and
+   on every pair as the imagined route is (the drawing telling from where the robot locates
+   itself whether the way is straight). `--pairs test`: the navigate stage's test pairs (the test split's
    1,000; the other two controllers' paths are the stage's own). `--pairs tuning`: 300 pairs
    drawn afresh (seed 7), on which the planner's options were chosen.
 
     PYTHONPATH=. .venv/bin/python docs/runs/imagined_route_quick/measure.py [--pairs tuning]
-        [--tolerance 1.5 --leg-steps 8 --spacing 2.0 --reach 4.5 --straighten 0.5] RUN [RUN ...]
+        [--tolerance 1.5 --leg-steps 8 --spacing 2.0 --reach 4.5 --straighten 0.5]
+        [--places drawing|square] RUN [RUN ...]
+
+`--places square`: the planner's places every point of the grid, the drawing not read for
+which of them are floor.
 """
 import argparse
 import json
@@ -20,6 +27,7 @@ import numpy as np
 import torch
 
 import cogmap
+from cogmap.imagined_route import PLACES
 from cogmap.measures.around_walls import controller
 from cogmap.route import walk_straight_along
 from cogmap.sim.shortest_path import shortest_path_lengths
@@ -62,11 +70,16 @@ def stage_steps(run) -> int:
 def trials(run, trials_along, which: str) -> dict:
     got = pairs(run, which)
     start, goal = got["start"], got["goal"]
-    routed = [trials_along.trial(a, f) for a, f in zip(start, run.room.external_map(goal))]
+    frames = run.room.external_map(goal)
+    routed = [trials_along.trial(a, f) for a, f in zip(start, frames)]
+    stage = run.module("navigate")
+    drawing = RouteTrials(stage, run.room, stage.route_clearance, "drawing")
     blocked = ~run.room.in_sight(start, goal)
     shortest = shortest_path_lengths(run.room, start[blocked], goal[blocked])
     bends = np.array([len(t["waypoints"]) - 1 for t in routed])
     paths = {"gen_nav_alone": got["gen_nav_alone"], "drawing_route": got["drawing_route"],
+             "drawing_route_every_pair": np.stack([drawing.trial(a, f)["path"]
+                                                   for a, f in zip(start, frames)]),
              "imagined_route": np.stack([t["path"] for t in routed])}
     # a perfect reader of the imagined route (straight to each waypoint): the plan's own worth
     paths["imagined_route_walked_straight"] = np.stack([
@@ -94,9 +107,11 @@ if __name__ == "__main__":
     parser.add_argument("--spacing", type=float, default=2.0)
     parser.add_argument("--reach", type=float, default=4.5)
     parser.add_argument("--straighten", type=float, default=0.5)
+    parser.add_argument("--places", choices=PLACES, default="drawing")
     args = parser.parse_args()
     options = {"tolerance": args.tolerance, "leg_steps": args.leg_steps,
-               "spacing": args.spacing, "reach": args.reach, "straighten": args.straighten}
+               "spacing": args.spacing, "reach": args.reach, "straighten": args.straighten,
+               "places": args.places}
     for path in args.runs:
         run = cogmap.load_run(path)
         stage = run.module("navigate")
