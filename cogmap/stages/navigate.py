@@ -49,9 +49,9 @@ class NavigateStage(Stage):
         test also navigates along the route read off the map (cogmap.route), keeping this many
         units from the walls it draws; with imagined_route, every pair also along a route
         planned by imagined legs between the map's places (cogmap.imagined_route), the drawing
-        read only for which of them are floor. correspondence False (Figure 8 (b), the map stage told
-        nothing of the correspondence places): no goal read from them, whatever goal_route and
-        pair_gain say; the goal map frame is seen, as in the paper."""
+        read only for which of them are floor. correspondence False (Figure 8 (b), the map
+        stage told nothing of the correspondence places): no goal read from them, whatever
+        goal_route and pair_gain say; the goal map frame is seen, as in the paper."""
         super().__init__(net, trainable, lr, seed=seed, lr_schedule=lr_schedule)
         check_choice("goal_source", goal_source, GOAL_SOURCES)
         check_at_least("steps", steps, 1)
