@@ -1,3 +1,0 @@
-- experiment=paper
-- seed=0
-- threads=1
