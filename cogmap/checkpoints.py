@@ -26,13 +26,13 @@ def save_model(net: nn.Module, path: str | Path, stage: str,
 def load_model(path: str | Path) -> nn.Module:
     """The network in a model.pt, built from the file alone (its config node, instantiated)
     and loaded with its weights, in eval mode."""
-    from hydra.utils import instantiate   # (hydra's import is not free; only this needs it)
+    from cogmap.trusted import build   # (hydra's import is not free; only this needs it)
     obj = _read(path)
     if not isinstance(obj, dict) or not obj.get("net"):
         raise CogmapError(f"{path} does not say how to build its network (written before model "
                           f"files did): build the network from the stage's config.yaml "
                           f"(model.net) and use load_into")
-    net = instantiate(obj["net"])
+    net = build(obj["net"], f"{path}: net")
     load_into(net, path)
     return net.eval()
 

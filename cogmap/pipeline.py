@@ -26,8 +26,9 @@ from cogmap.io import write_json, write_text
 from cogmap.report import write_report
 from cogmap.run_lock import holding
 from cogmap.shared_stages import run_shared
-from cogmap.cli import CONFIG_PATH, checked_group_choices, report_errors
+from cogmap.cli import CONFIG_PATH, checked_group_choices, report_errors, search_dirs
 from cogmap.train import run_stage
+from cogmap.trusted import trust_config_dirs
 
 log = logging.getLogger("cogmap")
 
@@ -112,6 +113,7 @@ def run_pipeline(run_dir: Path, overrides: list[str], share_stages_dir: str | No
             write_json(run_dir / "summary.json", summary)
         Console(width=140).print(summary_table(summary))
         if run_cfg.report:
+            trust_config_dirs(search_dirs(overrides))   # the configs this run was made from
             log.info("report: %s", write_report(run_dir))
         else:
             log.info("no report (report=false): cogmap-report %s writes it", run_dir)

@@ -35,6 +35,7 @@ from cogmap.io import save_figure, write_json, write_text  # noqa: E402
 from cogmap.labels import ROOM_SEPARATOR, room_label, with_rooms  # noqa: E402
 from cogmap.owned_files import OwnedFiles  # noqa: E402
 from cogmap.run_lock import serialised  # noqa: E402
+from cogmap.trusted import trust_config_dirs  # noqa: E402
 
 log = logging.getLogger("cogmap")
 FIGURE_DIR = "figures"
@@ -261,8 +262,12 @@ def _write_report(out: Path, kind: str, runs: list[Run]) -> Path:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="cogmap-report", description=__doc__.splitlines()[0])
     parser.add_argument("dir", type=Path, help="a cogmap-pipeline run directory or a multirun sweep directory")
+    parser.add_argument("--config-dir", action="append", default=[], metavar="DIR",
+                        help="a config directory of your own whose classes the run may name "
+                             "(a run's files build no other class than cogmap's)")
     args = parser.parse_args(argv)
     try:
+        trust_config_dirs(args.config_dir)
         report = write_report(args.dir)
     except CogmapError as err:
         print(f"cogmap-report: error: {err}", file=sys.stderr)

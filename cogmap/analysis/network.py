@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import numpy as np
 import torch
-from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
 from cogmap.analysis.rundir import Run
@@ -14,6 +13,7 @@ from cogmap.checkpoints import load_into
 from cogmap.data import SequenceDataModule
 from cogmap.sim import senses
 from cogmap.stages.prediction import held_out_states  # the stages' own definition of h_t
+from cogmap.trusted import build
 
 
 def stage_network(run: Run, stage: str, trained: bool = True) -> torch.nn.Module | None:
@@ -23,7 +23,7 @@ def stage_network(run: Run, stage: str, trained: bool = True) -> torch.nn.Module
     if cfg is None:
         return None
     torch.manual_seed(run.seed)
-    net = instantiate(cfg.model.net)
+    net = build(cfg.model.net, f"{run.stage_dir(stage)}/config.yaml: model.net")
     if trained:
         load_into(net, run.stage_dir(stage) / "model.pt")
     return net.eval()  # BatchNorm on running statistics, as in the stages' analyses
@@ -43,7 +43,7 @@ def untrained_vision_states(run: Run) -> dict[str, np.ndarray] | None:
     # run's config of any age holds the data's settings)
     sense = OmegaConf.select(cfg, "modalities.vision.sense")
     data = SequenceDataModule(run.room, modality="vision",
-                              sense=instantiate(sense) if sense is not None else senses.vision,
+                              sense=build(sense, f"{run.path}: vision's sense") if sense is not None else senses.vision,
                               data_dir=cfg.paths.data_dir, n_val=cfg.data.n_val, steps=steps,
                               seed=cfg.data.seed, batch_size=cfg.data.batch_size,
                               num_workers=cfg.data.num_workers)

@@ -10,13 +10,13 @@ from functools import cached_property
 from pathlib import Path
 
 import numpy as np
-from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 from cogmap.labels import method_label
 from cogmap.data.modules import correspondence_places
 from cogmap.errors import CogmapError
 from cogmap.sim import Room
+from cogmap.trusted import build, read_config
 
 # The paper's stage directories (summary keys) and modalities, in order: what a run reads as
 # when its config does not list its own (runs made before modalities were configurable).
@@ -52,7 +52,7 @@ class Run:
                       *sorted(self.path.glob("*/config.yaml"))]
         for path in candidates:
             if path.is_file():
-                return OmegaConf.load(path)
+                return read_config(path)
         return OmegaConf.create({})
 
     @cached_property
@@ -108,13 +108,13 @@ class Run:
         if stage not in self._stage_configs:
             d = self.stage_dir(stage)
             path = d / "config.yaml" if d is not None else None
-            self._stage_configs[stage] = OmegaConf.load(path) if path and path.is_file() else None
+            self._stage_configs[stage] = read_config(path) if path and path.is_file() else None
         return self._stage_configs[stage]
 
     @cached_property
     def room(self) -> Room:
         node = OmegaConf.select(self.config, "room")
-        return instantiate(node) if node is not None else Room()
+        return build(node, f"{self.path}: room") if node is not None else Room()
 
     def correspondence_places(self) -> np.ndarray | None:
         """Where the map stage's L_corr was told that map and vision agree (K, 2): what its

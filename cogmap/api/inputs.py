@@ -6,10 +6,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import torch
-from hydra.utils import instantiate
 
 from cogmap.data.generate import sense_at
 from cogmap.errors import CogmapError
+from cogmap.trusted import build
 
 if TYPE_CHECKING:
     from cogmap.api.load import LoadedRun
@@ -56,6 +56,6 @@ def modality(run: LoadedRun, name: str) -> str:
 
 def sensed(run: LoadedRun, name: str, positions: np.ndarray) -> torch.Tensor:
     """What modality `name` senses at positions (..., 2): frames (..., *shape), float32."""
-    sense = instantiate(run.config.modalities[modality(run, name)].sense)
+    sense = build(run.config.modalities[modality(run, name)].sense, f"{run.path}: {name}'s sense")
     frames = sense_at(sense, run.room, positions.reshape(-1, 2))
     return torch.as_tensor(frames.reshape(*positions.shape[:-1], *frames.shape[1:]))

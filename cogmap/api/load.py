@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from hydra.utils import instantiate
 from omegaconf import OmegaConf
 from torch import nn
 
@@ -17,6 +16,7 @@ from cogmap.analysis.network import stage_network
 from cogmap.analysis.rundir import Run, is_run, is_sweep, sweep_runs
 from cogmap.api import figures, navigation, places, probe, walks
 from cogmap.errors import CogmapError
+from cogmap.trusted import build, read_config, trust_config_dirs
 
 STAGE_FILES = ("config.yaml", "model.pt", "metrics.json", "states.npz")   # a finished stage's
 MODULES = ("map", "navigate")   # the stages whose forward passes the API runs
@@ -41,7 +41,8 @@ class LoadedRun:
         for stage in (s for s in MODULES if s in self.stages):
             spec = saved.stage_config(stage).stage.module
             keep_lstm = {"reset_lstm": False} if "reset_lstm" in spec else {}
-            self.modules[stage] = instantiate(spec, net=self.net, seed=saved.seed, **keep_lstm)
+            self.modules[stage] = build(spec, f"{saved.stage_dir(stage)}/config.yaml: stage.module",
+                                        net=self.net, seed=saved.seed, **keep_lstm)
         # the correspondence places that the map's walks and the goals may be read from
         if "map" in self.modules:
             self.modules["map"].read_anchors(self.room)
@@ -73,9 +74,12 @@ class LoadedRun:
     prediction_figure = figures.prediction_figure
 
 
-def load_run(path: str | Path) -> LoadedRun:
+def load_run(path: str | Path, config_dirs=()) -> LoadedRun:
     """The finished run at `path` (see the module docstring); a directory that is not one is
-    refused with a CogmapError of one line that names what is missing."""
+    refused with a CogmapError of one line that names what is missing. config_dirs: your own
+    config directories (a modality or room of your own), whose classes the run may name; it
+    builds no other class than cogmap's (cogmap.trusted)."""
+    trust_config_dirs(config_dirs)
     saved, whole = finished(Path(path))
     return LoadedRun(saved, run_files(saved, whole))
 
@@ -86,7 +90,7 @@ def finished(path: Path) -> tuple[Run, bool]:
     if not path.is_dir():
         raise CogmapError(f"{path} does not exist or is not a directory")
     if (path / "config.yaml").is_file():   # a stage directory
-        key = OmegaConf.select(OmegaConf.load(path / "config.yaml"), "stage.schedule_key")
+        key = OmegaConf.select(read_config(path / "config.yaml"), "stage.schedule_key")
         if key is None:
             raise CogmapError(f"{path}/config.yaml is not a cogmap stage's config (no stage)")
         saved, whole = Run(path, stage_dirs={key: path}), False

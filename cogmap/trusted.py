@@ -1,0 +1,122 @@
+"""A run's files are data: what reading them may build, and how they are parsed.
+
+A run or snapshot someone shares can hold any text in its configs. Reading it (cogmap.load_run,
+cogmap-report, a model.pt's own config) builds objects only from the classes and functions that
+cogmap's shipped configs name (conf/) and those named in a config directory the user trusts
+(a `hydra.searchpath` of the pipeline that wrote the run, `load_run(path, config_dirs=...)`,
+`cogmap-report --config-dir`). Any other `_target_` is refused in one line naming its key, before
+anything is built: `{_target_: cogmap.io.write_text, _args_: [...]}` in a shared run writes no
+file. The YAML of a run is read without anchors and aliases (an alias bomb hangs the parser) and
+up to a size no run of cogmap's comes near."""
+from __future__ import annotations
+
+import functools
+import re
+from pathlib import Path
+
+import yaml
+from omegaconf import DictConfig, ListConfig, OmegaConf
+
+from cogmap.config import CONF_DIR
+from cogmap.errors import CogmapError
+
+# A run's largest config, run_config.yaml, is about 30 KB; a hundred times that is no run's.
+MAX_CONFIG_BYTES = 4 << 20
+# Targets the code sets itself when it composes a node (cogmap/room_config.py).
+SET_BY_CODE = ("cogmap.sim.Room",)
+_TARGET = re.compile(r"_target_[\"']?\s*:\s*[\"']?([\w.]+)")
+_SCHEMA = re.compile(r"/schema@[^:\s]+\s*:\s*([\w.]+)")
+_user_dirs: list[Path] = []
+
+
+def trust_config_dirs(dirs) -> None:
+    """Add the user's own config directories to those whose targets a run may name."""
+    for d in dirs or ():
+        d = Path(d).expanduser().resolve()
+        if d not in _user_dirs:
+            _user_dirs.append(d)
+
+
+def trusted_targets() -> frozenset[str]:
+    """Every `_target_` and typed node's class that conf/ and the trusted directories name."""
+    return _targets_in((CONF_DIR, *_user_dirs))
+
+
+@functools.lru_cache(maxsize=8)
+def _targets_in(dirs: tuple[Path, ...]) -> frozenset[str]:
+    found = set(SET_BY_CODE)
+    for d in dirs:
+        for path in sorted(Path(d).rglob("*.yaml")):
+            text = path.read_text(errors="replace")
+            found.update(_TARGET.findall(text))
+            found.update(_SCHEMA.findall(text))
+    return frozenset(found)
+
+
+def check_targets(node, where: str) -> None:
+    """Refuse, in one line naming the key, a node (a config, or a plain dict or list) with a
+    `_target_` anywhere inside it that no trusted config names."""
+    trusted = trusted_targets()
+    for key, target in _targets(node, ""):
+        if target not in trusted:
+            raise CogmapError(
+                f"{where}: {key or '_target_'} names {target!r}, which no config of cogmap's "
+                f"names; a run's files are data and build only cogmap's classes (a class of "
+                f"your own: pass the config directory that names it, load_run(path, "
+                f"config_dirs=[...]) or cogmap-report --config-dir DIR)")
+
+
+def _targets(node, prefix: str):
+    if isinstance(node, (DictConfig, ListConfig)):
+        node = OmegaConf.to_container(node, resolve=False)
+    if isinstance(node, dict):
+        for key, value in node.items():
+            path = f"{prefix}.{key}" if prefix else str(key)
+            if key == "_target_":
+                yield path, str(value)
+            else:
+                yield from _targets(value, path)
+    elif isinstance(node, (list, tuple)):
+        for i, value in enumerate(node):
+            yield from _targets(value, f"{prefix}[{i}]")
+
+
+def build(node, where: str, **kwargs):
+    """hydra.utils.instantiate(node, **kwargs) once check_targets has passed the node (its
+    interpolations resolved first, so that none can name a target of its own)."""
+    from hydra.utils import instantiate   # (hydra's import is not free)
+    if isinstance(node, (DictConfig, ListConfig)):
+        try:
+            resolved = OmegaConf.to_container(node, resolve=True)
+        except Exception as err:
+            raise CogmapError(f"{where}: its config does not resolve ({type(err).__name__})") \
+                from None
+    else:
+        resolved = node
+    check_targets(resolved, where)
+    return instantiate(resolved, **kwargs)
+
+
+def read_config(path: str | Path) -> DictConfig:
+    """A run's YAML config as a DictConfig: refused in one line if it is larger than any run's,
+    uses anchors or aliases, or is not YAML of a mapping."""
+    path = Path(path)
+    try:
+        size = path.stat().st_size
+        if size > MAX_CONFIG_BYTES:
+            raise CogmapError(f"{path} is {size / 2**20:.0f} MiB, larger than any run's config "
+                              f"({MAX_CONFIG_BYTES >> 20} MiB at most): not read")
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as err:
+        raise CogmapError(f"{path} cannot be read ({type(err).__name__})") from None
+    try:
+        for token in yaml.scan(text):
+            if isinstance(token, (yaml.AliasToken, yaml.AnchorToken)):
+                raise CogmapError(f"{path} uses YAML anchors or aliases, which no run's config "
+                                  f"does: not read")
+        config = OmegaConf.create(text)
+    except yaml.YAMLError as err:
+        raise CogmapError(f"{path} is not valid YAML ({type(err).__name__})") from None
+    if not isinstance(config, DictConfig):
+        raise CogmapError(f"{path} is not a config (its YAML is not a mapping)")
+    return config
