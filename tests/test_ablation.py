@@ -55,6 +55,7 @@ def test_no_corr_leaves_the_map_stages_loss_blind_to_the_correspondence_places(a
     moved = frames_elsewhere(module, data.room, ("corr", "anchor"))
     with torch.no_grad():
         loss, moved_loss = module.training_step(batch, 0), moved.training_step(batch, 0)
+    # exact: same process, same computation twice; frames a loss does not read cannot move it
     assert loss.isfinite() and (not torch.equal(loss, moved_loss)) == told
 
 
@@ -73,6 +74,7 @@ def test_no_corr_reads_no_goal_from_a_correspondence_place(ablation, told, make_
     moved = frames_elsewhere(module, data.room, ("pair",))
     with torch.no_grad():
         goal, moved_goal = module.goal_state(goals), moved.goal_state(goals)
+    # exact: same process, same computation twice; frames it does not read cannot move it
     same = all(torch.equal(a, b) for a, b in zip(goal, moved_goal)) if isinstance(goal, tuple) \
         else torch.equal(goal, moved_goal)
     assert same != told

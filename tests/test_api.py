@@ -78,6 +78,7 @@ def test_one_stage_of_a_run_loads_as_the_run_up_to_it(smoke_pipeline, tmp_path):
     lone = shutil.copytree(copy / "map", tmp_path / "lone")   # a stage outside any run
     alone = cogmap.load_run(lone)
     assert alone.stages == ["map"] and alone.files["model.pt"] == lone / "model.pt"
+    # exact: the same weights' copy and the same walks, in this process
     np.testing.assert_array_equal(alone.walk_states("map", n=2)["h"],
                                   upto_map.walk_states("map", n=2)["h"])
 

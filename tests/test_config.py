@@ -32,7 +32,7 @@ def test_the_room_config_builds_the_paper_room_and_its_data(make_cfg):
     room = instantiate(make_cfg().room)
     assert room == Room()
     for got, want in zip(data(room), data(Room())):
-        np.testing.assert_array_equal(got, want)
+        np.testing.assert_array_equal(got, want)   # exact: same process, same computation twice
 
 
 def test_the_large_room_config(make_cfg):

@@ -136,6 +136,7 @@ def test_rendered_frames_are_the_stored_ones_unrounded(tmp_path):
     rendered = sequences("map", data_dir=tmp_path / "r", render_frames=True, **kw)
     assert "obs" not in rendered.load("train")
     a, b = next(iter(stored.train_dataloader())), next(iter(rendered.train_dataloader()))
+    # exact: the same walks drawn twice in this process, and the same walk rendered twice
     torch.testing.assert_close(a["positions"], b["positions"], rtol=0, atol=0)
     torch.testing.assert_close(a["obs"], b["obs"], rtol=0, atol=0.5 / 255 + 1e-6)
     np.testing.assert_array_equal(b["obs"][1].numpy(),
@@ -174,6 +175,7 @@ def test_correspondence_pairs_are_the_rooms_senses_at_their_places(tmp_path):
     pairs = sequences("map", data_dir=tmp_path).correspondence()
     assert sorted(map(tuple, pairs["positions"].tolist())) == [(-5, -5), (-5, 5), (5, -5), (5, 5)]
     # each pair's two frames are what the robot sees and what the map shows at its own place
+    # (exact: the same frames rendered twice, in this process)
     np.testing.assert_array_equal(pairs["vision"], ROOM.vision(pairs["positions"]))
     np.testing.assert_array_equal(pairs["map"], ROOM.external_map(pairs["positions"]))
     # ... and the four places look different, so a misaligned pairing would not match
@@ -189,6 +191,7 @@ def test_correspondence_grid_covers_the_walkable_room(tmp_path):
     # every (x, y) of the 4 x 4 grid once, each the centre of its cell of the walkable square
     np.testing.assert_allclose(sorted(map(tuple, grid["positions"].tolist())),
                                [(x, y) for x in axis for y in axis], atol=1e-5)
+    # exact: the same frames rendered twice, in this process
     np.testing.assert_array_equal(grid["map"], ROOM.external_map(grid["positions"]))
     np.testing.assert_array_equal(grid["vision"], ROOM.vision(grid["positions"]))
 
@@ -208,9 +211,11 @@ def test_goal_places_are_never_correspondence_places_and_test_is_not_val(tmp_pat
         assert np.abs(places["positions"]).max() <= reach
         d = np.linalg.norm(places["positions"][:, None] - grid[None], axis=-1).min(axis=1)
         assert d.min() > 1e-3
+        # exact: the same frames rendered twice, in this process
         np.testing.assert_array_equal(places["map"], ROOM.external_map(places["positions"]))
         np.testing.assert_array_equal(places["vision"], ROOM.vision(places["positions"]))
     assert not np.allclose(val["positions"], test["positions"])
+    # exact: the same places drawn twice, in this process
     np.testing.assert_array_equal(test["positions"], data.goal_places(50, "test")["positions"])
 
 
@@ -230,6 +235,7 @@ def test_data_depends_on_seed_only(tmp_path):
     a = sequences("vision", data_dir=tmp_path / "a", n_train=3, n_val=2, steps=5, seed=7)
     b = sequences("vision", data_dir=tmp_path / "b", n_train=3, n_val=2, steps=5, seed=7)
     c = sequences("vision", data_dir=tmp_path / "a", n_train=3, n_val=2, steps=5, seed=8)
+    # exact: same process, same computation twice
     np.testing.assert_array_equal(a.load("train")["obs"], b.load("train")["obs"])
     assert not np.array_equal(a.load("train")["positions"], c.load("train")["positions"])
     assert not np.array_equal(a.load("train")["positions"][:2], a.load("val")["positions"])

@@ -86,6 +86,7 @@ def test_the_four_pairs_map_stage_trains_on_the_map_frames_and_the_pairs_alone(m
             for m, b in ((copy.deepcopy(module), batch),
                          (copy.deepcopy(module), with_noise(batch, ("motions", "positions"))))]
     (loss, grads), (noisy_loss, noisy_grads) = runs
+    # exact: same process, same computation twice; the noise must not enter it at all
     assert torch.equal(loss, noisy_loss)
     assert any(k.startswith("net.motion_generator.to_motion") for k in grads)
     assert all(torch.equal(grads[k], noisy_grads[k]) for k in grads)
@@ -113,7 +114,7 @@ def test_consistency_loss_is_zero_where_one_step_states_are_the_walks_and_moves_
     net = module.net
     f = torch.randn(2, 3, net.lstm.feature_size)
     h = net.lstm.one_step_state(f.flatten(0, 1))[0].unflatten(0, (2, 3)).detach()
-    assert consistency_loss(net, f, h).item() == 0.0
+    assert consistency_loss(net, f, h).item() == 0.0   # exact: the same one-step call twice
     moved = h + 0.1
     loss = consistency_loss(net, f.requires_grad_(True), moved.requires_grad_(True))
     loss.backward()
@@ -123,6 +124,7 @@ def test_consistency_loss_is_zero_where_one_step_states_are_the_walks_and_moves_
     # held 5 steps, as navigation holds its goal frame: the state after the frame seen 5 times
     held = net.lstm.held_state(f.detach().flatten(0, 1), 5)[0].unflatten(0, (2, 3))
     assert not torch.allclose(held, h)
+    # exact: the same held_state call twice, in this process
     assert consistency_loss(net, f.detach(), held.detach(), feed_steps=5).item() == 0.0
     one_by_one = f.detach().flatten(0, 1)
     state = net.lstm.one_step_state(one_by_one)
@@ -230,6 +232,7 @@ def test_walks_started_from_a_pair_start_where_their_first_map_frame_is_read_and
             for m, b in ((copy.deepcopy(module), batch),
                          (copy.deepcopy(module), with_noise(batch, ("motions", "positions"))))]
     (loss, grads), (noisy_loss, noisy_grads) = runs
+    # exact: same process, same computation twice; the noise must not enter it at all
     assert torch.equal(loss, noisy_loss) and all(torch.equal(grads[k], noisy_grads[k]) for k in grads)
 
 
@@ -308,7 +311,10 @@ def test_path_loss_is_the_walks_states_against_its_walk_in_the_dark_and_moves_th
     net = module.net
     generator = torch.Generator().manual_seed(0)
     none_seen = torch.zeros(batch["obs"].shape[0], 6, dtype=torch.bool)
-    assert module({**batch, "keep": none_seen}, generator)["path_loss"] == 0
+    # zero up to float32 rounding: the walk and its walk in the dark are two LSTM calls, which
+    # another CPU's kernels may round apart
+    blind = module({**batch, "keep": none_seen}, generator)["path_loss"]
+    torch.testing.assert_close(blind, torch.zeros_like(blind), rtol=0, atol=1e-12)
     out = module({**batch, "keep": ~none_seen}, generator)
     start = module.start_state(batch)
     dark, _ = net.lstm(torch.zeros(*out["h"].shape[:2], net.lstm.feature_size),
@@ -333,6 +339,7 @@ def test_with_a_grid_of_places_every_use_of_the_pairs_reads_the_grid(make_cfg):
     navigate, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=cogmap",
                                                "method.corr_grid=3"))
     np.testing.assert_array_equal(mapping.corr_positions, places)
+    # exact: the same frames rendered twice, in this process
     for frames in (mapping.anchor_map, navigate.pair_map, mapping.corr_map):
         np.testing.assert_array_equal(frames.numpy(), room.external_map(places))
     for frames in (mapping.anchor_vision, navigate.pair_vision, mapping.corr_vision):

@@ -179,6 +179,7 @@ def test_the_correspondence_loss_is_the_mse_of_one_step_map_and_vision_states_of
     spread_batch_norm(module.net)
     where = module.corr_positions
     assert len(where) == 4
+    # exact: the same frames rendered twice, in this process
     np.testing.assert_array_equal(module.corr_vision.numpy(), ROOM.vision(where))
     np.testing.assert_array_equal(module.corr_map.numpy(), ROOM.external_map(where))
 
@@ -352,6 +353,7 @@ def test_the_map_stage_trains_on_the_map_frames_alone(make_cfg):
     runs = [loss_and_gradients(m, lambda m=m, b=b: m.training_step(b, 0))
             for m, b in ((copy.deepcopy(module), batch), (copy.deepcopy(module), noisy))]
     (loss, grads), (noisy_loss, noisy_grads) = runs
+    # exact: same process, same computation twice; the noise must not enter it at all
     assert torch.equal(loss, noisy_loss)
     assert grads.keys() == noisy_grads.keys() and any(k.startswith("net.encoders.map") for k in grads)
     assert all(torch.equal(grads[k], noisy_grads[k]) for k in grads)
@@ -376,6 +378,7 @@ def test_navigation_trains_on_the_start_vision_and_the_goal_map_alone(make_cfg):
     assert not torch.equal(module.training_step(batch, 0), module.training_step(other, 0))
     (loss, grads), (noisy_loss, noisy_grads) = [
         loss_and_gradients(module, lambda b=b: module.training_step(b, 0)) for b in (batch, noisy)]
+    # exact: same process, same computation twice; the noise must not enter it at all
     assert torch.equal(loss, noisy_loss) and set(grads) == {"net.navigator.to_motion.weight",
                                                             "net.navigator.to_motion.bias"}
     assert all(torch.equal(grads[k], noisy_grads[k]) for k in grads)

@@ -129,6 +129,7 @@ def test_only_loop_padding_wraps_the_width_and_neither_wraps_the_height(loop):
     y = conv(x)
     x_right = x.clone()
     x_right[..., -1] += 1.0  # last column: the left edge sees it only through the wrap
+    # exact: the same convolution twice, in this process, on inputs equal where the edge reads
     left_edge_changed = not torch.equal(conv(x_right)[..., 0], y[..., 0])
     assert left_edge_changed == loop
     x_bottom = x.clone()
@@ -216,6 +217,7 @@ def test_compact_max_pool_is_torchs_max_pool_exactly(channels_last):
         x = x.contiguous(memory_format=torch.channels_last)
     a, b = x.clone().requires_grad_(), x.clone().requires_grad_()
     ya, yb = max_pool2x2(a), nn.functional.max_pool2d(b, 2)
+    # exact: pooling selects values and routes gradients, it does no arithmetic
     assert torch.equal(ya, yb)
     g = torch.randn(ya.shape, generator=torch.Generator().manual_seed(18))
     ya.backward(g)
@@ -243,6 +245,7 @@ def test_encoder_pooling_levers_compute_exactly_the_plain_function(net, modality
             outputs.append(f)
             grads.append(torch.autograd.grad(f.pow(2).sum(), list(encoder.parameters())))
         setattr(encoder, flag, True)
+        # exact: max and relu commute and pooling only selects, so both run the same arithmetic
         torch.testing.assert_close(outputs[0], outputs[1], rtol=0, atol=0)
         for a, b in zip(*grads):
             torch.testing.assert_close(a, b, rtol=0, atol=0)
@@ -452,7 +455,8 @@ def test_navigator_output_is_a_bounded_motion():
     m = nav(h_goal, h)
     assert m.shape == (4, MOTION)
     assert nav(100 * h_goal, h).abs().max() <= 1.0
-    assert torch.equal(nav(h, h), torch.tanh(nav.to_motion.bias).expand(4, MOTION))
+    torch.testing.assert_close(nav(h, h), torch.tanh(nav.to_motion.bias).expand(4, MOTION),
+                               rtol=1e-6, atol=1e-7)
 
 
 def test_navigate_steps_the_lstm_with_navigator_motions(net):

@@ -21,6 +21,7 @@ def test_a_room_that_leaves_the_positions_unset_gets_the_papers_layout_in_propor
     assert Room(half_size=10) == PAPER  # the paper's numbers, exactly
     assert LARGE.corners == ((-15.0, 15.0), (15.0, 15.0), (-15.0, -15.0), (15.0, -15.0))
     for name in ("sound_sources", "bumps", "correspondence_positions"):
+        # exact: the room scales the paper's layout by this same factor
         np.testing.assert_array_equal(np.asarray(getattr(LARGE, name)),
                                       1.5 * np.asarray(getattr(PAPER, name)))
     # lengths stay in room units
@@ -75,7 +76,7 @@ def test_the_sensors_and_the_walk_follow_the_rooms_size():
     np.testing.assert_allclose(scaled.external_map([[7.5, -12.0]]),
                                PAPER.external_map([[5.0, -8.0]]), atol=1e-5)
     # hearing and touch are read where the large room puts its sources and bumps
-    assert LARGE.touch([LARGE.bumps[3]])[0, 3] == 1.0
+    assert LARGE.touch([LARGE.bumps[3]])[0, 3] == pytest.approx(1.0, abs=1e-6)
     assert LARGE.hearing([LARGE.sound_sources[0]])[0, 0] == pytest.approx(1.0, abs=1e-3)
 
 

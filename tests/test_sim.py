@@ -39,6 +39,7 @@ def test_the_rooms_sensor_methods_are_the_senses_inside_the_walls():
     outside = np.array([[12.0, 0.0], [0.0, -30.0]])
     for method, sense in [(ROOM.vision, senses.vision), (ROOM.hearing, senses.hearing),
                           (ROOM.touch, senses.touch), (ROOM.external_map, senses.external_map)]:
+        # exact: the method is the sense, the same computation twice
         np.testing.assert_array_equal(method(POSITIONS), sense(ROOM, POSITIONS))
         np.testing.assert_array_equal(method(outside), sense(ROOM, ROOM.inside(outside)))
 
@@ -113,7 +114,8 @@ def test_vision_varies_smoothly_with_position():
 
 def test_vision_is_independent_of_chunking():
     many = ROOM.sample_positions(np.random.default_rng(0), 600)
-    np.testing.assert_array_equal(ROOM.vision(many)[590:], ROOM.vision(many[590:]))
+    # another chunk is another batch of vector operations: equal up to float32 rounding
+    np.testing.assert_allclose(ROOM.vision(many)[590:], ROOM.vision(many[590:]), rtol=0, atol=1e-6)
 
 
 # --- hearing and touch ------------------------------------------------------------------------
@@ -135,7 +137,7 @@ def test_each_sound_source_is_loudest_in_its_own_corner():
 
 
 def test_touch_is_zero_at_centre_and_felt_on_bumps():
-    assert np.all(ROOM.touch([[0.0, 0.0]]) == 0.0)
+    assert np.all(ROOM.touch([[0.0, 0.0]]) == 0.0)   # exact: clipped to 0 beyond the radius
     on_bumps = ROOM.touch(ROOM.bumps)
     assert np.all(np.diag(on_bumps) > 0.5)
     # "Each bump elicits different touch sensory inputs": on a bump its own channel is the
@@ -150,7 +152,7 @@ def test_touch_is_zero_beyond_the_radius_and_falls_inside():
     felt = ROOM.touch(bump + radii[:, None] * np.array([[0.6, -0.8]]) * ROOM.bump_radius)[:, 5]
     assert felt[0] == pytest.approx(1.0)
     assert np.all(np.diff(felt[:5]) < 0)
-    assert np.all(felt[5:] == 0.0)
+    assert np.all(felt[5:] == 0.0)   # exact: clipped to 0 beyond the radius
 
 
 # --- external map ---------------------------------------------------------------------------
@@ -210,6 +212,7 @@ def test_walk_shapes_steps_and_room(rng):
     positions, motions = random_destination_walk(ROOM, rng, n_sequences=50, n_steps=100)
     assert positions.shape == (50, 101, 2) and motions.shape == (50, 100, 2)
     assert positions.dtype == np.float32 and motions.dtype == np.float32
+    # exact: the walk's motions are these differences, the same subtraction
     np.testing.assert_array_equal(motions, positions[:, 1:] - positions[:, :-1])
     np.testing.assert_allclose(np.linalg.norm(motions, axis=-1), 1.0, atol=1e-5)
     assert np.abs(positions).max() <= ROOM.half_size
@@ -226,6 +229,7 @@ def test_walk_is_deterministic_for_a_seed_and_differs_across_seeds():
     a = random_destination_walk(ROOM, np.random.default_rng(7), 5, 30)
     b = random_destination_walk(ROOM, np.random.default_rng(7), 5, 30)
     c = random_destination_walk(ROOM, np.random.default_rng(8), 5, 30)
+    # exact: same process, same seed: bit-identity is the contract
     np.testing.assert_array_equal(a[0], b[0])
     np.testing.assert_array_equal(a[1], b[1])
     assert not np.allclose(a[0], c[0])
@@ -283,7 +287,7 @@ def test_default_room_is_the_papers():
     assert len(ROOM.bumps) == 16
     # "small": felt only near a corner, nowhere in the middle of the room or of a wall
     away = np.array([[0.0, 0.0], [0.0, 9.0], [9.0, 0.0], [0.0, -9.0], [-9.0, 0.0]])
-    assert (ROOM.touch(away) == 0).all()
+    assert (ROOM.touch(away) == 0).all()   # exact: clipped to 0 beyond the radius
     assert len({ROOM.wall_color, ROOM.floor_color, ROOM.sky_color, *ROOM.corner_colors}) == 7
 
 

@@ -90,6 +90,7 @@ def test_a_walk_sent_into_the_walls_is_stopped_by_them_and_feels_its_command(nam
     # Left at 0, the walks are what they always were.
     positions, motions = random_destination_walk(room, np.random.default_rng(3), 20, 50)
     digest = hashlib.sha256(positions.tobytes() + motions.tobytes()).hexdigest()[:16]
+    # exact: pinned data, computed in float64 and stored as float32: CPUs agree on it to the bit
     assert digest == WALLED_WALK_DIGESTS[name]
     into = dataclasses.replace(room, walk_into_walls=1.0)
     positions, motions = random_destination_walk(into, np.random.default_rng(1), 100, 100)
@@ -117,6 +118,7 @@ def test_a_walk_sent_into_the_walls_is_stopped_by_them_and_feels_its_command(nam
     # In the paper's room every destination is in sight: the walk is the same either way.
     for share in (0.0, 1.0):
         walk = random_destination_walk(Room(walk_into_walls=share), np.random.default_rng(3), 20, 50)
+        # exact: the walk's motions are these differences, the same subtraction
         np.testing.assert_array_equal(walk[1], np.diff(walk[0], axis=1))
 
 
@@ -127,6 +129,7 @@ def test_gen_m_is_measured_against_how_the_square_moved_not_the_command():
         room = dataclasses.replace(ROOMS["doorway"], walk_into_walls=share)
         positions, motions = random_destination_walk(room, np.random.default_rng(2), 20, 50)
         moved = square_moves({"positions": torch.as_tensor(positions)}).numpy()
+        # exact: one float32 subtraction, which torch and numpy round alike
         np.testing.assert_array_equal(moved, np.diff(positions, axis=1))
         held = np.linalg.norm(moved - motions, axis=-1) > 1e-4
         assert held.any() == (share > 0)
@@ -328,6 +331,9 @@ PAPER_ROOM_IMAGES = {
 
 def test_the_papers_room_generates_exactly_the_data_it_always_has():
     digests, images = paper_room_digests()
+    # exact: pinned data, computed in float64 and stored as float32, or by basic float64
+    # arithmetic: CPUs agree on it to the bit, as they do not on the images' float32
+    # trigonometry (to a tolerance below)
     assert digests == PAPER_ROOM_DIGESTS
     assert images.keys() == PAPER_ROOM_IMAGES.keys()
     for name, (mean, std) in PAPER_ROOM_IMAGES.items():
