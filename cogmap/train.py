@@ -104,11 +104,15 @@ def _run_stage(cfg: DictConfig) -> dict:
     save_model(net, stage_dir / "model.pt", name, OmegaConf.to_container(cfg.model.net, resolve=True))
     metrics, arrays = evaluate(module, data, trainer)   # the stage's results, returned
     save_npz(stage_dir / "states.npz", **arrays)
-    logger.log_metrics({f"final/{k}": v for k, v in metrics.items()}, trainer.global_step)
-    logger.log_hyperparams(flat_params(cfg), {f"final/{k}": v for k, v in metrics.items()})
+    # (TensorBoard takes numbers: a table of figures, such as errors by distance, stays in
+    # metrics.json)
+    scalars = {k: v for k, v in metrics.items()
+               if isinstance(v, (int, float)) and not isinstance(v, bool)}
+    logger.log_metrics({f"final/{k}": v for k, v in scalars.items()}, trainer.global_step)
+    logger.log_hyperparams(flat_params(cfg), {f"final/{k}": v for k, v in scalars.items()})
     logger.finalize("success")
     write_json(done, metrics)
-    log.info("stage %s: %s", name, ", ".join(f"{k}={v:.4g}" for k, v in metrics.items()))
+    log.info("stage %s: %s", name, ", ".join(f"{k}={v:.4g}" for k, v in scalars.items()))
     return metrics
 
 
