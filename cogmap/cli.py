@@ -3,11 +3,9 @@ anything (an unknown group option or key, an output directory that cannot be mad
 mistake, an interrupt or a full disk said in one line instead of a traceback."""
 from __future__ import annotations
 
-import contextlib
 import functools
 import os
 import sys
-import tempfile
 from pathlib import Path
 
 from hydra.errors import InstantiationException
@@ -16,6 +14,7 @@ from lightning.pytorch.utilities.exceptions import SIGTERMException
 from cogmap.config import CONF_DIR, GROUPS
 from cogmap.errors import CogmapError
 from cogmap.io import is_disk_full
+from cogmap.output_dir import check_output_dir
 from cogmap.override_keys import check_override_keys
 from cogmap.resume import resume_command
 from cogmap.schema import register_schemas
@@ -61,36 +60,6 @@ def check_group_choices(argv: list[str], conf_dir: str | Path) -> None:
                               f"{', '.join(options)}")
         if unknown:
             raise CogmapError(f"{key}={value}: unknown {key}; choose one of {', '.join(options)}")
-
-
-def check_output_dir(argv: list[str]) -> None:
-    """Refuse an output directory that cannot be made before Hydra tries (its own message for
-    that is a traceback)."""
-    multirun = any(a in ("-m", "--multirun") or a == "hydra.mode=MULTIRUN" for a in argv)
-    key = "hydra.sweep.dir" if multirun else "hydra.run.dir"
-    given = [a.partition("=")[2] for a in argv if a.lstrip("+").startswith(key + "=")]
-    target = Path(given[-1] if given else "outputs")
-    if "${" in str(target):
-        return
-    existing = target.absolute()
-    while not existing.exists() and existing != existing.parent:
-        existing = existing.parent
-    if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
-        raise CogmapError(f"{key}={target}: cannot make it, {existing} is not a writable "
-                          f"directory; choose another with {key}=...")
-    # Tried, not judged from permissions (which root passes everywhere, /proc included); what
-    # the try made is removed again, since Hydra makes it itself.
-    made = [p for p in [target.absolute(), *target.absolute().parents] if not p.exists()]
-    try:
-        target.mkdir(parents=True, exist_ok=True)
-        tempfile.TemporaryFile(dir=target).close()
-    except OSError as err:
-        raise CogmapError(f"{key}={target}: cannot make it ({err.strerror}); choose another "
-                          f"with {key}=...") from None
-    finally:
-        for path in made:  # deepest first
-            with contextlib.suppress(OSError):
-                path.rmdir()
 
 
 def report_errors(fn):

@@ -424,14 +424,15 @@ def test_unwritable_output_directory_is_one_line(tmp_path):
 
 
 @pytest.mark.parametrize("module", ["cogmap.train", "cogmap.pipeline"])
-@pytest.mark.parametrize("out", ["/proc/cogmap-run", "a-file/run"])
-def test_an_output_directory_that_cannot_be_made_is_one_line(tmp_path, module, out):
+@pytest.mark.parametrize("out, said", [("/proc/cogmap-run", "a run does not write into /proc"),
+                                       ("a-file/run", "cannot make it")])
+def test_an_output_directory_that_cannot_be_made_is_one_line(tmp_path, module, out, said):
     (tmp_path / "a-file").write_text("")
     target = out if out.startswith("/") else tmp_path / out
     result = cli("experiment=smoke", "threads=1", f"hydra.run.dir={target}", cwd=tmp_path,
                  module=module)
     assert result.returncode == 2
-    assert f"hydra.run.dir={target}: cannot make it" in one_line(result.stderr)
+    assert f"hydra.run.dir={target}: {said}" in one_line(result.stderr)
 
 
 def test_a_report_folder_that_is_a_file_is_one_line(tmp_path):
