@@ -36,15 +36,26 @@ def config_keys(node: DictConfig, prefix: str = "") -> list[str]:
     return keys
 
 
+def parsed(lines: list[str]) -> list:
+    """The overrides as Hydra's parser reads them; one it cannot read refused in one line that
+    names it (Hydra's own message is four lines and a link)."""
+    parser = OverridesParser.create()
+    for line in lines:
+        try:
+            parser.parse_overrides([line])
+        except Exception as err:
+            said = next((s.strip() for s in str(err).splitlines() if s.strip()), "")
+            raise CogmapError(f"{line}: not an override Hydra can read ({said}); write "
+                              f"key=value, the key in plain letters, digits, _ and ., the value "
+                              f"a number, a word or a quoted string") from None
+    return parser.parse_overrides(lines)
+
+
 def check_override_keys(argv: list[str], conf_dir: str | Path) -> None:
     """Refuse an override (`key=value`, `~key`) of a key that the config, composed with the
     command's config-group choices, does not have; keys added with `+` are the user's own."""
     from cogmap.config import GROUPS   # (config.py imports this module's users)
-    try:
-        overrides = OverridesParser.create().parse_overrides(
-            [a for a in argv if ("=" in a or a.startswith("~")) and not a.startswith("-")])
-    except Exception:  # bad syntax: Hydra's own message says where
-        return
+    overrides = parsed([a for a in argv if ("=" in a or a.startswith("~")) and not a.startswith("-")])
     groups, keys, added = [], [], []
     for o in overrides:
         key = o.key_or_group

@@ -154,6 +154,13 @@ FIGURES = ("fig2bc_room.png", "fig2d_vision.png", "fig2e_hearing.png", "fig2f_to
            "fig6_correspondence.png")
 
 
+def seed_number(text: str) -> int:
+    """--seed: a whole number >= 0 (what numpy's generators take), else argparse's one line."""
+    if not text.isdigit():
+        raise argparse.ArgumentTypeError(f"{text!r}: a whole number >= 0")
+    return int(text)
+
+
 def draw_world(room: Room, out_dir: Path, seed: int = 0) -> list[Path]:
     """Save every figure as PNG under out_dir; returns the paths. out_dir may be the user's
     folder: a file of the same name that cogmap did not write there is refused, not replaced."""
@@ -192,7 +199,7 @@ def load_room(name: str) -> Room:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("outputs/world"), help="directory for the PNGs")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the example walks")
+    parser.add_argument("--seed", type=seed_number, default=0, help="seed of the example walks")
     parser.add_argument("--room", default="paper", help="the room: conf/room/<ROOM>.yaml")
     args = parser.parse_args(argv)
     try:

@@ -29,6 +29,11 @@ def draw_walks(run: LoadedRun, n: int, steps: int | None = None, seed: int = 0,
     """n random-destination walks (Section 3.3) of `steps` steps (default: the run's
     data.steps), from `start`: "uniform", "bump" (on a floor bump, as touch walks start) or
     positions (n, 2). Returns positions (n, steps + 1, 2) and motions (n, steps, 2), float32."""
+    for name, value in (("n", n), ("steps", steps), ("seed", seed)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, np.integer))
+                                  or value < (0 if name == "seed" else 1)):
+            raise CogmapError(f"{name}={value!r}: must be a whole number "
+                              f"{'>= 0' if name == 'seed' else '>= 1'}")
     steps = int(steps or run.config.data.steps)
     walk = generate.walks(run.room, n, steps, np.random.default_rng(seed), start)
     return walk["positions"], walk["motions"]

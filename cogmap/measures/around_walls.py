@@ -57,7 +57,10 @@ def around_walls(room, path: np.ndarray, goal: np.ndarray, motions: np.ndarray |
             for a, w in zip(start, waypoints[blocked])])
     paths.update(baseline_paths(room, start, goal, path.shape[1] - 1))
     out = {**out, "straight_distance_mean": float(np.linalg.norm(goal - start, axis=1).mean()),
-           "shortest_path_mean": float(shortest.mean()),
+           # (a goal no path reaches, walled off, has an infinite shortest path: left out)
+           "shortest_path_mean": float(shortest[np.isfinite(shortest)].mean())
+           if np.isfinite(shortest).any() else None,
+           "unreachable": int(np.isinf(shortest).sum()),
            "controllers": {name: controller(p, goal, shortest) for name, p in paths.items()}}
     if motions is not None and imagined is not None:
         out["plans"] = plans(room, path[blocked], motions[blocked], imagined[blocked], goal)
@@ -105,11 +108,15 @@ def controller(path: np.ndarray, goal: np.ndarray, shortest: np.ndarray) -> dict
     error = np.linalg.norm(path[:, -1] - goal, axis=1)
     length = path_lengths(path)
     reached = error <= SUCCESS_RADIUS
+    reachable = np.isfinite(shortest)
+    efficiency = np.zeros_like(error)
+    efficiency[reachable] = shortest[reachable] / np.maximum(length, shortest)[reachable]
     return {"error_mean": float(error.mean()), "error_std": float(error.std()),
             "error_sem": standard_error(error), "within_1_5": float(reached.mean()),
             "path_length_mean": float(length.mean()),
-            "path_to_shortest_reached": float((length / shortest)[reached].mean()) if reached.any() else None,
-            "spl": float(np.mean(reached * shortest / np.maximum(length, shortest)))}
+            "path_to_shortest_reached": float((length / shortest)[reached].mean())
+            if reached.any() else None,
+            "spl": float(np.mean(reached * efficiency))}
 
 
 def path_lengths(path: np.ndarray) -> np.ndarray:

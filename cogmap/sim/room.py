@@ -23,6 +23,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 
+import math
+
 import numpy as np
 
 from cogmap.errors import CogmapError
@@ -139,6 +141,12 @@ class Room:
                     object.__setattr__(self, f.name, _to_tuple(value))
                 except (TypeError, ValueError):
                     raise CogmapError(f"room.{f.name}={list(value)}: must be numbers") from None
+            # (NaN and infinity pass every inside-the-room comparison: refused by name first)
+            numbers = np.ravel(np.asarray(getattr(self, f.name), dtype=object)).tolist() \
+                if hasattr(value, "__len__") and not isinstance(value, str) else [value]
+            if any(isinstance(v, float) and not math.isfinite(v) for v in numbers):
+                raise CogmapError(f"room.{f.name}={_show(getattr(self, f.name))}: must be finite "
+                                  f"numbers (no nan or inf)")
         if isinstance(self.half_size, bool) or not isinstance(self.half_size, (int, float)) \
                 or not self.half_size > 0:
             raise CogmapError(f"room.half_size={self.half_size!r}: must be a number > 0")

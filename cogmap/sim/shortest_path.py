@@ -26,8 +26,8 @@ def shortest_path_lengths(room: Room, start: np.ndarray, goal: np.ndarray) -> np
     goal = np.asarray(goal, np.float64).reshape(-1, 2)
     direct = np.linalg.norm(goal - start, axis=1)
     nodes = _nodes(room)
-    if not len(nodes):
-        return direct
+    if not len(nodes):   # a path can bend nowhere: straight, or none (a sealed room)
+        return np.where(room.in_sight(start, goal), direct, np.inf)
     between = _all_pairs(room, nodes)  # (K, K) shortest lengths between nodes
     from_start = _legs(room, start, nodes)  # (N, K), inf where a node is out of sight
     to_goal = _legs(room, goal, nodes)
