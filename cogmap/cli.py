@@ -17,6 +17,7 @@ from cogmap.io import is_disk_full
 from cogmap.output_dir import check_output_dir
 from cogmap.override_keys import check_override_keys
 from cogmap.resume import resume_command
+from cogmap.room_config import check_room_file
 from cogmap.schema import register_schemas
 
 CONFIG_PATH = str(CONF_DIR)
@@ -105,6 +106,7 @@ def checked_group_choices(hydra_main):
             for conf_dir in search_dirs(sys.argv[1:]) or []:   # a user's own typed nodes
                 register_schemas(conf_dir)
             check_group_choices(sys.argv[1:], CONFIG_PATH)
+            check_room_file(sys.argv[1:], [CONFIG_PATH, *(search_dirs(sys.argv[1:]) or [])])
             check_override_keys(sys.argv[1:], CONFIG_PATH)
             check_output_dir(sys.argv[1:])
             return hydra_main()

@@ -4,6 +4,7 @@ file or `room.<field>=...` overrides any field. Importing this module registers 
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 from numbers import Real
 
 from hydra.core.config_store import ConfigStore
@@ -12,7 +13,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 from cogmap.errors import CogmapError
-from cogmap.sim.room import LAYOUT_FIELDS, Room, default_layout
+from cogmap.sim.room import LAYOUT_FIELDS, MAX_WALLS, Room, default_layout
 
 
 def room_fields() -> dict:
@@ -48,3 +49,28 @@ def validate_room(cfg: DictConfig) -> None:
         if isinstance(err.__cause__, CogmapError):
             raise err.__cause__ from None
         raise CogmapError(f"room: {err.__cause__ or err}".splitlines()[0]) from None
+
+
+def check_room_file(argv: list[str], dirs) -> None:
+    """Refuse a room file (`room=NAME` in one of the config directories `dirs`) with more
+    inner walls and obstacles than a room may hold, before Hydra composes it: composing ten
+    thousand walls alone takes minutes and gigabytes. The file is read as plain YAML, fast."""
+    import yaml
+    names = [a.partition("=")[2] for a in argv if a.lstrip("+").startswith("room=")]
+    if not names or "," in names[-1]:
+        return
+    for folder in dirs:
+        path = Path(folder) / "room" / f"{names[-1]}.yaml"
+        if not path.is_file():
+            continue
+        try:
+            node = yaml.load(path.read_text(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+        except (yaml.YAMLError, OSError, UnicodeDecodeError):
+            return   # Hydra says what is wrong with it
+        if isinstance(node, dict):
+            count = sum(len(v) for k in ("inner_walls", "obstacles")
+                        if isinstance(v := node.get(k), list))
+            if count > MAX_WALLS:
+                raise CogmapError(f"room={names[-1]}: {path} holds {count} inner walls and "
+                                  f"obstacles; a room holds at most {MAX_WALLS}")
+        return

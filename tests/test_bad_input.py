@@ -3,6 +3,7 @@ numbers that are not finite, arrays that are not numbers, a negative seed, an ov
 cannot parse; and a goal no path reaches, whose shortest path is infinite, not straight."""
 from __future__ import annotations
 
+import json
 from types import SimpleNamespace
 
 import numpy as np
@@ -12,6 +13,7 @@ from cogmap.api import inputs, walks
 from cogmap.errors import CogmapError
 from cogmap.measures.around_walls import around_walls
 from cogmap.sim import Room
+from cogmap.sim.room import MAX_WALLS
 from cogmap.sim.shortest_path import shortest_path_lengths
 from cogmap.train import main as train_main
 from cogmap.world import main as world_main
@@ -82,3 +84,19 @@ def test_a_goal_walled_off_has_an_infinite_shortest_path_and_the_report_says_so(
     walls = around_walls(sealed, path, goal[:1])
     assert walls["unreachable"] == 1 and walls["shortest_path_mean"] is None
     assert walls["controllers"]["navigation"]["spl"] == 0.0
+
+
+def test_a_room_of_more_walls_than_a_room_holds_is_refused_before_it_is_composed(tmp_path):
+    walls = [[[x / 20 - 8, 1.0], [x / 20 - 7.9, 1.0]] for x in range(MAX_WALLS + 1)]
+    with pytest.raises(CogmapError, match=rf"^room: {MAX_WALLS + 1} inner walls and obstacles; "
+                                          rf"at most {MAX_WALLS}"):
+        Room(inner_walls=walls, correspondence_positions=PAIRS)
+    (tmp_path / "conf" / "room").mkdir(parents=True)
+    many = [[[x / 1000 - 8, 1.0], [x / 1000 - 7.99, 1.0]] for x in range(10_000)]
+    (tmp_path / "conf" / "room" / "big.yaml").write_text(
+        f"defaults:\n  - fields\n  - _self_\ninner_walls: {json.dumps(many)}\n")
+    result = run_command(train_main, "stage=pretrain", "room=big",
+                         f"hydra.searchpath=[file://{tmp_path / 'conf'}]", cwd=tmp_path)
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert result.returncode == 2 and len(lines) == 1, result.stderr
+    assert "holds 10000 inner walls and obstacles; a room holds at most" in lines[0]

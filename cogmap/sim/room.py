@@ -68,6 +68,12 @@ def default_layout(name: str, half_size: float) -> tuple[Point, ...]:
     return tuple((x * scale, y * scale) for x, y in PAPER_LAYOUT[name])
 
 
+# The most inner walls and obstacles a room may hold: vision casts every ray against every wall
+# and the shortest path round them (cogmap/sim/shortest_path.py) is cubic in their ends, so a
+# room far above this would take hours to sense and measure.
+MAX_WALLS = 100
+
+
 @dataclass(frozen=True)
 class Room:
     # --- geometry (Section 3.2: a 20 x 20 room surrounded by walls) ---
@@ -200,6 +206,11 @@ class Room:
     def _check_walls(self) -> None:
         """Refuse inner walls and obstacles that do not fit the room, or cover its points."""
         h = self.half_size
+        count = len(self.inner_walls) + len(self.obstacles)
+        if count > MAX_WALLS:
+            raise CogmapError(f"room: {count} inner walls and obstacles; at most {MAX_WALLS} "
+                              f"(every ray of vision meets each, and the shortest path's graph "
+                              f"grows with the cube of their ends)")
         numbers = lambda item, n: isinstance(item, tuple) and len(item) == n and all(
             isinstance(v, float) for v in item)
         segment = lambda w: isinstance(w, tuple) and len(w) == 2 and all(numbers(p, 2) for p in w)
