@@ -57,14 +57,32 @@ def generator_class(option: str) -> str | None:
 
 def generator_label(cfg: DictConfig, method: str) -> list[str]:
     """["motion_generator=<option>"] where the run's Gen^m is not its method's, else []."""
-    used = OmegaConf.select(cfg, "model.net.motion_generator._target_")
+    node = OmegaConf.select(cfg, "model.net.motion_generator")
+    used = None if node is None else node.get("_target_")
     chosen = option_values("method", method).get(GENERATORS) or \
         option_values("model", "cogmap").get(GENERATORS)
-    if used is None or used == generator_class(chosen):
+    if used is None:
         return []
-    named = [p.stem for p in sorted((CONF_DIR / GENERATORS).glob("*.yaml"))
-             if generator_class(p.stem) == used]
-    return [f"motion_generator={named[0] if named else used}"]
+    named = generator_option(OmegaConf.to_container(node, resolve=True))
+    if named == chosen or (named is None and used == generator_class(chosen)):
+        return []
+    return [f"motion_generator={named or used}"]
+
+
+def generator_option(values: dict) -> str | None:
+    """The Gen^m option (conf/model/motion_generator/) a run's node was made from: of the options
+    typed by its class, the one whose own keys it keeps most of and sets none otherwise."""
+    best, kept = None, -1
+    for path in sorted((CONF_DIR / GENERATORS).glob("*.yaml")):
+        if generator_class(path.stem) != values.get("_target_"):
+            continue
+        own = {k: v for k, v in option_values(GENERATORS, path.stem).items()
+               if not (isinstance(v, str) and v.startswith("${"))}   # (interpolations: any)
+        if any(values.get(k, v) != v for k, v in own.items()):
+            continue
+        if len(own) > kept:
+            best, kept = path.stem, len(own)
+    return best
 
 
 def option_label(node: DictConfig | None, group: str, default: str,

@@ -59,25 +59,36 @@ def test_no_corr_leaves_the_map_stages_loss_blind_to_the_correspondence_places(a
     assert loss.isfinite() and (not torch.equal(loss, moved_loss)) == told
 
 
-@pytest.mark.parametrize("ablation, told", [("none", True), ("no_corr", False)])
-def test_no_corr_reads_no_goal_from_a_correspondence_place(ablation, told, make_cfg):
-    """The default method reads the goal from the nearest correspondence place, at the pairs'
-    gain; under no_corr
-    the goal map frame itself is seen (the paper's goal), whatever the places show."""
+@pytest.mark.parametrize("ablation", ["none", "no_corr"])
+@pytest.mark.parametrize("route", ["held", "from_pair"])
+def test_the_goal_is_the_map_frames_own_state_and_reads_a_pair_only_by_dead_reckoning(
+        ablation, route, make_cfg):
+    """The default's goal is the goal map frame's own state: through Enc^map (its weights
+    changed, the goal state moves) and no correspondence place (their frames changed, it stays
+    bit-identical), told of them or not. The alternative route, dead reckoning from a pair,
+    reads the places and not Enc^map, and under no_corr falls back to the map frame's own
+    state."""
     module, data = stage_on_smoke_data(make_cfg("stage=navigate", "method=cogmap",
-                                                f"ablation={ablation}"))
-    assert (module.goal_route == "from_pair", module.pair_gain) == (told, told)
+                                                f"ablation={ablation}",
+                                                f"method.goal_route={route}"))
+    reads_pairs = route == "from_pair" and ablation == "none"
+    assert module.goal_route == ("from_pair" if reads_pairs else "held")
     module.eval()
     spread_batch_norm(module.net)
     goals = torch.as_tensor(data.room.external_map(np.array([[2.0, 1.0], [-4.0, 3.0]])),
                             dtype=module.pair_map.dtype)
     moved = frames_elsewhere(module, data.room, ("pair",))
+    encoder = copy.deepcopy(module)
     with torch.no_grad():
-        goal, moved_goal = module.goal_state(goals), moved.goal_state(goals)
+        for weight in encoder.net.encoders["map"].parameters():
+            weight.mul_(1.5)
+        goal, moved_goal, other_goal = (m.goal_state(goals) for m in (module, moved, encoder))
     # exact: same process, same computation twice; frames it does not read cannot move it
-    same = all(torch.equal(a, b) for a, b in zip(goal, moved_goal)) if isinstance(goal, tuple) \
-        else torch.equal(goal, moved_goal)
-    assert same != told
+    assert torch.equal(goal, moved_goal) != reads_pairs
+    # the map's own state is its encoding; dead reckoning never passes the frame through it
+    assert torch.equal(goal, other_goal) == reads_pairs
+    if not reads_pairs:
+        assert (goal - other_goal).abs().max() > 1e-4
 
 
 def test_no_corr_refuses_walks_started_at_the_correspondence_places(make_cfg):

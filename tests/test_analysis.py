@@ -280,23 +280,33 @@ def test_state_memory_needs_two_walks_and_two_steps():
     assert state_memory(ToyLSTM(1.0), f, m, np.zeros((1, 5, 2))) is None
 
 
-def passing_group(places: int | None) -> dict:
+def passing_group(places: int | None, goal_route: str = "held", diagnostic: str = "none") -> dict:
     """A full-model run whose map and navigation meet every criterion, told `places`
-    correspondence places."""
+    correspondence places, its goals read by `goal_route`, with `diagnostic`."""
     sheet = {"probe": {"r2": 0.95, "error": 0.5}, "shuffled_probe": {"r2": 0.0},
              "own_ica_axes": {"corr_x": 0.9, "corr_y": 0.9}, "participation_ratio": 2.0,
              "vision_probe": {"error": 0.9}, "vision_ica_axes": {"corr_x": 0.9, "corr_y": 0.9}}
     nav = {"error_mean": 1.0, "error_std": 0.5, "error_median": 0.9, "n": 1000,
            "within_1": 0.6, "within_2": 0.9, "within_3": 1.0, "share_closer_at_end": 0.99,
-           "state_distance_ratio": 0.2, "baselines": {"baseline_to_centre_error_mean": 6.9}}
-    return {"none": {"corr_places": places, "modalities": {"map": sheet}, "navigation": nav}}
+           "state_distance_ratio": 0.2, "baselines": {"baseline_to_centre_error_mean": 6.9},
+           "goal_route": goal_route}
+    return {"none": {"run": {"diagnostic": diagnostic}, "corr_places": places,
+                     "modalities": {"map": sheet}, "navigation": nav}}
 
 
-@pytest.mark.parametrize("places, expected", [
-    (4, "reproduced"), (400, "met with 400 places (the paper: 4)"),
-    (16, "met with 16 places (the paper: 4)")])
-def test_the_four_pairs_claims_are_reproduced_only_with_the_papers_four(places, expected):
-    rows = {r["name"]: r["status"] for r in claims({0: passing_group(places)})}
+@pytest.mark.parametrize("group, expected", [
+    (passing_group(4), "reproduced"),
+    (passing_group(400), "met with 400 places (the paper: 4)"),
+    (passing_group(16), "met with 16 places (the paper: 4)"),
+    (passing_group(4, goal_route="from_pair"),
+     "met by dead reckoning from a pair: the goal was not the map's own state"),
+    (passing_group(4, diagnostic="vision_goal"),
+     "met with diagnostic vision_goal: a research probe, not the method"),
+    (passing_group(None), "met on an unknown number of correspondence places"),
+    (passing_group(0), "met on an unknown number of correspondence places")])
+def test_the_four_pairs_claims_are_reproduced_only_by_the_map_read_from_the_papers_four(group,
+                                                                                       expected):
+    rows = {r["name"]: r["status"] for r in claims({0: group})}
     four_pairs = {c.name for c in CLAIMS if c.on_four_pairs}
     assert {"same space: map, with L_corr (Fig. 8 a)", "navigation error (Sec. 5.2.1)"} <= four_pairs
     assert all(rows[name] == expected for name in four_pairs)

@@ -214,15 +214,15 @@ def test_method_paper_is_the_papers_method(make_cfg):
 
 def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_cfg):
     """method=cogmap, the default, changes Gen^m's form (in every stage: one network across
-    stages), adds L_pair and L_cons, starts the map walks and reads the goal from the nearest
-    correspondence place at the pairs' gain; it keeps the paper's four pairs and every other
-    value of the paper."""
+    stages), adds L_pair, L_cons (toward a teacher read from the pairs) and L_path, starts the
+    map walks from a pair, and reads the goal from the map frame's own state, held and run on;
+    it keeps the paper's four pairs, its goal route and every other value of the paper."""
     from cogmap.labels import option_values
     mine, paper = option_values("method", "cogmap"), option_values("method", "paper")
     departures = {k for k in mine if mine[k] != paper.get(k, "<unset>")}
     assert departures == {"name", "model/motion_generator", "pair_weight", "consistency_weight",
-                          "path_weight", "walk_start", "goal_route", "pair_gain", "pair_batch",
-                          "corr_batch"}
+                          "consistency_target", "path_weight", "walk_start", "goal_feed_steps",
+                          "goal_settle_steps", "pair_gain", "pair_batch", "corr_batch"}
     # the draws of pairs and places only thin out a denser grid: the four pairs are all read
     assert mine["corr_batch"] >= 4 and mine["pair_batch"] >= 4 * 3
     for stage in ["pretrain", "extend", "map", "navigate"]:
@@ -234,11 +234,14 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
         ours = OmegaConf.to_container(default.stage.module, resolve=True)
         theirs = OmegaConf.to_container(theirs_cfg.stage.module, resolve=True)
         changed = {k for k in ours if ours[k] != theirs[k]}
-        assert changed == {"map": {"pair_weight", "consistency_weight", "walk_start",
-                                   "path_weight", "pair_batch", "corr_batch"},
-                           "navigate": {"goal_route", "pair_gain", "pair_batch"}}.get(stage, set())
+        assert changed == {"map": {"pair_weight", "consistency_weight", "consistency_target",
+                                   "walk_start", "path_weight", "pair_batch", "corr_batch",
+                                   "goal_feed_steps", "goal_settle_steps"},
+                           "navigate": {"goal_feed_steps", "goal_settle_steps", "pair_gain",
+                                        "pair_batch"}}.get(stage, set())
     assert make_cfg("stage=map").stage.module.corr_grid is None   # the paper's four pairs
-    assert make_cfg("stage=navigate").stage.module.goal_settle_steps == 0
+    assert make_cfg("stage=navigate").stage.module.goal_route == "held"   # the paper's
+    assert make_cfg("stage=navigate", "method=paper").stage.module.goal_settle_steps == 0
     dense = make_cfg("stage=map", "method=dense_pairs").stage.module
     assert (dense.corr_grid, dense.corr_batch) == (20, 100)   # 400 places, 100 a step
 
@@ -546,6 +549,8 @@ def test_a_run_is_labelled_with_its_method_any_key_changed_by_hand_and_any_probe
     assert label("model/motion_generator=displacement") == "cogmap+motion_generator=displacement"
     assert label("method=paper", "model/motion_generator=soft_argmax") == \
         "paper+motion_generator=soft_argmax"
+    assert label("method=paper", "model/motion_generator=centred_soft_argmax") == \
+        "paper+motion_generator=centred_soft_argmax"   # one class, two options
     assert label("method=dense_pairs") == "dense_pairs"   # its own Gen^m (conf/method/)
     assert method_label(OmegaConf.create({"seed": 0})) == "paper"  # runs made before methods
     (tmp_path / ".hydra").mkdir()

@@ -137,7 +137,7 @@ def test_a_held_goal_state_is_the_frame_seen_step_after_step(make_cfg):
     """held_state(k): the LSTM stepped k times on the frame's features with zero motion, from
     zeros (k = 1: the one-step state of Eq. 5), as navigation's goal_feed_steps uses it."""
     module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=cogmap",
-                                             "+method.goal_feed_steps=3"))
+                                             "method.goal_feed_steps=3"))
     net = module.net.eval()
     frames = torch.rand(2, 3, 64, 64)
     with torch.no_grad():
@@ -179,6 +179,7 @@ def test_a_goal_read_from_a_pair_walks_gen_m_motion_from_the_nearest_pairs_visio
     that place's vision state, one dark step on. No goal position is read."""
     # (unsettled: a small untrained LSTM settles every state to one fixed point)
     module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=cogmap",
+                                             "method.goal_route=from_pair",
                                              "method.goal_settle_steps=0",
                                              "method.pair_gain=false"))
     assert module.goal_route == "from_pair" and module.gain == 1.0
@@ -242,6 +243,7 @@ def test_the_pair_gain_is_where_walks_between_the_pairs_arrive_best_and_the_goal
     pair_arrival_error; a gain multiplies the motion walked (halve Gen^m and twice the gain
     walks the same); the navigate stage's goal walks Gen^m's motion times its gain."""
     module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=cogmap",
+                                             "method.goal_route=from_pair",
                                              "method.goal_settle_steps=0"))
     assert module.pair_gain
     net, room = module.net.eval(), Room()

@@ -310,6 +310,33 @@ def test_gen_nav_training_lowers_l_nav_and_brings_the_robot_nearer_its_goal():
     assert (error_after < start_distance).mean() >= 0.95
 
 
+def test_the_goal_is_read_through_the_map_encoder_so_a_changed_encoder_misleads_navigation():
+    """The goal state is the map frame's own (goal_route 'held'): Enc^map's weights changed
+    after Gen^nav has learnt, the goal state moves and the robot ends farther from its goal."""
+    module = navigate_stage(steps=15)
+    module.net.encoders["map"] = fixed_linear([[1.0, 0.0], [0.0, 1.0]])
+    optimizer = torch.optim.Adam(module.trainable_parameters(), lr=module.lr)
+    for step in range(150):
+        out = module(places(32, 100 + step), places(32, 1000 + step))
+        optimizer.zero_grad()
+        out["loss"].backward()
+        optimizer.step()
+    start, goal = places(100, 10), places(100, 11)
+
+    def navigated():
+        with torch.no_grad():
+            out = module(start, goal)
+        path = execute(ROOM, start.numpy(), out["motions"].numpy())
+        return out["goal_h"], np.linalg.norm(path[:, -1] - goal.numpy(), axis=1).mean()
+
+    goal_h, error = navigated()
+    with torch.no_grad():   # the map encoder's weights turned a little
+        module.net.encoders["map"].weight.copy_(torch.tensor([[0.8, -0.6], [0.6, 0.8]]))
+    moved_h, moved_error = navigated()
+    assert (moved_h - goal_h).abs().max() > 0.1
+    assert error < 1.0 and moved_error > error + 1.0
+
+
 def test_the_robot_executes_the_generated_motions_step_by_step_and_the_walls_stop_it():
     start = np.array([[0.0, 0.0], [9.0, -9.0]])
     motions = np.array([[[1.0, 0.5], [-0.5, 1.0], [0.0, -1.0]],

@@ -50,7 +50,7 @@ def test_report_lays_the_paper_beside_every_stage(report, smoke_run):
         assert line.endswith(f"— **{row['status']}**"), line
     statuses = {row["status"] for row in analysis["claims"]}
     assert statuses <= {"reproduced", "not reproduced", "not run"} | {
-        s for s in statuses if s.startswith("met with ")}
+        s for s in statuses if s.startswith(("met with ", "met by dead reckoning", "met on "))}
     ablations = [r for r in analysis["claims"] if "Fig. 8 b" in r["name"] or "Fig. 9" in r["name"]]
     assert ablations and all(r["status"] == "not run" for r in ablations)   # need ablation runs
     assert "Stage targets" in text and "tensorboard --logdir" in text
@@ -61,8 +61,9 @@ def test_report_lays_the_paper_beside_every_stage(report, smoke_run):
     assert f"positions: R² {map_metrics['vision_readout_affine_r2']:.3f}, error" in text
     assert (f"vision probe error {map_metrics['vision_at_map_mask_cross_error']:.3f} units"
             in text)
-    assert ("on the goal states h_goal (from the goal map, read from the nearest "
-            "correspondence place): error") in text
+    assert ("on the goal states h_goal (from the goal map's own state (its frame through Enc^map "
+            "and the frozen LSTM)): error") in text
+    assert "(the frame seen 2 steps, then run on 5 steps without input, as navigation" in text
     nav_metrics = json.loads((smoke_run / "navigate" / "metrics.json").read_text())
     assert (f"steers by the vision probe ends {nav_metrics['steered_error_mean']:.2f} ± "
             in text)

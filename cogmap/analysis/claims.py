@@ -203,30 +203,53 @@ def verdict(outcomes: list[Outcome], yes: str, no: str, every_seed: bool = False
     return yes if sum(evaluated) >= need else no
 
 
-def places_told(groups: dict[int, Group]) -> list[int]:
+def places_told(groups: dict[int, Group]) -> list[int | None]:
     """How many correspondence places the full model's map stage was told, on each seed that
-    ran it."""
-    return sorted({n for g in groups.values() if (n := get(g.get("none"), "corr_places"))})
+    ran it (None where a run does not say)."""
+    return sorted({get(g.get("none"), "corr_places") for g in groups.values()
+                   if g.get("none") is not None}, key=lambda n: -1 if n is None else n)
 
 
-def on_places(status: str, yes: str, places: list[int]) -> str:
-    """A four-pairs claim met with other than the paper's four places is not reproduced: it is
-    met with that many."""
-    if status != yes or not places or places == [PAPER_PAIRS]:
+def goal_routes(groups: dict[int, Group]) -> set[str]:
+    """How the full model's navigation read its goals, over the seeds that navigated."""
+    return {route for g in groups.values()
+            if (route := get(g.get("none"), "navigation", "goal_route")) is not None}
+
+
+def diagnostics(groups: dict[int, Group]) -> set[str]:
+    """The research probes (conf/diagnostic/) the full model's runs carry, other than none."""
+    return {d for g in groups.values()
+            if (d := get(g.get("none"), "run", "diagnostic")) not in (None, "none")}
+
+
+def on_four_pairs(status: str, yes: str, groups: dict[int, Group]) -> str:
+    """A claim about the map read from the paper's four pairs is reproduced only by the method
+    itself (no diagnostic), told exactly the four places, its goal the map frame's own state;
+    otherwise it is met, and says how."""
+    if status != yes:
         return status
-    return f"met with {'/'.join(map(str, places))} places (the paper: {PAPER_PAIRS})"
+    probes = diagnostics(groups)
+    if probes:
+        return f"met with diagnostic {'/'.join(sorted(probes))}: a research probe, not the method"
+    places = places_told(groups)
+    if not places or None in places or 0 in places:
+        return "met on an unknown number of correspondence places"
+    if places != [PAPER_PAIRS]:
+        return f"met with {'/'.join(map(str, places))} places (the paper: {PAPER_PAIRS})"
+    if "from_pair" in goal_routes(groups):
+        return "met by dead reckoning from a pair: the goal was not the map's own state"
+    return status
 
 
 def evaluate(checks: list[Check], groups: dict[int, Group], yes: str, no: str,
              every_seed: bool = False) -> list[dict]:
     """Each check over the seeds' groups: its verdict and what was measured per seed."""
     rows = []
-    places = places_told(groups)
     for check in checks:
         outcomes = {seed: check.evaluate(group) for seed, group in groups.items()}
         status = verdict(list(outcomes.values()), yes, no, every_seed)
         if check.on_four_pairs:
-            status = on_places(status, yes, places)
+            status = on_four_pairs(status, yes, groups)
         if len(groups) == 1:
             measured = next(iter(outcomes.values()))[1]
         else:

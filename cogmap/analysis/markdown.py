@@ -90,9 +90,10 @@ def steps_table(analysis: dict) -> str:
     return table(["steps since input", *curves], rows)
 
 
-GOAL_FROM = {"map": "from the goal map",
+GOAL_FROM = {"map": "from the goal map's own state (its frame through Enc^map and the frozen LSTM)",
              "vision": "from the robot's vision at the goal: goal_source=vision, a diagnostic",
-             "from_pair": "from the goal map, read from the nearest correspondence place"}
+             "from_pair": "from the goal map by dead reckoning from the nearest correspondence "
+                          "place (the map frame's own state does not enter it)"}
 
 
 def goal_from(nav: dict) -> str:
@@ -148,8 +149,14 @@ def around_walls_lines(walls: dict) -> str:
         f"imagined (the simulated states read by vision's probe) passes through one in "
         f"{plan['imagined_through_wall']:.0%} and ends {plan['imagined_error_mean']:.2f} from "
         f"the goal; the walls stopped {plan['stopped_share']:.0%} of the executed steps.\n")
-    return (f"{head}; straight distance {walls['straight_distance_mean']:.2f}, shortest path "
-            f"round the walls {walls['shortest_path_mean']:.2f} units on average:\n\n"
+    shortest = walls.get("shortest_path_mean")
+    unreachable = walls.get("unreachable", 0)
+    shortest = ("no goal can be reached round the walls" if shortest is None else
+                f"shortest path round the walls {shortest:.2f} units on average"
+                + (f" over the {walls['n'] - unreachable} goals a path reaches ({unreachable} "
+                   f"walled off: no path, an infinite one)" if unreachable else ""))
+    return (f"{head}; straight distance {walls['straight_distance_mean']:.2f}, "
+            f"{shortest}:\n\n"
             + table(["controller", "final error", "within 1.5", "path length",
                      "path / shortest (reached)", "SPL"], rows) + "\n" + plan_line)
 
@@ -229,10 +236,16 @@ def map_learning_lines(metrics: dict | None) -> str:
             f"{fmt(metrics.get('vision_state_memory'))} (1: the state keeps its place and moves with "
             "the motion, path integration; 0: it forgets where it was).",
         ]
+    held, settled = metrics.get("goal_feed_steps", 1), metrics.get("goal_settle_steps", 0)
+    frame = ("seen once" if held == 1 else f"seen {held} steps") + (
+        f", then run on {settled} steps without input" if settled else "")
     lines += [
-        f"- One-step map states h = LSTM(Enc^map(x_p), 0) on a grid of places, read by a probe "
-        f"fitted on the one-step vision states of the same places: mean error "
-        f"{fmt(metrics['goal_error'])} units (what navigation's goals rest on).",
+        f"- Goal places read from the map frame's own state h = LSTM(Enc^map(x_p), 0) (the frame "
+        f"{frame}, as navigation forms its goal), by the probe fitted on vision's walks: mean error "
+        f"{fmt(metrics['goal_error'])} units; by dead reckoning from the nearest correspondence "
+        f"place (Gen^m's motion from its map frame, walked in the dark from its vision state): "
+        f"{fmt(metrics.get('goal_error_from_pair'))} units.",
+        goal_distance_table(metrics.get("goal_error_by_distance")),
         f"- The vision probe's read-out of the map states, refitted affinely to the true "
         f"positions: R² {fmt(metrics.get('vision_readout_affine_r2'))}, error "
         f"{fmt(metrics.get('vision_readout_affine_error'))} units (near 1: the map states hold "
@@ -253,6 +266,18 @@ def map_learning_lines(metrics: dict | None) -> str:
     return "\n".join(lines)
 
 
+def goal_distance_table(bins: dict | None) -> str:
+    """The goal error of both routes by the goal's distance to the nearest correspondence
+    place: dead reckoning's grows with it, the map's own state need not."""
+    if not bins:
+        return "- (The goal error by distance to the nearest correspondence place: not measured.)"
+    rows = [[f"{lo:g}–{hi:g}" if hi is not None else f"≥ {lo:g}", str(n), fmt(own), fmt(reckoned)]
+            for lo, hi, n, own, reckoned in zip(bins["from"], bins["to"], bins["count"],
+                                                bins["own_state"], bins["from_pair"])]
+    return ("\n" + table(["goal's distance to the nearest place", "places",
+                          "goal error, map's own state", "goal error, dead reckoning"], rows) + "\n")
+
+
 def result_rows(modalities: list[str]) -> list[tuple[str, tuple]]:
     """(row label, path into an analyse_run dict): each modality's probe error, then the map's
     and navigation's figures."""
@@ -263,7 +288,8 @@ def result_rows(modalities: list[str]) -> list[tuple[str, tuple]]:
 RESULT_ROWS = [
     ("correspondence places L_corr was told (the paper: 4)", ("corr_places",)),
     ("map via the vision probe", ("modalities", "map", "vision_probe", "error")),
-    ("goal error (one-step map states, vision probe)", ("metrics", "map", "goal_error")),
+    ("goal error: the map frame's own state", ("metrics", "map", "goal_error")),
+    ("goal error: dead reckoning from a pair", ("metrics", "map", "goal_error_from_pair")),
     ("**navigation** (paper: 2.2 ± 0.9)", ("navigation", "error_mean")),
     ("baseline: stand still", ("navigation", "baselines", "baseline_stand_still_error_mean")),
     ("baseline: walk to the room's centre", ("navigation", "baselines", "baseline_to_centre_error_mean")),

@@ -10,6 +10,7 @@ from __future__ import annotations
 import logging
 
 import numpy as np
+from omegaconf import OmegaConf
 
 from cogmap.measures import navigation
 from cogmap.measures.around_walls import around_walls
@@ -19,6 +20,7 @@ from cogmap.analysis.network import navigation_endpoint_states, untrained_vision
 from cogmap.measures.probe import (cross_probe, error_by_steps_since_input, fit_probe, halves,
                                    score_probe, shuffled_probe, split_probe)
 from cogmap.analysis.rundir import Run
+from cogmap.labels import option_label
 
 log = logging.getLogger("cogmap")
 
@@ -149,7 +151,9 @@ def analyse_run(run: Run, endpoints: dict | None = None, controls: bool = True) 
     if vision is not None and controls:
         vision["untrained"] = measure_untrained(run)
     return {
-        "run": {"path": str(run.path), "name": run.name, "ablation": run.ablation, "seed": run.seed},
+        "run": {"path": str(run.path), "name": run.name, "ablation": run.ablation, "seed": run.seed,
+                "diagnostic": option_label(OmegaConf.select(run.config, "diagnostic"),
+                                           "diagnostic", "none")},
         "stages": {s: ("done" if run.done(s) else "not run") for s in run.stages},
         "corr_places": None if (places := run.correspondence_places()) is None else len(places),
         "metrics": {s: run.metrics(s) for s in run.stages},

@@ -1,5 +1,6 @@
 """Neural networks of the cognitive-map model (plain torch modules)."""
 from .change_argmax_generator import ChangeArgmaxMotionGenerator
+from .change_score_generator import ChangeScoreMotionGenerator
 from .cogmap_net import CogMap
 from .conv import ConvDecoder, ConvEncoder
 from .displacement_generator import DisplacementMotionGenerator
@@ -13,6 +14,7 @@ from .state_displacement_generator import StateDisplacementMotionGenerator
 
 __all__ = [
     "ChangeArgmaxMotionGenerator",
+    "ChangeScoreMotionGenerator",
     "CogMap",
     "ConvEncoder",
     "ConvDecoder",

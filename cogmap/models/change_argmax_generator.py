@@ -30,7 +30,8 @@ class ChangeArgmaxMotionGenerator(SoftArgmaxMotionGenerator):
                  momentum: float = 0.1, lr_scale: float = 30.0):
         frame_shape = tuple(int(n) for n in frame_shape)
         super().__init__(feature_size, hidden_size, motion_size, frame_shape[0],
-                         momentum=momentum, lr_scale=lr_scale)
+                         momentum=momentum, lr_scale=lr_scale, centre_input=True,
+                         frame_shape=frame_shape)
         del self.score   # nothing of the frame is learnt: the change from the mean is the score
         if not float(sharpness) > 0:
             raise ValueError(f"sharpness must be > 0, got {sharpness!r}")
@@ -38,24 +39,9 @@ class ChangeArgmaxMotionGenerator(SoftArgmaxMotionGenerator):
         # flat that c stops moving, or so sharp that c jumps from pixel to pixel) on some seeds.
         del self.log_beta   # (stored divided by lr_scale, as the parent reads it)
         self.register_buffer("log_beta", torch.tensor(math.log(float(sharpness)) / self.lr_scale))
-        # The running mean map frame (frame_shape: the map modality's), set by the first
-        # training walk.
-        self.register_buffer("running_frame", torch.zeros(frame_shape))
-        self.register_buffer("frames_seen", torch.zeros((), dtype=torch.bool))
 
-    def forward(self, frames: torch.Tensor) -> torch.Tensor:
-        """Map frames (B, T + 1, C, H, W) -> motions (B, T, 2); a training walk updates the
-        running mean frame first (the pairs' frames, read by from_each, do not)."""
-        if self.training:
-            with torch.no_grad():
-                seen = frames.detach().flatten(0, 1).mean(0).to(self.running_frame.dtype)
-                self.running_frame.copy_(self.running_frame.lerp(seen, self.momentum)
-                                         if self.frames_seen else seen)
-                self.frames_seen.fill_(True)
-        return super().forward(frames)
-
-    def score(self, frames: torch.Tensor) -> torch.Tensor:
-        """Frames (N, C, H, W) -> one score per pixel (N, 1, H, W): the squared change from the
-        running mean frame (zero before any training walk: then each frame's own brightness, so
-        that a frame's c never depends on the frames read with it)."""
-        return (frames - self.running_frame).pow(2).sum(1, keepdim=True)
+    def score(self, change: torch.Tensor) -> torch.Tensor:
+        """Frames less the running mean frame (N, C, H, W) -> one score per pixel (N, 1, H, W):
+        their squared change (before any training walk the mean is zero: then each frame's own
+        brightness, so that a frame's c never depends on the frames read with it)."""
+        return change.pow(2).sum(1, keepdim=True)

@@ -266,8 +266,9 @@ class CogMap(nn.Module):
         from_each = self.motions_from_each(modality, pair_frames, x)
         nearest = from_each.norm(dim=-1).argmin(0)
         motion = gain * from_each[nearest, torch.arange(n, device=x.device)]
-        start = self.state_of("vision", pair_vision[nearest])
-        return self.lstm.walk_in_the_dark(start, motion)[0]
+        # (each pair's vision state once, then one per frame: the frames may be many)
+        h, c = self.state_of("vision", pair_vision)
+        return self.lstm.walk_in_the_dark((h[nearest], c[nearest]), motion)[0]
 
     # --- navigation ----------------------------------------------------------
 

@@ -23,6 +23,8 @@ which moves every weight by about the learning rate a step, moves them `lr_scale
 than the convolution's (an equalised learning rate): at the stage's lr a wrong rotation would
 take thousands of steps to turn. CogMap.generate_motions hands over the frames (`reads`).
 """
+from collections.abc import Sequence
+
 import torch
 from torch import nn
 
@@ -32,7 +34,12 @@ class SoftArgmaxMotionGenerator(nn.Module):
 
     def __init__(self, feature_size: int = 64, hidden_size: int = 128, motion_size: int = 2,
                  in_channels: int = 3, channels: int = 8, momentum: float = 0.1,
-                 lr_scale: float = 30.0):
+                 lr_scale: float = 30.0, centre_input: bool = False,
+                 frame_shape: Sequence[int] | None = None):
+        """centre_input: the score sees each frame less the map frames' running mean frame
+        (frame_shape: the map modality's; kept from the training walks as batch norm keeps its
+        statistics): every map frame draws the same plan and only the gray square moves, so
+        what is left is the square, and a score learnt on it cannot slide onto drawn walls."""
         super().__init__()
         if int(motion_size) != 2:
             raise ValueError("a soft-argmax reads 2-D displacements: motion_size must be 2")
@@ -44,11 +51,19 @@ class SoftArgmaxMotionGenerator(nn.Module):
         nn.init.orthogonal_(self.to_motion.weight, gain=1.0 / self.lr_scale)
         self.momentum = float(momentum)
         self.register_buffer("running_rms", torch.zeros(()))   # 0: no training batch yet
+        self.centre_input = bool(centre_input)
+        if self.centre_input:
+            if frame_shape is None:
+                raise ValueError("centre_input needs the map frames' frame_shape")
+            # The running mean map frame, set by the first training walk.
+            self.register_buffer("running_frame", torch.zeros(tuple(int(n) for n in frame_shape)))
+            self.register_buffer("frames_seen", torch.zeros((), dtype=torch.bool))
 
     def coordinates(self, frames: torch.Tensor) -> torch.Tensor:
         """Frames (N, C, H, W) -> expected pixel coordinates (N, 2) in [-1, 1] (column, row)."""
         beta = (self.log_beta * self.lr_scale).exp()
-        scores = self.score(frames).flatten(1) * beta                     # (N, H * W)
+        seen = frames - self.running_frame if self.centre_input else frames
+        scores = self.score(seen).flatten(1) * beta                     # (N, H * W)
         weights = scores.softmax(dim=1).view(-1, *frames.shape[-2:])      # (N, H, W)
         rows = torch.linspace(-1.0, 1.0, frames.shape[-2], device=frames.device, dtype=frames.dtype)
         cols = torch.linspace(-1.0, 1.0, frames.shape[-1], device=frames.device, dtype=frames.dtype)
@@ -60,8 +75,19 @@ class SoftArgmaxMotionGenerator(nn.Module):
         motions[:, t] depends only on frames[:, t] and frames[:, t + 1]."""
         if frames.shape[1] < 2:
             raise ValueError("need at least two frames to generate one motion")
+        if self.centre_input and self.training:
+            self.update_running_frame(frames)
         c = self.coordinates(frames.flatten(0, 1)).unflatten(0, frames.shape[:2])
         return self.motion(c[:, 1:] - c[:, :-1])
+
+    @torch.no_grad()
+    def update_running_frame(self, frames: torch.Tensor) -> None:
+        """A training walk's frames (B, T + 1, C, H, W) into the running mean frame (the pairs'
+        frames, read by from_each, do not enter it)."""
+        seen = frames.detach().flatten(0, 1).mean(0).to(self.running_frame.dtype)
+        self.running_frame.copy_(self.running_frame.lerp(seen, self.momentum)
+                                 if self.frames_seen else seen)
+        self.frames_seen.fill_(True)
 
     def from_each(self, sources: torch.Tensor, targets: torch.Tensor) -> torch.Tensor:
         """The motion (K, N, 2) from each of the frames sources (K, C, H, W) to each of the

@@ -11,7 +11,7 @@ from sklearn.linear_model import LinearRegression
 from torch import nn
 
 from cogmap.measures.alignment import sheet_alignment
-from cogmap.measures.probe import cross_probe, flat, split_probe
+from cogmap.measures.probe import cross_probe, fit_probe, flat, split_probe
 from cogmap.models import sample_keep_mask
 from cogmap.stages.base import Stage, check_at_least, check_choice, check_number
 from cogmap.stages.held_out import Gathered
@@ -22,6 +22,7 @@ from cogmap.stages.map_diagnostics import (MapDiagnostics, motion_r2, motion_pos
 from cogmap.stages.prediction import gather_states, state_arrays, states_of
 
 MOTION_SOURCES = ("gen", "zero", "walk")
+CONSISTENCY_TARGETS = ("walk", "from_pair", "vision_from_pair")
 WALK_STARTS = ("zero", "from_pair")
 LOSSES = ("loss", "pred_loss", "corr_loss", "consistency_loss", "pair_loss", "path_loss")
 
@@ -51,6 +52,23 @@ def path_loss(net: nn.Module, h: torch.Tensor, motions: torch.Tensor, start) -> 
     return state_loss(h, dark)
 
 
+DISTANCE_BINS = (0.0, 2.0, 4.0, 6.0, 8.0, np.inf)
+
+
+def by_distance(distance: np.ndarray, errors: dict[str, np.ndarray]) -> dict:
+    """Mean errors binned by distance (room units): {from, to, count, <name>: means}."""
+    out = {"from": [], "to": [], "count": [], **{name: [] for name in errors}}
+    for lo, hi in zip(DISTANCE_BINS[:-1], DISTANCE_BINS[1:]):
+        inside = (distance >= lo) & (distance < hi)
+        if inside.any():
+            out["from"].append(lo)
+            out["to"].append(None if np.isinf(hi) else hi)
+            out["count"].append(int(inside.sum()))
+            for name, error in errors.items():
+                out[name].append(float(error[inside].mean()))
+    return out
+
+
 class MapStage(Stage):
     def __init__(self, net: nn.Module, trainable: list[str], prob_mask: float, lr: float,
                  corr_weight: float = 1.0, reset_lstm: bool = False,
@@ -62,10 +80,12 @@ class MapStage(Stage):
                  pair_weight: float = 0.0, consistency_feed_steps: int = 1,
                  walk_start: str = "zero", pair_gain: bool = False, path_weight: float = 0.0,
                  pair_batch: int | None = None, constant_lr_parts: list[str] = (),
-                 correspondence: bool = True):
+                 correspondence: bool = True, consistency_target: str = "walk",
+                 goal_feed_steps: int = 1, goal_settle_steps: int = 0):
         """correspondence False (Figure 8 (b)): the stage is told nothing of where map and vision
         agree, whatever the other arguments say: no L_corr, no L_pair, no pairs' gain, walks from
-        the zero state, and no correspondence places recorded. corr_grid n puts L_corr on an n x n
+        the zero state, L_cons toward the walk's own states, and no correspondence places
+        recorded. corr_grid n puts L_corr on an n x n
         grid of places instead of the paper's 4 pairs; corr_batch k: each step's L_corr reads k of
         the pairs, drawn anew every step (None: all). motion_source and unit_motion are research
         probes, not the method: 'walk' drives the LSTM with the walk's own displacements instead of
@@ -84,7 +104,15 @@ class MapStage(Stage):
         which walks between the pairs arrive best (CogMap.pair_gain), read again before every step
         from the pairs alone (False: Gen^m's motions as they are). path_weight: the weight of L_path
         (`path_loss`; 0: none). pair_batch k: L_pair walks k of the ordered pairs of places, drawn
-        anew every step, and the gain is read on k drawn once (None: every pair)."""
+        anew every step, and the gain is read on k drawn once (None: every pair).
+        consistency_target: what L_cons pulls each walk frame's state onto: 'walk', the state
+        the walk reached there; 'from_pair', where dead reckoning from the nearest
+        correspondence place puts that frame (CogMap.state_from_pair); 'vision_from_pair', the
+        one-step state of the vision frame predicted there (`teacher`): teachers that need no
+        position, so that the frame's own state, the goal's at test time, lands there.
+        goal_feed_steps, goal_settle_steps: the goal's map frame held goal_feed_steps steps, then
+        run on goal_settle_steps steps without input, as navigation forms its goal state, for
+        the goal error (1 and 0: the paper's one-step state)."""
         super().__init__(net, [*trainable, "lstm"] if reset_lstm else list(trainable), lr,
                          reset=["lstm"] if reset_lstm else [], seed=seed, lr_schedule=lr_schedule,
                          constant_lr_parts=constant_lr_parts)
@@ -100,9 +128,16 @@ class MapStage(Stage):
         check_at_least("corr_batch", corr_batch, 1)
         check_at_least("pair_batch", pair_batch, 1)
         check_choice("walk_start", walk_start, WALK_STARTS)
+        check_choice("consistency_target", consistency_target, CONSISTENCY_TARGETS)
+        check_at_least("consistency_feed_steps", consistency_feed_steps, 1)
+        self.consistency_target = consistency_target
+        check_at_least("goal_feed_steps", goal_feed_steps, 1)
+        check_at_least("goal_settle_steps", goal_settle_steps, 0)
+        self.goal_feed_steps, self.goal_settle_steps = goal_feed_steps, goal_settle_steps
         self.correspondence = bool(correspondence)
         if not self.correspondence:
             corr_weight, pair_weight, pair_gain, walk_start = 0.0, 0.0, False, "zero"
+            self.consistency_target = "walk"   # a teacher read from the pairs is theirs too
         self.walk_start = walk_start
         self.prob_mask = prob_mask
         self.corr_weight = corr_weight
@@ -122,6 +157,7 @@ class MapStage(Stage):
         self.corr_batch = corr_batch
         self.diagnostics = diagnostics
         self.val_motions: list[tuple[np.ndarray, np.ndarray]] = []
+        self.corr_positions = np.zeros((0, 2), np.float32)   # the room's, once set up on it
 
     def setup(self, stage: str) -> None:
         datamodule = self.trainer.datamodule
@@ -198,7 +234,8 @@ class MapStage(Stage):
         out = {"pred": pred, "h": h, "motions": motions, "keep": keep, "pred_loss": l_pred,
                "corr_loss": l_corr}
         if self.consistency_weight:
-            out["consistency_loss"] = consistency_loss(self.net, f_seq[:, 1:], h,
+            target = h if self.consistency_target == "walk" else self.teacher(obs[:, 1:])
+            out["consistency_loss"] = consistency_loss(self.net, f_seq[:, 1:], target,
                                                         self.consistency_feed_steps)
             loss = loss + self.consistency_weight * out["consistency_loss"]
         if self.path_weight:
@@ -222,6 +259,26 @@ class MapStage(Stage):
         h, c = self.net.state_of("vision", self.anchor_vision[anchor.clamp_min(0)])
         given = (anchor >= 0)[:, None].to(h.dtype)
         return h * given, c * given
+
+    @torch.no_grad()
+    def dead_reckoned(self, frames: torch.Tensor) -> torch.Tensor:
+        """h (B, T, H) where dead reckoning from the nearest correspondence place puts each of
+        the map frames (B, T, C, H, W): no position is read, the pairs are the only link."""
+        h, _ = self.net.state_from_pair("map", frames.flatten(0, 1), self.anchor_vision,
+                                        self.anchor_map, self.gain)
+        return h.unflatten(0, frames.shape[:2])
+
+    @torch.no_grad()
+    def teacher(self, frames: torch.Tensor) -> torch.Tensor:
+        """L_cons's target h (B, T, H) for the map frames (B, T, C, H, W), read from the
+        correspondence places alone: 'from_pair', the state dead reckoning puts there;
+        'vision_from_pair', the one-step state of the vision frame that state predicts, the
+        state a vision frame seen once gives there, as navigation's start is."""
+        reckoned = self.dead_reckoned(frames)
+        if self.consistency_target == "from_pair":
+            return reckoned
+        seen = self.net.decode("vision", reckoned.flatten(0, 1))
+        return self.net.state_of("vision", seen)[0].unflatten(0, reckoned.shape[:2])
 
     def generate_motions(self, f_seq: torch.Tensor, frames: torch.Tensor) -> torch.Tensor:
         """Gen^m's motions for a walk: its unmasked features (B, T + 1, F) and frames."""
@@ -287,17 +344,37 @@ class MapStage(Stage):
         self.log("val/goal_error", self.goal_alignment("val")["goal_error"])
 
     @torch.no_grad()
-    def goal_alignment(self, split: str = "test") -> dict[str, float]:
-        """One-step states h = LSTM(Enc(x_p), 0) of vision and map at the split's goal places p
-        (none of them a correspondence place): a probe fitted on the vision states, read out on
-        the map states (the goal states of navigation)."""
+    def goal_alignment(self, split: str = "test", probe=None) -> dict[str, float]:
+        """The split's goal places p (none of them a correspondence place) read, as navigation
+        reads its goal, from the map frame's own state h = LSTM(Enc(x_p), 0) (the frame held
+        goal_feed_steps steps, then run on goal_settle_steps steps), and from dead reckoning from the nearest correspondence place
+        (CogMap.state_from_pair): each read out by `probe`, one fitted on vision states (the
+        report's: on vision's walks; None: on vision's one-step states at these places). Their
+        mean errors, and each route's error by the goal's distance to the nearest place the
+        stage was told of."""
         places = self.goals[split]
         as_tensor = functools.partial(torch.as_tensor, device=self.device)
-        h_vision = self.net.state_of("vision", as_tensor(places["vision"]))[0].float().cpu().numpy()
-        h_map = self.net.state_of("map", as_tensor(places["map"]))[0].float().cpu().numpy()
-        probe = LinearRegression().fit(h_vision, places["positions"])
-        error = np.linalg.norm(probe.predict(h_map) - places["positions"], axis=1)
-        return {"goal_error": float(error.mean())}
+        frames = as_tensor(places["map"])
+        numpy = lambda h: h.float().cpu().numpy()
+        if probe is None:
+            probe = fit_probe(numpy(self.net.state_of("vision", as_tensor(places["vision"]))[0]),
+                              places["positions"])
+        own = numpy(self.net.settled_state("map", frames, self.goal_feed_steps,
+                                           self.goal_settle_steps))
+        error = lambda h: np.linalg.norm(probe.predict(h) - places["positions"], axis=1)
+        out = {"goal_error": float(error(own).mean()), "goal_feed_steps": self.goal_feed_steps,
+               "goal_settle_steps": self.goal_settle_steps}
+        if not len(self.told_places()):
+            return out
+        reckoned = numpy(self.net.state_from_pair("map", frames, self.anchor_vision,
+                                                  self.anchor_map, self.gain)[0])
+        out["goal_error_from_pair"] = float(error(reckoned).mean())
+        if split == "test":
+            distance = np.linalg.norm(places["positions"][:, None] - self.told_places()[None],
+                                      axis=-1).min(axis=1)
+            out["goal_error_by_distance"] = by_distance(distance, {
+                "own_state": error(own), "from_pair": error(reckoned)})
+        return out
 
     def configure_callbacks(self):
         # (the trainer of the final evaluation gets it too; only its test hooks do anything)
@@ -334,7 +411,8 @@ class MapStage(Stage):
         steps = states["h"].shape[1]
         generated = flat(states["motions"])
         figures = {
-            **self.goal_alignment("test"), "corr_places": len(self.told_places()),
+            **self.goal_alignment("test", fit_probe(flat(vision["h"]), flat(vision["positions"]))),
+            "corr_places": len(self.told_places()),
             "pair_gain": self.gain,
             "motion_r2": motion_r2(generated, flat(walks.cat("actual_motions"))),
             "motion_position_r2": motion_position_r2(generated, flat(states["positions"])),

@@ -22,33 +22,40 @@ name: cogmap
 #    motion moves its state, so this fixes A's rotation, reflection and scale from the pairs
 #    alone; L_pred cannot (a map sheet turned against vision's predicts the map as well).
 pair_weight: 10.0
-# 3. L_cons: each walk frame's one-step state pulled onto the state the walk reached there, so
-#    that a single map image lands where path integration put that place, between the pairs as
-#    well as at them.
-consistency_weight: 1.0
+# 3. L_cons: each walk frame's one-step state pulled onto a teacher read from the pairs alone:
+#    the one-step state of the vision frame that dead reckoning from the nearest pair predicts
+#    there (Dec^vision of the state the frozen LSTM walks to in the dark along Gen^m's motion
+#    from that pair's vision state, seen once by Enc^vision). A one-step state is what Enc^map
+#    can reach from the zero state, and this one is where vision itself would put the place, so
+#    the map frame's own state (the goal, item 5) lands on vision's sheet between the pairs as
+#    well as at them. Its weight is high because the state differences that move vision's probe
+#    are small beside L_pred's.
+consistency_weight: 30.0
+consistency_target: vision_from_pair
 # 4. Walks start where their first map frame is read from a known place (item 5): from the
 #    first step the walk runs on vision's sheet, and L_pred teaches the map's encoder and decoder
 #    that sheet. From the zero state the walks form a sheet of their own, which the four pairs
 #    leave shifted and shrunk against vision's.
 walk_start: from_pair
-# 5. The goal read from a known place: Gen^m's motion from each correspondence place's map frame
-#    to the goal's; from the nearest pair by that motion's length, the LSTM walks the motion in
-#    the dark from that place's vision state (CogMap.state_from_pair). The map frame itself does
-#    not enter the goal state: its one-step state is not on vision's sheet, the walk from a pair
-#    lands on it.
-goal_route: from_pair
-# 6. The goal's walk at the gain on Gen^m's motions at which walks between the pairs arrive best
-#    (from a grid of gains, CogMap.pair_gain): L_pair alone can leave Gen^m's scale off (by up
-#    to 1.8 without item 7), and a goal read from a pair is off by as much times its distance
-#    from the pair. (The map walks at that gain too, `map_pair_gain`, gain nothing with item 7
-#    and run away without it.)
+# 5. The goal is the map frame's own state, as in the paper: the goal's map frame through
+#    Enc^map into the frozen LSTM from the zero state, no pair, no dead reckoning. Seen for two
+#    steps (zero motion) and then run on for five without input, so that, like the states of
+#    the internal simulation it is compared with, it has run on in the dark (the paper's
+#    one-step state differs from those in more than place: L_nav's floor, docs/findings.md).
+goal_route: held
+goal_feed_steps: 2
+goal_settle_steps: 5
+# 6. Gen^m's motions scaled by the gain at which walks between the pairs arrive best (from a
+#    grid of gains, CogMap.pair_gain) wherever a state is walked from a pair at test time: the
+#    alternative goal route, method.goal_route=from_pair (dead reckoning from the nearest pair),
+#    which the report sets beside the map's own state. L_pair alone can leave Gen^m's scale off.
+#    (The map walks at that gain too, `map_pair_gain`, gain nothing with item 7.)
 pair_gain: true
 # 7. L_path: the map walk's states, which saw its map frames, pulled onto the states the same
 #    walk reaches in the dark (path integration alone, from the same start, along the same
 #    motions). A map frame then moves the state as the place's vision would, along vision's
 #    sheet: without it the map frames carry the walks off that sheet, onto an affine copy of it.
 path_weight: 1.0
-goal_settle_steps: 0    # the walked state has already run in the dark, as the simulation's do
 # On a denser grid of places (method.corr_grid=n), L_pair and the pairs' gain read as many ordered
 # pairs as the four pairs have (12), drawn each step (the gain: one fixed draw), and L_corr 100
 # places a step: a step then costs about what it costs with four pairs.

@@ -27,6 +27,7 @@ stage:
     corr_batch: ${method.corr_batch}             # null: every pair at every step
     consistency_weight: ${oc.select:method.consistency_weight,0.0}   # 0: the paper's losses (conf/method/)
     consistency_feed_steps: ${oc.select:method.consistency_feed_steps,1}   # L_cons's state: its frame seen this many steps
+    consistency_target: ${oc.select:method.consistency_target,walk}   # L_cons's target: walk (the walk's state there) or from_pair (dead reckoning from a pair)
     walk_start: ${oc.select:method.walk_start,zero}   # zero: walks start from the zero state, as in the paper
     corr_scale: ${oc.select:method.corr_scale,1.0}   # L_corr's weight is corr_weight x corr_scale (1: the paper's)
     pair_weight: ${oc.select:method.pair_weight,0.0}   # L_pair between the correspondence places (0: none)
@@ -37,6 +38,8 @@ stage:
     motion_source: ${diagnostic.motion_source}   # gen (the method), walk, zero
     unit_motion: ${diagnostic.unit_motion}
     diagnostics: ${diagnostic.map_diagnostics}
+    goal_feed_steps: ${oc.select:method.goal_feed_steps,1}   # the goal error's goal frame, held as navigation holds it
+    goal_settle_steps: ${method.goal_settle_steps}   # ... and run on as navigation runs it on
     goal_places: 400                # ours: places (none a correspondence place) at which one-step map and vision states are compared (> 128 + 1, the probe's parameters per axis)
   # Held-out vision sequences for the cross-modal probe (a vision-fitted probe read out on map states).
   reference:
