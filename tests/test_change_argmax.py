@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from cogmap.models import ChangeArgmaxMotionGenerator, SoftArgmaxMotionGenerator
+from cogmap.models import (ChangeArgmaxMotionGenerator, ChangeScoreMotionGenerator,
+                           SoftArgmaxMotionGenerator)
 from cogmap.sim import Room, random_destination_walk
 
 PILLAR = Room(obstacles=((-3.0, -3.0, 3.0, 3.0),))
@@ -88,3 +89,37 @@ def test_its_motions_telescope_as_the_learnt_scores_do():
     c = gen.coordinates(frames.flatten(0, 1)).unflatten(0, frames.shape[:2])
     torch.testing.assert_close(motions.sum(1), gen.motion(c[:, -1] - c[:, 0]), rtol=1e-4, atol=1e-4)
     assert isinstance(gen, SoftArgmaxMotionGenerator)
+
+
+def test_the_learnt_change_score_starts_as_the_detector_and_learns():
+    """ChangeScoreMotionGenerator: its score of the squared change is learnt (a convolution,
+    trainable), and starts rising with the change, so that untrained its c is the square's
+    place, nearly as the fixed detector's is."""
+    torch.manual_seed(0)
+    gen = ChangeScoreMotionGenerator()
+    assert {n for n, _ in gen.named_parameters()} >= {"learnt_score.0.weight",
+                                                      "learnt_score.2.weight", "to_motion.weight"}
+    gen(walk_frames(PILLAR))
+    gen.eval()
+    places = free_places(PILLAR)
+    with torch.no_grad():
+        c = gen.coordinates(torch.as_tensor(PILLAR.external_map(places))).numpy()
+    miss = affine_miss(c, places)
+    assert miss.mean() < 0.5   # (the detector's: 0.2; the convolution blurs the square a little)
+
+
+def test_the_centred_soft_argmax_scores_the_frame_less_the_running_mean_frame():
+    """centre_input: a frame equal to the mean frame scores as a blank one would."""
+    torch.manual_seed(0)
+    gen = SoftArgmaxMotionGenerator(centre_input=True, frame_shape=(3, 64, 64))
+    frames = walk_frames(Room())
+    gen(frames)   # a training walk sets the mean frame
+    gen.eval()
+    with torch.no_grad():
+        mean = gen.running_frame[None]
+        torch.testing.assert_close(gen.score(mean - gen.running_frame),
+                                   gen.score(torch.zeros_like(mean)))
+        a = gen.coordinates(mean + 0.0)
+        b = gen.coordinates(mean)
+    torch.testing.assert_close(a, b)
+    assert not torch.equal(gen.coordinates(frames[0, :2]), gen.coordinates(frames[0, 2:4]))
