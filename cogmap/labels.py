@@ -39,9 +39,20 @@ def _option_values(group: str, name: str) -> dict:
             for key, option in base.items():
                 other = key.removeprefix("override ").split("@")[0]
                 other = other[1:] if other.startswith("/") else f"{group}/{other}"
-                if other != SCHEMA_GROUP:
+                if other == SCHEMA_GROUP:   # a typed node: its class's fields at their defaults
+                    values.update(schema_defaults(str(option)))
+                else:
                     values[other] = option
     return {**values, **raw}
+
+
+def schema_defaults(target: str) -> dict:
+    """The fields of the structured config typed by `target` (cogmap/schema.py) that have a
+    default, at it (`_target_` left out)."""
+    from cogmap.schema import structured_config
+    return {f.name: f.default for f in dataclasses.fields(structured_config(target))
+            if f.name != "_target_" and f.default is not dataclasses.MISSING
+            and not (isinstance(f.default, str) and f.default == "???")}
 
 
 @functools.cache  # the package's own files, read once for every run a report labels

@@ -94,8 +94,8 @@ def test_the_goal_is_the_map_frames_own_state_and_reads_a_pair_only_by_dead_reck
 def test_no_corr_refuses_walks_started_at_the_correspondence_places(make_cfg):
     with pytest.raises(CogmapError, match="ablation=no_corr tells the map stage nothing.*"
                                           "method.anchored_walks=0"):
-        validate(make_cfg("stage=map", "ablation=no_corr", "+method.anchored_walks=0.5"))
-    validate(make_cfg("stage=map", "ablation=none", "+method.anchored_walks=0.5"))
+        validate(make_cfg("stage=map", "ablation=no_corr", "method.anchored_walks=0.5"))
+    validate(make_cfg("stage=map", "ablation=none", "method.anchored_walks=0.5"))
 
 
 @pytest.mark.parametrize("ablation", ["none", "no_corr"])

@@ -13,7 +13,7 @@ from hydra.errors import ConfigCompositionException
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
-from cogmap.config import validate
+from cogmap.config import CONF_DIR, validate
 from cogmap.run_identity import check_same_run, first_difference, result_config
 from cogmap.errors import CogmapError
 from cogmap.sim import Room, random_destination_walk
@@ -557,3 +557,25 @@ def test_a_run_is_labelled_with_its_method_any_key_changed_by_hand_and_any_probe
     OmegaConf.save(make_cfg("stage=navigate", "method=paper", "method.corr_grid=6"),
                    tmp_path / ".hydra" / "config.yaml")
     assert Run(tmp_path).method == "paper+corr_grid=6"
+
+
+def test_the_method_is_one_typed_object_the_paper_at_its_defaults(make_cfg, tmp_path):
+    """method=paper is cogmap.method.Method as it stands; every stage reads its choices from
+    the method node; a field the method does not have, or a value of the wrong type, is one
+    line."""
+    import dataclasses
+
+    from cogmap.method import Method
+    from cogmap.train import main as train_main
+    from tests.conftest import run_command
+
+    paper = OmegaConf.to_container(make_cfg("stage=map", "method=paper").method, resolve=True)
+    assert {k: v for k, v in paper.items() if k != "_target_"} == dataclasses.asdict(Method())
+    for stage in ("map", "navigate"):
+        text = (CONF_DIR / "stage" / f"{stage}.yaml").read_text()
+        assert "oc.select:method" not in text   # no fallback: the method says it
+    for override, said in (("method.pair_wieght=1", "the config has no key method.pair_wieght"),
+                           ("method.goal_feed_steps=two", "method.goal_feed_steps")):
+        result = run_command(train_main, "stage=map", override, cwd=tmp_path)
+        lines = [line for line in result.stderr.splitlines() if line.strip()]
+        assert result.returncode == 2 and len(lines) == 1 and said in lines[0], result.stderr

@@ -71,7 +71,7 @@ def test_soft_argmax_finds_a_square_it_is_told_to_score():
 
 # the default method, its walks started from the zero state and half of them at a pair (the
 # anchored walks, an option of its own): the walk-start test below covers the method's own start
-FOUR_PAIRS = ("method.walk_start=zero", "+method.anchored_walks=0.5")
+FOUR_PAIRS = ("method.walk_start=zero", "method.anchored_walks=0.5")
 
 
 def test_the_four_pairs_map_stage_trains_on_the_map_frames_and_the_pairs_alone(make_cfg):
@@ -274,7 +274,7 @@ def test_the_map_stage_walks_gen_m_motions_times_the_pairs_gain_read_before_ever
     and half Gen^m's scale walk the same states), and L_pair walks between the pairs at that
     gain."""
     module, data = stage_on_smoke_data(make_cfg("stage=map", "method=cogmap",
-                                                "+method.map_pair_gain=true"))
+                                                "method.map_pair_gain=true"))
     assert module.pair_gain
     batch = {k: v[:, :5] if k != "motions" else v[:, :4] for k, v in
              next(iter(data.train_dataloader())).items()}

@@ -92,7 +92,11 @@ def test_the_steps_are_shared_in_proportion_to_the_legs():
 
 
 def test_a_route_trial_executes_its_legs_in_the_room_in_t_nav_steps(make_cfg, monkeypatch):
-    stage, data = stage_on_smoke_data(make_cfg("stage=navigate", "room=doorway"))
+    # (places read by dead reckoning from a pair: an untrained network's own map states do not
+    # tell the doorway's two halves apart)
+    stage, data = stage_on_smoke_data(make_cfg("stage=navigate", "room=doorway",
+                                               "method.goal_route=from_pair",
+                                               "method.goal_settle_steps=0"))
     room = data.room
     stage.eval()
 

@@ -42,7 +42,6 @@ walk_start: from_pair
 #    steps (zero motion) and then run on for five without input, so that, like the states of
 #    the internal simulation it is compared with, it has run on in the dark (the paper's
 #    one-step state differs from those in more than place: L_nav's floor, docs/findings.md).
-goal_route: held
 goal_feed_steps: 2
 goal_settle_steps: 5
 # 6. Gen^m's motions scaled by the gain at which walks between the pairs arrive best (from a

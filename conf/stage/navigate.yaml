@@ -20,12 +20,12 @@ stage:
     trainable: [navigator]
     steps: 30                       # T_nav (Section 5.2)
     goal_settle_steps: ${method.goal_settle_steps}   # 0: the paper's one-step goal state (conf/method/)
-    goal_feed_steps: ${oc.select:method.goal_feed_steps,1}   # 1: the goal frame seen once, as in the paper
+    goal_feed_steps: ${method.goal_feed_steps}   # 1: the goal frame seen once, as in the paper
     correspondence: ${ablation.correspondence}   # false: no goal read from a correspondence place
-    goal_route: ${oc.select:method.goal_route,held}   # held: the goal map frame seen, as in the paper
-    pair_gain: ${oc.select:method.pair_gain,false}   # false: Gen^m's motions as they are
+    goal_route: ${method.goal_route}   # held: the goal map frame seen, as in the paper
+    pair_gain: ${method.pair_gain}   # false: Gen^m's motions as they are
     corr_grid: ${method.corr_grid}   # the places a goal is read from (null: the paper's 4 pairs)
-    pair_batch: ${oc.select:method.pair_batch,null}   # the pairs' gain read on k ordered pairs of places (null: every pair)
+    pair_batch: ${method.pair_batch}   # the pairs' gain read on k ordered pairs of places (null: every pair)
     # map (the method); vision, a probe (diagnostic=vision_goal): the goal state from the
     # robot's own vision at the goal instead of the map (the map stage out of the picture).
     goal_source: ${diagnostic.goal_source}
