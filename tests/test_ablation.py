@@ -61,13 +61,13 @@ def test_no_corr_leaves_the_map_stages_loss_blind_to_the_correspondence_places(a
 
 @pytest.mark.parametrize("ablation", ["none", "no_corr"])
 @pytest.mark.parametrize("route", ["held", "from_pair"])
-def test_the_goal_is_the_map_frames_own_state_and_reads_a_pair_only_by_dead_reckoning(
+def test_the_goal_as_the_map_frames_own_state_reads_no_pair_dead_reckoning_no_encoder(
         ablation, route, make_cfg):
-    """The default's goal is the goal map frame's own state: through Enc^map (its weights
-    changed, the goal state moves) and no correspondence place (their frames changed, it stays
-    bit-identical), told of them or not. The alternative route, dead reckoning from a pair,
-    reads the places and not Enc^map, and under no_corr falls back to the map frame's own
-    state."""
+    """The goal as the goal map frame's own state (own_goal's, route 'held') goes through
+    Enc^map (its weights changed, the goal state moves) and no correspondence place (their
+    frames changed, it stays bit-identical), told of them or not. Dead reckoning from a pair
+    (the default's, 'from_pair') reads the places and not Enc^map, and under no_corr falls back
+    to the map frame's own state."""
     module, data = stage_on_smoke_data(make_cfg("stage=navigate", "method=cogmap",
                                                 f"ablation={ablation}",
                                                 f"method.goal_route={route}"))

@@ -215,14 +215,18 @@ def test_method_paper_is_the_papers_method(make_cfg):
 def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_cfg):
     """method=cogmap, the default, changes Gen^m's form (in every stage: one network across
     stages), adds L_pair, L_cons (toward a teacher read from the pairs) and L_path, starts the
-    map walks from a pair, and reads the goal from the map frame's own state, held and run on;
-    it keeps the paper's four pairs, its goal route and every other value of the paper."""
+    map walks from a pair and reads the goal by dead reckoning from the nearest pair at the
+    pairs' gain; it keeps the paper's four pairs and every other value of the paper. own_goal
+    is cogmap with the goal the map frame's own state, held and run on."""
     from cogmap.labels import option_values
     mine, paper = option_values("method", "cogmap"), option_values("method", "paper")
     departures = {k for k in mine if mine[k] != paper.get(k, "<unset>")}
     assert departures == {"name", "model/motion_generator", "pair_weight", "consistency_weight",
-                          "consistency_target", "path_weight", "walk_start", "goal_feed_steps",
-                          "goal_settle_steps", "pair_gain", "pair_batch", "corr_batch"}
+                          "consistency_target", "path_weight", "walk_start", "goal_route",
+                          "pair_gain", "pair_batch", "corr_batch"}
+    own = option_values("method", "own_goal")
+    assert {k for k in own if own[k] != mine.get(k)} == {"name", "goal_route", "goal_feed_steps",
+                                                         "goal_settle_steps"}
     # the draws of pairs and places only thin out a denser grid: the four pairs are all read
     assert mine["corr_batch"] >= 4 and mine["pair_batch"] >= 4 * 3
     for stage in ["pretrain", "extend", "map", "navigate"]:
@@ -235,12 +239,11 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
         theirs = OmegaConf.to_container(theirs_cfg.stage.module, resolve=True)
         changed = {k for k in ours if ours[k] != theirs[k]}
         assert changed == {"map": {"pair_weight", "consistency_weight", "consistency_target",
-                                   "walk_start", "path_weight", "pair_batch", "corr_batch",
-                                   "goal_feed_steps", "goal_settle_steps"},
-                           "navigate": {"goal_feed_steps", "goal_settle_steps", "pair_gain",
-                                        "pair_batch"}}.get(stage, set())
+                                   "walk_start", "path_weight", "pair_batch", "corr_batch"},
+                           "navigate": {"goal_route", "pair_gain", "pair_batch"}}.get(stage, set())
     assert make_cfg("stage=map").stage.module.corr_grid is None   # the paper's four pairs
-    assert make_cfg("stage=navigate").stage.module.goal_route == "held"   # the paper's
+    assert make_cfg("stage=navigate").stage.module.goal_route == "from_pair"
+    assert make_cfg("stage=navigate", "method=own_goal").stage.module.goal_route == "held"
     assert make_cfg("stage=navigate", "method=paper").stage.module.goal_settle_steps == 0
     dense = make_cfg("stage=map", "method=dense_pairs").stage.module
     assert (dense.corr_grid, dense.corr_batch) == (20, 100)   # 400 places, 100 a step
@@ -481,7 +484,7 @@ def test_cli_error_raised_inside_a_stage_constructor_is_one_line(tmp_path):
     ("ablation=nope", "ablation=nope: unknown ablation; choose one of no_corr, none, random_lstm"),
     ("diagnostic=magic", "diagnostic=magic: unknown diagnostic; choose one of none, "
      "vision_goal, walk_motion"),
-    ("method=magic", "method=magic: unknown method; choose one of cogmap, dense_pairs, paper"),
+    ("method=magic", "method=magic: unknown method; choose one of cogmap, dense_pairs, own_goal, paper"),
     ("experiment=targets", "experiment=targets: unknown experiment; choose one of ablations, "
      "paper, quick, smoke"),
 ])

@@ -241,7 +241,7 @@ def map_learning_lines(metrics: dict | None) -> str:
         f", then run on {settled} steps without input" if settled else "")
     lines += [
         f"- Goal places read from the map frame's own state h = LSTM(Enc^map(x_p), 0) (the frame "
-        f"{frame}, as navigation forms its goal), by the probe fitted on vision's walks: mean error "
+        f"{frame}), by the probe fitted on vision's walks: mean error "
         f"{fmt(metrics['goal_error'])} units; by dead reckoning from the nearest correspondence "
         f"place (Gen^m's motion from its map frame, walked in the dark from its vision state): "
         f"{fmt(metrics.get('goal_error_from_pair'))} units.",
