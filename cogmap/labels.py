@@ -105,8 +105,8 @@ def option_label(node: DictConfig | None, group: str, default: str,
     values = {} if node is None else OmegaConf.to_container(node, resolve=True)
     name = str(values.get("name", default))
     option = option_values(group, name)
-    changed = [f"{k}={v}" for k, v in values.items()
-               if k != "name" and k not in measures_only and option.get(k, v) != v]
+    changed = [f"{k}={values[k]}" for k in sorted(values)   # (sorted: one label whatever the order)
+               if k != "name" and k not in measures_only and option.get(k, values[k]) != values[k]]
     return "+".join([name, *changed])
 
 
