@@ -18,7 +18,7 @@ from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
 from cogmap.checkpoints import read_state_dict
-from cogmap.measures.probe import split_probe
+from cogmap.measures.probe import fit_probe, flat, split_probe
 from cogmap.stages.prediction import held_out_states
 from cogmap.config import validate
 from cogmap.errors import CogmapError
@@ -396,7 +396,9 @@ def test_map_figures_read_the_map_walks_and_the_vision_walks_as_plain_loops_do(p
         losses.append(out["pred_loss"].item() * len(batch["obs"]))
     np.testing.assert_array_equal(saved["map_h"], np.concatenate(h))
     assert metrics["pred_loss"] == float(np.sum(losses) / len(saved["map_h"]))
-    assert metrics["goal_error"] == module.goal_alignment()["goal_error"]   # in eval mode
+    # in eval mode, read by the probe fitted on the vision walks, as the final evaluation reads it
+    probe = fit_probe(flat(vision["h"]), flat(vision["positions"]))
+    assert metrics["goal_error"] == module.goal_alignment("test", probe)["goal_error"]
 
 
 def test_a_stages_arguments_are_in_its_checkpoint_as_plain_data_and_it_resumes(
