@@ -193,13 +193,24 @@ def arguments(cls: type) -> tuple[list[tuple[str, inspect.Parameter, object]], b
     return found, True
 
 
+def defaults_list(path: Path) -> list:
+    """A config file's defaults list, read as plain YAML (fast: a room file may list a hundred
+    walls, and a user's may hold thousands, which OmegaConf would take seconds to load)."""
+    import yaml
+    try:
+        node = yaml.load(path.read_text(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+    except (yaml.YAMLError, OSError, UnicodeDecodeError):
+        return []   # Hydra says what is wrong with it when it composes the file
+    return (node.get("defaults") or []) if isinstance(node, dict) else []
+
+
 def register_schemas(conf_dir: str | Path) -> None:
     """Register in Hydra's ConfigStore the structured config of every class that a file under
     `conf_dir` names in its defaults list (`/schema@<node>: <class>`), before Hydra composes."""
     store = ConfigStore.instance()
     for path in sorted(Path(conf_dir).rglob("*.yaml")):
-        for entry in OmegaConf.load(path).get("defaults") or []:
-            if isinstance(entry, DictConfig):
+        for entry in defaults_list(path):
+            if isinstance(entry, dict):
                 for key, target in entry.items():
                     if str(key).lstrip("/").split("@")[0] == SCHEMA_GROUP:
                         store.store(group=SCHEMA_GROUP, name=str(target),
