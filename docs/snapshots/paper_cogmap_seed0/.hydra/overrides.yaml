@@ -1,0 +1,3 @@
+- experiment=paper
+- seed=0
+- threads=1
