@@ -83,6 +83,7 @@ def test_a_goal_walled_off_has_an_infinite_shortest_path_and_the_report_says_so(
     path = np.repeat(start[:1, None], 4, axis=1)   # stays at its start: never reaches
     walls = around_walls(sealed, path, goal[:1])
     assert walls["unreachable"] == 1 and walls["shortest_path_mean"] is None
+    # exact: no trial reaches its goal, so every term of the mean is the constant 0
     assert walls["controllers"]["navigation"]["spl"] == 0.0
 
 

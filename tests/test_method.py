@@ -264,6 +264,16 @@ def navigate_stage(steps: int = 12, settle: int = 0, seed: int = 0) -> NavigateS
     return NavigateStage(net, ["navigator"], steps=steps, lr=0.05, goal_settle_steps=settle)
 
 
+def train_by_internal_simulation(module: NavigateStage, steps: int = 150) -> None:
+    """Adam on L_nav alone, on random start and goal places drawn afresh each step."""
+    optimizer = torch.optim.Adam(module.trainable_parameters(), lr=module.lr)
+    for step in range(steps):
+        out = module(places(32, 100 + step), places(32, 1000 + step))
+        optimizer.zero_grad()
+        out["loss"].backward()
+        optimizer.step()
+
+
 def test_the_navigation_loss_is_the_internal_simulation_by_hand():
     """L_nav (Eq. 7) of the stage: from the start's one-step state the navigator's motions
     m_t = tanh(W (h_goal - h_t) + b) move the state (here: the place it integrates) step by
@@ -297,12 +307,7 @@ def test_gen_nav_training_lowers_l_nav_and_brings_the_robot_nearer_its_goal():
         return out["loss"].item(), np.linalg.norm(path[:, -1] - test_goal.numpy(), axis=1)
 
     loss_before, error_before = in_the_room()
-    optimizer = torch.optim.Adam(module.trainable_parameters(), lr=module.lr)
-    for step in range(150):
-        out = module(places(32, 100 + step), places(32, 1000 + step))
-        optimizer.zero_grad()
-        out["loss"].backward()
-        optimizer.step()
+    train_by_internal_simulation(module)
     loss_after, error_after = in_the_room()
     start_distance = np.linalg.norm(test_start.numpy() - test_goal.numpy(), axis=1)
     assert loss_after < 0.2 * loss_before
@@ -315,12 +320,7 @@ def test_the_goal_is_read_through_the_map_encoder_so_a_changed_encoder_misleads_
     after Gen^nav has learnt, the goal state moves and the robot ends farther from its goal."""
     module = navigate_stage(steps=15)
     module.net.encoders["map"] = fixed_linear([[1.0, 0.0], [0.0, 1.0]])
-    optimizer = torch.optim.Adam(module.trainable_parameters(), lr=module.lr)
-    for step in range(150):
-        out = module(places(32, 100 + step), places(32, 1000 + step))
-        optimizer.zero_grad()
-        out["loss"].backward()
-        optimizer.step()
+    train_by_internal_simulation(module)
     start, goal = places(100, 10), places(100, 11)
 
     def navigated():
