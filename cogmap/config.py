@@ -107,13 +107,7 @@ def validate(cfg: DictConfig) -> None:
     for key in ("pretrain", "extend", "map"):  # before the stage keys that read them
         _number(cfg, f"mask.{key}", 0, 1)
     _module_class(cfg, "model.net.motion_generator._target_")
-    _number(cfg, "stage.anchored_walks", lo=0, hi=1)
     _boolean(cfg, "ablation.correspondence")
-    if _get(cfg, "ablation.correspondence") is False and _get(cfg, "stage.anchored_walks"):
-        raise CogmapError(f"ablation={_get(cfg, 'ablation.name')} tells the map stage nothing of "
-                          f"the correspondence places, but stage.anchored_walks="
-                          f"{_get(cfg, 'stage.anchored_walks')} starts walks at them: set "
-                          f"method.anchored_walks=0")
     checked_data(cfg.data)   # typed when composed (cogmap/data/config.py); its ranges here
     _number(cfg, "threads", lo=1, integer=True)
     _boolean(cfg, "report")
@@ -124,7 +118,10 @@ def validate(cfg: DictConfig) -> None:
     # an interpolation, a node written inline) and for the values interpolations resolve to.
     # The ranges are the constructors' own (check_stage_arguments, below). After the keys
     # above, which are what a user sets and these nodes read.
-    for key in ("stage", "model", "modalities", "logger", "callbacks"):
+    # (the method's, the ablation's and the probes' nodes first: the stages take them whole, and
+    # a key of theirs is named where it is set)
+    for key in ("method", "ablation", "diagnostic", "stage", "model", "modalities", "logger",
+                "callbacks"):
         check_types(cfg, key)
     validate_trainer(cfg)
     check_fits(cfg)   # before anything is built for real: a network may not fit the memory

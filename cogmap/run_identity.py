@@ -8,6 +8,7 @@ from pathlib import Path
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from cogmap.errors import CogmapError
+from cogmap.saved_layout import in_todays_layout
 from cogmap.schedule import schema_default
 from cogmap.schema import arguments, config_value, find_target
 
@@ -44,7 +45,7 @@ def stage_result_free(cfg: DictConfig) -> tuple[str, ...]:
 RESULT_FREE = ("paths", "hydra", "logger", "callbacks", "threads", "share_stages_dir", "report",
                "init_from", "ckpt_path", "trainer.accelerator", "trainer.devices",
                "trainer.strategy", "trainer.num_nodes", "trainer.plugins",
-               "diagnostic.map_diagnostics", "stage.module.diagnostics")
+               "diagnostic.map_diagnostics", "stage.module.diagnostic.map_diagnostics")
 
 
 def result_config(cfg: DictConfig, keep: tuple[str, ...] | None = None,
@@ -112,7 +113,10 @@ def first_difference(old, new, prefix: str = "", target: object = None
                      ) -> tuple[str, object, object] | None:
     """(dotted key, old value, new value) of the first place where two plain configs differ; a
     key that only the new config has is no difference when it is off, at its schema's default
-    (cogmap/schedule.py) or, inside a node with a _target_, at that target's default."""
+    (cogmap/schedule.py), inside a node with a _target_ at that target's default, or that
+    _target_ itself."""
+    if old == "<unset>" and prefix.endswith("._target_."):
+        return None   # a node now typed by the class it configures: its values say the run
     if old == "<unset>" and (_is_off(new) or schema_default(prefix[:-1]) == new or (
             target is not None and _default_of(target, prefix[:-1].rsplit(".", 1)[-1]) == new)):
         return None
@@ -126,45 +130,6 @@ def first_difference(old, new, prefix: str = "", target: object = None
     return None if old == new else (prefix[:-1], old, new)
 
 
-# Keys a config saved with an earlier layout may hold where the config now keeps them
-# elsewhere: such a run is compared with the value at its place now (a method named its Gen^m's
-# class; the model's Gen^m option now gives it, as model.net.motion_generator._target_).
-MOVED = {"method.motion_generator": "model.net.motion_generator._target_"}
-# Saved keys whose value the config now states with another key: (key, value) -> (key, value).
-# The full model's ablation weighted L_corr 1, which is what telling the map stage the places
-# means now; the no_corr runs of before kept the other uses of the places, so they stay another
-# run.
-RESTATED = {("ablation.corr_weight", 1.0): ("ablation.correspondence", True)}
-
-
-def with_moved_keys(saved: dict) -> dict:
-    """A saved plain config with each MOVED key at its place now, and each RESTATED key said
-    as it is now."""
-    def parent(path: str, make: bool):
-        node = saved
-        for key in path.split(".")[:-1]:
-            if not isinstance(node, dict) or (key not in node and not make):
-                return None
-            node = node.setdefault(key, {})
-        return node if isinstance(node, dict) else None
-
-    for was, now in MOVED.items():
-        old_parent = parent(was, make=False)
-        if old_parent is None or was.rsplit(".", 1)[-1] not in old_parent:
-            continue
-        value = old_parent.pop(was.rsplit(".", 1)[-1])
-        if (new_parent := parent(now, make=True)) is not None:
-            new_parent.setdefault(now.rsplit(".", 1)[-1], value)
-    for (was, value), (now, stated) in RESTATED.items():
-        old_parent = parent(was, make=False)
-        if old_parent is None or old_parent.get(was.rsplit(".", 1)[-1], "<unset>") != value:
-            continue
-        old_parent.pop(was.rsplit(".", 1)[-1])
-        if (new_parent := parent(now, make=True)) is not None:
-            new_parent.setdefault(now.rsplit(".", 1)[-1], stated)
-    return saved
-
-
 def check_same_run(saved: Path, cfg: DictConfig, what: str,
                    keep: tuple[str, ...] | None = None, drop: tuple[str, ...] = ()) -> None:
     """Refuse to go on in a directory whose saved config differs from `cfg` in what changes
@@ -173,7 +138,8 @@ def check_same_run(saved: Path, cfg: DictConfig, what: str,
         return
     now = result_config(cfg, keep, drop)
     try:
-        old = with_moved_keys(result_config(OmegaConf.load(saved), keep, drop))
+        old = result_config(OmegaConf.create(in_todays_layout(OmegaConf.to_container(
+            OmegaConf.load(saved)))), keep, drop)
     except Exception:
         raise CogmapError(f"{saved} is unreadable; delete {saved.parent} to start the {what} "
                           f"afresh") from None

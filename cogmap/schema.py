@@ -40,7 +40,6 @@ GIVEN_WHEN_BUILT = {
     "lightning.Trainer": ("logger", "callbacks"),
     "cogmap.data.modules.CogmapDataModule": ("room", "data_dir", "steps", "seed", "batch_size",
                                              "num_workers", "reference"),
-    "cogmap.data.modules.MapDataModule": ("anchored",),
     "cogmap.data.joint.JointDataModule": ("parts",),
 }
 # Arguments the code gives when it builds the object unless its node sets them: null in the
@@ -144,6 +143,12 @@ def structured_config(target: str) -> type:
         if name in unless_set:
             fields.append((name, typing.Optional[config_type(hint)],
                            dataclasses.field(default=None)))
+            continue
+        if dataclasses.is_dataclass(param.default) and not isinstance(param.default, type):
+            # a node of its own (the method, the ablation): typed where its group's file
+            # names its schema, here at its fields' defaults
+            fields.append((name, typing.Any, dataclasses.field(
+                default_factory=lambda d=param.default: dataclasses.asdict(d))))
             continue
         default = MISSING if param.default is param.empty else config_value(param.default)
         if default is _ABSENT:

@@ -34,6 +34,4 @@ def stage_datamodule(cfg: DictConfig, room):
         return instantiate(cfg.stage.datamodule, _partial_=True)(parts=parts, **given)
     if "datamodule" in cfg.stage:
         return datamodule(cfg, cfg.stage.datamodule, room, steps, **given)
-    if cfg.stage.get("anchored_walks"):   # the map stage's walks that start at a pair place
-        given["anchored"] = cfg.stage.anchored_walks
     return modality_datamodule(cfg, cfg.modality, room, steps, **given)

@@ -46,7 +46,7 @@ def test_no_corr_leaves_the_map_stages_loss_blind_to_the_correspondence_places(a
     told. The full model's loss moves with them."""
     module, data = stage_on_smoke_data(make_cfg("stage=map", "method=cogmap",
                                                 f"ablation={ablation}"))
-    assert (module.pair_weight > 0, module.walk_start == "from_pair") == (told, told)
+    assert (module.method.pair_weight > 0, module.method.walk_start == "from_pair") == (told, told)
     assert len(module.told_places()) == (4 if told else 0)
     module.eval()
     spread_batch_norm(module.net)
@@ -72,7 +72,7 @@ def test_the_goal_as_the_map_frames_own_state_reads_no_pair_dead_reckoning_no_en
                                                 f"ablation={ablation}",
                                                 f"method.goal_route={route}"))
     reads_pairs = route == "from_pair" and ablation == "none"
-    assert module.goal_route == ("from_pair" if reads_pairs else "held")
+    assert module.method.goal_route == ("from_pair" if reads_pairs else "held")
     module.eval()
     spread_batch_norm(module.net)
     goals = torch.as_tensor(data.room.external_map(np.array([[2.0, 1.0], [-4.0, 3.0]])),
@@ -91,13 +91,6 @@ def test_the_goal_as_the_map_frames_own_state_reads_no_pair_dead_reckoning_no_en
         assert (goal - other_goal).abs().max() > 1e-4
 
 
-def test_no_corr_refuses_walks_started_at_the_correspondence_places(make_cfg):
-    with pytest.raises(CogmapError, match="ablation=no_corr tells the map stage nothing.*"
-                                          "method.anchored_walks=0"):
-        validate(make_cfg("stage=map", "ablation=no_corr", "method.anchored_walks=0.5"))
-    validate(make_cfg("stage=map", "ablation=none", "method.anchored_walks=0.5"))
-
-
 @pytest.mark.parametrize("ablation", ["none", "no_corr"])
 def test_a_run_saved_when_the_ablation_weighted_l_corr_is_judged_by_what_it_ran(ablation,
                                                                               make_cfg, tmp_path):
@@ -108,12 +101,15 @@ def test_a_run_saved_when_the_ablation_weighted_l_corr_is_judged_by_what_it_ran(
     earlier = result_config(cfg)
     told = earlier["ablation"].pop("correspondence")
     earlier["ablation"]["corr_weight"] = 1.0 if told else 0.0
-    earlier["stage"]["module"]["corr_weight"] = 1.0 if told else 0.0
-    del earlier["stage"]["module"]["correspondence"]
+    # (and the stage module of then, which took the method's keys one by one)
+    module = earlier["stage"]["module"]
+    for node in ("method", "ablation", "diagnostic"):
+        del module[node]
+    module["corr_weight"] = 1.0 if told else 0.0
     saved = tmp_path / "saved_run.yaml"
     OmegaConf.save(OmegaConf.create(earlier), saved)
     if told:
         check_same_run(saved, cfg, "run")
     else:
-        with pytest.raises(CogmapError, match="corr_weight is 0.0 there and 1.0 now"):
+        with pytest.raises(CogmapError, match="corr_weight is 0.0 there"):
             check_same_run(saved, cfg, "run")

@@ -142,10 +142,10 @@ def test_documented_trainer_and_motion_generator_choices_pass_validation(make_cf
     (["stage=extend", "modalities=[vision,map]"],
      "stage=extend: none of this run's modalities is learnt by it (their learnt_by, conf/modalities/)"),
     (["stage=navigate", "diagnostic.goal_source=touch"],
-     "stage.module.goal_source=touch: must be one of map, vision"),
+     "diagnostic.goal_source=touch: must be one of map, vision"),
     (["mask.map=1.2", "stage=map"], "mask.map=1.2: must be a number in [0, 1]"),
     (["stage=navigate", "method.goal_settle_steps=-3"],
-     "stage.module.goal_settle_steps=-3: must be an integer >= 0"),
+     "method.goal_settle_steps=-3: must be an integer >= 0"),
     (["room.half_size=0"], "room.half_size=0: must be a number > 0"),
     (["room=large", "room.corners=[[-10,10],[10,10],[-10,-10],[10,-10]]"],
      "room.corners=[[-10, 10], [10, 10], [-10, -10], [10, -10]]: must be the room's four corners "
@@ -206,10 +206,10 @@ def test_method_paper_is_the_papers_method(make_cfg):
     nav_cfg = make_cfg("stage=navigate", "method=paper")
     assert map_cfg.model.net.motion_generator._target_ == "cogmap.models.MotionGenerator"
     module = map_cfg.stage.module
-    assert (module.motion_source, module.unit_motion, module.corr_grid, module.corr_batch) == (
-        "gen", False, None, None)
-    assert nav_cfg.stage.module.goal_source == "map"
-    assert nav_cfg.stage.module.goal_settle_steps == 0  # the one-step goal state of Eq. 5
+    assert (module.diagnostic.motion_source, module.diagnostic.unit_motion,
+            module.method.corr_grid, module.method.corr_batch) == ("gen", False, None, None)
+    assert nav_cfg.stage.module.diagnostic.goal_source == "map"
+    assert nav_cfg.stage.module.method.goal_settle_steps == 0  # the one-step goal state of Eq. 5
 
 
 def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_cfg):
@@ -237,15 +237,17 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
         assert default.schedule == theirs_cfg.schedule and default.data == theirs_cfg.data
         ours = OmegaConf.to_container(default.stage.module, resolve=True)
         theirs = OmegaConf.to_container(theirs_cfg.stage.module, resolve=True)
+        # the map and navigate stages take the method whole (its fields' differences: above)
         changed = {k for k in ours if ours[k] != theirs[k]}
-        assert changed == {"map": {"pair_weight", "consistency_weight", "consistency_target",
-                                   "walk_start", "path_weight", "pair_batch", "corr_batch"},
-                           "navigate": {"goal_route", "pair_gain", "pair_batch"}}.get(stage, set())
-    assert make_cfg("stage=map").stage.module.corr_grid is None   # the paper's four pairs
-    assert make_cfg("stage=navigate").stage.module.goal_route == "from_pair"
-    assert make_cfg("stage=navigate", "method=own_goal").stage.module.goal_route == "held"
-    assert make_cfg("stage=navigate", "method=paper").stage.module.goal_settle_steps == 0
-    dense = make_cfg("stage=map", "method=dense_pairs").stage.module
+        assert changed == ({"method"} if stage in ("map", "navigate") else set())
+        if changed:
+            fields = {k: v for k, v in option_values("method", "cogmap").items() if "/" not in k}
+            assert ours["method"] == {**fields, "_target_": "cogmap.method.Method"}
+    assert make_cfg("stage=map").stage.module.method.corr_grid is None   # the paper's four pairs
+    assert make_cfg("stage=navigate").stage.module.method.goal_route == "from_pair"
+    assert make_cfg("stage=navigate", "method=own_goal").stage.module.method.goal_route == "held"
+    assert make_cfg("stage=navigate", "method=paper").stage.module.method.goal_settle_steps == 0
+    dense = make_cfg("stage=map", "method=dense_pairs").stage.module.method
     assert (dense.corr_grid, dense.corr_batch) == (20, 100)   # 400 places, 100 a step
 
 
@@ -262,9 +264,12 @@ def test_a_probe_is_one_override_and_changes_only_what_it_names(make_cfg):
     walk = OmegaConf.to_container(make_cfg("stage=map", "diagnostic=walk_motion").stage.module,
                                   resolve=True)
     # (and measures how the motions were learnt, which the default does not: more figures)
-    assert {k for k in base if base[k] != walk[k]} == {"motion_source", "diagnostics"}
-    assert walk["motion_source"] == "walk" and walk["diagnostics"] and not base["diagnostics"]
-    assert make_cfg("stage=navigate", "diagnostic=vision_goal").stage.module.goal_source == "vision"
+    assert {k for k in base if base[k] != walk[k]} == {"diagnostic"}
+    base, walk = base["diagnostic"], walk["diagnostic"]
+    assert {k for k in base if base[k] != walk[k]} == {"name", "motion_source", "map_diagnostics"}
+    assert walk["motion_source"] == "walk" and walk["map_diagnostics"] and not base["map_diagnostics"]
+    vision_goal = make_cfg("stage=navigate", "diagnostic=vision_goal").stage.module
+    assert vision_goal.diagnostic.goal_source == "vision"
 
 
 def run_cli(*args, cwd):
@@ -393,8 +398,10 @@ def test_the_stage_network_and_trainer_nodes_are_typed_by_their_classes_when_com
     for override, message in [
             ("stage.module.prob_mask=abc", "stage.module.prob_mask='abc': must be a number "
                                            "(MapStage's prob_mask)"),
-            ("+stage.module.walk_far=true", "stage.module.walk_far: not an argument of "
-             "cogmap.stages.MapStage; did you mean stage.module.walk_start?"),
+            ("+stage.module.prob_mak=0.5", "stage.module.prob_mak: not an argument of "
+             "cogmap.stages.MapStage; did you mean stage.module.prob_mask?"),
+            ("+method.walk_far=true", "method.walk_far: not an argument of "
+             "cogmap.method.Method; did you mean method.walk_start?"),
             ("model.net.lstm.hidden_size=1.5", "model.net.lstm.hidden_size=1.5: must be an integer "
                                                "(SharedLSTM's hidden_size)"),
             ("modalities.vision.encoder.fc=[64,x]", "modalities.vision.encoder.fc=[64, 'x']: must "
@@ -459,11 +466,11 @@ def test_the_stage_network_and_trainer_nodes_are_typed_by_their_classes_when_com
 
 
 def test_cli_refuses_an_unknown_map_motion_source_in_one_line(tmp_path):
-    result = run_cli("experiment=smoke", "stage=map", "stage.module.motion_source=robot",
+    result = run_cli("experiment=smoke", "stage=map", "diagnostic.motion_source=robot",
                      f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path)
     assert result.returncode == 2
     assert [line for line in result.stderr.splitlines() if line.strip()] == [
-        "cogmap: error: stage.module.motion_source=robot: must be one of gen, zero, walk"]
+        "cogmap: error: diagnostic.motion_source=robot: must be one of gen, zero, walk"]
 
 
 def test_cli_error_raised_inside_a_stage_constructor_is_one_line(tmp_path):
@@ -501,9 +508,9 @@ def test_cli_unknown_group_option_is_one_line(tmp_path, arg, message):
                     "(+methd=paper would add it)"),
     ("~modalities.hearing.sens", "~modalities.hearing.sens: the config has no key "
                                  "modalities.hearing.sens; did you mean modalities.hearing.sense?"),
-    ("stage.module.corr_gird=4", "stage.module.corr_gird=4: the config has no key "
-                                 "stage.module.corr_gird; did you mean stage.module.corr_grid? "
-                                 "(+stage.module.corr_gird=4 would add it)"),
+    ("method.corr_gird=4", "method.corr_gird=4: the config has no key "
+                           "method.corr_gird; did you mean method.corr_grid? "
+                           "(+method.corr_gird=4 would add it)"),
     ("+trainer.gradient_clip_vall=1", "trainer.gradient_clip_vall: not an argument of "
                                       "lightning.Trainer; did you mean trainer.gradient_clip_val?"),
 ])

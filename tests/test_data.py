@@ -203,8 +203,8 @@ def test_a_3_by_3_correspondence_grid_lies_in_the_rooms_interior(tmp_path):
 
 
 def test_goal_places_are_never_correspondence_places_and_test_is_not_val(tmp_path):
-    data = sequences("map", data_dir=tmp_path)
-    val, test = data.goal_places(50, "val"), data.goal_places(50, "test")
+    data = sequences("map", data_dir=tmp_path, goal_places=50)
+    val, test = data.goal_places("val"), data.goal_places("test")
     grid = data.correspondence(20)["positions"]
     for places in (val, test):
         reach = ROOM.half_size - ROOM.walk_margin
@@ -216,7 +216,7 @@ def test_goal_places_are_never_correspondence_places_and_test_is_not_val(tmp_pat
         np.testing.assert_array_equal(places["vision"], ROOM.vision(places["positions"]))
     assert not np.allclose(val["positions"], test["positions"])
     # exact: the same places drawn twice, in this process
-    np.testing.assert_array_equal(test["positions"], data.goal_places(50, "test")["positions"])
+    np.testing.assert_array_equal(test["positions"], data.goal_places("test")["positions"])
 
 
 def test_the_final_evaluation_reads_the_test_split_and_only_it(tmp_path):

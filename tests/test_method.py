@@ -13,6 +13,7 @@ import torch
 from hydra.utils import instantiate
 from torch import nn
 
+from cogmap.method import Method
 from cogmap.models import (CogMap, NavigationModule, SharedLSTM, StateDisplacementMotionGenerator,
                            sample_keep_mask)
 from cogmap.sim import Room
@@ -89,9 +90,10 @@ def places(n: int, seed: int, reach: float = 8.0) -> torch.Tensor:
     return (2 * torch.rand(n, 2, generator=g) - 1) * reach
 
 
-def map_stage(net: CogMap, **kwargs) -> MapStage:
-    return MapStage(net, ["encoders.map", "decoders.map", "motion_generator"],
-                    prob_mask=kwargs.pop("prob_mask", 0.5), lr=1e-3, **kwargs)
+def map_stage(net: CogMap, **method) -> MapStage:
+    """The map stage of the paper's method (`method`: fields changed) on a toy network."""
+    return MapStage(net, Method(**method), ["encoders.map", "decoders.map", "motion_generator"],
+                    prob_mask=0.5, lr=1e-3)
 
 
 def walk_batch(frames_of, batch: int = 3, steps: int = 6, seed: int = 0) -> dict:
@@ -163,7 +165,7 @@ def test_the_map_stages_prediction_loss_reads_the_next_map_frames():
     by_hand = sum((pred[:, t] - obs[:, t + 1]).pow(2).mean(-1) for t in range(obs.shape[1] - 1))
     assert out["pred_loss"].item() == pytest.approx(by_hand.mean().item(), rel=1e-6)
     assert out["loss"].item() == pytest.approx(
-        out["pred_loss"].item() + module.corr_weight * out["corr_loss"].item(), rel=1e-6)
+        out["pred_loss"].item() + module.method.corr_weight * out["corr_loss"].item(), rel=1e-6)
 
 
 # --- the correspondence loss -------------------------------------------------------------------
@@ -261,7 +263,7 @@ def navigate_stage(steps: int = 12, settle: int = 0, seed: int = 0) -> NavigateS
     """Navigation on the path integrator: vision's and the map's frame at p are p."""
     torch.manual_seed(seed)
     net = toy_net(PlaceLSTM(), nn.Identity(), nn.Identity())
-    return NavigateStage(net, ["navigator"], steps=steps, lr=0.05, goal_settle_steps=settle)
+    return NavigateStage(net, Method(goal_settle_steps=settle), ["navigator"], steps=steps, lr=0.05)
 
 
 def train_by_internal_simulation(module: NavigateStage, steps: int = 150) -> None:
@@ -375,7 +377,7 @@ def test_the_map_stage_trains_on_the_map_frames_alone(make_cfg):
         return module, {k: v[:, :4 + (k != "motions")] for k, v in batch.items()}   # 4 steps
 
     module, batch = trained()
-    assert module.motion_source == "gen"
+    assert module.diagnostic.motion_source == "gen"
     noisy = with_noise(batch, ("motions", "positions"))
     runs = [loss_and_gradients(m, lambda m=m, b=b: m.training_step(b, 0))
             for m, b in ((copy.deepcopy(module), batch), (copy.deepcopy(module), noisy))]

@@ -616,9 +616,9 @@ def test_an_option_added_at_its_class_default_keeps_the_run_and_any_other_value_
     target = "cogmap.stages.map.MapStage"
     saved.write_text(OmegaConf.to_yaml(OmegaConf.create(
         {"stage": {"module": {"_target_": target, "lr": 0.001}}})))
-    # consistency_feed_steps defaults to 1 in MapStage: a config that names 1 is the old run
+    # reference_prob_mask defaults to 0.99 in MapStage: a config that names 0.99 is the old run
     check_same_run(saved, OmegaConf.create({"stage": {"module": {
-        "_target_": target, "lr": 0.001, "consistency_feed_steps": 1}}}), "stage")
-    with pytest.raises(CogmapError, match="consistency_feed_steps is '<unset>' there and 5 now"):
+        "_target_": target, "lr": 0.001, "reference_prob_mask": 0.99}}}), "stage")
+    with pytest.raises(CogmapError, match="reference_prob_mask is '<unset>' there and 0.5 now"):
         check_same_run(saved, OmegaConf.create({"stage": {"module": {
-            "_target_": target, "lr": 0.001, "consistency_feed_steps": 5}}}), "stage")
+            "_target_": target, "lr": 0.001, "reference_prob_mask": 0.5}}}), "stage")

@@ -241,12 +241,12 @@ def test_random_lstm_ablation_trains_a_fresh_lstm(pipeline_dir, make_cfg, tmp_pa
 
 
 def test_map_driven_by_the_walk_leaves_gen_m_untrained(pipeline_dir, make_cfg, tmp_path):
-    """stage.module.motion_source=walk (a diagnostic): the walk's displacements drive the LSTM,
+    """diagnostic.motion_source=walk (a diagnostic): the walk's displacements drive the LSTM,
     so Gen^m gets no gradient from L_pred (L_pair, the method's other loss on Gen^m, off),
     while Enc/Dec^map still learn."""
     before, after = train_map_variant(pipeline_dir, make_cfg, tmp_path / "map_walk",
-                                      "stage.module.motion_source=walk",
-                                      "stage.module.pair_weight=0.0")
+                                      "diagnostic.motion_source=walk",
+                                      "method.pair_weight=0.0")
     # (its scale and mean map frame, running estimates from the walks it sees, move; no weight
     # does)
     weights = lambda state: {k: v for k, v in part(state, "motion_generator").items()
@@ -257,7 +257,7 @@ def test_map_driven_by_the_walk_leaves_gen_m_untrained(pipeline_dir, make_cfg, t
 
 
 def test_map_unit_motions_and_grid_correspondence(pipeline_dir, make_cfg, tmp_path):
-    overrides = ["stage.module.unit_motion=true", "stage.module.corr_grid=3"]
+    overrides = ["diagnostic.unit_motion=true", "method.corr_grid=3"]
     cfg = make_cfg("stage=map", *overrides)
     module = instantiate(cfg.stage.module, net=instantiate(cfg.model.net))
     data = stage_datamodule(cfg, instantiate(cfg.room))
@@ -288,15 +288,15 @@ def test_map_with_another_motion_generator_starts_it_fresh(pipeline_dir, make_cf
 
 
 def test_map_stage_refuses_an_unknown_motion_source(make_cfg):
-    cfg = make_cfg("stage=map", "stage.module.motion_source=robot")
+    cfg = make_cfg("stage=map", "diagnostic.motion_source=robot")
     with pytest.raises(Exception, match="motion_source=robot: must be one of gen, zero, walk"):   # used directly too
         instantiate(cfg.stage.module, net=instantiate(cfg.model.net))
 
 
 def test_navigation_with_the_vision_goal(pipeline_dir, make_cfg, tmp_path):
-    """stage.module.goal_source=vision (a diagnostic): the goal state is the one-step state of
+    """diagnostic.goal_source=vision (a diagnostic): the goal state is the one-step state of
     the robot's own vision at the goal, not of the map; only Gen^nav trains."""
-    cfg = make_cfg("stage=navigate", "stage.module.goal_source=vision",
+    cfg = make_cfg("stage=navigate", "diagnostic.goal_source=vision",
                    f"init_from={pipeline_dir / 'map' / 'model.pt'}", stage_dir=tmp_path / "nav")
     run_stage(cfg)
     before, after = weights(pipeline_dir / "map" / "model.pt"), weights(tmp_path / "nav" / "model.pt")
@@ -309,7 +309,7 @@ def test_navigation_with_the_vision_goal(pipeline_dir, make_cfg, tmp_path):
     x = module.goal_input({"goal": goal, "goal_map": torch.zeros(2, 3, 64, 64)})
     np.testing.assert_allclose(x.numpy(), room.vision(goal.numpy()))
     with pytest.raises(Exception, match="goal_source=touch: must be one of map, vision"):
-        instantiate(make_cfg("stage=navigate", "stage.module.goal_source=touch").stage.module,
+        instantiate(make_cfg("stage=navigate", "diagnostic.goal_source=touch").stage.module,
                     net=instantiate(cfg.model.net))
 
 
@@ -412,7 +412,8 @@ def test_a_stages_arguments_are_in_its_checkpoint_as_plain_data_and_it_resumes(
     arguments = torch.load(pipeline_dir / "map" / "checkpoints" / "last.ckpt",
                            weights_only=True)["hyper_parameters"]
     assert arguments["trainable"] == ["encoders.map", "decoders.map", "motion_generator"]
-    assert type(arguments["trainable"]) is list and arguments["diagnostics"] is True
+    assert type(arguments["trainable"]) is list and arguments["diagnostic"]["map_diagnostics"]
+    assert type(arguments["method"]) is dict and arguments["method"]["name"] == "cogmap"
     cfg = make_cfg("stage=map")
     rebuilt = type(instantiate(cfg.stage.module, net=instantiate(cfg.model.net)))(
         net=instantiate(cfg.model.net), **arguments)
@@ -555,7 +556,7 @@ def test_method_paper_runs_as_a_whole_pipeline_and_is_reported_beside_cogmap(
     for key in STAGES:
         cfg = OmegaConf.load(both / "paper" / key / "config.yaml")
         assert cfg.model.net.motion_generator._target_ == "cogmap.models.MotionGenerator"
-    assert OmegaConf.load(both / "paper" / "map" / "config.yaml").stage.module.corr_grid is None
+    assert OmegaConf.load(both / "paper" / "map" / "config.yaml").stage.module.method.corr_grid is None
     assert "baseline_to_centre_error_mean" in summary["navigate"]
     masked = [summary["map"][f"masked_mse_{s}_motion"] for s in ("gen", "zero", "walk")]
     assert len(set(masked)) == 3   # each motion source drives the LSTM
@@ -621,7 +622,7 @@ def test_the_reports_goal_states_are_the_ones_navigation_steered_to(pipeline_dir
     net.load_state_dict(weights(pipeline_dir / "navigate" / "model.pt"))
     module = instantiate(cfg.stage.module, net=net.eval())
     module.read_pairs(run.room)
-    assert module.goal_route == "from_pair"
+    assert module.method.goal_route == "from_pair"
     goal = run.states("navigate")["nav_goal"]
     with torch.no_grad():
         out = module(torch.as_tensor(run.room.vision(run.states("navigate")["nav_path"][:, 0])),
@@ -635,12 +636,13 @@ def test_map_stage_draws_its_correspondence_pairs_per_step():
     """corr_batch k: L_corr reads k of the pairs each step, the same k for the same (seed, step)
     (a resumed run draws what an uninterrupted one would), others at other steps; without it,
     every pair at every step (the paper's)."""
+    from cogmap.method import Method
     from cogmap.stages import MapStage
     from tests.conftest import paper_network
 
     def stage(corr_batch):
-        module = MapStage(paper_network(), ["encoders.map"], prob_mask=0.8, lr=1e-3, seed=3,
-                          corr_batch=corr_batch)
+        module = MapStage(paper_network(), Method(corr_batch=corr_batch), ["encoders.map"],
+                          prob_mask=0.8, lr=1e-3, seed=3)
         module.corr_vision = torch.arange(20.0)[:, None]
         module.corr_map = -torch.arange(20.0)[:, None]
         return module
@@ -653,7 +655,7 @@ def test_map_stage_draws_its_correspondence_pairs_per_step():
     assert torch.equal(maps, -vision)                     # pairs stay pairs
     assert torch.equal(stage(5).corr_pairs(7)[0], vision)  # drawn from (seed, step) alone
     assert not torch.equal(some.corr_pairs(8)[0], vision)
-    with pytest.raises(CogmapError, match="corr_batch=0: must be an integer >= 1"):
+    with pytest.raises(CogmapError, match="^method.corr_batch=0: must be an integer >= 1"):
         stage(0)
 
 
@@ -677,26 +679,6 @@ def test_cosine_lr_schedule_decays_the_map_stages_lr_to_zero_and_is_checkpointed
     assert lrs[0] == pytest.approx(cfg.schedule.map.lr)
     assert all(a > b for a, b in zip(lrs, lrs[1:]))
     assert optimizer.param_groups[0]["lr"] == pytest.approx(0.0, abs=1e-12)
-
-    # a part held at the stage's lr: Gen^m's lr stays while the map's encoder and decoder's falls
-    held = make_cfg("stage=map", "schedule.map.lr_schedule=cosine",
-                    "stage.module.constant_lr_parts=[motion_generator]")
-    module = instantiate(held.stage.module, net=instantiate(held.model.net))
-    module._trainer = SimpleNamespace(estimated_stepping_batches=10)
-    configured = module.configure_optimizers()
-    optimizer, scheduler = configured["optimizer"], configured["lr_scheduler"]["scheduler"]
-    generator = {id(p) for p in module.net.motion_generator.parameters()}
-    decaying, constant = optimizer.param_groups
-    assert {id(p) for p in constant["params"]} == generator
-    assert not generator & {id(p) for p in decaying["params"]} and decaying["params"]
-    for step in range(10):
-        assert decaying["lr"] == pytest.approx(lrs[step]) and constant["lr"] == cfg.schedule.map.lr
-        optimizer.step()
-        scheduler.step()
-    assert decaying["lr"] == pytest.approx(0.0, abs=1e-12)
-    with pytest.raises(CogmapError, match="^stage.module.constant_lr_parts: 'wings' is not a "
-                                          "part this stage trains"):
-        validate(make_cfg("stage=map", "stage.module.constant_lr_parts=[wings]"))
 
     train_map_variant(pipeline_dir, make_cfg, tmp_path / "map_cosine",
                       "schedule.map.lr_schedule=cosine")

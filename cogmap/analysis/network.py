@@ -64,10 +64,11 @@ def navigation_endpoint_states(run: Run) -> dict[str, np.ndarray] | None:
     if states is None or net is None:
         return None
     room = run.room
-    module = run.stage_config("navigate").stage.module
-    source = module.get("goal_source", "map")
-    settle = int(module.get("goal_settle_steps", 0) or 0)
-    feed = int(module.get("goal_feed_steps", 1) or 1)
+    module = run.stage_config("navigate").stage.module   # (in today's layout)
+    method = module.get("method") or {}
+    source = (module.get("diagnostic") or {}).get("goal_source", "map")
+    settle = int(method.get("goal_settle_steps", 0) or 0)
+    feed = int(method.get("goal_feed_steps", 1) or 1)
     render = room.vision if source == "vision" else room.external_map
     start_vision = torch.as_tensor(room.vision(states["nav_path"][:, 0]))
     goal_input = torch.as_tensor(render(states["nav_goal"]))
@@ -77,4 +78,4 @@ def navigation_endpoint_states(run: Run) -> dict[str, np.ndarray] | None:
         net.settled_state(source, goal_input, feed, settle).numpy()
     return {"h_start": net.state_of("vision", start_vision)[0].numpy(),
             "h_goal": h_goal, "goal_source": source,
-            "goal_route": module.get("goal_route", "held")}
+            "goal_route": method.get("goal_route", "held")}

@@ -13,10 +13,16 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from cogmap.labels import method_label
+from cogmap.saved_layout import in_todays_layout
 from cogmap.data.modules import correspondence_places
 from cogmap.errors import CogmapError
 from cogmap.sim import Room
 from cogmap.trusted import build, read_config
+
+def saved_config(path: Path) -> DictConfig:
+    """A config a run saved, in today's layout (cogmap/saved_layout.py)."""
+    return OmegaConf.create(in_todays_layout(OmegaConf.to_container(read_config(path))))
+
 
 # The paper's stage directories (summary keys) and modalities, in order: what a run reads as
 # when its config does not list its own (runs made before modalities were configurable).
@@ -42,9 +48,9 @@ class Run:
     # --- the run's config --------------------------------------------------------------------
     @cached_property
     def config(self) -> DictConfig:
-        """The config the run was made with: the pipeline's record of it (run_config.yaml, which
-        a start with another config is refused before it can change), else Hydra's copy, else
-        the first stage's resolved one."""
+        """The config the run was made with, in today's layout: the pipeline's record of it
+        (run_config.yaml, which a start with another config is refused before it can change),
+        else Hydra's copy, else the first stage's resolved one."""
         candidates = [self.path / "run_config.yaml",
                       *(d / "config.yaml" for d in (self._stage_dirs or {}).values()),
                       self.path / ".hydra" / "config.yaml",
@@ -52,7 +58,7 @@ class Run:
                       *sorted(self.path.glob("*/config.yaml"))]
         for path in candidates:
             if path.is_file():
-                return read_config(path)
+                return saved_config(path)
         return OmegaConf.create({})
 
     @cached_property
@@ -104,11 +110,12 @@ class Run:
         return self._stage_dirs.get(stage)
 
     def stage_config(self, stage: str) -> DictConfig | None:
-        """The stage's resolved config (read once; callers only read it)."""
+        """The stage's resolved config, in today's layout (cogmap/saved_layout.py; read once;
+        callers only read it)."""
         if stage not in self._stage_configs:
             d = self.stage_dir(stage)
             path = d / "config.yaml" if d is not None else None
-            self._stage_configs[stage] = read_config(path) if path and path.is_file() else None
+            self._stage_configs[stage] = saved_config(path) if path and path.is_file() else None
         return self._stage_configs[stage]
 
     @cached_property
@@ -125,7 +132,7 @@ class Run:
         cfg = self.stage_config("map")
         if cfg is None:
             return None
-        return correspondence_places(self.room, OmegaConf.select(cfg, "stage.module.corr_grid"))
+        return correspondence_places(self.room, OmegaConf.select(cfg, "stage.module.method.corr_grid"))
 
     # --- what each stage left ----------------------------------------------------------------
     def done(self, stage: str) -> bool:

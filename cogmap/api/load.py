@@ -39,10 +39,11 @@ class LoadedRun:
         # training, the random_lstm ablation, must not do so to the loaded weights.)
         self.modules = {}
         for stage in (s for s in MODULES if s in self.stages):
-            spec = saved.stage_config(stage).stage.module
-            keep_lstm = {"reset_lstm": False} if "reset_lstm" in spec else {}
+            spec = OmegaConf.create(OmegaConf.to_container(saved.stage_config(stage).stage.module))
+            if "ablation" in spec and spec.ablation.get("reset_lstm"):
+                spec.ablation.reset_lstm = False
             self.modules[stage] = build(spec, f"{saved.stage_dir(stage)}/config.yaml: stage.module",
-                                        net=self.net, seed=saved.seed, **keep_lstm)
+                                        net=self.net, seed=saved.seed)
         # the correspondence places that the map's walks and the goals may be read from
         if "map" in self.modules:
             self.modules["map"].read_anchors(self.room)

@@ -59,7 +59,7 @@ def along_routes(run: LoadedRun, stage, start: np.ndarray, goal: np.ndarray,
     if stage.goal_source != "map":
         raise CogmapError("along_route: the route is read off the map, and this run's goals are "
                           f"its {stage.goal_source} (diagnostic=vision_goal)")
-    trials = RouteTrials(stage, run.room, stage.route_clearance, planner)
+    trials = RouteTrials(stage, run.room, stage.room_test.route_clearance, planner)
     routed = [trials.trial(a, f) for a, f in zip(start, run.room.external_map(goal))]
     path = np.stack([t["path"] for t in routed])
     return {"route_path": path, "route_error": np.linalg.norm(path[:, -1] - goal, axis=1),

@@ -9,6 +9,7 @@ import numpy as np
 import torch
 
 from cogmap.api import inputs
+from cogmap.method.pairs import state_from_pair
 
 if TYPE_CHECKING:
     from cogmap.api.load import LoadedRun
@@ -25,9 +26,9 @@ def place_states(run: LoadedRun, modality: str, positions, settled: bool = False
     if not settled:
         return run.net.settled_state(modality, frames).numpy()
     navigate = run.module("navigate")
-    if modality == "map" and navigate.goal_route == "from_pair":
-        state = run.net.state_from_pair("map", frames, navigate.pair_vision, navigate.pair_map,
-                                        navigate.gain)
+    if modality == "map" and navigate.method.goal_route == "from_pair":
+        state = state_from_pair(run.net, "map", frames, navigate.pair_vision, navigate.pair_map,
+                                navigate.gain)
         return navigate.settle(state).numpy()
-    return run.net.settled_state(modality, frames, navigate.goal_feed_steps,
-                                 navigate.goal_settle_steps).numpy()
+    return run.net.settled_state(modality, frames, navigate.method.goal_feed_steps,
+                                 navigate.method.goal_settle_steps).numpy()

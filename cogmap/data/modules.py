@@ -151,44 +151,28 @@ class MapDataModule(SequenceDataModule):
     """The gray square's virtual walk on the external map (Section 4.3), plus the
     (vision, map) correspondence pairs of Section 4.2.1 and the places the goal error is read at."""
 
-    def __init__(self, room: Room, *args, anchored: float = 0.0, **kwargs):
-        """anchored: the share of training walks that start at one of the room's four
-        correspondence places, each such item's `anchor` (1,) naming which (-1: a walk that
-        starts anywhere); 0: the paper's walks, and items without `anchor`."""
+    def __init__(self, room: Room, *args, goal_places: int = 400, **kwargs):
+        """goal_places: how many places (none a correspondence place) the goal error compares
+        the map's and vision's one-step states at, per split (more than 128 + 1, the probe's
+        parameters per axis)."""
         super().__init__(room, *args, **kwargs)
-        if not 0.0 <= anchored <= 1.0:
-            raise ValueError(f"anchored={anchored}: a share of the walks, in [0, 1]")
-        self.anchored = float(anchored)
-
-    def spec(self, split: str) -> dict:
-        spec = super().spec(split)
-        return {**spec, "anchored": self.anchored} if self.anchored and split == "train" else spec
-
-    def generate(self, split: str) -> dict[str, np.ndarray]:
-        if not (self.anchored and split == "train"):
-            return super().generate(split)
-        rng = generate.rng_for(self.seed, self.modality, split)
-        n, places = self.n[split], correspondence_places(self.room, None)
-        anchor = np.full(n, -1, np.int64)
-        anchor[:round(self.anchored * n)] = np.arange(round(self.anchored * n)) % len(places)
-        start = self.room.sample_positions(rng, n).astype(np.float64)
-        start[anchor >= 0] = places[anchor[anchor >= 0]]
-        data = (generate.walks(self.room, n, self.steps, rng, start=start) if self.render_frames
-                else generate.sequences(self.room, self.sense, n, self.steps, rng, start=start))
-        return {**data, "anchor": anchor[:, None]}
+        if not isinstance(goal_places, int) or isinstance(goal_places, bool) or goal_places < 2:
+            raise ValueError(f"goal_places={goal_places!r}: must be an integer >= 2")
+        self.n_goal_places = goal_places
 
     def correspondence(self, corr_grid: int | None = None) -> dict[str, np.ndarray]:
         """Positions, vision and map frames of the correspondence places: the paper's four
         pairs (Section 4.2.1), or an n x n grid with corr_grid n."""
         return self.frames_at(correspondence_places(self.room, corr_grid))
 
-    def goal_places(self, n: int, split: str) -> dict[str, np.ndarray]:
-        """Vision and map frames at n places drawn uniformly within the walk's margin, from the
+    def goal_places(self, split: str) -> dict[str, np.ndarray]:
+        """Vision and map frames at `goal_places` places drawn uniformly within the walk's margin, from the
         split's own stream: the one-step states of the two, read by one probe, show whether a
         map frame means the place that the robot's vision means (what navigation reads its
         goal from). Drawn, not on a grid, so that they are never the correspondence places."""
         rng = generate.rng_for(self.seed, "goal_places", split)
-        return self.frames_at(self.room.sample_positions(rng, n).astype(np.float32))
+        return self.frames_at(self.room.sample_positions(rng, self.n_goal_places)
+                              .astype(np.float32))
 
     def frames_at(self, positions: np.ndarray) -> dict[str, np.ndarray]:
         return {"positions": positions, "vision": self.room.vision(positions),

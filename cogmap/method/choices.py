@@ -1,11 +1,19 @@
 """The method as one typed object: every choice of the paper that a method may change, at the
 paper's value. `conf/method/paper.yaml` is this dataclass as it stands; every other method file
 builds on it and sets only the fields it changes, each with its reason, so that the file *is* the
-method's difference from the paper. The stages read their choices from the `method` node; an
-unknown or mistyped field is refused as Hydra composes (cogmap/schema.py)."""
+method's difference from the paper. The map and navigate stages take the `method` node whole;
+an unknown or mistyped field is refused as Hydra composes (cogmap/schema.py). Gen^m, the one
+choice that is a network part, is the method file's entry in the model's defaults list."""
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
+
+from cogmap.checks import check_at_least, check_choice, check_number
+
+WALK_STARTS = ("zero", "from_pair")
+CONSISTENCY_TARGETS = ("walk", "from_pair", "vision_from_pair")
+GOAL_ROUTES = ("held", "from_pair")
 
 
 @dataclass
@@ -14,19 +22,36 @@ class Method:
     # --- the correspondence loss L_corr (Eq. 5) -------------------------------------------------
     corr_grid: int | None = None      # the paper's 4 pairs (Section 4.2.1); n: an n x n grid
     corr_batch: int | None = None     # every pair at every step; k: k drawn each step
-    corr_scale: float = 1.0           # L_corr's weight is corr_weight x corr_scale (the paper's: 1)
+    corr_weight: float = 1.0          # L_corr's weight against L_pred (the paper's: 1)
     # --- the map stage's walks and losses beyond the paper's (off in the paper) ---------------
     walk_start: str = "zero"          # walks start from the zero state; from_pair: read from a pair
-    anchored_walks: float = 0.0       # the share of walks that start at a pair, from its vision state
     pair_weight: float = 0.0          # L_pair: Gen^m's motion between two pairs arrives (0: none)
-    map_pair_gain: bool = False       # the map's walks at the pairs' gain on Gen^m's motions
-    pair_batch: int | None = None     # L_pair and the gain on k ordered pairs (None: every pair)
+    pair_batch: int | None = None     # L_pair and the pairs' gain on k ordered pairs (None: every pair)
     consistency_weight: float = 0.0   # L_cons: a map frame's own state against a target (0: none)
     consistency_target: str = "walk"  # walk, from_pair, vision_from_pair (cogmap.stages.MapStage)
-    consistency_feed_steps: int = 1   # L_cons's state: the frame seen this many steps
     path_weight: float = 0.0          # L_path: the walk's states against its walk in the dark
     # --- the goal state h_goal of navigation (Section 5.1) -----------------------------------
     goal_route: str = "held"          # the goal map frame itself; from_pair: dead reckoning from a pair
     goal_feed_steps: int = 1          # the frame seen once (Eq. 5's one-step state); n: held n steps
     goal_settle_steps: int = 0        # then run on n steps without input (the paper: none)
     pair_gain: bool = False           # from_pair's motion at the pairs' gain (False: as Gen^m gives it)
+
+    def __post_init__(self):
+        for key in ("corr_weight", "pair_weight", "consistency_weight", "path_weight"):
+            check_number(key, getattr(self, key), 0, node="method")
+        for key, lo in (("corr_grid", 2), ("corr_batch", 1), ("pair_batch", 1),
+                        ("goal_feed_steps", 1), ("goal_settle_steps", 0)):
+            check_at_least(key, getattr(self, key), lo, node="method")
+        check_choice("walk_start", self.walk_start, WALK_STARTS, node="method")
+        check_choice("consistency_target", self.consistency_target, CONSISTENCY_TARGETS,
+                     node="method")
+        check_choice("goal_route", self.goal_route, GOAL_ROUTES, node="method")
+
+    def told_nothing(self) -> Method:
+        """The method as it stands when the map stage is told nothing of where map and vision
+        agree (Figure 8 (b)): whatever reads the correspondence places is off (no L_corr, no
+        L_pair, no gain read from them, walks from the zero state, L_cons toward the walk's own
+        states, the goal map frame seen)."""
+        return dataclasses.replace(self, corr_weight=0.0, pair_weight=0.0, pair_gain=False,
+                                   walk_start="zero", consistency_target="walk",
+                                   goal_route="held")

@@ -16,6 +16,9 @@ from .navigation import NavigationModule
 from .shared_lstm import SharedLSTM, State
 
 
+PAIRS_AT_ONCE = 4096   # frame pairs motions_from_each reads at a time (4096 maps: 200 MB)
+
+
 class CogMap(nn.Module):
     """Encoders and decoders are keyed by modality ('vision', 'hearing', 'touch', 'map', any
     other the config declares: conf/modalities/).
@@ -198,7 +201,8 @@ class CogMap(nn.Module):
         """Gen^m's motion (K, N, M) from each of the frames sources (K, *shape) to each of the
         frames targets (N, *shape), as motion_between reads it. A Gen^m whose motion is a
         difference of per-frame read-outs (`from_each`) reads each frame once instead of K x N
-        times."""
+        times; any other reads the K x N pairs of frames a few thousand at a time (400 places
+        to 400 goals would be 160,000 pairs of frames at once)."""
         generator = self.motion_generator
         if hasattr(generator, "from_each"):
             was_training = generator.training
@@ -208,67 +212,11 @@ class CogMap(nn.Module):
             finally:
                 generator.train(was_training)
         k, n = len(sources), len(targets)
-        return self.motion_between(modality, sources.repeat_interleave(n, 0),
-                                   targets.repeat(k, *([1] * (targets.dim() - 1)))).view(k, n, -1)
-
-    def pair_arrival_error(self, modality: str, pair_vision: torch.Tensor,
-                           pair_frames: torch.Tensor, gain: float = 1.0,
-                           pairs: tuple[torch.Tensor, torch.Tensor] | None = None) -> torch.Tensor:
-        """L_pair's measure: from each correspondence place's vision state, the LSTM walks
-        gain x Gen^m's motion to each other place in the dark; the mean squared distance of
-        where it arrives from where that place's vision state, run on as long, stands.
-        pairs: the ordered pairs (i, j) of places walked (default: every one, ordered_pairs)."""
-        return self.pair_arrival_errors(modality, pair_vision, pair_frames, [gain], pairs)[0]
-
-    def pair_arrival_errors(self, modality: str, pair_vision: torch.Tensor,
-                            pair_frames: torch.Tensor, gains,
-                            pairs: tuple[torch.Tensor, torch.Tensor] | None = None) -> torch.Tensor:
-        """pair_arrival_error at each of the gains (G,): Gen^m and the vision states read once,
-        the walks at every gain taken as one batch."""
-        i, j = ordered_pairs(len(pair_frames)) if pairs is None else pairs
-        i, j = i.to(pair_frames.device), j.to(pair_frames.device)
-        motion = self.motion_between(modality, pair_frames[i], pair_frames[j])
-        start, end = self.state_of("vision", pair_vision[i]), self.state_of("vision", pair_vision[j])
-        gains = torch.as_tensor(gains, dtype=motion.dtype, device=motion.device).view(-1, 1, 1)
-        count = len(gains)
-        each = lambda state: tuple(s.repeat(count, 1) for s in state)   # noqa: E731
-        (h, _), steps = self.lstm.walk_in_the_dark(each(start), (gains * motion).flatten(0, 1))
-        target, _ = self.lstm.run_each(each(end), h.new_zeros(len(h), motion.shape[-1]), steps)
-        return (h - target).pow(2).view(count, -1).mean(-1)
-
-    def pair_gain(self, modality: str, pair_vision: torch.Tensor, pair_frames: torch.Tensor,
-                  gains: torch.Tensor | None = None,
-                  pairs: tuple[torch.Tensor, torch.Tensor] | None = None) -> float:
-        """The gain on Gen^m's motions at which walks between the correspondence places arrive
-        best (pair_arrival_error), from a grid of gains (default: 0.25 to 4, 4 % apart):
-        Gen^m's scale read from the pairs alone, with every part in eval mode and no gradient.
-        pairs: the ordered pairs walked (default: every one)."""
-        gains = torch.exp(torch.linspace(-1.386, 1.386, 71)) if gains is None else gains
-        modes = {m: m.training for m in self.modules()}
-        self.eval()
-        try:
-            with torch.no_grad():
-                errors = self.pair_arrival_errors(modality, pair_vision, pair_frames, gains, pairs)
-        finally:
-            for m, mode in modes.items():
-                m.train(mode)
-        return float(gains[int(errors.argmin())])
-
-    def state_from_pair(self, modality: str, x: torch.Tensor, pair_vision: torch.Tensor,
-                        pair_frames: torch.Tensor, gain: float = 1.0) -> State:
-        """Where the frames x (N, *shape) of `modality` (the map) put the robot, read from a
-        place it knows: Gen^m's motion from each correspondence place's frame (pair_frames
-        (K, *shape)) to x; from the nearest pair by that motion's length, the LSTM walks the
-        motion in the dark from that place's vision state (pair_vision (K, *shape)). No
-        position is read: the pairs are the only link between map and vision. gain scales
-        Gen^m's motion (pair_gain)."""
-        n = len(x)
-        from_each = self.motions_from_each(modality, pair_frames, x)
-        nearest = from_each.norm(dim=-1).argmin(0)
-        motion = gain * from_each[nearest, torch.arange(n, device=x.device)]
-        # (each pair's vision state once, then one per frame: the frames may be many)
-        h, c = self.state_of("vision", pair_vision)
-        return self.lstm.walk_in_the_dark((h[nearest], c[nearest]), motion)[0]
+        chunk = max(1, PAIRS_AT_ONCE // k)
+        return torch.cat([self.motion_between(
+            modality, sources.repeat_interleave(len(part), 0),
+            part.repeat(k, *([1] * (part.dim() - 1)))).view(k, len(part), -1)
+            for part in targets.split(chunk)], dim=1)
 
     # --- navigation ----------------------------------------------------------
 
@@ -294,14 +242,3 @@ class CogMap(nn.Module):
             motions.append(motion)
         return dict(h=torch.stack(hs, dim=1), motions=torch.stack(motions, dim=1))
 
-
-def ordered_pairs(k: int, count: int | None = None,
-                  generator: torch.Generator | None = None) -> tuple[torch.Tensor, torch.Tensor]:
-    """Indices (i, j) of every ordered pair of k places, i != j; with count, `count` of them
-    drawn without replacement by `generator` (all of them where there are no more)."""
-    i, j = torch.meshgrid(torch.arange(k), torch.arange(k), indexing="ij")
-    i, j = i[i != j], j[i != j]
-    if count is None or count >= len(i):
-        return i, j
-    chosen = torch.randperm(len(i), generator=generator)[:count]
-    return i[chosen], j[chosen]

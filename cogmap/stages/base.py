@@ -2,9 +2,8 @@
 optimizer, deterministic masks, and the hooks that log what a stage learnt."""
 from __future__ import annotations
 
+import dataclasses
 import inspect
-import math
-from numbers import Integral
 
 import lightning as L
 import numpy as np
@@ -13,8 +12,9 @@ from omegaconf import DictConfig, ListConfig, OmegaConf
 from torch import nn
 
 from cogmap.data.modules import correspondence_places
-from cogmap.models.cogmap_net import ordered_pairs
+from cogmap.method.pairs import ordered_pairs
 from cogmap.measures.probe import split_probe
+from cogmap.checks import check_choice, check_number
 from cogmap.errors import CogmapError
 
 
@@ -52,32 +52,6 @@ def same_in_both_modes(module: nn.Module) -> bool:
 LR_SCHEDULES = ("constant", "cosine")
 
 
-def check_choice(key: str, value, choices: tuple) -> None:
-    """A stage argument that must be one of `choices`, refused in the words of cogmap.config."""
-    if value not in choices:
-        raise CogmapError(f"stage.module.{key}={value}: must be one of {', '.join(choices)}")
-
-
-def check_number(key: str, value: float | None, lo: float | None = None, hi: float | None = None,
-                 lo_open: bool = False) -> None:
-    """A number stage argument (None: unset) in [lo, hi] (lo_open: (lo, hi]), refused in the
-    words of cogmap.config."""
-    if value is None:
-        return
-    rng = (f" in {'(' if lo_open else '['}{lo}, {hi}]" if lo is not None and hi is not None
-           else f" > {lo}" if lo_open else f" >= {lo}" if lo is not None else "")
-    if (lo is not None and (value <= lo if lo_open else value < lo)) or (hi is not None
-                                                                         and value > hi):
-        raise CogmapError(f"stage.module.{key}={value:g}: must be a number{rng}")
-
-
-def check_at_least(key: str, value: int | None, lo: int) -> None:
-    """An integer stage argument (None: unset) that must be at least `lo`."""
-    if value is not None and (not isinstance(value, Integral) or isinstance(value, bool)
-                              or value < lo):
-        raise CogmapError(f"stage.module.{key}={value!r}: must be an integer >= {lo}")
-
-
 class Stage(L.LightningModule):
     """A stage trains the parts named in `trainable` and freezes every other part of `net`.
 
@@ -89,10 +63,9 @@ class Stage(L.LightningModule):
     refuses an RNN's backward pass in eval mode."""
 
     def __init__(self, net: nn.Module, trainable: list[str], lr: float, reset: list[str] = (),
-                 seed: int = 0, lr_schedule: str = "constant", constant_lr_parts: list[str] = ()):
+                 seed: int = 0, lr_schedule: str = "constant"):
         """lr_schedule: 'constant' (the paper's Adam at lr throughout) or 'cosine' (from lr down
-        to 0 over the stage's training steps, stepped every batch); constant_lr_parts: trained
-        parts whose lr stays at lr under the cosine (the others' decays)."""
+        to 0 over the stage's training steps, stepped every batch)."""
         super().__init__()
         self.keep_hyperparameters(inspect.currentframe())
         check_choice("lr_schedule", lr_schedule, LR_SCHEDULES)
@@ -102,11 +75,6 @@ class Stage(L.LightningModule):
         self.lr_schedule = lr_schedule
         self.seed = seed
         available = parts(net)
-        self.constant_lr_parts = list(constant_lr_parts)
-        for name in self.constant_lr_parts:
-            if name not in trainable:
-                raise CogmapError(f"stage.module.constant_lr_parts: '{name}' is not a part this "
-                                  f"stage trains ({', '.join(trainable)})")
         for name in [*trainable, *reset]:
             if name not in available:
                 raise CogmapError(f"stage.module.trainable: unknown part '{name}' "
@@ -123,8 +91,9 @@ class Stage(L.LightningModule):
     def keep_hyperparameters(self, frame) -> None:
         """The arguments of the stage's own constructor as self.hparams, and so in the
         checkpoint. The network is kept out (its weights are the state dict). A checkpoint is
-        read back with weights_only=True, which refuses OmegaConf's containers: Hydra hands lists
-        and dicts over as those, so they are kept as plain ones."""
+        read back with weights_only=True, which refuses OmegaConf's containers and dataclasses:
+        Hydra hands lists and dicts over as the first, the method as the second, so they are
+        kept as plain ones."""
         self.save_hyperparameters(ignore=["net"], frame=frame, logger=False)
         own = inspect.signature(type(self).__init__).parameters   # not what it passes on to Stage
         for hparams in (self.hparams, self._hparams_initial):
@@ -133,6 +102,8 @@ class Stage(L.LightningModule):
             for key, value in hparams.items():
                 if isinstance(value, (DictConfig, ListConfig)):
                     hparams[key] = OmegaConf.to_container(value, resolve=True)
+                elif dataclasses.is_dataclass(value):   # the method and its kin
+                    hparams[key] = dataclasses.asdict(value)
 
     def register_correspondence(self, room, prefix: str, corr_grid: int | None = None) -> None:
         """Buffers {prefix}_vision and {prefix}_map: the correspondence places (the room's, the
@@ -164,19 +135,8 @@ class Stage(L.LightningModule):
         if self.lr_schedule == "constant":
             return torch.optim.Adam(self.trainable_parameters(), lr=self.lr)
         steps = max(1, int(self.trainer.estimated_stepping_batches))
-        if not self.constant_lr_parts:
-            optimizer = torch.optim.Adam(self.trainable_parameters(), lr=self.lr)
-            scheduler = torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, T_max=steps)
-        else:   # two groups: the decaying parts, then those held at lr
-            available = parts(self.net)
-            held = {id(p) for name in self.constant_lr_parts for p in available[name].parameters()}
-            trained = self.trainable_parameters()
-            optimizer = torch.optim.Adam([{"params": [p for p in trained if id(p) not in held]},
-                                          {"params": [p for p in trained if id(p) in held]}],
-                                         lr=self.lr)
-            scheduler = torch.optim.lr_scheduler.LambdaLR(optimizer, [
-                lambda step: 0.5 * (1 + math.cos(math.pi * min(step, steps) / steps)),
-                lambda step: 1.0])
+        optimizer = torch.optim.Adam(self.trainable_parameters(), lr=self.lr)
+        scheduler = torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, T_max=steps)
         return {"optimizer": optimizer, "lr_scheduler": {"scheduler": scheduler, "interval": "step"}}
 
     def mask_generator(self, step: int, split: str = "train") -> torch.Generator:

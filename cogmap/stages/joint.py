@@ -7,7 +7,8 @@ import torch
 from torch import nn
 
 from cogmap.errors import CogmapError
-from cogmap.stages.base import Stage, check_number
+from cogmap.checks import check_number
+from cogmap.stages.base import Stage
 from cogmap.stages.held_out import Gathered, gather_memory_inputs
 from cogmap.stages.prediction import gather_states, modality_figures, predict_batch
 

@@ -11,9 +11,12 @@ from sklearn.linear_model import LinearRegression
 from torch import nn
 
 from cogmap.measures.alignment import sheet_alignment
+from cogmap.method import Ablation, Diagnostic, Method, as_dataclass
+from cogmap.method.pairs import can_dead_reckon, pair_arrival_error, state_from_pair
 from cogmap.measures.probe import cross_probe, fit_probe, flat, split_probe
 from cogmap.models import sample_keep_mask
-from cogmap.stages.base import Stage, check_at_least, check_choice, check_number
+from cogmap.checks import check_number
+from cogmap.stages.base import Stage
 from cogmap.stages.held_out import Gathered
 from cogmap.stages.images import log_comparison
 from cogmap.stages.losses import prediction_loss, state_loss
@@ -21,22 +24,17 @@ from cogmap.stages.map_diagnostics import (MapDiagnostics, motion_r2, motion_pos
                                            square_moves)
 from cogmap.stages.prediction import gather_states, state_arrays, states_of
 
-MOTION_SOURCES = ("gen", "zero", "walk")
-CONSISTENCY_TARGETS = ("walk", "from_pair", "vision_from_pair")
-WALK_STARTS = ("zero", "from_pair")
 LOSSES = ("loss", "pred_loss", "corr_loss", "consistency_loss", "pair_loss", "path_loss")
 
 
-def consistency_loss(net: nn.Module, features: torch.Tensor, h: torch.Tensor,
-                     feed_steps: int = 1) -> torch.Tensor:
-    """L_cons (ours): the state of each walk frame seen alone, LSTM(Enc(x_{t+1}), 0) (held for
-    `feed_steps` steps with zero motion, as navigation reads its goal), against the state h_t
-    the walk reached there (the state that predicts x_{t+1}), summed over steps as L_pred is.
-    The walk's states are the target, not moved: only the encoder learns, so that a single map
-    image (navigation's goal) lands where path integration along the map put that place, away
-    from the correspondence places as well as at them. It reads no position and no true
-    motion. features: (B, T, F) of x_1 .. x_T; h: (B, T, H)."""
-    alone = net.lstm.held_state(features.flatten(0, 1), feed_steps)[0]
+def consistency_loss(net: nn.Module, features: torch.Tensor, h: torch.Tensor) -> torch.Tensor:
+    """L_cons (ours): the state of each walk frame seen alone, LSTM(Enc(x_{t+1}), 0), against
+    a target state h (B, T, H) there (MapStage.teacher, or the walk's own state there, the state
+    that predicts x_{t+1}), summed over steps as L_pred is. The target is not moved: only the
+    encoder learns, so that a single map image (navigation's goal) lands where the target puts
+    that place, away from the correspondence places as well as at them. It reads no position
+    and no true motion. features: (B, T, F) of x_1 .. x_T."""
+    alone = net.lstm.held_state(features.flatten(0, 1), 1)[0]
     return state_loss(alone.unflatten(0, features.shape[:2]), h.detach())
 
 
@@ -70,105 +68,47 @@ def by_distance(distance: np.ndarray, errors: dict[str, np.ndarray]) -> dict:
 
 
 class MapStage(Stage):
-    def __init__(self, net: nn.Module, trainable: list[str], prob_mask: float, lr: float,
-                 corr_weight: float = 1.0, reset_lstm: bool = False,
-                 reference_prob_mask: float = 0.99, goal_places: int = 400, seed: int = 0,
-                 motion_source: str = "gen", unit_motion: bool = False,
-                 corr_grid: int | None = None, corr_batch: int | None = None,
-                 diagnostics: bool = False, lr_schedule: str = "constant",
-                 consistency_weight: float = 0.0, corr_scale: float = 1.0,
-                 pair_weight: float = 0.0, consistency_feed_steps: int = 1,
-                 walk_start: str = "zero", pair_gain: bool = False, path_weight: float = 0.0,
-                 pair_batch: int | None = None, constant_lr_parts: list[str] = (),
-                 correspondence: bool = True, consistency_target: str = "walk",
-                 goal_feed_steps: int = 1, goal_settle_steps: int = 0):
-        """correspondence False (Figure 8 (b)): the stage is told nothing of where map and vision
-        agree, whatever the other arguments say: no L_corr, no L_pair, no pairs' gain, walks from
-        the zero state, L_cons toward the walk's own states, and no correspondence places
-        recorded. corr_grid n puts L_corr on an n x n
-        grid of places instead of the paper's 4 pairs; corr_batch k: each step's L_corr reads k of
-        the pairs, drawn anew every step (None: all). motion_source and unit_motion are research
-        probes, not the method: 'walk' drives the LSTM with the walk's own displacements instead of
-        Gen^m's; unit_motion scales Gen^m's motions to unit length (as the robot's are).
-        diagnostics: the final evaluation also measures how Gen^m's motions were learnt
+    def __init__(self, net: nn.Module, method: Method, trainable: list[str], prob_mask: float,
+                 lr: float, lr_schedule: str = "constant", reference_prob_mask: float = 0.99,
+                 ablation: Ablation = Ablation(), diagnostic: Diagnostic = Diagnostic(),
+                 seed: int = 0):
+        """method: the choices of the paper and ours (cogmap.method.Method: L_corr's places
+        and weight, where walks start, L_pair, L_cons, L_path, how the goal error reads the
+        goal). ablation (Figures 8 (b), 9): with correspondence false the stage is told nothing
+        of where map and vision agree, whatever the method says (Method.told_nothing), and no
+        correspondence places are recorded; reset_lstm re-initialises the shared LSTM and trains
+        it with the map parts. diagnostic: research probes, not the method: motion_source
+        'walk' drives the LSTM with the walk's own displacements instead of Gen^m's;
+        unit_motion scales Gen^m's motions to unit length (as the robot's are);
+        map_diagnostics: the final evaluation also measures how Gen^m's motions were learnt
         (cogmap.stages.map_diagnostics), at five more runs of the network on each held-out walk.
-        consistency_weight: the weight of L_cons, which pulls the one-step state of each walk frame
-        (its frame held consistency_feed_steps steps) onto the state the walk reached there
-        (`consistency_loss`; 0: the paper's losses only). walk_start: the LSTM's state before a
-        walk's first step, 'zero' (the paper's) or 'from_pair': where the walk's first map frame is
-        read from the nearest correspondence place (CogMap.state_from_pair), so that the walk runs
-        on vision's sheet from its first step. corr_scale multiplies L_corr's weight
-        (corr_weight): the paper's weight leaves four pairs a loss hundreds of times smaller than
-        L_pred's. pair_weight: the weight of L_pair (`pair_loss`; 0: none). pair_gain: Gen^m's
-        motions, wherever they move the LSTM (walks, their start, L_pair), scaled by the gain at
-        which walks between the pairs arrive best (CogMap.pair_gain), read again before every step
-        from the pairs alone (False: Gen^m's motions as they are). path_weight: the weight of L_path
-        (`path_loss`; 0: none). pair_batch k: L_pair walks k of the ordered pairs of places, drawn
-        anew every step, and the gain is read on k drawn once (None: every pair).
-        consistency_target: what L_cons pulls each walk frame's state onto: 'walk', the state
-        the walk reached there; 'from_pair', where dead reckoning from the nearest
-        correspondence place puts that frame (CogMap.state_from_pair); 'vision_from_pair', the
-        one-step state of the vision frame predicted there (`teacher`): teachers that need no
-        position, so that the frame's own state, the goal's at test time, lands there.
-        goal_feed_steps, goal_settle_steps: the goal's map frame held goal_feed_steps steps, then
-        run on goal_settle_steps steps without input, as navigation forms its goal state, for
-        the goal error (1 and 0: the paper's one-step state)."""
-        super().__init__(net, [*trainable, "lstm"] if reset_lstm else list(trainable), lr,
-                         reset=["lstm"] if reset_lstm else [], seed=seed, lr_schedule=lr_schedule,
-                         constant_lr_parts=constant_lr_parts)
-        check_choice("motion_source", motion_source, MOTION_SOURCES)
-        for key, value, hi in (("prob_mask", prob_mask, 1), ("reference_prob_mask",
-                                                             reference_prob_mask, 1),
-                               ("corr_weight", corr_weight, None), ("corr_scale", corr_scale, None),
-                               ("consistency_weight", consistency_weight, None),
-                               ("pair_weight", pair_weight, None), ("path_weight", path_weight, None)):
-            check_number(key, value, 0, hi)
-        check_at_least("corr_grid", corr_grid, 2)
-        check_at_least("goal_places", goal_places, 2)
-        check_at_least("corr_batch", corr_batch, 1)
-        check_at_least("pair_batch", pair_batch, 1)
-        check_choice("walk_start", walk_start, WALK_STARTS)
-        check_choice("consistency_target", consistency_target, CONSISTENCY_TARGETS)
-        check_at_least("consistency_feed_steps", consistency_feed_steps, 1)
-        self.consistency_target = consistency_target
-        check_at_least("goal_feed_steps", goal_feed_steps, 1)
-        check_at_least("goal_settle_steps", goal_settle_steps, 0)
-        self.goal_feed_steps, self.goal_settle_steps = goal_feed_steps, goal_settle_steps
-        self.correspondence = bool(correspondence)
-        if not self.correspondence:
-            corr_weight, pair_weight, pair_gain, walk_start = 0.0, 0.0, False, "zero"
-            self.consistency_target = "walk"   # a teacher read from the pairs is theirs too
-        self.walk_start = walk_start
+        reference_prob_mask: the held-out vision walks' mask, for the cross-modal probe."""
+        method = as_dataclass(Method, method, "stage.module.method")
+        ablation = as_dataclass(Ablation, ablation, "stage.module.ablation")
+        diagnostic = as_dataclass(Diagnostic, diagnostic, "stage.module.diagnostic")
+        reset = ["lstm"] if ablation.reset_lstm else []
+        super().__init__(net, [*trainable, *reset], lr, reset=reset, seed=seed,
+                         lr_schedule=lr_schedule)
+        for key, value in (("prob_mask", prob_mask), ("reference_prob_mask", reference_prob_mask)):
+            check_number(key, value, 0, 1)
+        self.correspondence = ablation.correspondence
+        self.method = method if self.correspondence else method.told_nothing()
+        self.diagnostic = diagnostic
         self.prob_mask = prob_mask
-        self.corr_weight = corr_weight
-        self.consistency_weight = consistency_weight
-        self.consistency_feed_steps = consistency_feed_steps
-        self.corr_scale = corr_scale
-        self.pair_weight = pair_weight
-        self.pair_gain = pair_gain
-        self.pair_batch = pair_batch
-        self.gain = 1.0
-        self.path_weight = path_weight
         self.reference_prob_mask = reference_prob_mask
-        self.goal_places = goal_places
-        self.motion_source = motion_source
-        self.unit_motion = unit_motion
-        self.corr_grid = corr_grid
-        self.corr_batch = corr_batch
-        self.diagnostics = diagnostics
         self.val_motions: list[tuple[np.ndarray, np.ndarray]] = []
         self.corr_positions = np.zeros((0, 2), np.float32)   # the room's, once set up on it
 
     def setup(self, stage: str) -> None:
         datamodule = self.trainer.datamodule
-        pairs = datamodule.correspondence(self.corr_grid)
+        pairs = datamodule.correspondence(self.method.corr_grid)
         self.corr_positions = pairs["positions"]
         self.read_anchors(datamodule.room)
         self.register_buffer("corr_vision", torch.as_tensor(pairs["vision"]), persistent=False)
         self.register_buffer("corr_map", torch.as_tensor(pairs["map"]), persistent=False)
         # the goal error's places: the validation stream's for the per-epoch curve, the test
         # stream's for the final figure
-        self.goals = {split: datamodule.goal_places(self.goal_places, split)
+        self.goals = {split: datamodule.goal_places(split)
                       for split in ("val", "test")}
 
     def told_places(self) -> np.ndarray:
@@ -177,20 +117,18 @@ class MapStage(Stage):
         return self.corr_positions if self.correspondence else self.corr_positions[:0]
 
     def read_anchors(self, room) -> None:
-        """The correspondence places (L_corr's) as vision and map frames: where anchored walks
-        start, what L_pair walks between, and what walk_start 'from_pair' reads from; with
-        pair_gain, Gen^m's scale read from them."""
-        self.register_correspondence(room, "anchor", self.corr_grid)
-        self.read_gain()
+        """The correspondence places (L_corr's) as vision and map frames: what L_pair walks
+        between, and what walk_start 'from_pair' and L_cons's teachers read from."""
+        self.register_correspondence(room, "anchor", self.method.corr_grid)
 
     def corr_pairs(self, step: int, split: str = "train") -> tuple[torch.Tensor, torch.Tensor]:
         """The correspondence pairs (vision, map) L_corr reads at this step: all of them, or
         corr_batch of them drawn from (seed, split, step) alone, as the masks are."""
         count = len(self.corr_map)
-        if self.corr_batch is None or self.corr_batch >= count:
+        if self.method.corr_batch is None or self.method.corr_batch >= count:
             return self.corr_vision, self.corr_map
         generator = self.mask_generator(step, split)
-        chosen = torch.randperm(count, generator=generator)[:self.corr_batch].to(self.corr_map.device)
+        chosen = torch.randperm(count, generator=generator)[:self.method.corr_batch].to(self.corr_map.device)
         return self.corr_vision[chosen], self.corr_map[chosen]
 
     def forward(self, batch: dict, generator: torch.Generator, motion_source: str | None = None,
@@ -215,9 +153,9 @@ class MapStage(Stage):
         keep = batch.get("keep")   # a mask chosen for analysis, else one drawn as in training
         if keep is None:
             keep = sample_keep_mask(B, T, self.prob_mask, generator=generator).to(obs.device)
-        source = motion_source or self.motion_source
+        source = motion_source or self.diagnostic.motion_source
         if source == "gen":
-            driving = self.gain * motions
+            driving = motions
         elif source == "zero":
             driving = torch.zeros_like(motions)
         else:  # "walk"
@@ -230,42 +168,34 @@ class MapStage(Stage):
         h_vision, _ = self.net.state_of("vision", corr_vision)
         l_pred = prediction_loss(pred, obs[:, 1:])
         l_corr = F.mse_loss(h_map, h_vision)
-        loss = l_pred + self.corr_weight * self.corr_scale * l_corr
+        loss = l_pred + self.method.corr_weight * l_corr
         out = {"pred": pred, "h": h, "motions": motions, "keep": keep, "pred_loss": l_pred,
                "corr_loss": l_corr}
-        if self.consistency_weight:
-            target = h if self.consistency_target == "walk" else self.teacher(obs[:, 1:])
-            out["consistency_loss"] = consistency_loss(self.net, f_seq[:, 1:], target,
-                                                        self.consistency_feed_steps)
-            loss = loss + self.consistency_weight * out["consistency_loss"]
-        if self.path_weight:
+        method = self.method
+        if method.consistency_weight:
+            target = h if method.consistency_target == "walk" else self.teacher(obs[:, 1:])
+            out["consistency_loss"] = consistency_loss(self.net, f_seq[:, 1:], target)
+            loss = loss + method.consistency_weight * out["consistency_loss"]
+        if method.path_weight:
             out["path_loss"] = path_loss(self.net, h, driving, start)
-            loss = loss + self.path_weight * out["path_loss"]
+            loss = loss + method.path_weight * out["path_loss"]
         return {**out, "loss": loss}
 
     @torch.no_grad()
     def start_state(self, batch: dict):
-        """The LSTM's state before a walk's first step: zero (the paper's); with walk_start
-        'from_pair', its first frame read from the nearest correspondence place; or for a walk
-        that starts at a correspondence place (its `anchor`), the one-step vision state there,
-        so that the pair grounds the whole walk the frozen LSTM integrates from it. None: zero."""
-        if self.walk_start == "from_pair":
-            return self.net.state_from_pair("map", batch["obs"][:, 0], self.anchor_vision,
-                                            self.anchor_map, self.gain)
-        anchor = batch.get("anchor")
-        if anchor is None or not (anchor >= 0).any():
-            return None
-        anchor = anchor.view(-1)
-        h, c = self.net.state_of("vision", self.anchor_vision[anchor.clamp_min(0)])
-        given = (anchor >= 0)[:, None].to(h.dtype)
-        return h * given, c * given
+        """The LSTM's state before a walk's first step: zero (None, the paper's); with walk_start
+        'from_pair', where its first frame is read from the nearest correspondence place."""
+        if self.method.walk_start == "from_pair":
+            return state_from_pair(self.net, "map", batch["obs"][:, 0], self.anchor_vision,
+                                   self.anchor_map)
+        return None
 
     @torch.no_grad()
     def dead_reckoned(self, frames: torch.Tensor) -> torch.Tensor:
         """h (B, T, H) where dead reckoning from the nearest correspondence place puts each of
         the map frames (B, T, C, H, W): no position is read, the pairs are the only link."""
-        h, _ = self.net.state_from_pair("map", frames.flatten(0, 1), self.anchor_vision,
-                                        self.anchor_map, self.gain)
+        h, _ = state_from_pair(self.net, "map", frames.flatten(0, 1), self.anchor_vision,
+                               self.anchor_map)
         return h.unflatten(0, frames.shape[:2])
 
     @torch.no_grad()
@@ -275,7 +205,7 @@ class MapStage(Stage):
         'vision_from_pair', the one-step state of the vision frame that state predicts, the
         state a vision frame seen once gives there, as navigation's start is."""
         reckoned = self.dead_reckoned(frames)
-        if self.consistency_target == "from_pair":
+        if self.method.consistency_target == "from_pair":
             return reckoned
         seen = self.net.decode("vision", reckoned.flatten(0, 1))
         return self.net.state_of("vision", seen)[0].unflatten(0, reckoned.shape[:2])
@@ -283,29 +213,17 @@ class MapStage(Stage):
     def generate_motions(self, f_seq: torch.Tensor, frames: torch.Tensor) -> torch.Tensor:
         """Gen^m's motions for a walk: its unmasked features (B, T + 1, F) and frames."""
         motions = self.net.generate_motions(f_seq, frames)
-        if self.unit_motion:
+        if self.diagnostic.unit_motion:
             motions = motions / motions.norm(dim=-1, keepdim=True).clamp_min(1e-6)
         return motions
-
-    def read_gain(self) -> None:
-        """With pair_gain, Gen^m's scale read from the pairs as it now stands."""
-        if self.pair_gain:
-            pairs = self.pair_indices(len(self.anchor_map), self.pair_batch)
-            self.gain = self.net.pair_gain("map", self.anchor_vision, self.anchor_map, pairs=pairs)
-
-    def on_train_batch_start(self, batch, batch_idx) -> None:
-        self.read_gain()
-
-    def on_validation_epoch_start(self) -> None:
-        self.read_gain()
 
     def training_step(self, batch, batch_idx):
         # (the pairs from the mask generator's "corr" stream: drawing them leaves the masks alone)
         out = self(batch, self.mask_generator(self.global_step),
                    corr=self.corr_pairs(self.global_step, "corr"))
-        if self.pair_weight:
+        if self.method.pair_weight:
             out["pair_loss"] = self.pair_loss(self.global_step)
-            out["loss"] = out["loss"] + self.pair_weight * out["pair_loss"]
+            out["loss"] = out["loss"] + self.method.pair_weight * out["pair_loss"]
         self.log_losses("train", {k: out[k] for k in LOSSES if k in out}, len(batch["obs"]))
         return out["loss"]
 
@@ -317,9 +235,8 @@ class MapStage(Stage):
         Gen^m which way and how far on the map is which way and how far in the room, from the
         pairs alone (no position is read). The motions are Gen^m's in eval mode, as it moves
         along walks. With pair_batch, the step's draw of the pairs."""
-        pairs = self.pair_indices(len(self.anchor_map), self.pair_batch, step, "pair")
-        return self.net.pair_arrival_error("map", self.anchor_vision, self.anchor_map, self.gain,
-                                           pairs)
+        pairs = self.pair_indices(len(self.anchor_map), self.method.pair_batch, step, "pair")
+        return pair_arrival_error(self.net, "map", self.anchor_vision, self.anchor_map, 1.0, pairs)
 
     def validation_step(self, batch, batch_idx):
         out = self(batch, self.mask_generator(batch_idx, "val"))
@@ -347,11 +264,11 @@ class MapStage(Stage):
     def goal_alignment(self, split: str = "test", probe=None) -> dict[str, float]:
         """The split's goal places p (none of them a correspondence place) read, as navigation
         reads its goal, from the map frame's own state h = LSTM(Enc(x_p), 0) (the frame held
-        goal_feed_steps steps, then run on goal_settle_steps steps), and from dead reckoning from the nearest correspondence place
-        (CogMap.state_from_pair): each read out by `probe`, one fitted on vision states (the
+        method's goal_feed_steps steps, then run on goal_settle_steps steps), and from dead
+        reckoning from the nearest correspondence place (cogmap.method.pairs.state_from_pair): each read out by `probe`, one fitted on vision states (the
         report's: on vision's walks; None: on vision's one-step states at these places). Their
         mean errors, and each route's error by the goal's distance to the nearest place the
-        stage was told of."""
+        stage was told of (dead reckoning where `can_dead_reckon`)."""
         places = self.goals[split]
         as_tensor = functools.partial(torch.as_tensor, device=self.device)
         frames = as_tensor(places["map"])
@@ -359,15 +276,15 @@ class MapStage(Stage):
         if probe is None:
             probe = fit_probe(numpy(self.net.state_of("vision", as_tensor(places["vision"]))[0]),
                               places["positions"])
-        own = numpy(self.net.settled_state("map", frames, self.goal_feed_steps,
-                                           self.goal_settle_steps))
+        feed, settle = self.method.goal_feed_steps, self.method.goal_settle_steps
+        own = numpy(self.net.settled_state("map", frames, feed, settle))
         error = lambda h: np.linalg.norm(probe.predict(h) - places["positions"], axis=1)
-        out = {"goal_error": float(error(own).mean()), "goal_feed_steps": self.goal_feed_steps,
-               "goal_settle_steps": self.goal_settle_steps}
-        if not len(self.told_places()):
+        out = {"goal_error": float(error(own).mean()), "goal_feed_steps": feed,
+               "goal_settle_steps": settle}
+        if not len(self.told_places()) or not can_dead_reckon(self.net, len(self.anchor_map)):
             return out
-        reckoned = numpy(self.net.state_from_pair("map", frames, self.anchor_vision,
-                                                  self.anchor_map, self.gain)[0])
+        reckoned = numpy(state_from_pair(self.net, "map", frames, self.anchor_vision,
+                                         self.anchor_map)[0])
         out["goal_error_from_pair"] = float(error(reckoned).mean())
         if split == "test":
             distance = np.linalg.norm(places["positions"][:, None] - self.told_places()[None],
@@ -378,12 +295,11 @@ class MapStage(Stage):
 
     def configure_callbacks(self):
         # (the trainer of the final evaluation gets it too; only its test hooks do anything)
-        return [MapDiagnostics()] if self.diagnostics else []
+        return [MapDiagnostics()] if self.diagnostic.map_diagnostics else []
 
     # The final evaluation: the reference vision walks (dataloader 0), then the map walks.
     def on_test_epoch_start(self) -> None:
         self.check_reference()
-        self.read_gain()
         self.vision = Gathered(self.mask_generator(1, "eval"))
         self.walks = Gathered(self.mask_generator(0, "eval"))
 
@@ -413,7 +329,6 @@ class MapStage(Stage):
         figures = {
             **self.goal_alignment("test", fit_probe(flat(vision["h"]), flat(vision["positions"]))),
             "corr_places": len(self.told_places()),
-            "pair_gain": self.gain,
             "motion_r2": motion_r2(generated, flat(walks.cat("actual_motions"))),
             "motion_position_r2": motion_position_r2(generated, flat(states["positions"])),
             "pred_loss": walks.mean_loss(), "pred_mse": walks.mean_loss() / steps,

@@ -10,84 +10,58 @@ from torch import nn
 from cogmap.measures.navigation import navigation_baselines, standard_error
 from cogmap.measures.probe import fit_probe, split_probe
 from cogmap.measures.steering import probe_steering
-from cogmap.stages.base import Stage, check_at_least, check_choice, check_number
+from cogmap.method import Ablation, Diagnostic, Method, as_dataclass
+from cogmap.method.pairs import pair_gain, state_from_pair
+from cogmap.checks import check_at_least
+from cogmap.stages.base import Stage
 from cogmap.stages.held_out import Gathered
 from cogmap.stages.losses import state_loss
 from cogmap.stages.prediction import gather_states, states_of
+from cogmap.stages.room_test import RoomTest
 from cogmap.stages.route_trials import RouteTrials
 
 
-GOAL_SOURCES = ("map", "vision")
-GOAL_ROUTES = ("held", "from_pair")
 
 
 class NavigateStage(Stage):
-    def __init__(self, net: nn.Module, trainable: list[str], steps: int, lr: float,
-                 seed: int = 0, goal_source: str = "map", goal_settle_steps: int = 0,
-                 reference_prob_mask: float = 0.99, steering_gain: float = 1.0,
-                 lr_schedule: str = "constant", goal_feed_steps: int = 1,
-                 goal_route: str = "held", pair_gain: bool = False,
-                 corr_grid: int | None = None, pair_batch: int | None = None,
-                 route_clearance: float = 1.0, correspondence: bool = True,
-                 imagined_route: bool = True):
-        """goal_source 'vision' is a diagnostic, not the paper's method: the goal state comes
-        from the robot's own vision at the goal instead of the map, which takes the map stage
-        out of the picture (does navigation work when the goal state is on vision's sheet?).
-        goal_settle_steps > 0 is a diagnostic too: the goal state is run on for that many steps
-        with no input and no motion before it is compared (see `settle`).
-        reference_prob_mask and steering_gain set up the probe-steered reference controller of
-        the evaluation (cogmap.measures.steering). goal_feed_steps: the goal frame is seen for
-        that many steps (zero motion) before the goal state settles; 1: the paper's one-step
-        state. goal_route: how the goal map becomes a state. 'held': the map frame seen
-        (goal_feed_steps steps), the paper's; 'from_pair': read from the nearest of the room's
-        correspondence places, as a walk in the dark along Gen^m's motion from there
-        (CogMap.state_from_pair). pair_gain: that motion scaled by the gain at which walks
-        between the pairs arrive best (CogMap.pair_gain; False: Gen^m's motion as it is).
-        corr_grid: the correspondence places read from, as the map stage's (None: the room's
-        four pairs; n: an n x n grid). pair_batch k: the gain read on k of the ordered pairs of
-        places, one fixed draw (None: every pair). route_clearance: in a room with inner walls the
-        test also navigates along the route read off the map (cogmap.route), keeping this many
-        units from the walls it draws; with imagined_route, every pair also along a route
-        planned by imagined legs between the map's places (cogmap.imagined_route), the drawing
-        read only for which of them are floor. correspondence False (Figure 8 (b), the map
-        stage told nothing of the correspondence places): no goal read from them, whatever
-        goal_route and pair_gain say; the goal map frame is seen, as in the paper."""
+    def __init__(self, net: nn.Module, method: Method, trainable: list[str], steps: int,
+                 lr: float, lr_schedule: str = "constant", room_test: RoomTest = RoomTest(),
+                 ablation: Ablation = Ablation(), diagnostic: Diagnostic = Diagnostic(),
+                 seed: int = 0):
+        """steps: T_nav. method: how the goal map becomes the goal state (cogmap.method.Method):
+        goal_route 'held', the goal map frame seen goal_feed_steps steps (1: the paper's
+        one-step state), or 'from_pair', read from the nearest of the correspondence places
+        (corr_grid's: the room's four pairs, or an n x n grid) as a walk in the dark along
+        Gen^m's motion from there (cogmap.method.pairs.state_from_pair), that motion scaled by
+        the gain at which walks between the pairs arrive best with pair_gain (read on
+        pair_batch of the ordered pairs, one fixed draw; None: every pair); then run on
+        goal_settle_steps steps without input (`settle`). ablation: with correspondence false
+        (Figure 8 (b), the map stage told nothing of the places) no goal is read from them
+        (Method.told_nothing). diagnostic.goal_source 'vision' is a probe, not the method: the
+        goal state from the robot's own vision at the goal instead of the map, which takes the
+        map stage out of the picture. room_test: the controllers the test sets beside Gen^nav
+        (cogmap.stages.room_test)."""
+        method = as_dataclass(Method, method, "stage.module.method")
+        ablation = as_dataclass(Ablation, ablation, "stage.module.ablation")
+        diagnostic = as_dataclass(Diagnostic, diagnostic, "stage.module.diagnostic")
+        room_test = as_dataclass(RoomTest, room_test, "stage.module.room_test")
         super().__init__(net, trainable, lr, seed=seed, lr_schedule=lr_schedule)
-        check_choice("goal_source", goal_source, GOAL_SOURCES)
         check_at_least("steps", steps, 1)
-        check_at_least("corr_grid", corr_grid, 2)
-        check_number("reference_prob_mask", reference_prob_mask, 0, 1)
-        check_number("steering_gain", steering_gain, 0)
-        check_at_least("goal_settle_steps", goal_settle_steps, 0)
-        check_at_least("goal_feed_steps", goal_feed_steps, 1)
-        check_choice("goal_route", goal_route, GOAL_ROUTES)
-        if not correspondence:
-            goal_route, pair_gain = "held", False
-        self.goal_route = goal_route
-        self.pair_gain = pair_gain
-        self.corr_grid = corr_grid
-        check_at_least("pair_batch", pair_batch, 1)
-        check_number("route_clearance", route_clearance, 0)
-        self.route_clearance = route_clearance
-        self.imagined_route = imagined_route
-        self.pair_batch = pair_batch
-        self.gain = 1.0
-        self.goal_feed_steps = goal_feed_steps
+        self.method = method if ablation.correspondence else method.told_nothing()
+        self.goal_source = diagnostic.goal_source
+        self.room_test = room_test
         self.steps = steps
-        self.goal_source = goal_source
-        self.goal_settle_steps = goal_settle_steps
-        self.reference_prob_mask = reference_prob_mask
-        self.steering_gain = steering_gain
+        self.gain = 1.0
 
     def setup(self, stage: str) -> None:
         self.read_pairs(self.trainer.datamodule.room)
 
     def read_pairs(self, room) -> None:
         """The correspondence places as vision and map frames (goal_route 'from_pair')."""
-        self.register_correspondence(room, "pair", self.corr_grid)
-        if self.pair_gain and self.goal_route == "from_pair":
-            pairs = self.pair_indices(len(self.pair_map), self.pair_batch)
-            self.gain = self.net.pair_gain("map", self.pair_vision, self.pair_map, pairs=pairs)
+        self.register_correspondence(room, "pair", self.method.corr_grid)
+        if self.method.pair_gain and self.method.goal_route == "from_pair":
+            pairs = self.pair_indices(len(self.pair_map), self.method.pair_batch)
+            self.gain = pair_gain(self.net, "map", self.pair_vision, self.pair_map, pairs=pairs)
 
     def goal_input(self, batch: dict) -> torch.Tensor:
         """What the goal state is computed from: the batch's goal map, or the robot's vision
@@ -116,10 +90,10 @@ class NavigateStage(Stage):
     def place_state(self, goal_input: torch.Tensor):
         """The state (h, c) that the goal's frames evoke, before it settles: where the goal
         state comes from, and where a walk imagined from the goal's place starts."""
-        if self.goal_route == "from_pair" and self.goal_source == "map":
-            return self.net.state_from_pair("map", goal_input, self.pair_vision, self.pair_map,
-                                            self.gain)
-        return self.net.held_state(self.goal_source, goal_input, self.goal_feed_steps)
+        if self.method.goal_route == "from_pair" and self.goal_source == "map":
+            return state_from_pair(self.net, "map", goal_input, self.pair_vision, self.pair_map,
+                                   self.gain)
+        return self.net.held_state(self.goal_source, goal_input, self.method.goal_feed_steps)
 
     def settle(self, state) -> torch.Tensor:
         """The goal state h_goal. The paper's is the one-step state (Eq. 5), fresh from an
@@ -127,7 +101,7 @@ class NavigateStage(Stage):
         steps: states that differ from it in more than place. Run on for goal_settle_steps
         masked steps with zero motion (the place stays, the rest settles as the simulation's
         states do), the goal is compared like with like."""
-        return self.net.lstm.run_on(state, self.goal_settle_steps)
+        return self.net.lstm.run_on(state, self.method.goal_settle_steps)
 
     def training_step(self, batch, batch_idx):
         out = self(batch["start_vision"], self.goal_input(batch))
@@ -147,7 +121,8 @@ class NavigateStage(Stage):
 
     def test_step(self, batch, batch_idx, dataloader_idx=0):
         if dataloader_idx == self.REFERENCE:
-            gather_states(self.net, "vision", batch, self.reference_prob_mask, self.vision)
+            gather_states(self.net, "vision", batch, self.room_test.reference_prob_mask,
+                          self.vision)
             return
         if self.steering is None:  # every reference walk has been read
             self.steering = self.steering_by_probe(states_of(self.vision))
@@ -165,7 +140,7 @@ class NavigateStage(Stage):
         """A Gen^nav that steers by the vision probe (fitted on held-out vision walks, masked as
         in pretraining), to set beside the trained one."""
         probe = fit_probe(vision["h"], vision["positions"])
-        return probe_steering(probe.coef_, self.steering_gain).to(self.device)
+        return probe_steering(probe.coef_, self.room_test.steering_gain).to(self.device)
 
     def results(self) -> tuple[dict, dict]:
         """The paper's test: the robot starts at the start in the room and executes the
@@ -194,7 +169,7 @@ class NavigateStage(Stage):
                   "nav_motions": run["motions"], "nav_error": error, "nav_goal_h": run["goal_h"]}
         if len(room.inner_segments) and self.goal_source == "map":
             planners = {"route": "drawing",
-                        **({"imagined_route": "imagined"} if self.imagined_route else {})}
+                        **({"imagined_route": "imagined"} if self.room_test.imagined_route else {})}
             for name, planner in planners.items():
                 routed = self.along_routes(room, path, run["goal"], planner)
                 error = np.linalg.norm(routed["path"][:, -1] - run["goal"], axis=1)
@@ -212,7 +187,7 @@ class NavigateStage(Stage):
         off the map's drawing (planner 'drawing') only where a pair's straight line meets a
         wall, elsewhere the one-leg trial; the route planned by imagined legs ('imagined') on
         every pair, the planner telling for itself where the way is straight."""
-        trials = RouteTrials(self, room, self.route_clearance, planner)
+        trials = RouteTrials(self, room, self.room_test.route_clearance, planner)
         routed, waypoints = path.copy(), [goal[i:i + 1] for i in range(len(goal))]
         every = np.ones(len(goal), bool) if planner == "imagined" else \
             ~room.in_sight(path[:, 0], goal)

@@ -8,7 +8,8 @@ from torch import nn
 
 from cogmap.measures.probe import split_probe
 from cogmap.models import sample_keep_mask
-from cogmap.stages.base import Stage, check_number
+from cogmap.checks import check_number
+from cogmap.stages.base import Stage
 from cogmap.stages.held_out import Gathered, gather_memory_inputs, walk_memory
 from cogmap.stages.images import log_comparison
 from cogmap.stages.losses import prediction_loss

@@ -39,15 +39,14 @@ consistency_target: vision_from_pair
 walk_start: from_pair
 # 5. The goal read from a known place: Gen^m's motion from each correspondence place's map frame
 #    to the goal's; from the nearest pair by that motion's length, the LSTM walks the motion in
-#    the dark from that place's vision state (CogMap.state_from_pair). The goal map frame itself
+#    the dark from that place's vision state (cogmap/method/pairs.py). The goal map frame itself
 #    does not enter the goal state. Its own state, trained by item 3, reads 0.6-0.9 units off
 #    and navigates 0.8-1.05 (method=own_goal), a little worse than this, far from the pairs as
 #    near them (docs/findings.md, "The goal from the map frame's own state").
 goal_route: from_pair
 # 6. The goal's walk at the gain on Gen^m's motions at which walks between the pairs arrive best
-#    (from a grid of gains, CogMap.pair_gain): L_pair alone can leave Gen^m's scale off, and a
-#    goal read from a pair is off by as much times its distance from the pair. (The map walks
-#    at that gain too, `map_pair_gain`, gain nothing with item 7.)
+#    (from a grid of gains, cogmap/method/pairs.py): L_pair alone can leave Gen^m's scale off, and a
+#    goal read from a pair is off by as much times its distance from the pair.
 pair_gain: true
 # 7. L_path: the map walk's states, which saw its map frames, pulled onto the states the same
 #    walk reaches in the dark (path integration alone, from the same start, along the same

@@ -1,0 +1,64 @@
+"""A config saved before the stages took the method whole (tests/saved_layouts/: the map and
+navigate stages' config.yaml of `cogmap-pipeline experiment=smoke` as cogmap saved them then, the
+method's keys flat in stage.module) is the same run now: it resumes, is shared and loads; a
+removed option at any value but the one the code now always has keeps it another run."""
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import pytest
+from hydra.utils import instantiate
+from omegaconf import OmegaConf
+
+from cogmap.errors import CogmapError
+from cogmap.run_identity import check_same_run, stage_result_free, stage_result_keys
+from cogmap.saved_layout import in_todays_layout
+
+SAVED = Path(__file__).parent / "saved_layouts"
+
+
+def saved(stage: str) -> dict:
+    return OmegaConf.to_container(OmegaConf.load(SAVED / f"smoke_{stage}_flat.yaml"))
+
+
+@pytest.mark.parametrize("stage", ["map", "navigate"])
+def test_a_stage_saved_with_the_methods_keys_flat_is_the_same_stage_now(make_cfg, tmp_path,
+                                                                       stage):
+    cfg = make_cfg(f"stage={stage}")
+    path = tmp_path / "config.yaml"
+    path.write_text(OmegaConf.to_yaml(OmegaConf.create(saved(stage))))
+    check_same_run(path, cfg, f"stage {stage}", stage_result_keys(cfg), stage_result_free(cfg))
+    # ... and builds the stage today's config builds
+    old = in_todays_layout(saved(stage))["stage"]["module"]
+    net = instantiate(cfg.model.net)
+    then, now = instantiate(old, net=net), instantiate(cfg.stage.module, net=net)
+    assert then.hparams == now.hparams and then.method == now.method
+    assert "method" not in saved(stage)["stage"]["module"]   # the fixture is the flat layout
+
+
+@pytest.mark.parametrize("key, value, message", [
+    ("path_weight", 2.0, "stage.module.path_weight is 2.0 there and '<unset>' now"),
+    ("corr_scale", 3.0, "stage.module.corr_scale is 3.0 there and '<unset>' now"),
+    # the map's own walks at the pairs' gain: not the goal's pair_gain, which cogmap sets
+    ("pair_gain", True, "stage.module.pair_gain is True there and '<unset>' now"),
+])
+def test_a_flat_key_that_says_otherwise_than_its_node_keeps_the_run_another(
+        make_cfg, tmp_path, key, value, message):
+    cfg = make_cfg("stage=map")
+    old = saved("map")
+    old["stage"]["module"][key] = value
+    path = tmp_path / "config.yaml"
+    path.write_text(OmegaConf.to_yaml(OmegaConf.create(old)))
+    with pytest.raises(CogmapError, match=message):
+        check_same_run(path, cfg, "stage map", stage_result_keys(cfg), stage_result_free(cfg))
+
+
+def test_a_removed_method_option_is_dropped_only_at_the_value_the_code_now_has():
+    old = saved("map")
+    assert old["method"]["anchored_walks"] == 0.0 and old["method"]["corr_scale"] == 1.0
+    assert "anchored_walks" not in in_todays_layout(old)["method"]
+    other = copy.deepcopy(old)
+    other["method"]["anchored_walks"] = 0.5
+    assert in_todays_layout(other)["method"]["anchored_walks"] == 0.5   # another run
+    assert old == saved("map")   # the argument is left as it was
