@@ -19,8 +19,8 @@ import time
 
 import numpy as np
 
+from cogmap.commands.world import load_room
 from cogmap.sim import Room, random_destination_walk, senses
-from cogmap.world import load_room
 
 # The paper's modalities and their senses (conf/modalities/<m>.yaml name the same functions).
 SENSES = {"vision": senses.vision, "hearing": senses.hearing, "touch": senses.touch,

@@ -45,7 +45,7 @@ from cogmap.analysis.rundir import Run  # noqa: E402  (the run's stages, in pipe
 
 def pipeline_command(run_dir: Path, args) -> list[str]:
     exe = Path(sys.executable).with_name("cogmap-pipeline")
-    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "cogmap.pipeline"]
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "cogmap.commands.pipeline"]
     cmd += [f"experiment={args.experiment}", f"hydra.run.dir={run_dir}"]
     if args.threads:
         cmd.append(f"threads={args.threads}")
@@ -67,7 +67,7 @@ def stage_times(run_dir: Path, started: float) -> list[dict]:
         end = done.stat().st_mtime
         rows.append({"stage": key, "wall_s": round(end - previous, 1)})
         previous = end
-    # cogmap-pipeline ends with the reproduction report (cogmap.report.write_report)
+    # cogmap-pipeline ends with the reproduction report (cogmap.commands.report.write_report)
     written = [f.stat().st_mtime for f in run_dir.rglob("*") if f.is_file()
                and f.relative_to(run_dir).parts[0] not in (*stages, ".hydra")
                and f.name != "summary.json" and not f.name.endswith(".log")]

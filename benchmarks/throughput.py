@@ -108,7 +108,7 @@ def compose(stage: str, modality: str, overrides: list[str]):
     from hydra import initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
 
-    import cogmap.config  # noqa: F401  (registers the config nodes and the config's resolvers)
+    import cogmap.commands.validate  # noqa: F401  (registers the config nodes and the config's resolvers)
 
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):

@@ -1,7 +1,7 @@
 # Primary config of cogmap-train (one stage) and cogmap-pipeline (all stages in order).
 # The paper's numbers live in the groups below and in this file; an experiment overrides them.
 defaults:
-  - schedule_schema   # the types of each `schedule` entry (cogmap/schedule.py)
+  - schedule_schema   # the types of each `schedule` entry (cogmap/config/schedule.py)
   - room: paper
   - model: cogmap
   # The run's modalities, each one unit (conf/modalities/<m>.yaml: its sense, encoder, decoder,
@@ -9,7 +9,7 @@ defaults:
   - modalities: [vision, hearing, touch, map]
   - stage: pretrain
   # This file's values, after the stage's file: its `stage` node (what every stage reads from
-  # its schedule entry) goes over the stage's schema (cogmap/schema.py).
+  # its schedule entry) goes over the stage's schema (cogmap/config/schema.py).
   - _self_
   - data_schema   # the types of `data` (cogmap/data/config.py)
   - method: cogmap      # cogmap's method; method=paper: the paper's exactly (conf/method/)
@@ -35,7 +35,7 @@ stage:
     lr_schedule: ${schedule.${stage.schedule_key}.lr_schedule}   # constant (the paper's) or cosine
 # The pipeline's steps, [summary key, stage, modality], in order: the pretrain modality, each
 # extend modality, the map, navigation; with pretraining=joint one joint stage replaces the
-# pretrain and extend steps. Derived from the modalities' learnt_by (cogmap/config.py).
+# pretrain and extend steps. Derived from the modalities' learnt_by (cogmap/commands/validate.py).
 pipeline: ${cogmap_pipeline:${pretraining.name}}
 # The schedule's name, as reports show it (each experiment sets its own).
 schedule_name: paper

@@ -18,8 +18,8 @@ from hydra import compose, initialize_config_dir
 from hydra.utils import instantiate
 from lightning.pytorch.callbacks import Callback
 
-from cogmap.pipeline import run_pipeline
-from cogmap.train import stage_datamodule
+from cogmap.commands.pipeline import run_pipeline
+from cogmap.commands.train import stage_datamodule
 from hydra.core.global_hydra import GlobalHydra
 from omegaconf import open_dict
 
@@ -187,7 +187,7 @@ def callback(name: str, cls: type, **args) -> list[str]:
 
 
 def run_command(main, *args: str, cwd: Path) -> subprocess.CompletedProcess:
-    """A console command (its `main`: cogmap.train.main, cogmap.pipeline.main, ...) run with
+    """A console command (its `main`: cogmap.commands.train.main, cogmap.commands.pipeline.main, ...) run with
     these arguments from `cwd`, in this process: its exit status and what it printed. Tests of
     what a user sees take this path; a fresh interpreter would spend seconds importing torch and
     Lightning for every one-line error (a few tests still start one, for what only a shell sees)."""

@@ -10,9 +10,9 @@ import pytest
 import torch
 from omegaconf import OmegaConf
 
-from cogmap.config import validate
+from cogmap.commands.validate import validate
 from cogmap.errors import CogmapError
-from cogmap.run_identity import check_same_run, result_config
+from cogmap.runs.identity import check_same_run, result_config
 from tests.conftest import stage_on_smoke_data
 from tests.test_method import spread_batch_norm
 

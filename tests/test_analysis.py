@@ -6,17 +6,17 @@ import numpy as np
 import pytest
 import torch
 
-from cogmap.measures.alignment import sheet_alignment
 from cogmap.analysis.claims import CLAIMS, claims, navigation_error, verdict
 from cogmap.analysis.dimensionality import best_axes, participation_ratio
 from cogmap.analysis.ica import fit_ica, non_gaussianity
+from cogmap.measures.alignment import sheet_alignment
 from cogmap.measures.navigation import (approach, error_by_distance, error_histogram,
                                        nearest_distance, navigation_baselines,
                                        navigation_stats)
-from cogmap.sim import Room
 from cogmap.measures.probe import (cross_probe, error_by_steps_since_input, fit_probe,
                                    shuffled_probe, split_probe, steps_since_input)
 from cogmap.measures.steering import probe_steering
+from cogmap.sim import Room
 
 HIDDEN = 128
 

@@ -13,8 +13,8 @@ from matplotlib.figure import Figure
 
 import cogmap
 from cogmap.analysis.network import navigation_endpoint_states
+from cogmap.commands.train import stage_datamodule
 from cogmap.errors import CogmapError
-from cogmap.train import stage_datamodule
 
 
 def refusal(path) -> str:

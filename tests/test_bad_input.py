@@ -10,13 +10,13 @@ import numpy as np
 import pytest
 
 from cogmap.api import inputs, walks
+from cogmap.commands.train import main as train_main
+from cogmap.commands.world import main as world_main
 from cogmap.errors import CogmapError
 from cogmap.measures.around_walls import around_walls
 from cogmap.sim import Room
 from cogmap.sim.room import MAX_WALLS
 from cogmap.sim.shortest_path import shortest_path_lengths
-from cogmap.train import main as train_main
-from cogmap.world import main as world_main
 from tests.conftest import run_command
 
 NAN, INF = float("nan"), float("inf")

@@ -13,12 +13,16 @@ from hydra.errors import ConfigCompositionException
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
-from cogmap.config import CONF_DIR, validate
-from cogmap.run_identity import check_same_run, first_difference, result_config
+from cogmap.commands.train import main as train_main
+from cogmap.commands.validate import CONF_DIR, validate
 from cogmap.errors import CogmapError
+from cogmap.runs.identity import check_same_run, first_difference, result_config
 from cogmap.sim import Room, random_destination_walk
-from cogmap.train import main as train_main
+from cogmap.config.schema import register_schemas
+from cogmap.runs.trusted import trust_config_dirs
 from tests.conftest import CONF, run_command
+
+RESEARCH = Path(CONF).parent / "examples" / "research" / "conf"   # the research options
 
 
 def test_the_room_config_builds_the_paper_room_and_its_data(make_cfg):
@@ -105,7 +109,14 @@ def test_documented_trainer_and_motion_generator_choices_pass_validation(make_cf
     method's (conf/model/motion_generator/, without a list of known classes to edit)."""
     validate(make_cfg("trainer=gpu", "trainer.devices=[1]"))
     validate(make_cfg("trainer=gpu", "trainer.devices=auto"))
-    cfg = make_cfg("stage=map", "model/motion_generator=displacement")
+    cfg = make_cfg("stage=map", "model/motion_generator=soft_argmax")
+    validate(cfg)
+    assert cfg.model.net.motion_generator._target_ == "cogmap.models.SoftArgmaxMotionGenerator"
+    # a research option, from its own config directory (examples/research/), whose typed nodes
+    # are registered as the command line registers a search path's
+    register_schemas(RESEARCH)
+    cfg = make_cfg("stage=map", f"hydra.searchpath=[file://{RESEARCH}]",
+                   "model/motion_generator=displacement")
     validate(cfg)
     assert cfg.model.net.motion_generator._target_ == "cogmap.models.DisplacementMotionGenerator"
 
@@ -218,7 +229,7 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
     map walks from a pair and reads the goal by dead reckoning from the nearest pair at the
     pairs' gain; it keeps the paper's four pairs and every other value of the paper. own_goal
     is cogmap with the goal the map frame's own state, held and run on."""
-    from cogmap.labels import option_values
+    from cogmap.analysis.labels import option_values
     mine, paper = option_values("method", "cogmap"), option_values("method", "paper")
     departures = {k for k in mine if mine[k] != paper.get(k, "<unset>")}
     assert departures == {"name", "model/motion_generator", "pair_weight", "consistency_weight",
@@ -279,7 +290,7 @@ def run_cli(*args, cwd):
 @pytest.mark.slow
 def test_cli_error_is_one_line(tmp_path):
     # in a fresh interpreter, as from a shell: nothing else reaches stderr (no library warning)
-    result = subprocess.run([sys.executable, "-m", "cogmap.train", "experiment=smoke",
+    result = subprocess.run([sys.executable, "-m", "cogmap.commands.train", "experiment=smoke",
                              "stage.module.prob_mask=1.5", f"hydra.run.dir={tmp_path / 'run'}"],
                             capture_output=True, text=True, cwd=tmp_path, timeout=120)
     assert result.returncode == 2
@@ -336,7 +347,7 @@ def test_the_data_node_is_typed_when_composed_and_refused_in_one_line(make_cfg, 
 
 
 def test_the_schedule_entries_are_typed_when_composed_and_refused_in_one_line(make_cfg, tmp_path):
-    """Each `schedule` entry builds on ScheduleEntry (cogmap/schedule.py): a value of the wrong
+    """Each `schedule` entry builds on ScheduleEntry (cogmap/config/schedule.py): a value of the wrong
     type is refused as Hydra composes, a bad range when the config is checked, each in one line;
     and a saved run whose entries predate a field at its schema default still resumes."""
     with pytest.raises(ConfigCompositionException):
@@ -365,12 +376,12 @@ def test_the_schedule_entries_are_typed_when_composed_and_refused_in_one_line(ma
 
 def test_the_stage_network_and_trainer_nodes_are_typed_by_their_classes_when_composed(
         make_cfg, tmp_path):
-    """The nodes a config file types by its class (`/schema@<node>: <class>`, cogmap/schema.py)
+    """The nodes a config file types by its class (`/schema@<node>: <class>`, cogmap/config/schema.py)
     build on a structured config made from the constructor's signature: every argument at the
     constructor's default unless set, a value of the wrong type or an argument the class does
     not take refused as Hydra composes, in one line on the command line; and a run saved before
     the nodes were typed (without those defaults) is still the same run."""
-    from cogmap.override_keys import check_override_keys
+    from cogmap.commands.override_keys import check_override_keys
     cfg = make_cfg("stage=map")
     for key, cls in [("stage.module", "MapStage"), ("model.net", "CogMap"),
                      ("model.net.lstm", "SharedLSTM"), ("modalities.vision.encoder", "ConvEncoder"),
@@ -532,7 +543,7 @@ def test_a_trainer_argument_of_ones_own_is_refused_before_the_run_directory_reco
 
 
 def test_long_sweep_job_names_are_shortened_but_distinct():
-    from cogmap.config import DIRNAME_MAX, short_dirname
+    from cogmap.commands.validate import DIRNAME_MAX, short_dirname
     assert short_dirname("ablation=none,seed=0") == "ablation=none,seed=0"
     a, b = "x=1," * 60 + "seed=0", "x=1," * 60 + "seed=1"
     assert len(short_dirname(a)) == DIRNAME_MAX and short_dirname(a) != short_dirname(b)
@@ -540,11 +551,11 @@ def test_long_sweep_job_names_are_shortened_but_distinct():
 
 
 def test_a_run_is_labelled_with_its_method_any_key_changed_by_hand_and_any_probe(
-        make_cfg, tmp_path):
+        make_cfg, tmp_path, monkeypatch):
     """Reports compare runs method by method: a method key set by hand, or a probe, shows in the
     label, so that such a run never reads as the method itself."""
     from cogmap.analysis.rundir import Run
-    from cogmap.labels import method_label
+    from cogmap.analysis.labels import method_label
 
     def label(*overrides):
         return method_label(make_cfg("stage=navigate", *overrides))
@@ -556,10 +567,14 @@ def test_a_run_is_labelled_with_its_method_any_key_changed_by_hand_and_any_probe
     assert label("method=paper", "diagnostic=walk_motion") == "paper+walk_motion"
     assert label("diagnostic.goal_source=vision") == "cogmap+goal_source=vision"
     assert label("pretraining=joint", "method=paper") == "paper+joint_pretraining"
-    assert label("model/motion_generator=displacement") == "cogmap+motion_generator=displacement"
+    assert label("model/motion_generator=soft_argmax") == "cogmap+motion_generator=soft_argmax"
     assert label("method=paper", "model/motion_generator=soft_argmax") == \
         "paper+motion_generator=soft_argmax"
-    assert label("method=paper", "model/motion_generator=centred_soft_argmax") == \
+    register_schemas(RESEARCH)
+    monkeypatch.setattr("cogmap.runs.trusted._user_dirs", [])   # (this test's alone)
+    trust_config_dirs([RESEARCH])   # as a run's report trusts the run's own search path
+    assert label("method=paper", f"hydra.searchpath=[file://{RESEARCH}]",
+                 "model/motion_generator=centred_soft_argmax") == \
         "paper+motion_generator=centred_soft_argmax"   # one class, two options
     assert label("method=dense_pairs") == "dense_pairs"   # its own Gen^m (conf/method/)
     assert method_label(OmegaConf.create({"seed": 0})) == "paper"  # runs made before methods
@@ -576,7 +591,7 @@ def test_the_method_is_one_typed_object_the_paper_at_its_defaults(make_cfg, tmp_
     import dataclasses
 
     from cogmap.method import Method
-    from cogmap.train import main as train_main
+    from cogmap.commands.train import main as train_main
     from tests.conftest import run_command
 
     paper = OmegaConf.to_container(make_cfg("stage=map", "method=paper").method, resolve=True)

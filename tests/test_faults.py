@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 import torch
 
+from cogmap.commands.train import main as train_main, run_stage
 from cogmap.errors import CogmapError
-from cogmap.train import main as train_main, run_stage
 from tests.conftest import TrainedSteps, callback, run_command
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -33,7 +33,7 @@ def env():
 @pytest.mark.slow
 def test_sigkill_mid_stage_then_resume_matches_uninterrupted(tmp_path, data_dir):
     killed, clean = tmp_path / "killed", tmp_path / "clean"
-    proc = subprocess.Popen([sys.executable, "-m", "cogmap.train", *train_args(killed, data_dir)],
+    proc = subprocess.Popen([sys.executable, "-m", "cogmap.commands.train", *train_args(killed, data_dir)],
                             cwd=tmp_path, env=env(), stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
     last = killed / "checkpoints" / "last.ckpt"
@@ -65,8 +65,8 @@ def test_sigkill_mid_stage_then_resume_matches_uninterrupted(tmp_path, data_dir)
 
 def fill_the_disk_at(monkeypatch, name: str, call: int) -> None:
     """The `call`-th write of a file called `name` finds the disk full half-way."""
-    import cogmap.io
-    real, seen = cogmap.io._write_all, {"n": 0}
+    import cogmap.runs.io
+    real, seen = cogmap.runs.io._write_all, {"n": 0}
 
     def write(path, handle, data):
         if path.name == name:
@@ -76,7 +76,7 @@ def fill_the_disk_at(monkeypatch, name: str, call: int) -> None:
                 raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
         real(path, handle, data)
 
-    monkeypatch.setattr(cogmap.io, "_write_all", write)
+    monkeypatch.setattr(cogmap.runs.io, "_write_all", write)
 
 
 def test_a_full_disk_while_checkpointing_is_one_line_and_the_run_resumes(tmp_path, data_dir,
@@ -129,12 +129,12 @@ def test_ctrl_c_during_a_stage_says_how_to_resume(tmp_path, data_dir, monkeypatc
 
 
 def test_ctrl_c_before_training_is_one_line(tmp_path, data_dir, monkeypatch):
-    import cogmap.train
+    import cogmap.commands.train
 
     def interrupted(*args):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cogmap.train, "stage_datamodule", interrupted)
+    monkeypatch.setattr(cogmap.commands.train, "stage_datamodule", interrupted)
     result = run_command(train_main, *train_args(tmp_path / "run", data_dir), cwd=tmp_path)
     assert result.returncode == 130 and "Traceback" not in result.stderr
     lines = [line for line in result.stderr.splitlines() if line.strip()]
@@ -151,7 +151,7 @@ def test_finished_stage_is_not_trained_again(make_cfg, tmp_path):
 
 @pytest.mark.slow
 def test_same_seed_same_metrics_other_seed_differs(make_cfg, tmp_path):
-    from cogmap.checkpoints import read_state_dict
+    from cogmap.runs.checkpoints import read_state_dict
     previous = None
     for stage in ["pretrain", "extend", "map", "navigate"]:
         init = [f"init_from={tmp_path / previous / 'model.pt'}"] if previous else []
@@ -201,7 +201,7 @@ def test_corrupt_checkpoints_are_refused(make_cfg, tmp_path):
 
 @pytest.mark.slow
 def test_two_runs_started_together_get_their_own_directories(tmp_path):
-    cmd = [sys.executable, "-m", "cogmap.train", "data.batch_size=0"]  # fails fast, after Hydra
+    cmd = [sys.executable, "-m", "cogmap.commands.train", "data.batch_size=0"]  # fails fast, after Hydra
     procs = [subprocess.Popen(cmd, cwd=tmp_path, env=env(), stdout=subprocess.DEVNULL,
                               stderr=subprocess.DEVNULL) for _ in range(2)]
     assert [p.wait(timeout=120) for p in procs] == [2, 2]

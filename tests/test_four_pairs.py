@@ -7,10 +7,10 @@ import copy
 import numpy as np
 import torch
 
+from cogmap.method.pairs import pair_arrival_error, pair_arrival_errors, pair_gain, state_from_pair
 from cogmap.models import SoftArgmaxMotionGenerator
 from cogmap.sim import Room, random_destination_walk
 from cogmap.stages.losses import state_loss
-from cogmap.method.pairs import pair_arrival_error, pair_arrival_errors, pair_gain, state_from_pair
 from cogmap.stages.map import consistency_loss
 from tests.conftest import stage_on_smoke_data
 

@@ -1,14 +1,14 @@
-"""The route planned by imagined legs (cogmap.imagined_route), with a stand-in for the trained
+"""The route planned by imagined legs (cogmap.planning.imagined_route), with a stand-in for the trained
 network whose state is the place itself: an imagination that knows the walls finds the way
 through the doorway, one that does not plans the straight line."""
 import numpy as np
 import pytest
 import torch
 
+from cogmap.commands.world import load_room
 from cogmap.errors import CogmapError
-from cogmap.imagined_route import ImaginedRoutes, pulled_straight, shortest_chain
-from cogmap.route import square_centre, walk_straight_along
-from cogmap.world import load_room
+from cogmap.planning.imagined_route import ImaginedRoutes, pulled_straight, shortest_chain
+from cogmap.planning.route import square_centre, walk_straight_along
 
 DOORWAY = load_room("doorway")
 

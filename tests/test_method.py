@@ -13,6 +13,7 @@ import torch
 from hydra.utils import instantiate
 from torch import nn
 
+from cogmap.commands.train import stage_datamodule
 from cogmap.method import Method
 from cogmap.models import (CogMap, NavigationModule, SharedLSTM, StateDisplacementMotionGenerator,
                            sample_keep_mask)
@@ -20,7 +21,6 @@ from cogmap.sim import Room
 from cogmap.stages import MapStage, NavigateStage, PredictionStage
 from cogmap.stages.losses import prediction_loss, state_loss
 from cogmap.stages.navigate import execute
-from cogmap.train import stage_datamodule
 from tests.conftest import smoke_cfg, stage_on_smoke_data
 
 ROOM = Room()

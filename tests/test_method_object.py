@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from cogmap.analysis.labels import option_values
 from cogmap.errors import CogmapError
-from cogmap.labels import option_values
 from cogmap.method import Ablation, Diagnostic, Method, as_dataclass
 from cogmap.stages import MapStage, NavigateStage
 from tests.conftest import CONF, paper_network

@@ -12,9 +12,9 @@ import pytest
 from hydra.utils import instantiate
 
 from cogmap.analysis.rundir import Run
-from cogmap.checkpoints import read_state_dict
+from cogmap.commands.pipeline import main as pipeline_main
 from cogmap.errors import CogmapError
-from cogmap.pipeline import main as pipeline_main
+from cogmap.runs.checkpoints import read_state_dict
 from tests.conftest import run_command, run_smoke_pipeline
 
 REPO = Path(__file__).resolve().parent.parent

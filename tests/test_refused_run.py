@@ -11,11 +11,11 @@ from pathlib import Path
 import pytest
 
 import cogmap
+from cogmap.commands.output_dir import check_output_dir
+from cogmap.commands.pipeline import main as pipeline_main
+from cogmap.commands.train import main as train_main
 from cogmap.errors import CogmapError
-from cogmap.output_dir import check_output_dir
-from cogmap.pipeline import main as pipeline_main
-from cogmap.run_lock import holding
-from cogmap.train import main as train_main
+from cogmap.runs.lock import holding
 from tests.conftest import run_command
 
 

@@ -14,7 +14,7 @@ import pytest
 from matplotlib.image import imread
 
 from cogmap.analysis.markdown import steering_verdict
-from cogmap.report import main as report_main, write_report
+from cogmap.commands.report import main as report_main, write_report
 from tests.conftest import run_command
 
 STAGES = ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]

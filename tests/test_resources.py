@@ -6,11 +6,11 @@ import os
 
 import pytest
 
-from cogmap.config import validate
+from cogmap.commands.pipeline import main as pipeline_main
+from cogmap.commands.resources import available_bytes, check_fits, estimate
+from cogmap.commands.train import main as train_main
+from cogmap.commands.validate import validate
 from cogmap.errors import CogmapError
-from cogmap.pipeline import main as pipeline_main
-from cogmap.resources import available_bytes, check_fits, estimate
-from cogmap.train import main as train_main
 from tests.conftest import run_command
 
 TOO_LARGE = [

@@ -15,8 +15,8 @@ import pytest
 import torch
 from omegaconf import OmegaConf, open_dict
 
-from cogmap.checkpoints import read_state_dict
-from cogmap.train import run_stage
+from cogmap.commands.train import run_stage
+from cogmap.runs.checkpoints import read_state_dict
 from tests.conftest import (Cut, CutAtEpoch, TrainedSteps, WeightsAtTrainStart, callback,
                             run_smoke_pipeline, smoke_cfg)
 
@@ -119,7 +119,7 @@ def test_a_pipeline_trains_to_the_same_bits_in_two_processes(tmp_path, data_dir)
         env = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONPATH": str(ROOT),
                "PYTHONHASHSEED": hash_seed}
         return subprocess.Popen(
-            [sys.executable, "-m", "cogmap.pipeline", "experiment=smoke", "threads=1",
+            [sys.executable, "-m", "cogmap.commands.pipeline", "experiment=smoke", "threads=1",
              "report=false", "modalities=[vision,map]", f"paths.data_dir={data_dir}",
              f"hydra.run.dir={tmp_path / name}"],
             cwd=tmp_path, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)

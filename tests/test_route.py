@@ -1,15 +1,15 @@
-"""The route read off the map's drawing (cogmap.route): the walls it reads, the route round them,
+"""The route read off the map's drawing (cogmap.planning.route): the walls it reads, the route round them,
 the steps it shares among its legs, and the leg-by-leg trial that follows it in the room."""
 import numpy as np
 import pytest
 import torch
 
-from cogmap.route import (clear_pixels, floor_pixels, leg_steps, map_route, square_centre,
+from cogmap.commands.world import load_room
+from cogmap.planning.route import (clear_pixels, floor_pixels, leg_steps, map_route, square_centre,
                           to_pixel, walk_straight_along)
 from cogmap.sim.room import Room
 from cogmap.sim.shortest_path import shortest_path_lengths
 from cogmap.stages.route_trials import RouteTrials
-from cogmap.world import load_room
 from tests.conftest import stage_on_smoke_data
 from tests.test_walls import assert_on_the_floor
 

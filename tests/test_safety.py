@@ -18,14 +18,14 @@ import pytest
 import torch
 
 from cogmap.analysis.rundir import Run
+from cogmap.commands.pipeline import main as pipeline_main
+from cogmap.commands.report import OWNED, main as report_main, write_report
+from cogmap.commands.train import main as train_main, run_stage
 from cogmap.data.cache import CorruptCacheWarning, cache_key, cached
 from cogmap.errors import CogmapError
-from cogmap.io import write_json
-from cogmap.owned_files import MANIFEST, OwnedFiles
-from cogmap.pipeline import main as pipeline_main
-from cogmap.report import OWNED, main as report_main, write_report
-from cogmap.run_lock import holding, serialised
-from cogmap.train import main as train_main, run_stage
+from cogmap.runs.io import write_json
+from cogmap.runs.lock import holding, serialised
+from cogmap.runs.owned_files import MANIFEST, OwnedFiles
 from tests.conftest import run_command, run_smoke_pipeline
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -55,11 +55,11 @@ def one_line(stderr: str) -> str:
     return lines[0]
 
 
-COMMANDS = {"cogmap.train": train_main, "cogmap.pipeline": pipeline_main,
-            "cogmap.report": report_main}
+COMMANDS = {"cogmap.commands.train": train_main, "cogmap.commands.pipeline": pipeline_main,
+            "cogmap.commands.report": report_main}
 
 
-def cli(*args: str, cwd: Path, module: str = "cogmap.train",
+def cli(*args: str, cwd: Path, module: str = "cogmap.commands.train",
         fresh: bool = False) -> subprocess.CompletedProcess:
     """The command `python -m module args` as a user runs it: in this process, or in a fresh
     interpreter (`fresh`: what a shell shows, any library's warnings on stderr included)."""
@@ -164,7 +164,7 @@ def test_report_through_a_hand_edited_list_keeps_a_linked_folders_files(run_copy
     listed["files"] += ["figures/link/notes.txt", "pretrain/model.pt"]
     (run_copy / MANIFEST).write_text(json.dumps(listed))
     for _ in range(2):   # and the list it leaves takes the next report too
-        result = cli(str(run_copy), cwd=tmp_path, module="cogmap.report")
+        result = cli(str(run_copy), cwd=tmp_path, module="cogmap.commands.report")
         assert result.returncode == 0, result.stderr
     assert (mine / "notes.txt").read_text() == "notes" and (run_copy / "figures" / "link").is_symlink()
     assert (run_copy / "pretrain" / "model.pt").is_file()
@@ -182,7 +182,7 @@ def without_report(run: Path) -> Path:
 @pytest.mark.parametrize("where", ["figures", "tensorboard"])
 def test_an_interrupted_report_is_finished_by_the_next_run(run_copy, data_dir, monkeypatch,
                                                            where):
-    import cogmap.report as report
+    import cogmap.commands.report as report
     without_report(run_copy)
     real_save, real_log = report.save_figure, report.log_report
     saved = []
@@ -220,7 +220,7 @@ def test_an_interrupted_report_is_finished_by_the_next_run(run_copy, data_dir, m
 def test_two_reports_at_once_are_written_one_after_the_other(run_copy, monkeypatch):
     import threading
 
-    import cogmap.report as report
+    import cogmap.commands.report as report
     before = (run_copy / "report.md").stat().st_mtime_ns
     outcome, reading = {}, threading.Event()
     real_open = report.open_dir
@@ -418,12 +418,12 @@ def test_unwritable_output_directory_is_one_line(tmp_path):
     blocker = tmp_path / "a-file"
     blocker.write_text("")
     result = cli("experiment=smoke", f"hydra.run.dir={blocker / 'run'}", cwd=tmp_path,
-                 module="cogmap.pipeline", fresh=True)
+                 module="cogmap.commands.pipeline", fresh=True)
     assert result.returncode == 2
     assert "is not a writable directory" in one_line(result.stderr)
 
 
-@pytest.mark.parametrize("module", ["cogmap.train", "cogmap.pipeline"])
+@pytest.mark.parametrize("module", ["cogmap.commands.train", "cogmap.commands.pipeline"])
 @pytest.mark.parametrize("out, said", [("/proc/cogmap-run", "a run does not write into /proc"),
                                        ("a-file/run", "cannot make it")])
 def test_an_output_directory_that_cannot_be_made_is_one_line(tmp_path, module, out, said):
@@ -447,7 +447,7 @@ def test_a_report_folder_that_is_a_file_is_one_line(tmp_path):
 def test_report_on_a_corrupt_run_file_is_one_line(run_copy, tmp_path, damage):
     target = run_copy / "map" / ("metrics.json" if damage == "metrics" else "states.npz")
     target.write_bytes(target.read_bytes()[: len(target.read_bytes()) // 2])
-    result = cli(str(run_copy), cwd=tmp_path, module="cogmap.report")
+    result = cli(str(run_copy), cwd=tmp_path, module="cogmap.commands.report")
     assert result.returncode == 2
     line = one_line(result.stderr)
     assert str(target) in line and "is corrupt" in line
@@ -579,25 +579,25 @@ def test_atomic_writes_get_the_usual_permissions(tmp_path):
 
 def test_a_full_disk_leaves_the_previous_file_whole_and_says_what_it_needed(tmp_path,
                                                                             monkeypatch):
-    import cogmap.io
+    import cogmap.runs.io
     path = tmp_path / "model.pt"
-    cogmap.io.save_torch(path, {"w": torch.zeros(10)})
+    cogmap.runs.io.save_torch(path, {"w": torch.zeros(10)})
     before = path.read_bytes()
 
     def full(_path, handle, data):
         handle.write(data[:100])
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
-    monkeypatch.setattr(cogmap.io, "_write_all", full)
+    monkeypatch.setattr(cogmap.runs.io, "_write_all", full)
     with pytest.raises(CogmapError, match=rf"no space left on the device for {path} \(it needs "
                                           rf"[\d.]+ MB, [\d.]+ \w+ free there\); free some space"):
-        cogmap.io.save_torch(path, {"w": torch.zeros(1_000_000)})
+        cogmap.runs.io.save_torch(path, {"w": torch.zeros(1_000_000)})
     assert path.read_bytes() == before and [p.name for p in tmp_path.iterdir()] == ["model.pt"]
 
 
 def test_an_option_added_since_a_run_was_saved_keeps_the_run_while_it_is_off(tmp_path):
     from omegaconf import OmegaConf
-    from cogmap.run_identity import check_same_run
+    from cogmap.runs.identity import check_same_run
     saved = tmp_path / "config.yaml"
     saved.write_text(OmegaConf.to_yaml(OmegaConf.create({"seed": 0, "room": {"half_size": 10}})))
     for off in (None, [], {}, False):   # the new option off: the same run, it resumes
@@ -611,7 +611,7 @@ def test_an_option_added_since_a_run_was_saved_keeps_the_run_while_it_is_off(tmp
 
 def test_an_option_added_at_its_class_default_keeps_the_run_and_any_other_value_does_not(tmp_path):
     from omegaconf import OmegaConf
-    from cogmap.run_identity import check_same_run
+    from cogmap.runs.identity import check_same_run
     saved = tmp_path / "config.yaml"
     target = "cogmap.stages.map.MapStage"
     saved.write_text(OmegaConf.to_yaml(OmegaConf.create(

@@ -12,8 +12,8 @@ from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
 from cogmap.errors import CogmapError
-from cogmap.run_identity import check_same_run, stage_result_free, stage_result_keys
-from cogmap.saved_layout import in_todays_layout
+from cogmap.runs.identity import check_same_run, stage_result_free, stage_result_keys
+from cogmap.runs.saved_layout import in_todays_layout
 
 SAVED = Path(__file__).parent / "saved_layouts"
 

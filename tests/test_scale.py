@@ -18,7 +18,7 @@ from hydra.utils import instantiate
 from omegaconf import OmegaConf
 from lightning.pytorch.callbacks import Callback
 
-from cogmap.checkpoints import read_state_dict
+from cogmap.runs.checkpoints import read_state_dict
 from tests.conftest import CONF, paper_network
 
 REPO = Path(__file__).resolve().parent.parent
@@ -43,7 +43,7 @@ def test_ddp_on_two_cpu_processes_trains_a_smoke_stage(tmp_path):
     gloo, each trains on its half of the sequences, and the stage's outputs are written."""
     run = tmp_path / "run"
     exe = Path(sys.executable).with_name("cogmap-train")
-    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "cogmap.train"]
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "cogmap.commands.train"]
     cmd += ["experiment=smoke", "stage=pretrain", "trainer=ddp", "trainer.accelerator=cpu",
             "trainer.devices=2", "threads=1", f"paths.data_dir={tmp_path / 'data'}",
             f"hydra.run.dir={run}"]
@@ -98,7 +98,7 @@ def test_gpu_config_selects_cuda_and_mixed_precision(precision):
 
 @pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a CUDA GPU")
 def test_a_smoke_stage_trains_on_the_gpu_with_mixed_precision(make_cfg):
-    from cogmap.train import run_stage
+    from cogmap.commands.train import run_stage
 
     metrics = run_stage(make_cfg("trainer=gpu", "trainer.precision=16-mixed"))
     assert math.isfinite(metrics["pred_loss"])
@@ -149,7 +149,7 @@ def test_joblib_launcher_runs_parallel_jobs_and_threads_is_a_job_setting(tmp_pat
     its own, each on the threads its own `threads` gives it (1 and 2: not the launcher's
     default), and each finishes its stage."""
     sweep, met = tmp_path / "sweep", tmp_path / "met"
-    cmd = [sys.executable, "-m", "cogmap.train", "-m", "hydra/launcher=joblib",
+    cmd = [sys.executable, "-m", "cogmap.commands.train", "-m", "hydra/launcher=joblib",
            "hydra.launcher.n_jobs=2", "experiment=smoke", "threads=1,2",
            f"paths.data_dir={tmp_path / 'data'}", f"hydra.sweep.dir={sweep}", "hydra.sweep.subdir=${hydra.job.num}",
            f"+callbacks.meet._target_={__name__}.MeetTheOtherJob", f"+callbacks.meet.folder={met}"]

@@ -1,4 +1,4 @@
-"""A node typed by its class (cogmap/schema.py): the structured config made from a constructor's
+"""A node typed by its class (cogmap/config/schema.py): the structured config made from a constructor's
 signature, and a class of one's own typed from a config directory of one's own."""
 from __future__ import annotations
 
@@ -12,9 +12,9 @@ from hydra.errors import ConfigCompositionException
 from hydra.utils import instantiate
 from omegaconf import MISSING, OmegaConf
 
-from cogmap.cli import search_dirs
+from cogmap.commands.cli import search_dirs
+from cogmap.config.schema import config_type, register_schemas, structured_config
 from cogmap.errors import CogmapError
-from cogmap.schema import config_type, register_schemas, structured_config
 from tests.conftest import CONF
 
 

@@ -10,10 +10,10 @@ import torch
 from omegaconf import OmegaConf
 
 import cogmap
-from cogmap.checkpoints import load_model
+from cogmap.commands.report import main as report_main
 from cogmap.errors import CogmapError
-from cogmap.report import main as report_main
-from cogmap.trusted import build, check_targets, read_config
+from cogmap.runs.checkpoints import load_model
+from cogmap.runs.trusted import build, check_targets, read_config
 
 pytestmark = pytest.mark.slow   # (they read the smoke pipeline)
 
@@ -21,7 +21,7 @@ pytestmark = pytest.mark.slow   # (they read the smoke pipeline)
 def hostile(victim: Path) -> dict[str, dict]:
     """Nodes that would write, copy, open, link or make `victim` if they were built."""
     return {
-        "write_text": {"_target_": "cogmap.io.write_text", "_args_": [str(victim), "pwned"]},
+        "write_text": {"_target_": "cogmap.runs.io.write_text", "_args_": [str(victim), "pwned"]},
         "copyfile": {"_target_": "shutil.copyfile", "_args_": [__file__, str(victim)]},
         "open": {"_target_": "builtins.open", "_args_": [str(victim), "w"]},
         "symlink": {"_target_": "os.symlink", "_args_": ["/etc/passwd", str(victim)]},
@@ -67,7 +67,7 @@ def test_the_report_refuses_a_run_that_names_a_foreign_target_in_one_line(run_co
         report_main([str(run_copy)])
     assert stop.value.code == 2
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "room: _target_ names 'cogmap.io.write_text'" in err
+    assert len(err.splitlines()) == 1 and "room: _target_ names 'cogmap.runs.io.write_text'" in err
     assert not victim.exists()
 
 
@@ -101,11 +101,11 @@ def test_a_class_of_the_users_own_config_directory_is_built_once_that_directory_
     conf = tmp_path / "conf" / "modalities"
     conf.mkdir(parents=True)
     (conf / "smell.yaml").write_text("modalities:\n  smell:\n    sense: {_target_: my_senses.smell}\n")
-    cogmap.trusted.trust_config_dirs([tmp_path / "conf"])
+    cogmap.runs.trusted.trust_config_dirs([tmp_path / "conf"])
     try:
         assert build(node, "run") == ("smelt", 3)
     finally:
-        cogmap.trusted._user_dirs.clear()
+        cogmap.runs.trusted._user_dirs.clear()
 
 
 def test_cogmaps_own_run_configs_pass(smoke_pipeline):

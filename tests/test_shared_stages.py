@@ -10,7 +10,7 @@ import pytest
 
 from omegaconf import open_dict
 
-from cogmap.shared_stages import run_shared, stage_key
+from cogmap.commands.shared_stages import run_shared, stage_key
 from tests.conftest import run_smoke_pipeline
 
 SHARED = ["pretrain", "extend_hearing", "extend_touch"]

@@ -9,9 +9,9 @@ import pytest
 import torch
 from lightning.pytorch.callbacks import Callback
 
-from cogmap import snapshot
+from cogmap.commands.train import run_stage
 from cogmap.errors import CogmapError
-from cogmap.train import run_stage
+from cogmap.runs import snapshot
 from tests.conftest import run_smoke_pipeline, smoke_cfg
 
 

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from cogmap import safe_paths, snapshot
 from cogmap.errors import CogmapError
+from cogmap.runs import safe_paths, snapshot
 from tests.conftest import run_command
 
 MODEL = b"weights"

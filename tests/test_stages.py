@@ -17,14 +17,14 @@ import torch
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
-from cogmap.checkpoints import read_state_dict
-from cogmap.measures.probe import fit_probe, flat, split_probe
-from cogmap.stages.prediction import held_out_states
-from cogmap.config import validate
+from cogmap.commands.train import run_stage, stage_datamodule
+from cogmap.commands.validate import validate
 from cogmap.errors import CogmapError
-from cogmap.quiet import EVAL_MODE, RANK_ZERO_LOGGERS, TIP
+from cogmap.measures.probe import fit_probe, flat, split_probe
+from cogmap.runs.checkpoints import read_state_dict
 from cogmap.sim import Room, senses
-from cogmap.train import run_stage, stage_datamodule
+from cogmap.stages.prediction import held_out_states
+from cogmap.stages.quiet import EVAL_MODE, RANK_ZERO_LOGGERS, TIP
 from tests.conftest import (TrainedSteps, WeightsAtTrainStart, callback, paper_network,
                             run_smoke_pipeline, stage_on_smoke_data)
 
@@ -100,7 +100,7 @@ def test_every_stage_writes_its_outputs(pipeline_dir):
 def test_a_model_file_builds_its_network_from_the_file_alone(pipeline_dir, tmp_path):
     """model.pt holds the network's config as plain data beside its weights: load_model builds
     the network from it (no config.yaml beside it) and gives the map stage's states back."""
-    from cogmap.checkpoints import load_model
+    from cogmap.runs.checkpoints import load_model
     alone = tmp_path / "model.pt"
     shutil.copy(pipeline_dir / "map" / "model.pt", alone)
     net = load_model(alone)
@@ -547,7 +547,7 @@ def test_method_paper_runs_as_a_whole_pipeline_and_is_reported_beside_cogmap(
     import json
     import shutil
 
-    from cogmap.report import write_report
+    from cogmap.commands.report import write_report
     both = tmp_path / "both"
     shutil.copytree(smoke_pipeline, both / "cogmap")
     summary = run_smoke_pipeline(both / "paper", data_dir, "method=paper",

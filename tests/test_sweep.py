@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from cogmap.pipeline import main as pipeline_main
+from cogmap.commands.pipeline import main as pipeline_main
 from tests.conftest import run_command
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -12,11 +12,12 @@ import numpy as np
 import pytest
 import torch
 
+from cogmap.analysis.labels import room_label, with_rooms
 from cogmap.api import load_run
+from cogmap.commands.world import load_room
 from cogmap.data import generate
 from cogmap.data.cache import cache_key
 from cogmap.errors import CogmapError
-from cogmap.labels import room_label, with_rooms
 from cogmap.measures.around_walls import around_walls, path_lengths, planned_path, plans
 from cogmap.sim import Room, random_destination_walk
 from cogmap.sim.external_map import map_background, map_pixel_coords
@@ -24,7 +25,6 @@ from cogmap.sim.shortest_path import shortest_path_lengths
 from cogmap.sim.walls import blocked, distance_to_walls, inside_rectangles
 from cogmap.stages.map_diagnostics import square_moves
 from cogmap.stages.navigate import execute
-from cogmap.world import load_room
 from tests.conftest import run_smoke_pipeline
 
 ROOMS = {name: load_room(name) for name in ("doorway", "pillar")}

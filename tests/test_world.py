@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
-from cogmap.world import load_room, main
+from cogmap.commands.world import load_room, main
 
 EXPECTED = [
     "fig2bc_room.png",

@@ -16,8 +16,8 @@ from matplotlib.figure import Figure
 from omegaconf import OmegaConf
 
 from cogmap.analysis.claims import get
+from cogmap.analysis.labels import option_label, with_rooms
 from cogmap.analysis.rundir import Run
-from cogmap.labels import option_label, with_rooms
 
 FIGURES = {  # what each curve shows: label, keys into an analyse_run() dict
     "navigation error": ("navigation", "error_mean"),

@@ -12,9 +12,9 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from cogmap.analysis.plotting import plot_location_colors, plot_room, show_image
 from cogmap.measures.probe import flat
 from cogmap.sim import Room, location_colors
-from cogmap.plotting import plot_location_colors, plot_room, show_image
 
 PANEL_SIZE = 3.4  # inches per panel
 

@@ -12,15 +12,15 @@ import logging
 import numpy as np
 from omegaconf import OmegaConf
 
-from cogmap.measures import navigation
-from cogmap.measures.around_walls import around_walls
 from cogmap.analysis.dimensionality import participation_ratio
 from cogmap.analysis.ica import ICASpace, fit_ica
+from cogmap.analysis.labels import option_label
 from cogmap.analysis.network import navigation_endpoint_states, untrained_vision_states
+from cogmap.analysis.rundir import Run
+from cogmap.measures import navigation
+from cogmap.measures.around_walls import around_walls
 from cogmap.measures.probe import (cross_probe, error_by_steps_since_input, fit_probe, halves,
                                    score_probe, shuffled_probe, split_probe)
-from cogmap.analysis.rundir import Run
-from cogmap.labels import option_label
 
 log = logging.getLogger("cogmap")
 

@@ -9,11 +9,11 @@ import torch
 from omegaconf import OmegaConf
 
 from cogmap.analysis.rundir import Run
-from cogmap.checkpoints import load_into
 from cogmap.data import SequenceDataModule
+from cogmap.runs.checkpoints import load_into
+from cogmap.runs.trusted import build
 from cogmap.sim import senses
 from cogmap.stages.prediction import held_out_states  # the stages' own definition of h_t
-from cogmap.trusted import build
 
 
 def stage_network(run: Run, stage: str, trained: bool = True) -> torch.nn.Module | None:

@@ -7,13 +7,13 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from cogmap.analysis import figures
+from cogmap.analysis.claims import get
 from cogmap.analysis.figures import StatePanel
 from cogmap.analysis.measures import imagined_positions, reference_space, reference_vision
-from cogmap.analysis.claims import get
+from cogmap.analysis.rundir import Run
 from cogmap.measures.around_walls import planned_path
 from cogmap.measures.navigation import (PAPER_ERROR_MEAN, PAPER_ERROR_STD, baseline_paths,
                                        nearest_distance)
-from cogmap.analysis.rundir import Run
 
 ORIENTED = ("ICs ordered and signed once, on the vision states, so that IC 1 follows x and IC 2 "
             "follows y (the paper inverts its first IC's axis for the same purpose)")

@@ -12,15 +12,15 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from cogmap.labels import method_label
-from cogmap.saved_layout import in_todays_layout
+from cogmap.analysis.labels import method_label
 from cogmap.data.modules import correspondence_places
 from cogmap.errors import CogmapError
+from cogmap.runs.saved_layout import in_todays_layout
+from cogmap.runs.trusted import build, read_config
 from cogmap.sim import Room
-from cogmap.trusted import build, read_config
 
 def saved_config(path: Path) -> DictConfig:
-    """A config a run saved, in today's layout (cogmap/saved_layout.py)."""
+    """A config a run saved, in today's layout (cogmap/runs/saved_layout.py)."""
     return OmegaConf.create(in_todays_layout(OmegaConf.to_container(read_config(path))))
 
 
@@ -110,7 +110,7 @@ class Run:
         return self._stage_dirs.get(stage)
 
     def stage_config(self, stage: str) -> DictConfig | None:
-        """The stage's resolved config, in today's layout (cogmap/saved_layout.py; read once;
+        """The stage's resolved config, in today's layout (cogmap/runs/saved_layout.py; read once;
         callers only read it)."""
         if stage not in self._stage_configs:
             d = self.stage_dir(stage)

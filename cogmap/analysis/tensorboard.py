@@ -10,8 +10,8 @@ import numpy as np
 from matplotlib.image import imread
 from torch.utils.tensorboard import SummaryWriter
 
-from cogmap.measures.probe import flat
 from cogmap.analysis.rundir import Run
+from cogmap.measures.probe import flat
 
 EMBED_PER_MODALITY = 1000  # points per modality in the projector: a few thousand in all
 

@@ -9,7 +9,7 @@ import torch
 
 from cogmap.data.generate import sense_at
 from cogmap.errors import CogmapError
-from cogmap.trusted import build
+from cogmap.runs.trusted import build
 
 if TYPE_CHECKING:
     from cogmap.api.load import LoadedRun

@@ -16,7 +16,7 @@ from cogmap.analysis.network import stage_network
 from cogmap.analysis.rundir import Run, is_run, is_sweep, sweep_runs
 from cogmap.api import figures, navigation, places, probe, walks
 from cogmap.errors import CogmapError
-from cogmap.trusted import build, read_config, trust_config_dirs
+from cogmap.runs.trusted import build, read_config, trust_config_dirs
 
 STAGE_FILES = ("config.yaml", "model.pt", "metrics.json", "states.npz")   # a finished stage's
 MODULES = ("map", "navigate")   # the stages whose forward passes the API runs
@@ -79,7 +79,7 @@ def load_run(path: str | Path, config_dirs=()) -> LoadedRun:
     """The finished run at `path` (see the module docstring); a directory that is not one is
     refused with a CogmapError of one line that names what is missing. config_dirs: your own
     config directories (a modality or room of your own), whose classes the run may name; it
-    builds no other class than cogmap's (cogmap.trusted)."""
+    builds no other class than cogmap's (cogmap.runs.trusted)."""
     trust_config_dirs(config_dirs)
     saved, whole = finished(Path(path))
     return LoadedRun(saved, run_files(saved, whole))

@@ -34,7 +34,7 @@ def navigate(run: LoadedRun, starts, goals, along_route: bool = False,
     the map's drawing, leg by leg (cogmap.stages.route_trials): route_path (N, T_nav + 1, 2),
     route_error (N,) and waypoints, each pair's (K, 2), the goal last (where the map shows the
     goal in sight, the goal alone: the one-leg trial again). planner 'imagined': the route
-    planned instead by imagined legs between the map's places (cogmap.imagined_route), the
+    planned instead by imagined legs between the map's places (cogmap.planning.imagined_route), the
     drawing read only for which of them are floor."""
     stage = run.module("navigate")
     start = inputs.places("starts", starts, run.room)

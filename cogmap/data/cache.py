@@ -25,7 +25,7 @@ from typing import Callable
 import numpy as np
 
 from cogmap.errors import CogmapError
-from cogmap.io import disk_full, is_disk_full
+from cogmap.runs.io import disk_full, is_disk_full
 
 log = logging.getLogger(__name__)
 

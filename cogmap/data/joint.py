@@ -9,7 +9,7 @@ from lightning.pytorch.utilities import CombinedLoader
 class JointDataModule(L.LightningDataModule):
     def __init__(self, parts: dict[str, L.LightningDataModule]):
         """parts: {modality: its data module}, each built as that modality's own stage would
-        build it (cogmap/stage_data.py): the same room, cache, sequence length, seed and batch
+        build it (cogmap/stages/data.py): the same room, cache, sequence length, seed and batch
         size."""
         super().__init__()
         self.parts = dict(parts)

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from cogmap.measures.navigation import baseline_paths, standard_error
-from cogmap.route import walk_straight_along
+from cogmap.planning.route import walk_straight_along
 from cogmap.sim.shortest_path import shortest_path_lengths
 from cogmap.sim.walls import blocked as crosses
 
@@ -39,7 +39,7 @@ def around_walls(room, path: np.ndarray, goal: np.ndarray, motions: np.ndarray |
     waypoints (N, K, 2, NaN-padded))} (the route read off the map, "route"; the route planned
     by imagined legs, "imagined_route"), also Gen^nav along each and a perfect reader of the
     same route, "straight_<name>" (straight to each waypoint in turn,
-    cogmap.route.walk_straight_along)."""
+    cogmap.planning.route.walk_straight_along)."""
     if not len(room.inner_segments):
         return None
     start, goal = path[:, 0].astype(np.float64), np.asarray(goal, np.float64)

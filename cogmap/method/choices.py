@@ -2,14 +2,14 @@
 paper's value. `conf/method/paper.yaml` is this dataclass as it stands; every other method file
 builds on it and sets only the fields it changes, each with its reason, so that the file *is* the
 method's difference from the paper. The map and navigate stages take the `method` node whole;
-an unknown or mistyped field is refused as Hydra composes (cogmap/schema.py). Gen^m, the one
+an unknown or mistyped field is refused as Hydra composes (cogmap/config/schema.py). Gen^m, the one
 choice that is a network part, is the method file's entry in the model's defaults list."""
 from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
 
-from cogmap.checks import check_at_least, check_choice, check_number
+from cogmap.config.checks import check_at_least, check_choice, check_number
 
 WALK_STARTS = ("zero", "from_pair")
 CONSISTENCY_TARGETS = ("walk", "from_pair", "vision_from_pair")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from cogmap.checks import check_choice
+from cogmap.config.checks import check_choice
 
 MOTION_SOURCES = ("gen", "zero", "walk")
 GOAL_SOURCES = ("map", "vision")

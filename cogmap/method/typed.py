@@ -6,8 +6,8 @@ import dataclasses
 
 from omegaconf import DictConfig, OmegaConf
 
+from cogmap.config.schema import HYDRA_KEYS, closest
 from cogmap.errors import CogmapError
-from cogmap.schema import HYDRA_KEYS, closest
 
 
 def as_dataclass(cls: type, value, where: str):

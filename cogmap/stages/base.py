@@ -11,11 +11,11 @@ import torch
 from omegaconf import DictConfig, ListConfig, OmegaConf
 from torch import nn
 
+from cogmap.config.checks import check_choice, check_number
 from cogmap.data.modules import correspondence_places
-from cogmap.method.pairs import ordered_pairs
-from cogmap.measures.probe import split_probe
-from cogmap.checks import check_choice, check_number
 from cogmap.errors import CogmapError
+from cogmap.measures.probe import split_probe
+from cogmap.method.pairs import ordered_pairs
 
 
 def parts(net: nn.Module) -> dict[str, nn.Module]:

@@ -6,8 +6,8 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+from cogmap.config.checks import check_number
 from cogmap.errors import CogmapError
-from cogmap.checks import check_number
 from cogmap.stages.base import Stage
 from cogmap.stages.held_out import Gathered, gather_memory_inputs
 from cogmap.stages.prediction import gather_states, modality_figures, predict_batch

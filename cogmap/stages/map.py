@@ -10,12 +10,12 @@ import torch.nn.functional as F
 from sklearn.linear_model import LinearRegression
 from torch import nn
 
+from cogmap.config.checks import check_number
 from cogmap.measures.alignment import sheet_alignment
+from cogmap.measures.probe import cross_probe, fit_probe, flat, split_probe
 from cogmap.method import Ablation, Diagnostic, Method, as_dataclass
 from cogmap.method.pairs import can_dead_reckon, pair_arrival_error, state_from_pair
-from cogmap.measures.probe import cross_probe, fit_probe, flat, split_probe
 from cogmap.models import sample_keep_mask
-from cogmap.checks import check_number
 from cogmap.stages.base import Stage
 from cogmap.stages.held_out import Gathered
 from cogmap.stages.images import log_comparison

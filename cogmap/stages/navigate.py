@@ -7,12 +7,12 @@ import numpy as np
 import torch
 from torch import nn
 
+from cogmap.config.checks import check_at_least
 from cogmap.measures.navigation import navigation_baselines, standard_error
 from cogmap.measures.probe import fit_probe, split_probe
 from cogmap.measures.steering import probe_steering
 from cogmap.method import Ablation, Diagnostic, Method, as_dataclass
 from cogmap.method.pairs import pair_gain, state_from_pair
-from cogmap.checks import check_at_least
 from cogmap.stages.base import Stage
 from cogmap.stages.held_out import Gathered
 from cogmap.stages.losses import state_loss

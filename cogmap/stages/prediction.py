@@ -6,9 +6,9 @@ import numpy as np
 import torch
 from torch import nn
 
+from cogmap.config.checks import check_number
 from cogmap.measures.probe import split_probe
 from cogmap.models import sample_keep_mask
-from cogmap.checks import check_number
 from cogmap.stages.base import Stage
 from cogmap.stages.held_out import Gathered, gather_memory_inputs, walk_memory
 from cogmap.stages.images import log_comparison

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from cogmap.checks import check_number
+from cogmap.config.checks import check_number
 
 
 @dataclass
@@ -14,9 +14,9 @@ class RoomTest:
     reference_prob_mask: float = 0.99
     steering_gain: float = 1.0
     # in a room with inner walls: the route read off the map's drawing, this many units clear of
-    # the walls it draws (cogmap.route) ...
+    # the walls it draws (cogmap.planning.route) ...
     route_clearance: float = 1.0
-    # ... and a route planned by imagined legs between the map's places (cogmap.imagined_route)
+    # ... and a route planned by imagined legs between the map's places (cogmap.planning.imagined_route)
     imagined_route: bool = True
 
     def __post_init__(self):

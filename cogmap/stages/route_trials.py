@@ -1,6 +1,6 @@
 """Navigation along a route, leg by leg with the trained Gen^nav: the test of a room with inner
-walls beside the paper's one-leg trial. The route is read off the map's drawing (cogmap.route)
-or planned by imagined legs between the map's places (cogmap.imagined_route).
+walls beside the paper's one-leg trial. The route is read off the map's drawing (cogmap.planning.route)
+or planned by imagined legs between the map's places (cogmap.planning.imagined_route).
 
 Each trial has the paper's T_nav steps in all, shared among its legs in proportion to their
 lengths from where the robot located itself. A leg starts from the robot's vision where the last one left it (the robot looks
@@ -13,8 +13,8 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from cogmap.imagined_route import ImaginedRoutes
-from cogmap.route import drawn_floor_at, leg_steps, map_route, square_centre
+from cogmap.planning.imagined_route import ImaginedRoutes
+from cogmap.planning.route import drawn_floor_at, leg_steps, map_route, square_centre
 
 LOCATE_SPACING = 0.5   # room units between the map's places that a start is compared with
 
@@ -24,8 +24,8 @@ class RouteTrials:
     in its room; a route read off the drawing keeps `clearance` units from the walls it draws."""
 
     def __init__(self, stage, room, clearance: float, planner: str = "drawing", **imagined):
-        """planner 'drawing': the route read off the map's drawing (cogmap.route); 'imagined':
-        planned by imagined legs between the map's places (cogmap.imagined_route; `imagined`:
+        """planner 'drawing': the route read off the map's drawing (cogmap.planning.route); 'imagined':
+        planned by imagined legs between the map's places (cogmap.planning.imagined_route; `imagined`:
         ImaginedRoutes' options)."""
         self.stage, self.room, self.clearance = stage, room, clearance
         self.device = next(stage.net.parameters()).device

@@ -1,6 +1,6 @@
 # Checkpoints at the end of every epoch: the last one (to resume) and the best by validation loss.
 # Two callbacks, because Lightning's save_last only refreshes last.ckpt when a new best was saved.
-defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+defaults:   # the nodes typed by their classes' constructors (cogmap/config/schema.py)
   - /schema@last: lightning.pytorch.callbacks.ModelCheckpoint
   - /schema@best: lightning.pytorch.callbacks.ModelCheckpoint
   - /schema@progress_bar: lightning.pytorch.callbacks.TQDMProgressBar

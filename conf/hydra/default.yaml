@@ -3,7 +3,7 @@ run:
   dir: outputs/${hydra.job.name}/${now:%Y-%m-%d_%H-%M-%S.%f}
 sweep:
   dir: outputs/multirun/${now:%Y-%m-%d_%H-%M-%S.%f}
-  subdir: ${hydra.job.num}_${cogmap_dirname:${hydra.job.override_dirname}}   # long names shortened (cogmap/config.py)
+  subdir: ${hydra.job.num}_${cogmap_dirname:${hydra.job.override_dirname}}   # long names shortened (cogmap/commands/validate.py)
 job:
   chdir: false
   config:
@@ -11,4 +11,4 @@ job:
       exclude_keys: [paths.data_dir, threads, share_stages_dir, report]
 callbacks:
   sweep_report:   # a multirun of cogmap-pipeline ends with DIR/report.md over all its jobs
-    _target_: cogmap.sweep.SweepReport
+    _target_: cogmap.commands.sweep.SweepReport

@@ -1,6 +1,6 @@
 # @package _global_
 # Sound pressure of the four corner sources, one channel per frequency (Section 3.2).
-defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+defaults:   # the nodes typed by their classes' constructors (cogmap/config/schema.py)
   - /schema@modalities.hearing.encoder: cogmap.models.MLPEncoder
   - /schema@modalities.hearing.decoder: cogmap.models.MLPDecoder
   - /schema@modalities.hearing.datamodule: cogmap.data.SequenceDataModule

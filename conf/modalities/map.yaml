@@ -1,6 +1,6 @@
 # @package _global_
 # The external map: a 64x64 top view with the gray square on a virtual walk (Section 4.1).
-defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+defaults:   # the nodes typed by their classes' constructors (cogmap/config/schema.py)
   - /schema@modalities.map.encoder: cogmap.models.ConvEncoder
   - /schema@modalities.map.decoder: cogmap.models.ConvDecoder
   - /schema@modalities.map.datamodule: cogmap.data.MapDataModule

@@ -1,6 +1,6 @@
 # @package _global_
 # The 16 floor bumps; sequences start inside a bump region (Section 3.3).
-defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+defaults:   # the nodes typed by their classes' constructors (cogmap/config/schema.py)
   - /schema@modalities.touch.encoder: cogmap.models.MLPEncoder
   - /schema@modalities.touch.decoder: cogmap.models.MLPDecoder
   - /schema@modalities.touch.datamodule: cogmap.data.SequenceDataModule

@@ -1,6 +1,6 @@
 # @package _global_
 # Omnidirectional RGB vision, 16x64 (Section 3.2): learnt first, it trains the shared LSTM.
-defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+defaults:   # the nodes typed by their classes' constructors (cogmap/config/schema.py)
   - /schema@modalities.vision.encoder: cogmap.models.ConvEncoder
   - /schema@modalities.vision.decoder: cogmap.models.ConvDecoder
   - /schema@modalities.vision.datamodule: cogmap.data.SequenceDataModule

@@ -1,6 +1,6 @@
 # The whole network of every stage (Figures 2 (a), 3, 5 (c), 7, 10). One state dict across stages:
 # each stage trains some parts and freezes the rest.
-defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+defaults:   # the nodes typed by their classes' constructors (cogmap/config/schema.py)
   - /schema@net: cogmap.models.CogMap
   - /schema@net.lstm: cogmap.models.SharedLSTM
   - /schema@net.navigator: cogmap.models.NavigationModule

@@ -1,6 +1,6 @@
 # @package _global_
 # Section 3.3.1: hearing or touch with the pretrained LSTM frozen; only the new Enc/Dec train.
-defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+defaults:   # the nodes typed by their classes' constructors (cogmap/config/schema.py)
   - /schema@stage.module: cogmap.stages.PredictionStage
   - _self_
 modality: hearing   # cogmap-train stage=extend alone; the pipeline runs each extend modality

@@ -1,6 +1,6 @@
 # @package _global_
 # Section 4: external-map prediction with the motion generator and the correspondence loss.
-defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+defaults:   # the nodes typed by their classes' constructors (cogmap/config/schema.py)
   - /schema@stage.module: cogmap.stages.MapStage
   - /schema@stage.reference: cogmap.data.SequenceDataModule
   - _self_

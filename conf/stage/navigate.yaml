@@ -1,6 +1,6 @@
 # @package _global_
 # Section 5: navigation by internal simulation; only Gen^nav trains. Then the test in the room.
-defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+defaults:   # the nodes typed by their classes' constructors (cogmap/config/schema.py)
   - /schema@stage.module: cogmap.stages.NavigateStage
   - /schema@stage.module.room_test: cogmap.stages.RoomTest
   - /schema@stage.datamodule: cogmap.data.NavigationDataModule

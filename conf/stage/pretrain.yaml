@@ -1,6 +1,6 @@
 # @package _global_
 # Section 3.3: vision predictive learning trains Enc/Dec^vision and the shared LSTM.
-defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+defaults:   # the nodes typed by their classes' constructors (cogmap/config/schema.py)
   - /schema@stage.module: cogmap.stages.PredictionStage
   - _self_
 modality: vision   # the pretrain modality (a modality whose learnt_by is pretrain: conf/modalities/)

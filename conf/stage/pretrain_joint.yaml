@@ -3,7 +3,7 @@
 # instead of vision first and hearing and touch on the frozen LSTM. In a pipeline it replaces
 # the pretrain and all extend stages: cogmap-pipeline pretraining=joint. Its modalities are those
 # learnt by pretrain and extend (conf/modalities/), each with its own settings.
-defaults:   # the nodes typed by their classes' constructors (cogmap/schema.py)
+defaults:   # the nodes typed by their classes' constructors (cogmap/config/schema.py)
   - /schema@stage.module: cogmap.stages.JointPredictionStage
   - /schema@stage.datamodule: cogmap.data.JointDataModule
   - _self_

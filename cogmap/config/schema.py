@@ -4,7 +4,7 @@ A config file types a node by naming its class in its defaults list,
 `- /schema@stage.module: cogmap.stages.MapStage`: the node then builds on a structured config
 made from that constructor's signature (`structured_config`), whose `_target_` is the class, so
 OmegaConf refuses a value of the wrong type, or an argument the class does not take, as Hydra
-composes; the command line says it in one line (cogmap/override_keys.py). Ranges are the
+composes; the command line says it in one line (cogmap/commands/override_keys.py). Ranges are the
 constructors' own checks (they run when the pipeline builds every stage once, before the first
 trains). A node written inline, as a user's own modality file may, or one whose `_target_` is
 set by hand, is typed the same way from its signature when the config is validated
@@ -34,7 +34,7 @@ HYDRA_KEYS = ("_target_", "_partial_", "_recursive_", "_convert_", "_args_")
 # schema), by the class that takes them and its subclasses: the network a stage trains and the
 # run's seed; the Trainer's logger and callbacks (built from their own nodes); the room, cache,
 # walk length, seed and batches of every data set (from `data` and the stage's schedule entry,
-# cogmap/stage_data.py), and what a modality's data is told of it.
+# cogmap/stages/data.py), and what a modality's data is told of it.
 GIVEN_WHEN_BUILT = {
     "cogmap.stages.base.Stage": ("net", "seed"),
     "lightning.Trainer": ("logger", "callbacks"),

@@ -9,13 +9,14 @@ from pathlib import Path
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from cogmap.errors import CogmapError
-from cogmap.modalities import LEARNT_BY, check_shapes, learnt_by  # (and the resolvers)
-from cogmap.resources import check_fits
+from cogmap.commands.resources import check_fits
+from cogmap.config import CONF_DIR, GROUPS  # noqa: F401  (GROUPS: for the commands)
+from cogmap.config.modalities import LEARNT_BY, check_shapes, learnt_by  # (and the resolvers)
+from cogmap.config.room import validate_room  # (and the room/fields config node)
+from cogmap.config.schedule import checked as checked_entry  # (and schedule_schema)
+from cogmap.config.schema import check_types, find_target, register_schemas
 from cogmap.data.config import checked as checked_data  # (and the data_schema config node)
-from cogmap.room_config import validate_room  # (and the room/fields config node)
-from cogmap.schedule import checked as checked_entry  # (and schedule_schema)
-from cogmap.schema import check_types, find_target, register_schemas
+from cogmap.errors import CogmapError
 
 # Job directories of a sweep are named after the overrides that the sweep varies; with many
 # overrides that name passes the file system's 255 bytes. Long names keep their start and get a
@@ -33,11 +34,8 @@ if not OmegaConf.has_resolver("cogmap_dirname"):
     OmegaConf.register_new_resolver("cogmap_dirname", short_dirname)
 
 
-CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 register_schemas(CONF_DIR)   # the nodes the config files type by their classes (/schema@...)
 
-GROUPS = ("stage", "modalities", "method", "pretraining", "ablation", "diagnostic", "experiment",
-          "trainer", "room", "model", "model/motion_generator", "logger", "callbacks", "paths")
 
 
 def _get(cfg: DictConfig, key: str):
@@ -99,7 +97,7 @@ def validate(cfg: DictConfig) -> None:
     if _get(cfg, "seed") is None:  # every run is seeded: its results are the seed's
         raise CogmapError("seed=None: must be an integer >= 0")
     _number(cfg, "seed", lo=0, integer=True)
-    # Typed when composed (cogmap/schedule.py); the ranges of the run's stages' entries here (an
+    # Typed when composed (cogmap/config/schedule.py); the ranges of the run's stages' entries here (an
     # experiment's entry for a modality the run leaves out is never read).
     for key in dict.fromkeys([cfg.stage.schedule_key, *(k for k, _, _ in cfg.pipeline)]):
         checked_entry(cfg.schedule, key)
@@ -113,7 +111,7 @@ def validate(cfg: DictConfig) -> None:
     _boolean(cfg, "report")
     _number(cfg, "model.hidden_size", lo=1, integer=True)
     _number(cfg, "model.feature_size", lo=1, integer=True)
-    # Every node with a `_target_`, typed by its constructor (cogmap/schema.py): those a file
+    # Every node with a `_target_`, typed by its constructor (cogmap/config/schema.py): those a file
     # types by its class were checked as Hydra composed; this is for the rest (a class chosen by
     # an interpolation, a node written inline) and for the values interpolations resolve to.
     # The ranges are the constructors' own (check_stage_arguments, below). After the keys

@@ -17,13 +17,13 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig
 from torch import nn
 
+from cogmap.config.modalities import learnt_by
 from cogmap.errors import CogmapError
-from cogmap.io import size_text
-from cogmap.modalities import learnt_by
-from cogmap.stage_data import stage_datamodule
+from cogmap.runs.io import size_text
+from cogmap.stages.data import stage_datamodule
 
 # Bytes per parameter: float32 weights and gradients, Adam's two moments, and the copy a
-# checkpoint is serialised into before it is written (cogmap.io).
+# checkpoint is serialised into before it is written (cogmap.runs.io).
 PARAM_BYTES = 4 * 6
 # float32 values the shared LSTM keeps per frame and state unit for the backward pass (its four
 # gates, the cell and the state, roughly).

@@ -15,8 +15,9 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import ValidationError
 
+from cogmap.config import GROUPS
+from cogmap.config.schema import closest, described
 from cogmap.errors import CogmapError
-from cogmap.schema import closest, described
 
 _ABSENT = object()
 _DELETED = object()  # the value of ~key
@@ -54,7 +55,6 @@ def parsed(lines: list[str]) -> list:
 def check_override_keys(argv: list[str], conf_dir: str | Path) -> None:
     """Refuse an override (`key=value`, `~key`) of a key that the config, composed with the
     command's config-group choices, does not have; keys added with `+` are the user's own."""
-    from cogmap.config import GROUPS   # (config.py imports this module's users)
     overrides = parsed([a for a in argv if ("=" in a or a.startswith("~")) and not a.startswith("-")])
     groups, keys, added = [], [], []
     for o in overrides:

@@ -25,17 +25,17 @@ matplotlib.use("Agg")  # before anything imports pyplot (TensorBoard's add_figur
 from cogmap.analysis import markdown as md  # noqa: E402
 from cogmap.analysis.claims import claims, get, targets  # noqa: E402
 from cogmap.analysis.curves import curve_table, curves, figure_curve  # noqa: E402
+from cogmap.analysis.labels import ROOM_SEPARATOR, room_label, with_rooms  # noqa: E402
 from cogmap.analysis.measures import analyse_run, nav_endpoints  # noqa: E402
-from cogmap.analysis.rundir import Run, open_dir  # noqa: E402
 from cogmap.analysis.run_figures import all_figures, figure4, lead  # noqa: E402
+from cogmap.analysis.rundir import Run, open_dir  # noqa: E402
 from cogmap.analysis.tensorboard import log_report  # noqa: E402
 from cogmap.config import CONF_DIR  # noqa: E402
 from cogmap.errors import CogmapError  # noqa: E402
-from cogmap.io import save_figure, write_json, write_text  # noqa: E402
-from cogmap.labels import ROOM_SEPARATOR, room_label, with_rooms  # noqa: E402
-from cogmap.owned_files import OwnedFiles  # noqa: E402
-from cogmap.run_lock import serialised  # noqa: E402
-from cogmap.trusted import trust_config_dirs  # noqa: E402
+from cogmap.runs.io import save_figure, write_json, write_text  # noqa: E402
+from cogmap.runs.lock import serialised  # noqa: E402
+from cogmap.runs.owned_files import OwnedFiles  # noqa: E402
+from cogmap.runs.trusted import trust_config_dirs  # noqa: E402
 
 log = logging.getLogger("cogmap")
 FIGURE_DIR = "figures"
@@ -46,7 +46,7 @@ SCRATCH = ".cogmap-tb-"   # the TensorBoard files are written here first, then m
 
 def group_labels(runs: list[Run]) -> list[str]:
     """Each run's group in the report, whose runs are its seeds and ablations: its method, with
-    its room where the runs walked in more than one (cogmap.labels.with_rooms)."""
+    its room where the runs walked in more than one (cogmap.analysis.labels.with_rooms)."""
     return with_rooms([r.method for r in runs], [r.room for r in runs])
 
 

@@ -19,8 +19,8 @@ from typing import Callable
 
 from omegaconf import DictConfig, OmegaConf
 
-from cogmap.run_identity import STAGE_RESULT_KEYS
 from cogmap.data.cache import cache_key, locked
+from cogmap.runs.identity import STAGE_RESULT_KEYS
 
 log = logging.getLogger("cogmap")
 

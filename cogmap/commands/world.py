@@ -5,7 +5,7 @@
 Draws the room from above with its landmarks and an example walk, the robot's
 omnidirectional views at a few labelled places, the hearing and touch intensities
 as heatmaps over the room, the location color map, the external map and a
-virtual-walk sequence of external maps, with the helpers of cogmap/plotting.py.
+virtual-walk sequence of external maps, with the helpers of cogmap/analysis/plotting.py.
 
 Figures are built with matplotlib.figure.Figure, which renders with Agg and needs no
 display or pyplot state.
@@ -22,16 +22,16 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.utils import instantiate
 from matplotlib.figure import Figure
 
-from cogmap.errors import CogmapError
-from cogmap.io import save_figure
-from cogmap.owned_files import OwnedFiles
-from cogmap.plotting import (plot_heatmap, plot_location_colors, plot_room, plot_walk,
+from cogmap.analysis.plotting import (plot_heatmap, plot_location_colors, plot_room, plot_walk,
                              room_grid, show_image)
-import cogmap.config  # noqa: F401  (registers the config nodes conf/config.yaml builds on)
-from cogmap.room_config import validate_room
+import cogmap.commands.validate  # noqa: F401  (registers the config nodes conf/config.yaml builds on)
+from cogmap.config import CONF_DIR
+from cogmap.config.room import validate_room
+from cogmap.errors import CogmapError
+from cogmap.runs.io import save_figure
+from cogmap.runs.owned_files import OwnedFiles
 from cogmap.sim import Room, random_destination_walk
 
-CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 # Places whose views Figure 2(d) shows, in units of half_size (the paper's room: (7, 0), ...):
 # centre, near each wall, near a corner. Where an inner wall or an obstacle stands on one of
 # them, the next of the spares takes its place.

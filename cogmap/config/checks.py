@@ -1,5 +1,5 @@
 """The range checks of an object's arguments, refused in one line that names the config key
-(`node`.`key`), in the words of cogmap.config: a stage's (stage.module), the method's (method)."""
+(`node`.`key`), in the words of cogmap.commands.validate: a stage's (stage.module), the method's (method)."""
 from __future__ import annotations
 
 from numbers import Integral

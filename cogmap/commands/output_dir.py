@@ -11,7 +11,7 @@ from pathlib import Path
 import cogmap
 from cogmap.config import CONF_DIR
 from cogmap.errors import CogmapError
-from cogmap.run_lock import LOCK_FILE
+from cogmap.runs.lock import LOCK_FILE
 
 # The machine's own folders: a run there would scatter its files among the system's.
 SYSTEM_DIRS = ("/bin", "/boot", "/dev", "/etc", "/lib", "/lib32", "/lib64", "/proc", "/run",
@@ -76,7 +76,7 @@ def check_can_make(key: str, target: Path) -> None:
 
 
 def check_not_running(target: Path) -> None:
-    """A job running in `target` holds its lock (cogmap.run_lock): refuse before Hydra
+    """A job running in `target` holds its lock (cogmap.runs.lock): refuse before Hydra
     rewrites the run's .hydra files. The lock is only tried here, not kept: the job takes it
     again once Hydra has started it."""
     try:

@@ -5,7 +5,7 @@ import lightning as L
 import torch
 from omegaconf import DictConfig
 
-from cogmap.quiet import silence_library_noise
+from cogmap.stages.quiet import silence_library_noise
 
 
 def set_up_process(cfg: DictConfig) -> None:

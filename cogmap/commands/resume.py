@@ -10,7 +10,7 @@ from hydra.core.hydra_config import HydraConfig
 
 def resume_command(module: str) -> str:
     """`cogmap-train <overrides> hydra.run.dir=<the job's directory>` for the job running now
-    in console command `module` (cogmap.train, cogmap.pipeline)."""
+    in console command `module` (cogmap.commands.train, cogmap.commands.pipeline)."""
     prog = "cogmap-" + module.rsplit(".", 1)[-1]
     try:
         hc = HydraConfig.get()

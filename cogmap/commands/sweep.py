@@ -15,7 +15,7 @@ class SweepReport(Callback):
     def on_multirun_end(self, config: DictConfig, **kwargs) -> None:
         if config.hydra.job.name != "pipeline":
             return  # a sweep of single stages has no pipeline runs to report on
-        from cogmap.report import write_report  # heavy imports only when a sweep ends
+        from cogmap.commands.report import write_report  # heavy imports only when a sweep ends
         try:
             log.info("sweep report: %s", write_report(Path(config.hydra.sweep.dir)))
         except Exception as err:  # the runs are done and kept; a report can be made later

@@ -5,7 +5,7 @@ cogmap-report, a model.pt's own config) builds objects only from the classes and
 cogmap's shipped configs name (conf/) and those named in a config directory the user trusts
 (a `hydra.searchpath` of the pipeline that wrote the run, `load_run(path, config_dirs=...)`,
 `cogmap-report --config-dir`). Any other `_target_` is refused in one line naming its key, before
-anything is built: `{_target_: cogmap.io.write_text, _args_: [...]}` in a shared run writes no
+anything is built: `{_target_: cogmap.runs.io.write_text, _args_: [...]}` in a shared run writes no
 file. The YAML of a run is read without anchors and aliases (an alias bomb hangs the parser) and
 up to a size no run of cogmap's comes near."""
 from __future__ import annotations
@@ -22,7 +22,7 @@ from cogmap.errors import CogmapError
 
 # A run's largest config, run_config.yaml, is about 30 KB; a hundred times that is no run's.
 MAX_CONFIG_BYTES = 4 << 20
-# Targets the code sets itself when it composes a node (cogmap/room_config.py).
+# Targets the code sets itself when it composes a node (cogmap/config/room.py).
 SET_BY_CODE = ("cogmap.sim.Room",)
 _TARGET = re.compile(r"_target_[\"']?\s*:\s*[\"']?([\w.]+)")
 _SCHEMA = re.compile(r"/schema@[^:\s]+\s*:\s*([\w.]+)")
@@ -35,6 +35,11 @@ def trust_config_dirs(dirs) -> None:
         d = Path(d).expanduser().resolve()
         if d not in _user_dirs:
             _user_dirs.append(d)
+
+
+def trusted_dirs() -> tuple[Path, ...]:
+    """The user's config directories trusted so far (besides conf/)."""
+    return tuple(_user_dirs)
 
 
 def trusted_targets() -> frozenset[str]:

@@ -12,11 +12,11 @@ import torch
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from cogmap.checkpoints import load_into
-from cogmap.io import save_npz
-from cogmap.process import set_up_process
-from cogmap.run_identity import untrained_own_parts
-from cogmap.stage_data import stage_datamodule
+from cogmap.runs.checkpoints import load_into
+from cogmap.runs.identity import untrained_own_parts
+from cogmap.runs.io import save_npz
+from cogmap.stages.data import stage_datamodule
+from cogmap.stages.process import set_up_process
 
 log = logging.getLogger("cogmap")
 

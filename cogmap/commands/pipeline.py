@@ -19,16 +19,16 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 from rich.console import Console
 from rich.table import Table
 
-from cogmap.config import validate
-from cogmap.run_identity import check_same_run, result_config
+from cogmap.commands.cli import CONFIG_PATH, checked_group_choices, report_errors, search_dirs
+from cogmap.commands.report import write_report
+from cogmap.commands.shared_stages import run_shared
+from cogmap.commands.train import run_stage
+from cogmap.commands.validate import validate
 from cogmap.errors import CogmapError
-from cogmap.io import write_json, write_text
-from cogmap.report import write_report
-from cogmap.run_lock import holding
-from cogmap.shared_stages import run_shared
-from cogmap.cli import CONFIG_PATH, checked_group_choices, report_errors, search_dirs
-from cogmap.train import run_stage
-from cogmap.trusted import trust_config_dirs
+from cogmap.runs.identity import check_same_run, result_config
+from cogmap.runs.io import write_json, write_text
+from cogmap.runs.lock import holding
+from cogmap.runs.trusted import trust_config_dirs
 
 log = logging.getLogger("cogmap")
 
@@ -99,8 +99,12 @@ def summary_table(summary: dict) -> Table:
     return table
 
 
-def run_pipeline(run_dir: Path, overrides: list[str], share_stages_dir: str | None = None) -> dict:
-    run_cfg = compose("config", overrides=own_overrides(overrides))
+def run_pipeline(run_dir: Path, overrides: list[str], share_stages_dir: str | None = None,
+                 run_cfg: DictConfig | None = None) -> dict:
+    """run_cfg: the run's config, composed from `overrides` less the stage's own keys (None:
+    composed here)."""
+    if run_cfg is None:
+        run_cfg = compose("config", overrides=own_overrides(overrides))
     configs = plan(run_dir, run_cfg, overrides, share_stages_dir)
     # (each stage was checked above, before the first trained)
     train = functools.partial(run_stage, validated=True)
@@ -129,8 +133,11 @@ def main(cfg: DictConfig) -> dict:
     share = cfg.get("share_stages_dir")
     # More config directories (a modality of one's own) hold for every stage's config too.
     searchpath = [o for o in hc.overrides.hydra if o.startswith("hydra.searchpath=")]
-    return run_pipeline(Path(hc.runtime.output_dir), [*hc.overrides.task, *searchpath],
-                        str(Path(share).resolve()) if share else None)
+    overrides = [*hc.overrides.task, *searchpath]
+    # (the job's config is the run's unless it names a stage's own keys, which each stage sets)
+    run_cfg = cfg if own_overrides(list(hc.overrides.task)) == list(hc.overrides.task) else None
+    return run_pipeline(Path(hc.runtime.output_dir), overrides,
+                        str(Path(share).resolve()) if share else None, run_cfg)
 
 
 if __name__ == "__main__":

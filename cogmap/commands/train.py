@@ -5,7 +5,7 @@ logger and trainer from the config; fit; evaluate on the test split; save and re
 metrics. A stage directory ends up holding checkpoints/ (last and best, to resume), model.pt
 (the network for the next stage's init_from), metrics.json (written last: the stage is
 finished), states.npz (the held-out internal states the analyses use) and tb/ (TensorBoard).
-The command line around it (one-line errors, resuming after an interrupt) is cogmap/cli.py."""
+The command line around it (one-line errors, resuming after an interrupt) is cogmap/commands/cli.py."""
 from __future__ import annotations
 
 import json
@@ -18,16 +18,16 @@ import torch
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
-from cogmap.checkpoints import check_resumable, kept_checkpoint, load_into, save_model
-from cogmap.cli import CONFIG_PATH, checked_group_choices, report_errors
-from cogmap.config import validate
+from cogmap.commands.cli import CONFIG_PATH, checked_group_choices, report_errors
+from cogmap.commands.validate import validate
 from cogmap.errors import CogmapError
-from cogmap.evaluation import evaluate, evaluate_again
-from cogmap.io import save_npz, write_json, write_text
-from cogmap.process import set_up_process
-from cogmap.run_identity import check_same_run, stage_result_free, stage_result_keys
-from cogmap.run_lock import holding
-from cogmap.stage_data import stage_datamodule
+from cogmap.runs.checkpoints import check_resumable, kept_checkpoint, load_into, save_model
+from cogmap.runs.identity import check_same_run, stage_result_free, stage_result_keys
+from cogmap.runs.io import save_npz, write_json, write_text
+from cogmap.runs.lock import holding
+from cogmap.stages.data import stage_datamodule
+from cogmap.stages.evaluation import evaluate, evaluate_again
+from cogmap.stages.process import set_up_process
 
 log = logging.getLogger("cogmap")
 

@@ -3,7 +3,7 @@
 Lightning's own writer stages a checkpoint in the system's temporary folder and copies it over
 the old one: a full disk, or a kill, during the copy leaves a truncated last.ckpt, which the next
 run refuses and cannot get past. This one writes the checkpoint whole beside its place and
-renames it into it (cogmap.io): a checkpoint is the new one or still the previous one, and a
+renames it into it (cogmap.runs.io): a checkpoint is the new one or still the previous one, and a
 full disk is one line naming the file and what it needed."""
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from typing import Any
 
 from lightning.pytorch.plugins.io import TorchCheckpointIO
 
-from cogmap.io import save_torch
+from cogmap.runs.io import save_torch
 
 
 class AtomicCheckpointIO(TorchCheckpointIO):

@@ -1,7 +1,7 @@
 """A route round the walls planned by internal simulation: the robot imagines walking between
 places of the map and keeps the legs that its imagination completes.
 
-The map's route (cogmap.route) is read off the drawing by a hand-written reader of its walls.
+The map's route (cogmap.planning.route) is read off the drawing by a hand-written reader of its walls.
 Here the drawing gives only places: the points of a grid every `spacing` units where it shows
 floor (`places="drawing"`; `"square"`: every point of the grid, the drawing not read at all),
 each with the state its map frame evokes (the goal state of the navigate stage). Whether a leg
@@ -30,7 +30,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from cogmap.errors import CogmapError
-from cogmap.route import drawn_floor_at
+from cogmap.planning.route import drawn_floor_at
 
 PLACES = ("drawing", "square")
 

@@ -7,10 +7,10 @@ from pathlib import Path
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
+from cogmap.config.schedule import schema_default
+from cogmap.config.schema import arguments, config_value, find_target
 from cogmap.errors import CogmapError
-from cogmap.saved_layout import in_todays_layout
-from cogmap.schedule import schema_default
-from cogmap.schema import arguments, config_value, find_target
+from cogmap.runs.saved_layout import in_todays_layout
 
 
 # What one stage's result depends on, besides its schedule entry and its starting weights.
@@ -95,7 +95,7 @@ def _is_off(value) -> bool:
 def _default_of(target: object, key: str):
     """The default of argument `key` of the class or function named by `target` ("<unset>" if
     none), as a schema holds it (a tuple as a list); a class's own or, where its constructor
-    passes **kwargs on, its base's (cogmap/schema.py)."""
+    passes **kwargs on, its base's (cogmap/config/schema.py)."""
     import inspect
     found = find_target(str(target))
     if isinstance(found, type):
@@ -113,7 +113,7 @@ def first_difference(old, new, prefix: str = "", target: object = None
                      ) -> tuple[str, object, object] | None:
     """(dotted key, old value, new value) of the first place where two plain configs differ; a
     key that only the new config has is no difference when it is off, at its schema's default
-    (cogmap/schedule.py), inside a node with a _target_ at that target's default, or that
+    (cogmap/config/schedule.py), inside a node with a _target_ at that target's default, or that
     _target_ itself."""
     if old == "<unset>" and prefix.endswith("._target_."):
         return None   # a node now typed by the class it configures: its values say the run

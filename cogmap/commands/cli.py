@@ -11,14 +11,14 @@ from pathlib import Path
 from hydra.errors import InstantiationException
 from lightning.pytorch.utilities.exceptions import SIGTERMException
 
+from cogmap.commands.output_dir import check_output_dir
+from cogmap.commands.override_keys import check_override_keys
+from cogmap.commands.resume import resume_command
 from cogmap.config import CONF_DIR, GROUPS
+from cogmap.config.room import check_room_file
+from cogmap.config.schema import register_schemas
 from cogmap.errors import CogmapError
-from cogmap.io import is_disk_full
-from cogmap.output_dir import check_output_dir
-from cogmap.override_keys import check_override_keys
-from cogmap.resume import resume_command
-from cogmap.room_config import check_room_file
-from cogmap.schema import register_schemas
+from cogmap.runs.io import is_disk_full
 
 CONFIG_PATH = str(CONF_DIR)
 
@@ -81,7 +81,7 @@ def report_errors(fn):
         except OSError as err:
             if not is_disk_full(err):
                 raise
-            # (cogmap's own writers say which file and how much: cogmap.io)
+            # (cogmap's own writers say which file and how much: cogmap.runs.io)
             print(f"cogmap: error: no space left on the device writing {err.filename or 'a file'}"
                   f"; free some space and run the same command again: it goes on from where it "
                   f"stopped", file=sys.stderr)

@@ -6,15 +6,28 @@ from __future__ import annotations
 import dataclasses
 import functools
 import hashlib
+from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
 from cogmap.config import CONF_DIR
-from cogmap.run_identity import RESULT_FREE
-from cogmap.schema import SCHEMA_GROUP
+from cogmap.config.schema import SCHEMA_GROUP
+from cogmap.runs.identity import RESULT_FREE
+from cogmap.runs.trusted import trusted_dirs
 
 
 GENERATORS = "model/motion_generator"   # Gen^m's group: a method chooses its option
+
+
+def config_dirs() -> tuple[Path, ...]:
+    """Where options are looked up: conf/, then the config directories the user trusts (a
+    run's own search path, examples/research/conf)."""
+    return (CONF_DIR, *trusted_dirs())
+
+
+def option_file(group: str, name: str) -> Path | None:
+    """conf/<group>/<name>.yaml, or the first trusted directory's."""
+    return next((p for d in config_dirs() if (p := d / group / f"{name}.yaml").is_file()), None)
 
 
 def option_values(group: str, name: str) -> dict:
@@ -22,19 +35,19 @@ def option_values(group: str, name: str) -> dict:
     defaults list) beneath them, and the options of other groups it chooses there (as
     "<group>": option, e.g. "model/motion_generator": "soft_argmax"); {} for an option that
     does not exist (any more)."""
-    return dict(_option_values(group, name))
+    return dict(_option_values(group, name, config_dirs()))
 
 
-@functools.cache  # the package's own files: a report labels every run with them
-def _option_values(group: str, name: str) -> dict:
-    path = CONF_DIR / group / f"{name}.yaml"
-    if not path.is_file():
+@functools.cache  # the config's own files: a report labels every run with them
+def _option_values(group: str, name: str, dirs: tuple[Path, ...] = ()) -> dict:
+    path = option_file(group, name)
+    if path is None:
         return {}
     raw = OmegaConf.to_container(OmegaConf.load(path))
     values = {}
     for base in raw.pop("defaults", []):
         if isinstance(base, str) and base != "_self_":
-            values.update(_option_values(group, base))
+            values.update(_option_values(group, base, dirs))
         elif isinstance(base, dict):
             for key, option in base.items():
                 other = key.removeprefix("override ").split("@")[0]
@@ -47,9 +60,9 @@ def _option_values(group: str, name: str) -> dict:
 
 
 def schema_defaults(target: str) -> dict:
-    """The fields of the structured config typed by `target` (cogmap/schema.py) that have a
+    """The fields of the structured config typed by `target` (cogmap/config/schema.py) that have a
     default, at it (`_target_` left out)."""
-    from cogmap.schema import structured_config
+    from cogmap.config.schema import structured_config
     return {f.name: f.default for f in dataclasses.fields(structured_config(target))
             if f.name != "_target_" and f.default is not dataclasses.MISSING
             and not (isinstance(f.default, str) and f.default == "???")}
@@ -59,7 +72,7 @@ def schema_defaults(target: str) -> dict:
 def generator_class(option: str) -> str | None:
     """The class a Gen^m option (conf/model/motion_generator/<option>.yaml) is typed by."""
     for entry in (OmegaConf.load(path).get("defaults") or []
-                  if (path := CONF_DIR / GENERATORS / f"{option}.yaml").is_file() else []):
+                  if (path := option_file(GENERATORS, option)) is not None else []):
         if isinstance(entry, DictConfig):
             return next((str(v) for k, v in entry.items()
                          if str(k).lstrip("/").split("@")[0] == SCHEMA_GROUP), None)
@@ -84,15 +97,16 @@ def generator_option(values: dict) -> str | None:
     """The Gen^m option (conf/model/motion_generator/) a run's node was made from: of the options
     typed by its class, the one whose own keys it keeps most of and sets none otherwise."""
     best, kept = None, -1
-    for path in sorted((CONF_DIR / GENERATORS).glob("*.yaml")):
-        if generator_class(path.stem) != values.get("_target_"):
+    options = sorted({p.stem for d in config_dirs() for p in (d / GENERATORS).glob("*.yaml")})
+    for stem in options:
+        if generator_class(stem) != values.get("_target_"):
             continue
-        own = {k: v for k, v in option_values(GENERATORS, path.stem).items()
+        own = {k: v for k, v in option_values(GENERATORS, stem).items()
                if not (isinstance(v, str) and v.startswith("${"))}   # (interpolations: any)
         if any(values.get(k, v) != v for k, v in own.items()):
             continue
         if len(own) > kept:
-            best, kept = path.stem, len(own)
+            best, kept = stem, len(own)
     return best
 
 

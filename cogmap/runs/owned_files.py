@@ -17,7 +17,7 @@ import stat
 from pathlib import Path
 
 from cogmap.errors import CogmapError
-from cogmap.io import write_json
+from cogmap.runs.io import write_json
 
 MANIFEST = ".cogmap-written.json"
 

@@ -42,11 +42,11 @@ import yaml
 from omegaconf import ListConfig
 
 from cogmap.errors import CogmapError
-from cogmap.io import is_disk_full, size_text, write_json
-from cogmap.run_lock import _open_lock
-from cogmap.safe_paths import (copy_regular, file_size, files_under, plain_name, plain_relative,
+from cogmap.runs.io import is_disk_full, size_text, write_json
+from cogmap.runs.lock import _open_lock
+from cogmap.runs.safe_paths import (copy_regular, file_size, files_under, plain_name, plain_relative,
                                read_regular, walk)
-from cogmap.trusted import MAX_CONFIG_BYTES, read_config
+from cogmap.runs.trusted import MAX_CONFIG_BYTES, read_config
 
 MANIFEST = "manifest.json"
 HISTORY = ".cogmap-snapshot.json"   # a restored run's history, carried into its next snapshot

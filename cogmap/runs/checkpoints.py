@@ -9,7 +9,7 @@ import torch
 from torch import nn
 
 from cogmap.errors import CogmapError
-from cogmap.io import save_torch
+from cogmap.runs.io import save_torch
 
 FORMAT = "cogmap-model-2"   # -2: the network's config beside the weights
 FORMATS = ("cogmap-model-1", FORMAT)
@@ -26,7 +26,7 @@ def save_model(net: nn.Module, path: str | Path, stage: str,
 def load_model(path: str | Path) -> nn.Module:
     """The network in a model.pt, built from the file alone (its config node, instantiated)
     and loaded with its weights, in eval mode."""
-    from cogmap.trusted import build   # (hydra's import is not free; only this needs it)
+    from cogmap.runs.trusted import build   # (hydra's import is not free; only this needs it)
     obj = _read(path)
     if not isinstance(obj, dict) or not obj.get("net"):
         raise CogmapError(f"{path} does not say how to build its network (written before model "
