@@ -194,6 +194,7 @@ def test_every_file_of_every_config_group_composes_and_validates(make_cfg, group
         validate(make_cfg(f"{group}={chosen}"))
 
 
+@pytest.mark.slow   # every option of every group composed: the quick loop composes a few
 def test_every_group_option_composes(make_cfg):
     for stage in ["pretrain", "extend", "map", "navigate"]:
         for ablation in ["none", "no_corr", "random_lstm"]:
@@ -262,6 +263,7 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
     assert (dense.corr_grid, dense.corr_batch) == (20, 100)   # 400 places, 100 a step
 
 
+@pytest.mark.slow   # every method on every schedule
 def test_any_method_runs_on_any_schedule(make_cfg):
     for experiment in ["smoke", "quick", "paper"]:
         for method in METHODS:
