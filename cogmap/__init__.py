@@ -8,6 +8,14 @@ import os
 os.environ.setdefault("THP_MEM_ALLOC_ENABLE", "1")
 
 
+del os
+__all__ = ["load_run"]
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *__all__])
+
+
 def __getattr__(name: str):
     # cogmap.load_run (cogmap/api/) is imported on first use: the commands import cogmap too,
     # and need not pay for the API's imports.

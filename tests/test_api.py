@@ -149,6 +149,64 @@ def test_navigation_trials_are_the_stages_and_end_where_their_error_says(run, sm
     np.testing.assert_allclose(routed["route_path"], trials["path"], atol=1e-3)   # (one by one)
 
 
+def test_a_plan_is_the_navigation_trials_motions_before_they_are_executed(run):
+    """run.plan: Gen^nav's motions and imagined states from the internal simulation, the very
+    ones a trial then executes; each imagined step and the goal state read by the vision
+    probe."""
+    starts, goals = run.sample_pairs(5, seed=3)
+    plan, trials = run.plan(starts, goals), run.navigate(starts, goals)
+    # exact: the same forward pass twice, in this process
+    np.testing.assert_array_equal(plan["motions"], trials["motions"])
+    np.testing.assert_array_equal(plan["h"], trials["h"])
+    np.testing.assert_array_equal(plan["h_goal"], trials["h_goal"])
+    probe = run.position_probe()
+    np.testing.assert_allclose(plan["read"], probe.read(plan["h"]), atol=1e-6)
+    assert plan["goal_read"].shape == (5, 2) and plan["read"].shape == plan["motions"].shape
+
+
+def test_imagination_walks_the_state_in_the_dark_as_the_simulation_does(run):
+    """run.imagine along a plan's motions from the start's vision gives the plan's imagined
+    states (the navigate stage's simulation is that walk); from a state it goes on where the
+    last walk stopped; the path beside it is the motions executed in the room."""
+    starts, goals = run.sample_pairs(4, seed=5)
+    plan = run.plan(starts, goals)
+    walked = run.imagine(starts, plan["motions"])
+    # (the simulation steps the LSTM cell by cell, imagine runs it fused: a stated tolerance)
+    np.testing.assert_allclose(walked["h"], plan["h"], atol=1e-5)
+    np.testing.assert_allclose(walked["path"], run.navigate(starts, goals)["path"], atol=1e-5)
+    half = plan["motions"].shape[1] // 2
+    first = run.imagine(starts, plan["motions"][:, :half])
+    rest = run.imagine(first["state"], plan["motions"][:, half:])
+    np.testing.assert_allclose(rest["h"], walked["h"][:, half:], atol=1e-5)
+    assert "path" not in rest   # a state has no place in the room
+    with pytest.raises(CogmapError, match=r"motions: \(N, T, 2\) with N = 4 starts"):
+        run.imagine(starts, plan["motions"][:2])
+    with pytest.raises(CogmapError, match="finite"):
+        run.imagine(starts, np.full((4, 3, 2), np.nan))
+
+
+def test_the_apis_corners(run, smoke_pipeline):
+    """The correspondence places the map stage was told, navigation pairs drawn as the stage
+    draws them, the error by the goal's distance to the places, predictions along every walk,
+    and the API in dir(cogmap)."""
+    np.testing.assert_array_equal(run.correspondence_places,
+                                  run.saved.states("map")["corr_positions"])
+    starts, goals = run.sample_pairs(7, seed=2)
+    again = run.sample_pairs(7, seed=2)
+    assert starts.shape == goals.shape == (7, 2) and np.array_equal(starts, again[0])
+    assert not np.array_equal(starts, goals)
+    trials = run.navigate(starts, goals)
+    table = run.error_by_distance(trials, width=2.0)
+    assert sum(row["n"] for row in table["bins"]) == 7
+    assert all(row["to"] - row["from"] == 2.0 for row in table["bins"])
+    every = run.walk_states("hearing", n=3, steps=4, predictions=True)
+    first = run.walk_states("hearing", n=3, steps=4)
+    assert every["predicted"].shape == (3, 4, *first["predicted"].shape[1:])
+    np.testing.assert_allclose(every["predicted"][0], first["predicted"], atol=1e-6)
+    np.testing.assert_array_equal(every["h"], first["h"])
+    assert "load_run" in dir(cogmap) and "os" not in dir(cogmap)
+
+
 def test_the_reports_figures_of_the_run_and_of_given_trials(run):
     trials = run.navigate([[0.0, 0.0], [-4.0, 6.0]], [[5.0, 5.0], [3.0, -7.0]])
     shown = {"figure4": run.figure4(), "figure8": run.figure8(), "figure11": run.figure11(),

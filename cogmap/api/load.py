@@ -14,7 +14,7 @@ from torch import nn
 
 from cogmap.analysis.network import stage_network
 from cogmap.analysis.rundir import Run, is_run, is_sweep, sweep_runs
-from cogmap.api import figures, navigation, places, probe, walks
+from cogmap.api import figures, imagination, navigation, places, probe, walks
 from cogmap.errors import CogmapError
 from cogmap.runs.trusted import build, read_config, trust_config_dirs
 
@@ -56,6 +56,12 @@ class LoadedRun:
         return (f"<cogmap run {self.path}: method {self.saved.method}, seed {self.saved.seed}, "
                 f"stages {', '.join(self.stages)}>")
 
+    @property
+    def correspondence_places(self):
+        """Where the map stage was told that map and vision agree (K, 2), as it recorded them
+        (none under ablation=no_corr; None before a map stage ran)."""
+        return self.saved.correspondence_places()
+
     def module(self, stage: str) -> nn.Module:
         """The stage's LightningModule (map or navigate) around `net`, refused where the run
         has no such stage."""
@@ -69,6 +75,10 @@ class LoadedRun:
     place_states = places.place_states
     position_probe = probe.position_probe
     navigate = navigation.navigate
+    sample_pairs = navigation.sample_pairs
+    error_by_distance = navigation.error_by_distance
+    imagine = imagination.imagine
+    plan = imagination.plan
     figure4 = figures.figure4
     figure8 = figures.figure8
     figure11 = figures.figure11

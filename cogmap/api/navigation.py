@@ -9,9 +9,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 import torch
 
-from cogmap.api import inputs
+from cogmap.api.imagination import simulated
 from cogmap.errors import CogmapError
-from cogmap.measures.navigation import navigation_baselines
+from cogmap.measures.navigation import error_by_distance as error_by_distance_of
+from cogmap.measures.navigation import navigation_baselines, nearest_distance
 from cogmap.stages.navigate import execute
 from cogmap.stages.route_trials import RouteTrials
 
@@ -36,13 +37,8 @@ def navigate(run: LoadedRun, starts, goals, along_route: bool = False,
     goal in sight, the goal alone: the one-leg trial again). planner 'imagined': the route
     planned instead by imagined legs between the map's places (cogmap.planning.imagined_route), the
     drawing read only for which of them are floor."""
-    stage = run.module("navigate")
-    start = inputs.places("starts", starts, run.room)
-    goal = inputs.places("goals", goals, run.room)
-    if len(start) != len(goal):
-        raise CogmapError(f"starts and goals: one goal per start, got {len(start)} and {len(goal)}")
-    start_vision = inputs.sensed(run, "vision", start)
-    out = stage(start_vision, inputs.sensed(run, stage.goal_source, goal))
+    out = simulated(run, starts, goals)
+    stage, start, goal, start_vision = out["stage"], out["start"], out["goal"], out["start_vision"]
     path = execute(run.room, start, out["motions"].numpy())
     routed = along_routes(run, stage, start, goal, planner) if along_route else {}
     return {**routed, "path": path, "error": np.linalg.norm(path[:, -1] - goal, axis=1),
@@ -64,3 +60,24 @@ def along_routes(run: LoadedRun, stage, start: np.ndarray, goal: np.ndarray,
     path = np.stack([t["path"] for t in routed])
     return {"route_path": path, "route_error": np.linalg.norm(path[:, -1] - goal, axis=1),
             "waypoints": [t["waypoints"] for t in routed]}
+
+
+def sample_pairs(run: LoadedRun, n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """n starts and n goals (each (n, 2), room units), drawn independently and uniformly within
+    the walks' margin from `seed`, as the navigate stage draws its pairs (Section 5.2)."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise CogmapError(f"n={n!r}: must be a whole number >= 1")
+    rng = np.random.default_rng(seed)
+    start, goal = run.room.sample_positions(rng, n), run.room.sample_positions(rng, n)
+    return start.astype(np.float32), goal.astype(np.float32)
+
+
+def error_by_distance(run: LoadedRun, trials: dict, width: float = 1.0) -> dict:
+    """navigate's trials: their final error (mean, SE, count) in bins `width` units wide of the
+    goal's distance to the nearest place the map stage was told (run.correspondence_places):
+    flat, the map is read everywhere; rising, the goal is read only near the places."""
+    places = run.correspondence_places
+    if places is None or not len(places):
+        raise CogmapError("this run's map stage was told no correspondence places (no_corr): "
+                          "there is no distance to them")
+    return error_by_distance_of(trials["error"], nearest_distance(trials["goal"], places), width)

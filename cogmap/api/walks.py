@@ -18,7 +18,7 @@ from cogmap.data.generate import CHUNK
 from cogmap.errors import CogmapError
 from cogmap.models import sample_keep_mask
 from cogmap.stages.held_out import Gathered
-from cogmap.stages.prediction import gather_states
+from cogmap.stages.prediction import predict_batch
 
 if TYPE_CHECKING:
     from cogmap.api.load import LoadedRun
@@ -60,7 +60,8 @@ def mask_rate(run: LoadedRun, modality: str) -> float:
 
 @torch.no_grad()
 def walk_states(run: LoadedRun, modality: str, positions=None, motions=None, mask=None,
-                seed: int = 0, n: int = 100, steps: int | None = None) -> dict[str, np.ndarray]:
+                seed: int = 0, n: int = 100, steps: int | None = None,
+                predictions: bool = False) -> dict[str, np.ndarray]:
     """The internal states of `modality` along walks: positions (N, T + 1, 2) and motions
     (N, T, 2) (None: the walk's own displacements); positions None draws n walks of `steps`
     steps from `seed`, starting where the modality's training walks start.
@@ -72,7 +73,8 @@ def walk_states(run: LoadedRun, modality: str, positions=None, motions=None, mas
     Returns h (N, T, H), the state after x_t and m_t that predicts x_{t+1}; positions (N, T, 2),
     the place each h_t stands for (p_{t+1}); keep (N, T); motions (N, T, 2), what moved the LSTM
     (for the map, Gen^m's); walk (N, T + 1, 2); actual and predicted (T, *shape), the next
-    inputs along the first walk."""
+    inputs along the first walk, or with predictions=True along every walk, (N, T, *shape)
+    (not by default: 100 walks of 100 map frames are 490 MB of floats)."""
     inputs.modality(run, modality)
     if positions is None:
         start = OmegaConf.select(run.config, f"modalities.{modality}.datamodule.start",
@@ -92,10 +94,15 @@ def walk_states(run: LoadedRun, modality: str, positions=None, motions=None, mas
                          motions=out["motions"])
             gathered.show(batch["obs"][0, 1:], out["pred"][0])
         else:
-            gather_states(run.net, modality, batch, 0.0, gathered)
-            gathered.add(motions=batch["motions"])
+            out, _ = predict_batch(run.net, modality, batch, 0.0, None)
+            gathered.add(h=out["h"], keep=out["keep"], positions=batch["positions"][:, 1:],
+                         motions=batch["motions"])
+            gathered.show(batch["obs"][0, 1:], out["pred"][0])
+        if predictions:
+            gathered.add(actual=batch["obs"][:, 1:], predicted=out["pred"])
     states = {k: gathered.cat(k) for k in ("h", "positions", "keep", "motions")}
-    actual, predicted = gathered.example
+    actual, predicted = (gathered.cat("actual"), gathered.cat("predicted")) if predictions \
+        else gathered.example
     return {**states, "walk": positions, "actual": actual, "predicted": predicted}
 
 
