@@ -48,12 +48,18 @@ def test_report_lays_the_paper_beside_every_stage(report, smoke_run):
     for row in analysis["targets"]:
         [line] = [l for l in lines if l.startswith("- [") and f" {row['name']} {row['criterion']}: " in l]
         assert line.endswith(f"— **{row['status']}**"), line
+    # the smoke schedule's figures mean nothing: no claim it could evaluate is judged, and the
+    # report says so first
     statuses = {row["status"] for row in analysis["claims"]}
-    assert statuses <= {"reproduced", "not reproduced", "not run"} | {
-        s for s in statuses if s.startswith(("met with ", "met by dead reckoning", "met on "))}
+    assert statuses == {"not judged (smoke)", "not run"}
+    assert "The smoke schedule: a few steps for the tests" in lines[2]
     ablations = [r for r in analysis["claims"] if "Fig. 8 b" in r["name"] or "Fig. 9" in r["name"]]
     assert ablations and all(r["status"] == "not run" for r in ablations)   # need ablation runs
     assert "Stage targets" in text and "tensorboard --logdir" in text
+    # the run says what computed it: its thread count and processor, each time it started
+    [machine] = json.loads((smoke_run / "machine.json").read_text())
+    assert machine["threads"] >= 1 and machine["cores"] >= 1 and machine["accelerator"] == "cpu"
+    assert f"| {machine['threads']} thread" in text
     map_metrics = json.loads((smoke_run / "map" / "metrics.json").read_text())
     assert f"as the walk's displacements: R² {map_metrics['motion_r2']:.3f}" in text
     assert f"from the walk's displacement: R² {map_metrics['motion_gradient_r2']:.3f}" in text
@@ -98,7 +104,7 @@ def test_analysis_json_holds_the_numbers(report, smoke_run):
     assert run["navigation"]["error_mean"] == pytest.approx(nav["error_mean"], rel=1e-5)
     assert {"within_1", "within_2", "within_3", "histogram"} <= run["navigation"].keys()
     statuses = {row["status"] for row in analysis["claims"] + analysis["targets"]}
-    assert statuses <= {"reproduced", "not reproduced", "not run", "met", "not met"}
+    assert statuses <= {"not judged (smoke)", "not run"}   # (the smoke schedule)
 
 
 def test_tensorboard_gets_figures_scalars_and_the_embedding(report, smoke_run):

@@ -241,14 +241,27 @@ def on_four_pairs(status: str, yes: str, groups: dict[int, Group]) -> str:
     return status
 
 
+SMOKE = "smoke"   # the schedule the tests run: its figures mean nothing
+NOT_JUDGED = "not judged (smoke)"
+
+
+def only_smoke(groups: dict[int, Group]) -> bool:
+    """Whether every run the groups hold was trained on the smoke schedule."""
+    schedules = {get(a, "run", "schedule") for g in groups.values() for a in g.values()}
+    return schedules == {SMOKE}
+
+
 def evaluate(checks: list[Check], groups: dict[int, Group], yes: str, no: str,
              every_seed: bool = False) -> list[dict]:
-    """Each check over the seeds' groups: its verdict and what was measured per seed."""
+    """Each check over the seeds' groups: its verdict and what was measured per seed (on the
+    smoke schedule, not judged: a few steps of training say nothing of the method)."""
     rows = []
+    smoke = only_smoke(groups)
     for check in checks:
         outcomes = {seed: check.evaluate(group) for seed, group in groups.items()}
         status = verdict(list(outcomes.values()), yes, no, every_seed)
-        if check.on_four_pairs:
+        status = NOT_JUDGED if smoke and status != "not run" else status
+        if check.on_four_pairs and not smoke:
             status = on_four_pairs(status, yes, groups)
         if len(groups) == 1:
             measured = next(iter(outcomes.values()))[1]

@@ -343,5 +343,5 @@ def checks_table(rows: list[dict]) -> str:
 
 def checklist(rows: list[dict]) -> str:
     mark = {"met": "[x]", "not met": "[ ]", "not run": "[ ] (not run)"}
-    return "\n".join(f"- {mark[r['status']]} {r['name']} {r['criterion']}: {r['measured']} — "
+    return "\n".join(f"- {mark.get(r['status'], '[ ]')} {r['name']} {r['criterion']}: {r['measured']} — "
                      f"**{r['status']}**" for r in rows)

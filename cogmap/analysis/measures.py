@@ -152,7 +152,7 @@ def analyse_run(run: Run, endpoints: dict | None = None, controls: bool = True) 
         vision["untrained"] = measure_untrained(run)
     return {
         "run": {"path": str(run.path), "name": run.name, "ablation": run.ablation, "seed": run.seed,
-                "diagnostic": option_label(OmegaConf.select(run.config, "diagnostic"),
+                "schedule": run.schedule, "diagnostic": option_label(OmegaConf.select(run.config, "diagnostic"),
                                            "diagnostic", "none")},
         "stages": {s: ("done" if run.done(s) else "not run") for s in run.stages},
         "corr_places": None if (places := run.correspondence_places()) is None else len(places),

@@ -28,6 +28,7 @@ from cogmap.errors import CogmapError
 from cogmap.runs.identity import check_same_run, result_config
 from cogmap.runs.io import write_json, write_text
 from cogmap.runs.lock import holding
+from cogmap.runs.machine import record_machine
 from cogmap.runs.trusted import trust_config_dirs
 
 log = logging.getLogger("cogmap")
@@ -89,8 +90,10 @@ def claim_run_dir(run_dir: Path, run_cfg: DictConfig) -> None:
     write_text(run_dir / RUN_CONFIG, OmegaConf.to_yaml(result_config(run_cfg)))
 
 
-def summary_table(summary: dict) -> Table:
-    table = Table(title="cogmap pipeline")
+def summary_table(summary: dict, schedule: str = "") -> Table:
+    title = "cogmap pipeline" + (" (the smoke schedule: for the tests, its figures mean nothing)"
+                                 if schedule == "smoke" else "")
+    table = Table(title=title)
     table.add_column("stage")
     for heading in SHOWN.values():
         table.add_column(heading, justify="right")
@@ -110,12 +113,13 @@ def run_pipeline(run_dir: Path, overrides: list[str], share_stages_dir: str | No
     train = functools.partial(run_stage, validated=True)
     with holding(run_dir):
         claim_run_dir(run_dir, run_cfg)
+        record_machine(run_dir, run_cfg)
         summary = {}
         for key, cfg in configs:
             log.info("== %s ==", key)
             summary[key] = run_shared(cfg, train)
             write_json(run_dir / "summary.json", summary)
-        Console(width=140).print(summary_table(summary))
+        Console(width=140).print(summary_table(summary, str(run_cfg.get("schedule_name", ""))))
         if run_cfg.report:
             trust_config_dirs(search_dirs(overrides))   # the configs this run was made from
             log.info("report: %s", write_report(run_dir))

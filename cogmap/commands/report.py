@@ -23,7 +23,7 @@ import matplotlib
 matplotlib.use("Agg")  # before anything imports pyplot (TensorBoard's add_figure does)
 
 from cogmap.analysis import markdown as md  # noqa: E402
-from cogmap.analysis.claims import claims, get, targets  # noqa: E402
+from cogmap.analysis.claims import SMOKE, claims, get, targets  # noqa: E402
 from cogmap.analysis.curves import curve_table, curves, figure_curve  # noqa: E402
 from cogmap.analysis.labels import ROOM_SEPARATOR, room_label, with_rooms  # noqa: E402
 from cogmap.analysis.measures import analyse_run, nav_endpoints  # noqa: E402
@@ -34,6 +34,7 @@ from cogmap.config import CONF_DIR  # noqa: E402
 from cogmap.errors import CogmapError  # noqa: E402
 from cogmap.runs.io import save_figure, write_json, write_text  # noqa: E402
 from cogmap.runs.lock import serialised  # noqa: E402
+from cogmap.runs.machine import machine_label  # noqa: E402
 from cogmap.runs.owned_files import OwnedFiles  # noqa: E402
 from cogmap.runs.trusted import trust_config_dirs  # noqa: E402
 
@@ -88,11 +89,11 @@ def run_lines(runs: list[Run], analyses: list[dict]) -> str:
     by_length = sorted((r.stages for r in runs), key=len, reverse=True)
     stages = list(dict.fromkeys(s for run_stages in by_length for s in run_stages))
     rows = [[r.name, r.method, r.schedule, r.ablation, r.seed, room_label(r.room),
-             md.fmt_places(a.get("corr_places")),
+             md.fmt_places(a.get("corr_places")), machine_label(r.path),
              *("✓" if a["stages"].get(s) == "done" else "not run" for s in stages)]
             for r, a in zip(runs, analyses)]
     return md.table(["run", "method", "schedule", "ablation", "seed", "room",
-                     "correspondence places", *stages], rows)
+                     "correspondence places", "computed with", *stages], rows)
 
 
 def method_note(label: str) -> str:
@@ -112,8 +113,12 @@ def render(out: Path, kind: str, runs: list[Run], labels: list[str], analyses: l
            swept: dict[str, dict] | None = None) -> str:
     seeds = sorted({r.seed for r in runs})
     main_analysis = analyses[runs.index(main)]
+    smoke = {r.schedule for r in runs} == {SMOKE}
     parts = [
         f"# cogmap reproduction report — {out.name}",
+        *(["**The smoke schedule: a few steps for the tests. Its figures mean nothing and no "
+           "claim is judged; `make run` (the quick schedule) or experiment=paper give figures "
+           "to read.**"] if smoke else []),
         f"Noguchi et al. (2022), *Multi-modal shared module that enables the bottom-up formation of "
         f"map representation and top-down map reading*, against this {kind} "
         f"({len(runs)} run{'s' * (len(runs) > 1)}, seeds {', '.join(map(str, seeds))}).",
