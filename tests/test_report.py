@@ -60,6 +60,10 @@ def test_report_lays_the_paper_beside_every_stage(report, smoke_run):
     [machine] = json.loads((smoke_run / "machine.json").read_text())
     assert machine["threads"] >= 1 and machine["cores"] >= 1 and machine["accelerator"] == "cpu"
     assert f"| {machine['threads']} thread" in text
+    # the units' rate maps, vision's and the map's, from the saved held-out walks
+    for modality in ("vision", "map"):
+        assert f"![rate_maps_{modality}](figures/rate_maps_{modality}.png)" in text
+        assert (smoke_run / "figures" / f"rate_maps_{modality}.png").stat().st_size > 10_000
     map_metrics = json.loads((smoke_run / "map" / "metrics.json").read_text())
     assert f"as the walk's displacements: R² {map_metrics['motion_r2']:.3f}" in text
     assert f"from the walk's displacement: R² {map_metrics['motion_gradient_r2']:.3f}" in text

@@ -6,13 +6,15 @@ log it to TensorBoard. The ICA projections are done by the caller (cogmap.analys
 panel here is only points, their positions (for the location colors) and labels."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from cogmap.analysis.plotting import plot_location_colors, plot_room, show_image
+from cogmap.analysis.plotting import plot_location_colors, plot_room, plot_walls, show_image
+from cogmap.measures.place_fields import spatial_information
 from cogmap.measures.probe import flat
 from cogmap.sim import Room, location_colors
 
@@ -225,4 +227,32 @@ def figure_error_vs_steps(curves: dict[str, dict]) -> Figure:
     ax.set_ylabel("probe error (room units)")
     ax.legend(fontsize=8)
     ax.set_title("Position read-out without sensation", fontsize=10)
+    return fig
+
+
+def figure_rate_maps(room: Room, maps: np.ndarray, occupancy: np.ndarray, extent, units,
+                     title: str, columns: int | None = None) -> Figure:
+    """A grid of rate maps (U, bins, bins), [unit, y, x]: of the `units` most spatially
+    informative (an int), or of the units given (indices), the most informative first, each
+    titled with its unit and bits. Each map has its own colour scale, its lowest to its highest
+    bin (the tuning's shape, not its amplitude: the title gives the information); unvisited
+    bins blank."""
+    info = np.atleast_1d(spatial_information(maps, occupancy))
+    if isinstance(units, (int, np.integer)):
+        shown = np.argsort(-info, kind="stable")[:units]
+    else:
+        chosen = np.asarray(units, int)
+        shown = chosen[np.argsort(-info[chosen], kind="stable")]
+    columns = columns or math.ceil(math.sqrt(len(shown)))
+    rows = math.ceil(len(shown) / columns)
+    fig = Figure(figsize=(max(1.7 * columns, 4.0), 1.8 * rows + 0.4), layout="constrained")
+    for k, unit in enumerate(shown):
+        ax = fig.add_subplot(rows, columns, k + 1)
+        ax.imshow(maps[unit], origin="lower", extent=extent, cmap="viridis",
+                  interpolation="nearest")
+        plot_walls(ax, room)
+        ax.set_title(f"unit {unit}: {info[unit]:.2f} bits", fontsize=7)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.suptitle(title, fontsize=8)
     return fig

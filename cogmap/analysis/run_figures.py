@@ -11,6 +11,7 @@ from cogmap.analysis.claims import get
 from cogmap.analysis.figures import StatePanel
 from cogmap.analysis.measures import imagined_positions, reference_space, reference_vision
 from cogmap.analysis.rundir import Run
+from cogmap.measures import place_fields
 from cogmap.measures.around_walls import planned_path
 from cogmap.measures.navigation import (PAPER_ERROR_MEAN, PAPER_ERROR_STD, baseline_paths,
                                        nearest_distance)
@@ -151,6 +152,28 @@ def navigation_histogram(run: Run | None) -> tuple[Figure | None, str]:
             f"trials; shaded: the paper's {PAPER_ERROR_MEAN} ± {PAPER_ERROR_STD}. Run {run.name}.")
 
 
+RATE_MAP_UNITS = 16   # the units a report's rate-map figure shows
+
+
+def rate_map_figure(run: Run, modality: str) -> tuple[Figure | None, str]:
+    """The rate maps of the modality's most spatially informative units, from the held-out
+    walks' states the run saved (test split): a unit's mean activity over the room."""
+    states = run.modality(modality)
+    if states is None:
+        return None, f"Rate maps of {modality}'s states: not run."
+    half = run.room.half_size
+    maps, occupancy = place_fields.rate_maps(states["h"], states["positions"], 20, half)
+    stats = place_fields.tuning_statistics(states["h"], states["positions"], 20, half)
+    return (figures.figure_rate_maps(run.room, maps, occupancy, place_fields.extent(half),
+                                     RATE_MAP_UNITS, f"{modality}: the {RATE_MAP_UNITS} most "
+                                     f"spatially informative units (20 x 20 bins)"),
+            f"Rate maps of the shared LSTM's units along {modality}'s held-out walks (test split, "
+            f"masked as in training): each unit's mean h over the room, the most informative "
+            f"first. Units more informative than 95 % of their own time-shuffles: "
+            f"{stats['share_tuned']:.0%}; with a place field: {stats['share_with_field']:.0%} "
+            f"({stats['shuffle_share_with_field']:.0%} shuffled). Run {run.name}.")
+
+
 def around_walls(run: Run, trials: int = 5) -> tuple[Figure | None, str]:
     nav = run.states("navigate")
     if nav is None:
@@ -232,4 +255,6 @@ def all_figures(shown: dict[str, Run], analyses: dict[str, dict],
             **({"navigation_around_walls": around_walls(main)}
                if len(main.room.inner_segments) else {}),
             "probe_error_vs_steps": error_vs_steps(analyses[key]),
+            "rate_maps_vision": rate_map_figure(main, "vision"),
+            "rate_maps_map": rate_map_figure(main, "map"),
             **prediction_figures(main)}

@@ -12,6 +12,7 @@ from hydra.errors import InstantiationException
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
+from cogmap.config.schema import HYDRA_KEYS, closest
 from cogmap.errors import CogmapError
 from cogmap.sim.room import LAYOUT_FIELDS, MAX_WALLS, Room, default_layout
 
@@ -42,7 +43,13 @@ ConfigStore.instance().store(group="room", name="fields", node=room_fields())
 
 
 def validate_room(cfg: DictConfig) -> None:
-    """The room builds: cogmap.sim.Room refuses walls, corners and points that do not fit."""
+    """The room builds: a key that is no field of cogmap.sim.Room is refused with the closest
+    field, and the Room refuses walls, corners and points that do not fit."""
+    fields = [f.name for f in dataclasses.fields(Room)]
+    for key in cfg.room.keys():
+        if key not in fields and key not in HYDRA_KEYS:
+            raise CogmapError(f"room.{key}: not a field of the room"
+                              f"{closest(f'room.{key}', [f'room.{f}' for f in fields])}")
     try:
         instantiate(cfg.room)
     except InstantiationException as err:  # Hydra wraps what the constructor raises
