@@ -166,7 +166,9 @@ def test_documented_trainer_and_motion_generator_choices_pass_validation(make_cf
      "room.sound_sources: [0, 10.5] is outside the room (|x|, |y| <= half_size = 10)"),
     (["room.correspondence_positions=[5,5]"],
      "room.correspondence_positions=[5, 5]: must be a list of [x, y] points"),
-    (["+room.doors=2"], "room: Room.__init__() got an unexpected keyword argument 'doors'"),
+    (["+room.doors=2"], "room.doors: not a field of the room; did you mean room.corners?"),
+    (["+room.inner_wall=[]"], "room.inner_wall: not a field of the room; did you mean "
+                              "room.inner_walls?"),
 ])
 def test_bad_values_are_refused(make_cfg, overrides, message):
     with pytest.raises(CogmapError) as err:
