@@ -217,3 +217,20 @@ def test_steering_verdict_follows_the_numbers():
         {**nav, "steered_error_mean": 1.9, "steered_nav_loss": 0.30})
     assert "not nearer" in steering_verdict(
         {**nav, "steered_error_mean": 8.7, "steered_nav_loss": 0.28})
+
+
+def test_a_room_of_ones_own_is_named_by_its_own_name(smoke_run, tmp_path):
+    """A run in a room file of the user's own (room=onewall from their config directory) is
+    named so in reports, as Hydra recorded the choice; a shipped room by what it is."""
+    import shutil
+    from omegaconf import OmegaConf
+    from cogmap.analysis.rundir import Run
+    run = tmp_path / "run"
+    run.mkdir()
+    shutil.copy(smoke_run / "run_config.yaml", run / "run_config.yaml")
+    assert Run(run).room_name == "paper"
+    (run / ".hydra").mkdir()
+    for choice, named in (("paper", "paper"), ("onewall", "onewall")):
+        OmegaConf.save(OmegaConf.create({"hydra": {"runtime": {"choices": {"room": choice}}}}),
+                       run / ".hydra" / "hydra.yaml")
+        assert Run(run).room_name == named

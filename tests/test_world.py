@@ -40,7 +40,31 @@ def test_world_draws_a_room_file_and_refuses_an_unknown_one_in_one_line(capsys):
         main(["--room", "nope"])
     assert exit_.value.code == 2
     assert capsys.readouterr().err.strip().splitlines() == [
-        "cogmap: error: --room nope: unknown room; choose one of doorway, large, paper, pillar"]
+        "cogmap: error: --room nope: unknown room; choose one of doorway, large, paper, pillar "
+        "(a room of your own: --config-dir DIR)"]
+
+
+ONE_WALL = """defaults:
+  - fields
+  - _self_
+inner_walls:
+  - [[0.0, -10.0], [0.0, 5.0]]
+"""
+
+
+def test_world_draws_a_room_of_ones_own_from_a_config_directory_or_a_path(tmp_path, capsys):
+    (tmp_path / "mine" / "room").mkdir(parents=True)
+    path = tmp_path / "mine" / "room" / "onewall.yaml"
+    path.write_text(ONE_WALL)
+    by_dir, by_path = load_room("onewall", tmp_path / "mine"), load_room(str(path))
+    assert by_dir == by_path and by_dir.inner_walls == (((0.0, -10.0), (0.0, 5.0)),)
+    main(["--room", str(path), "--out", str(tmp_path / "out")])
+    assert (tmp_path / "out" / "fig2bc_room.png").is_file()
+    path.write_text(ONE_WALL.replace("inner_walls", "inner_wall"))   # a key misspelt
+    with pytest.raises(SystemExit):
+        main(["--room", "onewall", "--config-dir", str(tmp_path / "mine")])
+    assert capsys.readouterr().err.strip().splitlines()[-1] == (
+        "cogmap: error: room.inner_wall: not a field of the room; did you mean room.inner_walls?")
 
 
 def test_world_draws_a_rooms_inner_walls_in_their_colors(tmp_path):

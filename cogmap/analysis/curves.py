@@ -45,7 +45,8 @@ def curves(runs: list[Run], analyses: list[dict]) -> dict[str, dict[str, dict]]:
     for each method key that varies within one method's full-model runs (a curve needs two
     values at least)."""
     by_method: dict[str, list[tuple[dict, dict]]] = defaultdict(list)
-    names = with_rooms([method_values(run).get("name") for run in runs], [r.room for r in runs])
+    names = with_rooms([method_values(run).get("name") for run in runs],
+                       [r.room_name for r in runs])
     for run, name, analysis in zip(runs, names, analyses):
         probe = option_label(OmegaConf.select(run.config, "diagnostic"), "diagnostic", "none")
         if run.ablation == "none" and probe == "none" and method_values(run).get("name"):

@@ -178,8 +178,8 @@ ROOM_SEPARATOR = " in "
 def with_rooms(labels: list[str], rooms: list) -> list[str]:
     """Labels of runs (a method, ...), each with its room ("cogmap in doorway") where the runs
     walked in more than one room: what a report groups by, so that no room's runs are taken
-    for seeds of another's."""
-    names = [room_label(room) for room in rooms]
+    for seeds of another's. rooms: each run's Room, or its name (Run.room_name)."""
+    names = [room if isinstance(room, str) else room_label(room) for room in rooms]
     if len(set(names)) <= 1:
         return list(labels)
     return [f"{label}{ROOM_SEPARATOR}{name}" for label, name in zip(labels, names)]

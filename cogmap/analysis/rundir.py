@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from cogmap.analysis.labels import method_label
+from cogmap.analysis.labels import method_label, room_label
+from cogmap.config import CONF_DIR
 from cogmap.data.modules import correspondence_places
 from cogmap.errors import CogmapError
 from cogmap.runs.saved_layout import in_todays_layout
@@ -122,6 +123,19 @@ class Run:
     def room(self) -> Room:
         node = OmegaConf.select(self.config, "room")
         return build(node, f"{self.path}: room") if node is not None else Room()
+
+    @cached_property
+    def room_name(self) -> str:
+        """The room as reports name it: a room of the user's own (a room file in their config
+        directory, `room=onewall`) by its own name, as Hydra recorded the choice; a shipped room,
+        or one changed by overrides, as cogmap.analysis.labels.room_label names it."""
+        choice = None
+        hydra_file = self.path / ".hydra" / "hydra.yaml"
+        if hydra_file.is_file():
+            choice = OmegaConf.select(read_config(hydra_file), "hydra.runtime.choices.room")
+        if choice and not (CONF_DIR / "room" / f"{choice}.yaml").is_file():
+            return str(choice)
+        return room_label(self.room)
 
     def correspondence_places(self) -> np.ndarray | None:
         """Where the map stage's L_corr was told that map and vision agree (K, 2): what its

@@ -25,7 +25,7 @@ matplotlib.use("Agg")  # before anything imports pyplot (TensorBoard's add_figur
 from cogmap.analysis import markdown as md  # noqa: E402
 from cogmap.analysis.claims import SMOKE, claims, get, targets  # noqa: E402
 from cogmap.analysis.curves import curve_table, curves, figure_curve  # noqa: E402
-from cogmap.analysis.labels import ROOM_SEPARATOR, room_label, with_rooms  # noqa: E402
+from cogmap.analysis.labels import ROOM_SEPARATOR, with_rooms  # noqa: E402
 from cogmap.analysis.measures import analyse_run, nav_endpoints  # noqa: E402
 from cogmap.analysis.run_figures import all_figures, figure4, lead  # noqa: E402
 from cogmap.analysis.rundir import Run, open_dir  # noqa: E402
@@ -48,7 +48,7 @@ SCRATCH = ".cogmap-tb-"   # the TensorBoard files are written here first, then m
 def group_labels(runs: list[Run]) -> list[str]:
     """Each run's group in the report, whose runs are its seeds and ablations: its method, with
     its room where the runs walked in more than one (cogmap.analysis.labels.with_rooms)."""
-    return with_rooms([r.method for r in runs], [r.room for r in runs])
+    return with_rooms([r.method for r in runs], [r.room_name for r in runs])
 
 
 def methods_of(labels: list[str]) -> list[str]:
@@ -88,7 +88,7 @@ def run_lines(runs: list[Run], analyses: list[dict]) -> str:
     # every run's stages, in the order of the run that has most (a joint run has no extends)
     by_length = sorted((r.stages for r in runs), key=len, reverse=True)
     stages = list(dict.fromkeys(s for run_stages in by_length for s in run_stages))
-    rows = [[r.name, r.method, r.schedule, r.ablation, r.seed, room_label(r.room),
+    rows = [[r.name, r.method, r.schedule, r.ablation, r.seed, r.room_name,
              md.fmt_places(a.get("corr_places")), machine_label(r.path),
              *("✓" if a["stages"].get(s) == "done" else "not run" for s in stages)]
             for r, a in zip(runs, analyses)]

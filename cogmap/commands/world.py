@@ -26,7 +26,7 @@ from cogmap.analysis.plotting import (plot_heatmap, plot_location_colors, plot_r
                              room_grid, show_image)
 import cogmap.commands.validate  # noqa: F401  (registers the config nodes conf/config.yaml builds on)
 from cogmap.config import CONF_DIR
-from cogmap.config.room import validate_room
+from cogmap.config.room import check_room_file, validate_room
 from cogmap.errors import CogmapError
 from cogmap.runs.io import save_figure
 from cogmap.runs.owned_files import OwnedFiles
@@ -183,14 +183,27 @@ def draw_world(room: Room, out_dir: Path, seed: int = 0) -> list[Path]:
     return paths
 
 
-def load_room(name: str) -> Room:
-    """The room of conf/room/<name>.yaml, as a run with room=<name> builds it."""
-    rooms = sorted(p.stem for p in (CONF_DIR / "room").glob("*.yaml"))
+def load_room(name: str, config_dir: str | Path | None = None) -> Room:
+    """The room of conf/room/<name>.yaml, or of <config_dir>/room/<name>.yaml (a room of the
+    user's own), or of the room file `name` is the path of, as a run with room=<name> builds it."""
+    if name.endswith((".yaml", ".yml")) or "/" in name:
+        path = Path(name).expanduser()
+        if not path.is_file():
+            raise CogmapError(f"--room {name}: no such room file")
+        name, config_dir = path.stem, path.parent.parent
+        if path.parent.name != "room":
+            raise CogmapError(f"--room {path}: a room file lies in a config directory's room/ "
+                              f"folder (<dir>/room/{path.name}), as Hydra finds it")
+    dirs = [CONF_DIR, *([Path(config_dir).expanduser().resolve()] if config_dir else [])]
+    rooms = sorted({p.stem for d in dirs for p in (d / "room").glob("*.yaml")})
     if name not in rooms:
-        raise CogmapError(f"--room {name}: unknown room; choose one of {', '.join(rooms)}")
+        raise CogmapError(f"--room {name}: unknown room; choose one of {', '.join(rooms)}"
+                          + ("" if config_dir else " (a room of your own: --config-dir DIR)"))
+    check_room_file([f"room={name}"], dirs)
+    overrides = [f"room={name}"] + ([f"hydra.searchpath=[file://{dirs[1]}]"] if config_dir else [])
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        cfg = compose("config", overrides=[f"room={name}"])
+        cfg = compose("config", overrides=overrides)
     GlobalHydra.instance().clear()
     validate_room(cfg)
     return instantiate(cfg.room)
@@ -200,10 +213,13 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("outputs/world"), help="directory for the PNGs")
     parser.add_argument("--seed", type=seed_number, default=0, help="seed of the example walks")
-    parser.add_argument("--room", default="paper", help="the room: conf/room/<ROOM>.yaml")
+    parser.add_argument("--room", default="paper",
+                        help="the room: conf/room/<ROOM>.yaml, <DIR>/room/<ROOM>.yaml with "
+                             "--config-dir DIR, or the path of a room file")
+    parser.add_argument("--config-dir", default=None, help="a config directory of your own")
     args = parser.parse_args(argv)
     try:
-        for path in draw_world(load_room(args.room), args.out, args.seed):
+        for path in draw_world(load_room(args.room, args.config_dir), args.out, args.seed):
             print(path)
     except CogmapError as err:
         parser.exit(2, f"cogmap: error: {err}\n")
