@@ -569,6 +569,13 @@ def test_method_paper_runs_as_a_whole_pipeline_and_is_reported_beside_cogmap(
     assert text.index("method cogmap") < text.index("method paper")   # the default leads
     rows = json.loads((both / "analysis.json").read_text())["claims"]
     assert {r["method"] for r in rows} == {"cogmap", "paper"}
+    # each group's figures from its own runs, not the lead's alone
+    for name in ("fig11_navigation", "fig8_map_states", "rate_maps_map"):
+        lead_png, paper_png = (both / "figures" / f"{name}.png",
+                               both / "figures" / f"{name}_paper.png")
+        assert lead_png.is_file() and paper_png.is_file()
+        assert lead_png.read_bytes() != paper_png.read_bytes()
+    assert "(paper) " in text
 
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import re
 import shutil
 import sys
 import tempfile
@@ -27,7 +28,7 @@ from cogmap.analysis.claims import SMOKE, claims, get, targets  # noqa: E402
 from cogmap.analysis.curves import curve_table, curves, figure_curve  # noqa: E402
 from cogmap.analysis.labels import ROOM_SEPARATOR, with_rooms  # noqa: E402
 from cogmap.analysis.measures import analyse_run, nav_endpoints  # noqa: E402
-from cogmap.analysis.run_figures import all_figures, figure4, lead  # noqa: E402
+from cogmap.analysis.run_figures import all_figures, lead  # noqa: E402
 from cogmap.analysis.rundir import Run, open_dir  # noqa: E402
 from cogmap.analysis.tensorboard import log_report  # noqa: E402
 from cogmap.config import CONF_DIR  # noqa: E402
@@ -214,9 +215,13 @@ def _write_report(out: Path, kind: str, runs: list[Run]) -> Path:
     shown_endpoints = {ab: endpoints[runs.index(r)] for ab, r in shown.items()}
     figures = all_figures(shown, shown_analyses, shown_endpoints)
     main = shown[lead(shown)]
-    for method in methods[1:]:  # the others' modalities beside the lead's (Figure 4)
+    for method in methods[1:]:  # every other group's figures too, each of its own runs
         other = shown_runs(runs, labels, method)
-        figures[f"fig4_ica_modalities_{method}"] = figure4(other[lead(other)])
+        drawn = all_figures(other, {ab: analyses[runs.index(r)] for ab, r in other.items()},
+                            {ab: endpoints[runs.index(r)] for ab, r in other.items()})
+        tag = re.sub(r"[^\w.=-]+", "_", method)
+        for name, (fig, caption) in drawn.items():
+            figures[f"{name}_{tag}"] = (fig, f"({method}) {caption}")
     swept = curves(runs, analyses) if kind == "sweep" else {}
     for key, by_method in swept.items():
         figures[f"curve_{key}"] = (figure_curve(key, by_method),
