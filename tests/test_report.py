@@ -234,3 +234,25 @@ def test_a_room_of_ones_own_is_named_by_its_own_name(smoke_run, tmp_path):
         OmegaConf.save(OmegaConf.create({"hydra": {"runtime": {"choices": {"room": choice}}}}),
                        run / ".hydra" / "hydra.yaml")
         assert Run(run).room_name == named
+
+
+def test_each_stages_tensorboard_has_its_lr_its_final_figures_once_and_navigation_in_room_units(
+        smoke_run):
+    """A stage's own TensorBoard run: the learning rate each epoch, every final figure once
+    (with the hyper-parameters that compare runs in the HParams tab), navigation's error in
+    room units each epoch, and prediction images at three times their size."""
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    def events(stage):
+        accumulator = EventAccumulator(str(smoke_run / stage / "tb"),
+                                       size_guidance={"images": 0, "scalars": 0})
+        accumulator.Reload()
+        return accumulator
+
+    navigate, vision = events("navigate"), events("pretrain")
+    assert "val/error" in navigate.Tags()["scalars"] and "lr-Adam" in navigate.Tags()["scalars"]
+    assert len(navigate.Scalars("final/error_mean")) == 1
+    nav = json.loads((smoke_run / "navigate" / "metrics.json").read_text())
+    assert navigate.Scalars("final/error_mean")[0].value == pytest.approx(nav["error_mean"])
+    (image, *_) = vision.Images("predictions/vision")
+    assert image.height == 3 * (2 * 18)   # two rows of 16-pixel frames, framed, tripled

@@ -1,6 +1,7 @@
 """A multirun of cogmap-pipeline: one directory per job, and the sweep's report at its end."""
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -28,6 +29,12 @@ def test_multirun_gives_each_job_a_directory_and_ends_with_the_sweep_report(tmp_
         assert f"| {job} |" in report
         assert not (sweep / job / "report.md").exists()
     assert (sweep / "analysis.json").is_file()
+    # the sweep's final figures as a table, one row a job
+    import csv
+    rows = list(csv.DictReader((sweep / "summary.csv").open()))
+    assert [r["run"] for r in rows] == jobs and [r["seed"] for r in rows] == ["0", "1"]
+    summary = json.loads((sweep / jobs[1] / "summary.json").read_text())
+    assert float(rows[1]["navigate/error_mean"]) == pytest.approx(summary["navigate"]["error_mean"])
 
 
 def test_ablation_experiment_is_one_multirun_over_three_seeds(make_cfg):

@@ -9,6 +9,8 @@ finished are reported as "not run"."""
 from __future__ import annotations
 
 import argparse
+import csv
+import io
 import json
 import logging
 import re
@@ -42,7 +44,7 @@ from cogmap.runs.trusted import trust_config_dirs  # noqa: E402
 log = logging.getLogger("cogmap")
 FIGURE_DIR = "figures"
 TB_DIR = "tb_report"
-OWNED = ("report.md", "analysis.json", FIGURE_DIR, TB_DIR)   # what a report may write
+OWNED = ("report.md", "analysis.json", "summary.csv", FIGURE_DIR, TB_DIR)   # what a report may write
 SCRATCH = ".cogmap-tb-"   # the TensorBoard files are written here first, then moved in
 
 
@@ -123,8 +125,9 @@ def render(out: Path, kind: str, runs: list[Run], labels: list[str], analyses: l
         f"Noguchi et al. (2022), *Multi-modal shared module that enables the bottom-up formation of "
         f"map representation and top-down map reading*, against this {kind} "
         f"({len(runs)} run{'s' * (len(runs) > 1)}, seeds {', '.join(map(str, seeds))}).",
-        "Numbers: `analysis.json` beside this file. TensorBoard (figures, scalars, the internal "
-        f"states in the Projector): `tensorboard --logdir {out / TB_DIR}`.",
+        "Numbers: `analysis.json` beside this file. TensorBoard (each stage's training curves, "
+        "hyper-parameters and final figures; the report's figures and the internal states in "
+        f"the Projector, under `{TB_DIR}/`): `tensorboard --logdir {out}`.",
         "## Results beside the baselines",
         "Probe errors in room units, read on the held-out walks; navigation: the robot's final "
         "distance to the goal in the room, on the held-out pairs, beside controllers that need "
@@ -194,6 +197,22 @@ def write_report(path: str | Path) -> Path:
         return _write_report(out, kind, runs)
 
 
+def final_figures_csv(runs: list[Run], labels: list[str]) -> str:
+    """A sweep's final figures, one row a run: its group, seed, ablation, room and every
+    stage's scalar metrics (`<stage>/<metric>`), for a spreadsheet or pandas."""
+    rows = [{"run": r.name, "group": label, "seed": r.seed, "ablation": r.ablation,
+             "room": r.room_name, **{f"{stage}/{k}": v for stage in r.stages
+                                     for k, v in (r.metrics(stage) or {}).items()
+                                     if isinstance(v, (int, float)) and not isinstance(v, bool)}}
+            for r, label in zip(runs, labels)]
+    columns = list(dict.fromkeys(k for row in rows for k in row))
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, columns, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return buffer.getvalue()
+
+
 def _write_report(out: Path, kind: str, runs: list[Run]) -> Path:
     # A report's scratch folder that is there now was left by a report that was stopped.
     for stale in out.glob(f"{SCRATCH}*"):
@@ -233,7 +252,8 @@ def _write_report(out: Path, kind: str, runs: list[Run]) -> Path:
     owned = OwnedFiles(out, OWNED)
     captions = {n: (f"{FIGURE_DIR}/{n}.png" if fig is not None else None, caption)
                 for n, (fig, caption) in figures.items()}
-    paths = {p: owned.claim(p) for p in ["analysis.json", "report.md",
+    tables = ["summary.csv"] if kind == "sweep" else []
+    paths = {p: owned.claim(p) for p in ["analysis.json", "report.md", *tables,
                                          *(png for png, _ in captions.values() if png)]}
     # Every path claimed and listed first: an interrupted report leaves only listed files.
     owned.record()
@@ -247,6 +267,8 @@ def _write_report(out: Path, kind: str, runs: list[Run]) -> Path:
         "targets": [row for _, rows in checks.values() for row in rows],
         "figures": {n: {"png": p, "caption": c} for n, (p, c) in captions.items()},
         "curves": swept, "runs": analyses})
+    if tables:
+        write_text(paths["summary.csv"], final_figures_csv(runs, labels))
     report = paths["report.md"]
     text = render(out, kind, runs, labels, analyses, checks, captions, main, swept)
     write_text(report, text)

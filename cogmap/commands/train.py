@@ -108,7 +108,7 @@ def _run_stage(cfg: DictConfig) -> dict:
     # metrics.json)
     scalars = {k: v for k, v in metrics.items()
                if isinstance(v, (int, float)) and not isinstance(v, bool)}
-    logger.log_metrics({f"final/{k}": v for k, v in scalars.items()}, trainer.global_step)
+    # (the hyper-parameters with the final figures, which it writes as scalars too: once)
     logger.log_hyperparams(flat_params(cfg), {f"final/{k}": v for k, v in scalars.items()})
     logger.finalize("success")
     write_json(done, metrics)

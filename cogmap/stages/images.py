@@ -19,8 +19,13 @@ def comparison_image(actual: torch.Tensor, predicted: torch.Tensor, frames: int 
     return torch.cat([heat(actual), gap, heat(predicted)], 0).clamp(0, 1)[None]
 
 
+DISPLAY_SCALE = 3   # TensorBoard shows an image at its own size: a 16 x 64 frame is small
+
+
 def log_comparison(logger, tag: str, actual: torch.Tensor, predicted: torch.Tensor,
                    step: int) -> None:
     experiment = getattr(logger, "experiment", None)
     if experiment is not None and hasattr(experiment, "add_image"):
-        experiment.add_image(tag, comparison_image(actual, predicted), step)
+        image = comparison_image(actual, predicted)
+        image = image.repeat_interleave(DISPLAY_SCALE, 1).repeat_interleave(DISPLAY_SCALE, 2)
+        experiment.add_image(tag, image, step)

@@ -111,6 +111,12 @@ class NavigateStage(Stage):
     def validation_step(self, batch, batch_idx):
         out = self(batch["start_vision"], self.goal_input(batch))
         self.log_losses("val", {"loss": out["loss"]}, len(batch["start"]))
+        # and the test's own measure, per epoch: the motions executed in the room, the final
+        # distance to the goal in room units
+        path = execute(self.trainer.datamodule.room, batch["start"].float().cpu().numpy(),
+                       out["motions"].detach().float().cpu().numpy())
+        error = np.linalg.norm(path[:, -1] - batch["goal"].float().cpu().numpy(), axis=1)
+        self.log("val/error", float(error.mean()), batch_size=len(error))
 
     # The final evaluation: the reference vision walks (dataloader 0), then the held-out pairs,
     # each navigated by the trained Gen^nav and by the probe-steered reference controller.
