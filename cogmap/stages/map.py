@@ -7,7 +7,6 @@ import functools
 import numpy as np
 import torch
 import torch.nn.functional as F
-from sklearn.linear_model import LinearRegression
 from torch import nn
 
 from cogmap.config.checks import check_number
