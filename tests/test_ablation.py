@@ -63,10 +63,10 @@ def test_no_corr_leaves_the_map_stages_loss_blind_to_the_correspondence_places(a
 @pytest.mark.parametrize("route", ["held", "from_pair"])
 def test_the_goal_as_the_map_frames_own_state_reads_no_pair_dead_reckoning_no_encoder(
         ablation, route, make_cfg):
-    """The goal as the goal map frame's own state (own_goal's, route 'held') goes through
+    """The goal as the goal map frame's own state (the default's, route 'held') goes through
     Enc^map (its weights changed, the goal state moves) and no correspondence place (their
     frames changed, it stays bit-identical), told of them or not. Dead reckoning from a pair
-    (the default's, 'from_pair') reads the places and not Enc^map, and under no_corr falls back
+    (reckoned_goal's, 'from_pair') reads the places and not Enc^map, and under no_corr falls back
     to the map frame's own state."""
     module, data = stage_on_smoke_data(make_cfg("stage=navigate", "method=cogmap",
                                                 f"ablation={ablation}",

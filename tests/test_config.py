@@ -125,7 +125,7 @@ def test_documented_trainer_and_motion_generator_choices_pass_validation(make_cf
     (["stage.module.prob_mask=1.5"], "stage.module.prob_mask=1.5: must be a number in [0, 1]"),
     (["stage=map", "+model.net.motion_generator.hidden_sise=3"],
      "model.net.motion_generator.hidden_sise: not an argument of "
-     "cogmap.models.ChangeArgmaxMotionGenerator; did you mean model.net.motion_generator.hidden_size?"),
+     "cogmap.models.KeypointMotionGenerator; did you mean model.net.motion_generator.hidden_size?"),
     (["schedule.pretrain.epochs=-1"], "schedule.pretrain.epochs=-1: must be an integer >= 0"),
     (["schedule.pretrain.lr=2"], "schedule.pretrain.lr=2: must be a number in (0, 1]"),
     (["model.net.motion_generator._target_=cogmap.models.Nowhere"],
@@ -228,26 +228,27 @@ def test_method_paper_is_the_papers_method(make_cfg):
 
 def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_cfg):
     """method=cogmap, the default, changes Gen^m's form (in every stage: one network across
-    stages), adds L_pair, L_cons (toward a teacher read from the pairs) and L_path, starts the
-    map walks from a pair and reads the goal by dead reckoning from the nearest pair at the
-    pairs' gain; it keeps the paper's four pairs and every other value of the paper. own_goal
-    is cogmap with the goal the map frame's own state, held and run on."""
+    stages), adds L_pair, L_cons (toward a teacher read from the pairs), L_goal and L_path,
+    starts the map walks from a pair and reads the goal from the goal map frame's own state,
+    held and run on; it keeps the paper's four pairs and every other value of the paper.
+    reckoned_goal is cogmap with the goal dead-reckoned from the nearest pair at the pairs'
+    gain instead, on the same map stage."""
     from cogmap.analysis.labels import option_values
     mine, paper = option_values("method", "cogmap"), option_values("method", "paper")
     departures = {k for k in mine if mine[k] != paper.get(k, "<unset>")}
     assert departures == {"name", "model/motion_generator", "pair_weight", "consistency_weight",
-                          "consistency_target", "path_weight", "walk_start", "goal_route",
-                          "pair_gain", "pair_batch", "corr_batch"}
-    own = option_values("method", "own_goal")
-    assert {k for k in own if own[k] != mine.get(k)} == {"name", "goal_route", "goal_feed_steps",
-                                                         "goal_settle_steps"}
+                          "consistency_target", "path_weight", "walk_start", "goal_feed_steps",
+                          "goal_settle_steps", "goal_weight", "pair_batch", "corr_batch"}
+    reckoned = option_values("method", "reckoned_goal")
+    assert {k for k in reckoned if reckoned[k] != mine.get(k)} == {"name", "goal_route",
+                                                                   "pair_gain"}
     # the draws of pairs and places only thin out a denser grid: the four pairs are all read
     assert mine["corr_batch"] >= 4 and mine["pair_batch"] >= 4 * 3
     for stage in ["pretrain", "extend", "map", "navigate"]:
         default, theirs_cfg = make_cfg(f"stage={stage}"), make_cfg(f"stage={stage}", "method=paper")
         assert default.method.name == "cogmap"
         assert default.model.net.motion_generator._target_ == \
-            "cogmap.models.ChangeArgmaxMotionGenerator"
+            "cogmap.models.KeypointMotionGenerator"
         assert default.schedule == theirs_cfg.schedule and default.data == theirs_cfg.data
         ours = OmegaConf.to_container(default.stage.module, resolve=True)
         theirs = OmegaConf.to_container(theirs_cfg.stage.module, resolve=True)
@@ -258,8 +259,9 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
             fields = {k: v for k, v in option_values("method", "cogmap").items() if "/" not in k}
             assert ours["method"] == {**fields, "_target_": "cogmap.method.Method"}
     assert make_cfg("stage=map").stage.module.method.corr_grid is None   # the paper's four pairs
-    assert make_cfg("stage=navigate").stage.module.method.goal_route == "from_pair"
-    assert make_cfg("stage=navigate", "method=own_goal").stage.module.method.goal_route == "held"
+    assert make_cfg("stage=navigate").stage.module.method.goal_route == "held"
+    assert make_cfg("stage=navigate",
+                    "method=reckoned_goal").stage.module.method.goal_route == "from_pair"
     assert make_cfg("stage=navigate", "method=paper").stage.module.method.goal_settle_steps == 0
     dense = make_cfg("stage=map", "method=dense_pairs").stage.module.method
     assert (dense.corr_grid, dense.corr_batch) == (20, 100)   # 400 places, 100 a step
@@ -392,7 +394,7 @@ def test_the_stage_network_and_trainer_nodes_are_typed_by_their_classes_when_com
                      ("modalities.touch.decoder", "MLPDecoder"), ("trainer", "Trainer"),
                      ("callbacks.best", "ModelCheckpoint"),
                      ("modalities.map.datamodule", "MapDataModule"),
-                     ("model.net.motion_generator", "ChangeArgmaxMotionGenerator"),   # the method's
+                     ("model.net.motion_generator", "KeypointMotionGenerator"),   # the method's
                      ("stage.reference", "SequenceDataModule"), ("logger", "TensorBoardLogger")]:
         node = OmegaConf.select(cfg, key)
         assert OmegaConf.get_type(node).__name__ == f"{cls}Config"
@@ -428,7 +430,7 @@ def test_the_stage_network_and_trainer_nodes_are_typed_by_their_classes_when_com
             ("callbacks.best.save_top_k=x", "callbacks.best.save_top_k='x': must be an integer "
                                             "(ModelCheckpoint's save_top_k)"),
             ("model.net.motion_generator.lr_scale=x", "model.net.motion_generator.lr_scale='x': "
-             "must be a number (ChangeArgmaxMotionGenerator's lr_scale)"),
+             "must be a number (KeypointMotionGenerator's lr_scale)"),
             ("stage.reference.n_test=x", "stage.reference.n_test='x': must be an integer "
                                          "(SequenceDataModule's n_test)"),
             ("logger.flush_secs=x", "logger.flush_secs='x': must be an integer "
@@ -456,7 +458,7 @@ def test_the_stage_network_and_trainer_nodes_are_typed_by_their_classes_when_com
     saved = result_config(cfg)   # as a run saved it before: the defaults it did not set absent
     for node, keys in [(saved["trainer"], ["gradient_clip_val", "max_steps", "barebones"]),
                        (saved["model"]["net"]["encoders"]["vision"], ["channels_last"]),
-                       (saved["model"]["net"]["motion_generator"], ["sharpness", "lr_scale"]),
+                       (saved["model"]["net"]["motion_generator"], ["stamp_size", "lr_scale"]),
                        (saved["modalities"]["vision"]["datamodule"], ["modality", "sense"])]:
         for key in keys:
             del node[key]
@@ -506,7 +508,7 @@ def test_cli_error_raised_inside_a_stage_constructor_is_one_line(tmp_path):
     ("ablation=nope", "ablation=nope: unknown ablation; choose one of no_corr, none, random_lstm"),
     ("diagnostic=magic", "diagnostic=magic: unknown diagnostic; choose one of none, "
      "vision_goal, walk_motion"),
-    ("method=magic", "method=magic: unknown method; choose one of cogmap, dense_pairs, own_goal, paper"),
+    ("method=magic", "method=magic: unknown method; choose one of cogmap, dense_pairs, paper, reckoned_goal"),
     ("experiment=targets", "experiment=targets: unknown experiment; choose one of ablations, "
      "paper, quick, smoke"),
 ])

@@ -11,7 +11,7 @@ from cogmap.method.pairs import pair_arrival_error, pair_arrival_errors, pair_ga
 from cogmap.models import SoftArgmaxMotionGenerator
 from cogmap.sim import Room, random_destination_walk
 from cogmap.stages.losses import state_loss
-from cogmap.stages.map import consistency_loss
+from cogmap.stages.map import consistency_loss, goal_loss
 from tests.conftest import stage_on_smoke_data
 
 
@@ -105,6 +105,37 @@ def test_consistency_loss_is_zero_where_one_step_states_are_the_walks_and_moves_
     assert moved.grad is None and f.grad.abs().sum() > 0   # the walk's states are the target
     torch.testing.assert_close(loss, state_loss(net.lstm.one_step_state(f.flatten(0, 1))[0]
                                                 .unflatten(0, (2, 3)), moved.detach()))
+
+
+def test_goal_loss_reads_frames_as_the_goal_is_read_and_moves_the_encoder_only(make_cfg):
+    """L_goal: each frame's features held 2 steps, run on 3 in the dark (the goal's reading,
+    settled_state), against a fixed target; zero where the target is that state, and its
+    gradient reaches the features, never the target."""
+    module, _ = stage_on_smoke_data(make_cfg("stage=map", *FOUR_PAIRS))
+    net = module.net.eval()
+    frames = torch.rand(5, 3, 64, 64)
+    with torch.no_grad():
+        f = net.encode("map", frames)
+        settled = net.settled_state("map", frames, 2, 3)
+    assert goal_loss(net, f, settled, 2, 3).item() == 0.0   # exact: the same calls twice
+    moved = (settled + 0.1).requires_grad_(True)
+    f = f.clone().requires_grad_(True)
+    loss = goal_loss(net, f, moved, 2, 3)
+    loss.backward()
+    assert moved.grad is None and f.grad.abs().sum() > 0
+    # summed over the frames: five frames 0.1 off in every unit
+    torch.testing.assert_close(loss, torch.tensor(5 * 0.01), rtol=1e-4, atol=1e-6)
+
+
+def test_goal_loss_is_off_when_the_stage_is_told_no_correspondence(make_cfg):
+    """L_goal reads the pairs (its target is dead reckoning from them): with correspondence
+    off the method is told nothing, and the map stage logs no goal_loss."""
+    module, data = stage_on_smoke_data(make_cfg("stage=map", *FOUR_PAIRS,
+                                                "method.goal_weight=5", "ablation=no_corr"))
+    assert module.method.goal_weight == 0.0
+    batch = next(iter(data.train_dataloader()))
+    out = module(batch, torch.Generator().manual_seed(0))
+    assert "goal_loss" not in out
 
 
 def test_a_held_goal_state_is_the_frame_seen_step_after_step(make_cfg):
@@ -216,9 +247,7 @@ def test_the_pair_gain_is_where_walks_between_the_pairs_arrive_best_and_the_goal
     """pair_gain reads Gen^m's scale from the pairs alone: the grid's gain of least
     pair_arrival_error; a gain multiplies the motion walked (halve Gen^m and twice the gain
     walks the same); the navigate stage's goal walks Gen^m's motion times its gain."""
-    module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=cogmap",
-                                             "method.goal_route=from_pair",
-                                             "method.goal_settle_steps=0"))
+    module, _ = stage_on_smoke_data(make_cfg("stage=navigate", "method=reckoned_goal"))
     assert module.method.pair_gain
     net, room = module.net.eval(), Room()
     vision, maps = module.pair_vision, module.pair_map

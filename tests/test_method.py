@@ -393,14 +393,14 @@ def test_the_map_stage_trains_on_the_map_frames_alone(make_cfg):
     assert not torch.equal(a, b)
 
 
-@pytest.mark.parametrize("method", ["paper", "cogmap", "own_goal"])
+@pytest.mark.parametrize("method", ["paper", "cogmap", "reckoned_goal"])
 def test_navigation_trains_on_the_start_vision_and_the_goal_map_alone(make_cfg, method):
     """The goal (and start) positions of a batch replaced by noise leave L_nav and Gen^nav's
     gradients exactly as they were: the goal comes from the goal map image. The vision-goal
     diagnostic renders the goal's position, and so does read it. (The paper's one-step goal
     state: an untrained LSTM run on for T_nav steps forgets its input, and the goal with it.)
-    The default's goal, dead-reckoned from a pair, and own_goal's, the map frame's own state held
-    and run on, read nothing else either."""
+    The default's goal, the map frame's own state held and run on, and reckoned_goal's,
+    dead-reckoned from a pair, read nothing else either."""
     module, data = stage_on_smoke_data(make_cfg("stage=navigate", f"method={method}"))
     spread_batch_norm(module.net)
     batch = next(iter(data.train_dataloader()))

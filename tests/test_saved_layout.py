@@ -18,6 +18,12 @@ from cogmap.runs.saved_layout import in_todays_layout
 SAVED = Path(__file__).parent / "saved_layouts"
 
 
+# The default as the fixtures saved it, in today's options: Gen^m the fixed change-argmax, the
+# goal dead-reckoned from a pair, the frame's own state read one-step, no L_goal.
+THEN = ("method=reckoned_goal", "model/motion_generator=change_argmax", "method.goal_weight=0",
+        "method.goal_feed_steps=1", "method.goal_settle_steps=0", "method.name=cogmap")
+
+
 def saved(stage: str) -> dict:
     return OmegaConf.to_container(OmegaConf.load(SAVED / f"smoke_{stage}_flat.yaml"))
 
@@ -25,7 +31,7 @@ def saved(stage: str) -> dict:
 @pytest.mark.parametrize("stage", ["map", "navigate"])
 def test_a_stage_saved_with_the_methods_keys_flat_is_the_same_stage_now(make_cfg, tmp_path,
                                                                        stage):
-    cfg = make_cfg(f"stage={stage}")
+    cfg = make_cfg(f"stage={stage}", *THEN)
     path = tmp_path / "config.yaml"
     path.write_text(OmegaConf.to_yaml(OmegaConf.create(saved(stage))))
     check_same_run(path, cfg, f"stage {stage}", stage_result_keys(cfg), stage_result_free(cfg))
@@ -45,7 +51,7 @@ def test_a_stage_saved_with_the_methods_keys_flat_is_the_same_stage_now(make_cfg
 ])
 def test_a_flat_key_that_says_otherwise_than_its_node_keeps_the_run_another(
         make_cfg, tmp_path, key, value, message):
-    cfg = make_cfg("stage=map")
+    cfg = make_cfg("stage=map", *THEN)
     old = saved("map")
     old["stage"]["module"][key] = value
     path = tmp_path / "config.yaml"

@@ -19,8 +19,8 @@ if TYPE_CHECKING:
 def place_states(run: LoadedRun, modality: str, positions, settled: bool = False) -> np.ndarray:
     """States h (N, H) of the places positions (N, 2) as `modality` (the map included) senses
     them: one-step, or with settled=True formed as the navigate stage forms its goal state (the
-    frame seen goal_feed_steps steps, or a map frame read from the nearest correspondence place
-    where the stage's goal_route says so; then goal_settle_steps steps without input)."""
+    frame seen goal_feed_steps steps, then goal_settle_steps steps without input; or a map frame
+    read from the nearest correspondence place where the stage's goal_route says so)."""
     where = inputs.places("positions", positions, run.room)
     frames = inputs.sensed(run, modality, where)
     if not settled:

@@ -30,6 +30,8 @@ class Method:
     consistency_weight: float = 0.0   # L_cons: a map frame's own state against a target (0: none)
     consistency_target: str = "walk"  # walk, from_pair, vision_from_pair (cogmap.stages.MapStage)
     path_weight: float = 0.0          # L_path: the walk's states against its walk in the dark
+    goal_weight: float = 0.0          # L_goal: walk frames read as the goal is, against a pair's dead reckoning
+    goal_batch: int = 100             # L_goal's walk frames a step
     # --- the goal state h_goal of navigation (Section 5.1) -----------------------------------
     goal_route: str = "held"          # the goal map frame itself; from_pair: dead reckoning from a pair
     goal_feed_steps: int = 1          # the frame seen once (Eq. 5's one-step state); n: held n steps
@@ -37,9 +39,10 @@ class Method:
     pair_gain: bool = False           # from_pair's motion at the pairs' gain (False: as Gen^m gives it)
 
     def __post_init__(self):
-        for key in ("corr_weight", "pair_weight", "consistency_weight", "path_weight"):
+        for key in ("corr_weight", "pair_weight", "consistency_weight", "path_weight",
+                    "goal_weight"):
             check_number(key, getattr(self, key), 0, node="method")
-        for key, lo in (("corr_grid", 2), ("corr_batch", 1), ("pair_batch", 1),
+        for key, lo in (("corr_grid", 2), ("corr_batch", 1), ("pair_batch", 1), ("goal_batch", 1),
                         ("goal_feed_steps", 1), ("goal_settle_steps", 0)):
             check_at_least(key, getattr(self, key), lo, node="method")
         check_choice("walk_start", self.walk_start, WALK_STARTS, node="method")
@@ -50,8 +53,9 @@ class Method:
     def told_nothing(self) -> Method:
         """The method as it stands when the map stage is told nothing of where map and vision
         agree (Figure 8 (b)): whatever reads the correspondence places is off (no L_corr, no
-        L_pair, no gain read from them, walks from the zero state, L_cons toward the walk's own
-        states, the goal map frame seen)."""
+        L_pair, no gain read from them, no L_goal, walks from the zero state, L_cons toward the
+        walk's own states, the goal map frame seen)."""
         return dataclasses.replace(self, corr_weight=0.0, pair_weight=0.0, pair_gain=False,
+                                   goal_weight=0.0,
                                    walk_start="zero", consistency_target="walk",
                                    goal_route="held")

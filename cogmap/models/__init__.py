@@ -4,6 +4,7 @@ from .change_score_generator import ChangeScoreMotionGenerator
 from .cogmap_net import CogMap
 from .conv import ConvDecoder, ConvEncoder
 from .displacement_generator import DisplacementMotionGenerator
+from .keypoint_generator import KeypointMotionGenerator
 from .layers import LoopPadConv2d, conv3x3
 from .mlp import MLPDecoder, MLPEncoder
 from .motion_generator import MotionGenerator
@@ -19,6 +20,7 @@ __all__ = [
     "ConvEncoder",
     "ConvDecoder",
     "DisplacementMotionGenerator",
+    "KeypointMotionGenerator",
     "LoopPadConv2d",
     "conv3x3",
     "MLPEncoder",

@@ -64,9 +64,14 @@ class SoftArgmaxMotionGenerator(nn.Module):
         beta = (self.log_beta * self.lr_scale).exp()
         seen = frames - self.running_frame if self.centre_input else frames
         scores = self.score(seen).flatten(1) * beta                     # (N, H * W)
-        weights = scores.softmax(dim=1).view(-1, *frames.shape[-2:])      # (N, H, W)
-        rows = torch.linspace(-1.0, 1.0, frames.shape[-2], device=frames.device, dtype=frames.dtype)
-        cols = torch.linspace(-1.0, 1.0, frames.shape[-1], device=frames.device, dtype=frames.dtype)
+        return self.soft_argmax(scores.softmax(dim=1).view(-1, *frames.shape[-2:]))
+
+    @staticmethod
+    def soft_argmax(weights: torch.Tensor) -> torch.Tensor:
+        """Weights over the pixels (N, H, W), each summing to 1 -> their expected coordinates
+        (N, 2) in [-1, 1] (column, row)."""
+        rows = torch.linspace(-1.0, 1.0, weights.shape[-2], device=weights.device, dtype=weights.dtype)
+        cols = torch.linspace(-1.0, 1.0, weights.shape[-1], device=weights.device, dtype=weights.dtype)
         return torch.stack([(weights.sum(1) * cols).sum(-1), (weights.sum(2) * rows).sum(-1)], -1)
 
     def forward(self, frames: torch.Tensor) -> torch.Tensor:

@@ -23,7 +23,8 @@ from cogmap.stages.map_diagnostics import (MapDiagnostics, motion_r2, motion_pos
                                            square_moves)
 from cogmap.stages.prediction import gather_states, state_arrays, states_of
 
-LOSSES = ("loss", "pred_loss", "corr_loss", "consistency_loss", "pair_loss", "path_loss")
+LOSSES = ("loss", "pred_loss", "corr_loss", "consistency_loss", "goal_loss", "pair_loss",
+          "path_loss", "key_loss")
 
 
 def consistency_loss(net: nn.Module, features: torch.Tensor, h: torch.Tensor) -> torch.Tensor:
@@ -35,6 +36,19 @@ def consistency_loss(net: nn.Module, features: torch.Tensor, h: torch.Tensor) ->
     and no true motion. features: (B, T, F) of x_1 .. x_T."""
     alone = net.lstm.held_state(features.flatten(0, 1), 1)[0]
     return state_loss(alone.unflatten(0, features.shape[:2]), h.detach())
+
+
+def goal_loss(net: nn.Module, features: torch.Tensor, target: torch.Tensor, feed_steps: int,
+              settle_steps: int) -> torch.Tensor:
+    """L_goal (ours): walk frames read as navigation reads its goal, each frame's features
+    (N, F) held feed_steps steps from the zero state, then run on settle_steps steps in the
+    dark, against a target state (N, H) there (MapStage.dead_reckoned: where dead reckoning
+    from the nearest correspondence place puts the frame), summed over the frames as L_pred
+    sums over steps. The target is not moved: only the encoder learns, so that a goal's map
+    frame on its own gives the state a pair's dead reckoning would, with no pair read at test
+    time. It reads no position and no true motion."""
+    held = net.lstm.run_on(net.lstm.held_state(features, feed_steps), settle_steps)
+    return state_loss(held[None], target[None].detach())
 
 
 def path_loss(net: nn.Module, h: torch.Tensor, motions: torch.Tensor, start) -> torch.Tensor:
@@ -170,11 +184,26 @@ class MapStage(Stage):
         loss = l_pred + self.method.corr_weight * l_corr
         out = {"pred": pred, "h": h, "motions": motions, "keep": keep, "pred_loss": l_pred,
                "corr_loss": l_corr}
+        own_loss = getattr(self.net.motion_generator, "own_loss", None)
+        if own_loss is not None and self.training:
+            # Gen^m's own loss (KeypointMotionGenerator's L_key) teaches its score alone, which
+            # no other loss reaches: its weight is only Adam's scale, and 1 will do
+            out["key_loss"] = own_loss(obs.flatten(0, 1))
+            loss = loss + out["key_loss"]
         method = self.method
+        reckoned = (self.dead_reckoned(obs[:, 1:]) if method.goal_weight or
+                    method.consistency_target in ("from_pair", "vision_from_pair") else None)
         if method.consistency_weight:
-            target = h if method.consistency_target == "walk" else self.teacher(obs[:, 1:])
+            target = h if method.consistency_target == "walk" else self.teacher(reckoned)
             out["consistency_loss"] = consistency_loss(self.net, f_seq[:, 1:], target)
             loss = loss + method.consistency_weight * out["consistency_loss"]
+        if method.goal_weight:
+            # (drawn after the mask: the mask is the same with L_goal as without)
+            chosen = torch.randperm(B * T, generator=generator)[:method.goal_batch].to(obs.device)
+            out["goal_loss"] = goal_loss(self.net, f_seq[:, 1:].flatten(0, 1)[chosen],
+                                         reckoned.flatten(0, 1)[chosen],
+                                         method.goal_feed_steps, method.goal_settle_steps)
+            loss = loss + method.goal_weight * out["goal_loss"]
         if method.path_weight:
             out["path_loss"] = path_loss(self.net, h, driving, start)
             loss = loss + method.path_weight * out["path_loss"]
@@ -198,12 +227,11 @@ class MapStage(Stage):
         return h.unflatten(0, frames.shape[:2])
 
     @torch.no_grad()
-    def teacher(self, frames: torch.Tensor) -> torch.Tensor:
-        """L_cons's target h (B, T, H) for the map frames (B, T, C, H, W), read from the
-        correspondence places alone: 'from_pair', the state dead reckoning puts there;
-        'vision_from_pair', the one-step state of the vision frame that state predicts, the
-        state a vision frame seen once gives there, as navigation's start is."""
-        reckoned = self.dead_reckoned(frames)
+    def teacher(self, reckoned: torch.Tensor) -> torch.Tensor:
+        """L_cons's target h (B, T, H) for map frames whose dead-reckoned states (B, T, H) are
+        `reckoned` (dead_reckoned), read from the correspondence places alone: 'from_pair',
+        that state; 'vision_from_pair', the one-step state of the vision frame that state
+        predicts, the state a vision frame seen once gives there, as navigation's start is."""
         if self.method.consistency_target == "from_pair":
             return reckoned
         seen = self.net.decode("vision", reckoned.flatten(0, 1))

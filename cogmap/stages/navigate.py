@@ -90,7 +90,7 @@ class NavigateStage(Stage):
     def place_state(self, goal_input: torch.Tensor):
         """The state (h, c) that the goal's frames evoke, before it settles: where the goal
         state comes from, and where a walk imagined from the goal's place starts."""
-        if self.method.goal_route == "from_pair" and self.goal_source == "map":
+        if self.dead_reckons_goal():
             return state_from_pair(self.net, "map", goal_input, self.pair_vision, self.pair_map,
                                    self.gain)
         return self.net.held_state(self.goal_source, goal_input, self.method.goal_feed_steps)
@@ -100,8 +100,16 @@ class NavigateStage(Stage):
         input, while the states it is compared with have run on without input for up to T_nav
         steps: states that differ from it in more than place. Run on for goal_settle_steps
         masked steps with zero motion (the place stays, the rest settles as the simulation's
-        states do), the goal is compared like with like."""
+        states do), the goal is compared like with like. A goal dead-reckoned from a pair has
+        run on in the dark already: it is not run on again."""
+        if self.dead_reckons_goal():
+            return state[0]
         return self.net.lstm.run_on(state, self.method.goal_settle_steps)
+
+    def dead_reckons_goal(self) -> bool:
+        """Whether the goal state is dead-reckoned from a correspondence place (goal_route
+        'from_pair', the goal read from its map frame)."""
+        return self.method.goal_route == "from_pair" and self.goal_source == "map"
 
     def training_step(self, batch, batch_idx):
         out = self(batch["start_vision"], self.goal_input(batch))

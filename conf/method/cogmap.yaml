@@ -7,14 +7,17 @@
 defaults:
   - paper
   # 1. Gen^m reads how the map moved, in the map's own coordinates: m_t = A (c(x_{t+1}) - c(x_t)),
-  #    c the spatial soft-argmax of what the map frame shows that the mean map frame does not:
-  #    the gray square (cogmap/models/change_argmax_generator.py). Its motions telescope, so they
-  #    cannot code absolute place, and they follow the square from the first step, beside walls
-  #    and obstacles too; the 2 x 2 map A is all it learns, and what the pairs must fix. (A
-  #    learnt score of the whole frame, model/motion_generator=soft_argmax, lets c slide off the
-  #    square where it covers drawn walls.)
+  #    c the spatial soft-argmax of a learnt score of the squared change from the running mean
+  #    map frame, the score taught by drawing that change from where its softmax puts its mass
+  #    (cogmap/models/keypoint_generator.py). Its motions telescope, so they cannot code
+  #    absolute place. Priors of its architecture: the soft-argmax (c is a place in the image),
+  #    the frame less the running mean frame (the plan cancels, the gray square is left), the
+  #    motions divided by their running RMS (about a robot step). The score learns from its own
+  #    loss alone: let L_pred, L_pair and L_path into it, and c slides off the square where the
+  #    square covers drawn walls. A is what the pairs fix. (model/motion_generator=change_argmax:
+  #    the same c from a fixed score, the squared change itself.)
   #    (Gen^m's option, conf/model/motion_generator/; the group's entry named from the root)
-  - override /model/motion_generator@_global_.model.motion_generator: change_argmax
+  - override /model/motion_generator@_global_.model.motion_generator: keypoint
   - _self_
 name: cogmap
 # 2. L_pair: Gen^m's motion between two pair places, integrated by the frozen LSTM from the
@@ -32,22 +35,26 @@ pair_weight: 10.0
 #    are small beside L_pred's.
 consistency_weight: 30.0
 consistency_target: vision_from_pair
-# 4. Walks start where their first map frame is read from a known place (item 5): from the
-#    first step the walk runs on vision's sheet, and L_pred teaches the map's encoder and decoder
-#    that sheet. From the zero state the walks form a sheet of their own, which the four pairs
+# 4. Walks start where their first map frame is read from a known place (dead reckoning from the
+#    nearest pair, as in item 6): from the first step the walk runs on vision's sheet, and L_pred
+#    teaches the map's encoder and decoder that sheet. From the zero state the walks form a sheet of their own, which the four pairs
 #    leave shifted and shrunk against vision's.
 walk_start: from_pair
-# 5. The goal read from a known place: Gen^m's motion from each correspondence place's map frame
-#    to the goal's; from the nearest pair by that motion's length, the LSTM walks the motion in
-#    the dark from that place's vision state (cogmap/method/pairs.py). The goal map frame itself
-#    does not enter the goal state. Its own state, trained by item 3, reads 0.6-0.9 units off
-#    and navigates 0.8-1.05 (method=own_goal), a little worse than this, far from the pairs as
-#    near them (docs/findings.md, "The goal from the map frame's own state").
-goal_route: from_pair
-# 6. The goal's walk at the gain on Gen^m's motions at which walks between the pairs arrive best
-#    (from a grid of gains, cogmap/method/pairs.py): L_pair alone can leave Gen^m's scale off, and a
-#    goal read from a pair is off by as much times its distance from the pair.
-pair_gain: true
+# 5. The goal is the goal's map frame's own state, as in the paper, read as navigation compares it:
+#    the frame seen for two steps (zero motion) from the zero state, then run on for five
+#    without input, so that, like the states of the internal simulation it is compared with, it
+#    has run on in the dark. No correspondence place and no dead reckoning at test time
+#    (method=reckoned_goal: the goal dead-reckoned from the nearest pair instead).
+goal_route: held
+goal_feed_steps: 2
+goal_settle_steps: 5
+# 6. L_goal: walk frames read as the goal is read (item 5), against where dead reckoning from the
+#    nearest pair puts them (Gen^m's motion from that pair's map frame, walked by the frozen LSTM
+#    in the dark from its vision state): the pairs teach the map frame's own state in training,
+#    and are absent at test time. L_cons (item 3) lands the one-step state on vision's sheet;
+#    this lands the state navigation reads. Drawn on goal_batch of a step's walk frames.
+goal_weight: 30.0
+goal_batch: 100
 # 7. L_path: the map walk's states, which saw its map frames, pulled onto the states the same
 #    walk reaches in the dark (path integration alone, from the same start, along the same
 #    motions). A map frame then moves the state as the place's vision would, along vision's
