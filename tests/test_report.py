@@ -71,9 +71,10 @@ def test_report_lays_the_paper_beside_every_stage(report, smoke_run):
     assert f"positions: R² {map_metrics['vision_readout_affine_r2']:.3f}, error" in text
     assert (f"vision probe error {map_metrics['vision_at_map_mask_cross_error']:.3f} units"
             in text)
-    assert ("on the goal states h_goal (from the goal map by dead reckoning from the nearest "
-            "correspondence place (the map frame's own state does not enter it)): error") in text
-    assert "own state h = LSTM(Enc^map(x_p), 0) (the frame seen once), by the probe" in text
+    assert ("on the goal states h_goal (from the goal map's own state (its frame through "
+            "Enc^map and the frozen LSTM)): error") in text
+    assert ("own state h = LSTM(Enc^map(x_p), 0) (the frame seen 2 steps, then run on 5 steps "
+            "without input), by the probe") in text
     nav_metrics = json.loads((smoke_run / "navigate" / "metrics.json").read_text())
     assert (f"steers by the vision probe ends {nav_metrics['steered_error_mean']:.2f} ± "
             in text)

@@ -247,11 +247,14 @@ def test_map_driven_by_the_walk_leaves_gen_m_untrained(pipeline_dir, make_cfg, t
     before, after = train_map_variant(pipeline_dir, make_cfg, tmp_path / "map_walk",
                                       "diagnostic.motion_source=walk",
                                       "method.pair_weight=0.0")
-    # (its scale and mean map frame, running estimates from the walks it sees, move; no weight
-    # does)
+    # (its scale and mean map frame, running estimates from the walks it sees, move, and its
+    # score, taught by its own L_key from the map frames alone; A, what L_pred would teach,
+    # does not)
     weights = lambda state: {k: v for k, v in part(state, "motion_generator").items()
                              if not k.endswith((".gain", ".running_rms", ".running_frame",
-                                                ".frames_seen"))}
+                                                ".frames_seen", ".log_beta", ".stamp"))
+                             and ".score." not in k}
+    assert any("to_motion" in k for k in weights(before))
     assert_same(weights(before), weights(after))
     assert_changed(part(before, "encoders.map"), part(after, "encoders.map"))
 
@@ -620,7 +623,8 @@ def test_pipeline_with_joint_pretraining_reports_every_modality(tmp_path, data_d
 
 def test_the_reports_goal_states_are_the_ones_navigation_steered_to(pipeline_dir, make_cfg):
     """The report's h_goal for Figure 11 and the state-distance ratio must be the stage's own
-    goal state, formed as the method forms it (cogmap's: read from the nearest pair)."""
+    goal state, formed as the method forms it (cogmap's: the goal map frame's own state, held
+    and run on)."""
     from cogmap.analysis.network import navigation_endpoint_states
     from cogmap.analysis.rundir import Run
     run = Run(pipeline_dir)
@@ -629,7 +633,7 @@ def test_the_reports_goal_states_are_the_ones_navigation_steered_to(pipeline_dir
     net.load_state_dict(weights(pipeline_dir / "navigate" / "model.pt"))
     module = instantiate(cfg.stage.module, net=net.eval())
     module.read_pairs(run.room)
-    assert module.method.goal_route == "from_pair"
+    assert module.method.goal_route == "held" and module.method.goal_settle_steps > 0
     goal = run.states("navigate")["nav_goal"]
     with torch.no_grad():
         out = module(torch.as_tensor(run.room.vision(run.states("navigate")["nav_path"][:, 0])),
