@@ -1,32 +1,32 @@
 schedule:
   pretrain:
     epochs: 100
-    n_train: 1000
-    steps: 100
+    n_train: ${data.n_train}
+    steps: ${data.steps}
     lr: 0.001
     lr_schedule: constant
   extend_hearing:
     epochs: 300
-    n_train: 1000
-    steps: 100
+    n_train: ${data.n_train}
+    steps: ${data.steps}
     lr: 0.001
     lr_schedule: constant
   extend_touch:
     epochs: 300
-    n_train: 1000
-    steps: 100
+    n_train: ${data.n_train}
+    steps: ${data.steps}
     lr: 0.001
     lr_schedule: constant
   map:
     epochs: 100
-    n_train: 1000
-    steps: 100
+    n_train: ${data.n_train}
+    steps: ${data.steps}
     lr: 0.001
     lr_schedule: constant
   navigate:
     epochs: 100
-    n_train: 1000
-    steps: 100
+    n_train: ${data.n_nav_train}
+    steps: ${data.steps}
     lr: 0.001
     lr_schedule: constant
 room:
@@ -45,15 +45,7 @@ room:
   supersample: 4
   corner_width: 3.0
   wall_shading: 0.4
-  corners:
-  - - -10.0
-    - 10.0
-  - - 10.0
-    - 10.0
-  - - -10.0
-    - -10.0
-  - - 10.0
-    - -10.0
+  corners: ${cogmap_room_layout:corners,${room.half_size}}
   corner_colors:
   - - 1.0
     - 0.0
@@ -79,49 +71,9 @@ room:
   - 0.55
   - 0.75
   - 0.95
-  sound_sources:
-  - - 10.0
-    - 10.0
-  - - 10.0
-    - -10.0
-  - - -10.0
-    - 10.0
-  - - -10.0
-    - -10.0
+  sound_sources: ${cogmap_room_layout:sound_sources,${room.half_size}}
   sound_decay: 10.0
-  bumps:
-  - - 9.0
-    - 9.0
-  - - 7.0
-    - 9.0
-  - - 9.0
-    - 7.0
-  - - 7.0
-    - 7.0
-  - - -9.0
-    - 9.0
-  - - -7.0
-    - 9.0
-  - - -9.0
-    - 7.0
-  - - -7.0
-    - 7.0
-  - - -9.0
-    - -9.0
-  - - -7.0
-    - -9.0
-  - - -9.0
-    - -7.0
-  - - -7.0
-    - -7.0
-  - - 9.0
-    - -9.0
-  - - 7.0
-    - -9.0
-  - - 9.0
-    - -7.0
-  - - 7.0
-    - -7.0
+  bumps: ${cogmap_room_layout:bumps,${room.half_size}}
   bump_radius: 3.0
   map_size: 64
   map_border_px: 3
@@ -143,145 +95,32 @@ room:
   step_length: 1.0
   wall_clearance: 0.001
   walk_into_walls: 0.0
-  correspondence_positions:
-  - - 5.0
-    - 5.0
-  - - 5.0
-    - -5.0
-  - - -5.0
-    - 5.0
-  - - -5.0
-    - -5.0
+  correspondence_positions: ${cogmap_room_layout:correspondence_positions,${room.half_size}}
 model:
   net:
     _target_: cogmap.models.CogMap
     lstm:
       _target_: cogmap.models.SharedLSTM
-      feature_size: 64
-      motion_size: 2
-      hidden_size: 128
-    encoders:
-      vision:
-        _target_: cogmap.models.ConvEncoder
-        in_shape:
-        - 3
-        - 16
-        - 64
-        channels:
-        - 16
-        - 32
-        - 64
-        fc:
-        - 64
-        - 64
-        loop: true
-        channels_last: true
-        relu_after_pool: true
-        compact_pool: true
-        centre_input: false
-      hearing:
-        _target_: cogmap.models.MLPEncoder
-        in_size: 4
-        hidden:
-        - 64
-        - 64
-        - 64
-      touch:
-        _target_: cogmap.models.MLPEncoder
-        in_size: 16
-        hidden:
-        - 64
-        - 64
-        - 64
-      map:
-        _target_: cogmap.models.ConvEncoder
-        in_shape:
-        - 3
-        - 64
-        - 64
-        channels:
-        - 16
-        - 32
-        - 64
-        - 64
-        fc:
-        - 64
-        - 64
-        loop: false
-        channels_last: true
-        relu_after_pool: true
-        compact_pool: true
-        centre_input: false
-    decoders:
-      vision:
-        _target_: cogmap.models.ConvDecoder
-        out_shape:
-        - 3
-        - 16
-        - 64
-        fc:
-        - 64
-        - 64
-        channels:
-        - 32
-        - 16
-        - 16
-        - 3
-        loop: true
-        in_size: 128
-        start_channels: 64
-        channels_last: true
-        phase_upsample: true
-      hearing:
-        _target_: cogmap.models.MLPDecoder
-        out_size: 4
-        hidden:
-        - 64
-        - 64
-        in_size: 128
-      touch:
-        _target_: cogmap.models.MLPDecoder
-        out_size: 16
-        hidden:
-        - 64
-        - 64
-        in_size: 128
-      map:
-        _target_: cogmap.models.ConvDecoder
-        out_shape:
-        - 3
-        - 64
-        - 64
-        fc:
-        - 64
-        - 64
-        channels:
-        - 64
-        - 32
-        - 16
-        - 16
-        - 3
-        loop: false
-        in_size: 128
-        start_channels: 64
-        channels_last: true
-        phase_upsample: true
+      feature_size: ${model.feature_size}
+      motion_size: ${model.motion_size}
+      hidden_size: ${model.hidden_size}
+    encoders: ${cogmap_each:encoder}
+    decoders: ${cogmap_each:decoder}
     motion_generator:
-      _target_: cogmap.models.ChangeArgmaxMotionGenerator
-      feature_size: 64
-      hidden_size: 128
-      motion_size: 2
-      frame_shape:
-      - 3
-      - 64
-      - 64
-      sharpness: 30.0
+      _target_: cogmap.models.KeypointMotionGenerator
+      feature_size: ${model.feature_size}
+      hidden_size: ${model.hidden_size}
+      motion_size: ${model.motion_size}
+      frame_shape: ${oc.select:modalities.map.encoder.in_shape,[3,64,64]}
+      channels: 8
       momentum: 0.1
       lr_scale: 30.0
+      stamp_size: 7
+      frames_per_step: 100
     navigator:
       _target_: cogmap.models.NavigationModule
-      hidden_size: 128
-      motion_size: 2
+      hidden_size: ${model.hidden_size}
+      motion_size: ${model.motion_size}
   feature_size: 64
   hidden_size: 128
   motion_size: 2
@@ -299,7 +138,7 @@ modalities:
       - 64
       fc:
       - 64
-      - 64
+      - ${model.feature_size}
       loop: true
       channels_last: true
       relu_after_pool: true
@@ -320,7 +159,7 @@ modalities:
       - 16
       - 3
       loop: true
-      in_size: 128
+      in_size: ${model.hidden_size}
       start_channels: 64
       channels_last: true
       phase_upsample: true
@@ -330,9 +169,9 @@ modalities:
       sense: null
       start: uniform
       render_frames: false
-      n_train: 1000
-      n_val: 100
-      n_test: 400
+      n_train: ${schedule.${stage.schedule_key}.n_train}
+      n_val: ${data.n_val}
+      n_test: ${data.n_test}
     sense:
       _target_: cogmap.sim.senses.vision
       _partial_: true
@@ -345,23 +184,23 @@ modalities:
       hidden:
       - 64
       - 64
-      - 64
+      - ${model.feature_size}
     decoder:
       _target_: cogmap.models.MLPDecoder
       out_size: 4
       hidden:
       - 64
       - 64
-      in_size: 128
+      in_size: ${model.hidden_size}
     datamodule:
       _target_: cogmap.data.SequenceDataModule
       modality: null
       sense: null
       start: uniform
       render_frames: false
-      n_train: 1000
-      n_val: 100
-      n_test: 400
+      n_train: ${schedule.${stage.schedule_key}.n_train}
+      n_val: ${data.n_val}
+      n_test: ${data.n_test}
     sense:
       _target_: cogmap.sim.senses.hearing
       _partial_: true
@@ -374,23 +213,23 @@ modalities:
       hidden:
       - 64
       - 64
-      - 64
+      - ${model.feature_size}
     decoder:
       _target_: cogmap.models.MLPDecoder
       out_size: 16
       hidden:
       - 64
       - 64
-      in_size: 128
+      in_size: ${model.hidden_size}
     datamodule:
       _target_: cogmap.data.SequenceDataModule
       modality: null
       sense: null
       start: bump
       render_frames: false
-      n_train: 1000
-      n_val: 100
-      n_test: 400
+      n_train: ${schedule.${stage.schedule_key}.n_train}
+      n_val: ${data.n_val}
+      n_test: ${data.n_test}
     sense:
       _target_: cogmap.sim.senses.touch
       _partial_: true
@@ -410,7 +249,7 @@ modalities:
       - 64
       fc:
       - 64
-      - 64
+      - ${model.feature_size}
       loop: false
       channels_last: true
       relu_after_pool: true
@@ -432,19 +271,20 @@ modalities:
       - 16
       - 3
       loop: false
-      in_size: 128
+      in_size: ${model.hidden_size}
       start_channels: 64
       channels_last: true
       phase_upsample: true
     datamodule:
       _target_: cogmap.data.MapDataModule
+      goal_places: 400
       modality: null
       sense: null
       start: uniform
       render_frames: true
-      n_train: 1000
-      n_val: 100
-      n_test: 400
+      n_train: ${schedule.${stage.schedule_key}.n_train}
+      n_val: ${data.n_val}
+      n_test: ${data.n_test}
     sense:
       _target_: cogmap.sim.senses.external_map
       _partial_: true
@@ -452,41 +292,30 @@ modalities:
 stage:
   module:
     _target_: cogmap.stages.PredictionStage
-    modality: vision
+    modality: ${modality}
     trainable:
     - lstm
-    - encoders.vision
-    - decoders.vision
-    prob_mask: 0.99
-    lr: 0.001
+    - encoders.${modality}
+    - decoders.${modality}
+    prob_mask: ${mask.pretrain}
+    lr: ${schedule.${stage.schedule_key}.lr}
     reset: []
-    encode_all: true
-    lr_schedule: constant
+    encode_all: ${modalities.${modality}.encode_all}
+    lr_schedule: ${schedule.${stage.schedule_key}.lr_schedule}
   name: pretrain
-  modalities:
-  - vision
+  modalities: ${cogmap_modalities:pretrain}
   requires: null
   schedule_key: pretrain
-  epochs: 100
+  epochs: ${schedule.${stage.schedule_key}.epochs}
 modality: vision
 seed: 0
-pipeline:
-- - pretrain
-  - pretrain
-  - vision
-- - extend_hearing
-  - extend
-  - hearing
-- - extend_touch
-  - extend
-  - touch
-- - map
-  - map
-  - map
-- - navigate
-  - navigate
-  - navigation
+pipeline: ${cogmap_pipeline:${pretraining.name}}
 schedule_name: paper
+init_from: null
+ckpt_path: null
+threads: 1
+report: true
+share_stages_dir: null
 mask:
   pretrain: 0.99
   extend: 0.99
@@ -500,43 +329,49 @@ data:
   n_nav_val: 100
   n_nav_test: 1000
   batch_size: 10
-  seed: 0
+  seed: ${seed}
   num_workers: 0
 method:
   _target_: cogmap.method.Method
   name: cogmap
   corr_grid: null
   corr_batch: 100
-  corr_scale: 1.0
+  corr_weight: 1.0
   walk_start: from_pair
-  anchored_walks: 0.0
   pair_weight: 10.0
-  map_pair_gain: false
   pair_batch: 12
   consistency_weight: 30.0
   consistency_target: vision_from_pair
-  consistency_feed_steps: 1
   path_weight: 1.0
-  goal_route: from_pair
-  goal_feed_steps: 1
-  goal_settle_steps: 0
-  pair_gain: true
+  goal_weight: 30.0
+  goal_batch: 100
+  goal_route: held
+  goal_feed_steps: 2
+  goal_settle_steps: 5
+  pair_gain: false
 pretraining:
   name: sequential
 ablation:
+  _target_: cogmap.method.Ablation
   name: none
   correspondence: true
   reset_lstm: false
 diagnostic:
+  _target_: cogmap.method.Diagnostic
   name: none
   motion_source: gen
   unit_motion: false
+  map_diagnostics: false
   goal_source: map
 trainer:
   _target_: lightning.Trainer
+  accelerator: cpu
+  strategy: auto
+  devices: 1
+  num_nodes: 1
   precision: 32-true
   fast_dev_run: false
-  max_epochs: 100
+  max_epochs: ${stage.epochs}
   min_epochs: null
   max_steps: -1
   min_steps: null
@@ -563,8 +398,73 @@ trainer:
   profiler: null
   detect_anomaly: false
   barebones: false
+  plugins:
+  - _target_: cogmap.runs.checkpoint_io.AtomicCheckpointIO
   sync_batchnorm: false
   reload_dataloaders_every_n_epochs: 0
   default_root_dir: null
   enable_autolog_hparams: true
   model_registry: null
+logger:
+  _target_: lightning.pytorch.loggers.TensorBoardLogger
+  save_dir: ${paths.stage_dir}
+  name: tb
+  version: ''
+  log_graph: false
+  default_hp_metric: false
+  prefix: ''
+  sub_dir: null
+  comment: ''
+  purge_step: null
+  max_queue: 10
+  flush_secs: 120
+  filename_suffix: ''
+callbacks:
+  last:
+    _target_: lightning.pytorch.callbacks.ModelCheckpoint
+    dirpath: ${paths.stage_dir}/checkpoints
+    filename: last
+    monitor: null
+    verbose: false
+    save_last: null
+    save_top_k: 1
+    save_on_exception: false
+    save_weights_only: false
+    mode: min
+    auto_insert_metric_name: true
+    every_n_train_steps: null
+    train_time_interval: null
+    every_n_epochs: 1
+    save_on_train_epoch_end: null
+    enable_version_counter: false
+  best:
+    _target_: lightning.pytorch.callbacks.ModelCheckpoint
+    dirpath: ${paths.stage_dir}/checkpoints
+    filename: best
+    monitor: val/loss
+    verbose: false
+    save_last: null
+    save_top_k: 1
+    save_on_exception: false
+    save_weights_only: false
+    mode: min
+    auto_insert_metric_name: true
+    every_n_train_steps: null
+    train_time_interval: null
+    every_n_epochs: 1
+    save_on_train_epoch_end: null
+    enable_version_counter: false
+  progress_bar:
+    _target_: lightning.pytorch.callbacks.TQDMProgressBar
+    refresh_rate: 10
+    process_position: 0
+    leave: false
+  lr:
+    _target_: lightning.pytorch.callbacks.LearningRateMonitor
+    logging_interval: epoch
+    log_momentum: false
+    log_weight_decay: false
+paths:
+  data_dir: ${oc.env:COGMAP_DATA_DIR,data}
+  output_dir: ${hydra:runtime.output_dir}
+  stage_dir: ${paths.output_dir}

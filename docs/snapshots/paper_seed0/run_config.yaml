@@ -267,7 +267,7 @@ model:
         channels_last: true
         phase_upsample: true
     motion_generator:
-      _target_: cogmap.models.ChangeArgmaxMotionGenerator
+      _target_: cogmap.models.KeypointMotionGenerator
       feature_size: 64
       hidden_size: 128
       motion_size: 2
@@ -275,9 +275,11 @@ model:
       - 3
       - 64
       - 64
-      sharpness: 30.0
+      channels: 8
       momentum: 0.1
       lr_scale: 30.0
+      stamp_size: 7
+      frames_per_step: 100
     navigator:
       _target_: cogmap.models.NavigationModule
       hidden_size: 128
@@ -438,6 +440,7 @@ modalities:
       phase_upsample: true
     datamodule:
       _target_: cogmap.data.MapDataModule
+      goal_places: 400
       modality: null
       sense: null
       start: uniform
@@ -451,59 +454,24 @@ modalities:
     learnt_by: map
 stage:
   module:
-    _target_: cogmap.stages.MapStage
-    trainable:
-    - encoders.map
-    - decoders.map
-    - motion_generator
-    prob_mask: 0.8
-    lr: 0.001
-    corr_weight: 1.0
-    reset_lstm: false
-    reference_prob_mask: 0.99
-    goal_places: 400
-    motion_source: gen
-    unit_motion: false
-    corr_grid: null
-    corr_batch: 100
-    diagnostics: false
-    lr_schedule: constant
-    consistency_weight: 30.0
-    corr_scale: 1.0
-    pair_weight: 10.0
-    consistency_feed_steps: 1
-    walk_start: from_pair
-    pair_gain: false
-    path_weight: 1.0
-    pair_batch: 12
-    constant_lr_parts: []
-    correspondence: true
-    consistency_target: vision_from_pair
-    goal_feed_steps: 1
-    goal_settle_steps: 0
-  reference:
-    _target_: cogmap.data.SequenceDataModule
+    _target_: cogmap.stages.PredictionStage
     modality: vision
-    sense:
-      _target_: cogmap.sim.senses.vision
-      _partial_: true
-    start: uniform
-    render_frames: false
-    n_train: 1000
-    n_val: 100
-    n_test: 400
-  name: map
+    trainable:
+    - lstm
+    - encoders.vision
+    - decoders.vision
+    prob_mask: 0.99
+    lr: 0.001
+    reset: []
+    encode_all: true
+    lr_schedule: constant
+  name: pretrain
   modalities:
-  - map
-  requires: pretrain
-  schedule_key: map
-  fresh:
-  - encoders.map
-  - decoders.map
-  - motion_generator
-  anchored_walks: 0.0
+  - vision
+  requires: null
+  schedule_key: pretrain
   epochs: 100
-modality: map
+modality: vision
 seed: 0
 pipeline:
 - - pretrain
@@ -522,11 +490,6 @@ pipeline:
   - navigate
   - navigation
 schedule_name: paper
-init_from: /work/main/outputs/paper_default_seed0/extend_touch/model.pt
-ckpt_path: null
-threads: 1
-report: true
-share_stages_dir: null
 mask:
   pretrain: 0.99
   extend: 0.99
@@ -547,38 +510,34 @@ method:
   name: cogmap
   corr_grid: null
   corr_batch: 100
-  corr_scale: 1.0
+  corr_weight: 1.0
   walk_start: from_pair
-  anchored_walks: 0.0
   pair_weight: 10.0
-  map_pair_gain: false
   pair_batch: 12
   consistency_weight: 30.0
   consistency_target: vision_from_pair
-  consistency_feed_steps: 1
   path_weight: 1.0
-  goal_route: from_pair
-  goal_feed_steps: 1
-  goal_settle_steps: 0
-  pair_gain: true
+  goal_weight: 30.0
+  goal_batch: 100
+  goal_route: held
+  goal_feed_steps: 2
+  goal_settle_steps: 5
+  pair_gain: false
 pretraining:
   name: sequential
 ablation:
+  _target_: cogmap.method.Ablation
   name: none
   correspondence: true
   reset_lstm: false
 diagnostic:
+  _target_: cogmap.method.Diagnostic
   name: none
   motion_source: gen
   unit_motion: false
-  map_diagnostics: false
   goal_source: map
 trainer:
   _target_: lightning.Trainer
-  accelerator: cpu
-  strategy: auto
-  devices: 1
-  num_nodes: 1
   precision: 32-true
   fast_dev_run: false
   max_epochs: 100
@@ -608,68 +567,8 @@ trainer:
   profiler: null
   detect_anomaly: false
   barebones: false
-  plugins:
-  - _target_: cogmap.checkpoint_io.AtomicCheckpointIO
   sync_batchnorm: false
   reload_dataloaders_every_n_epochs: 0
   default_root_dir: null
   enable_autolog_hparams: true
   model_registry: null
-logger:
-  _target_: lightning.pytorch.loggers.TensorBoardLogger
-  save_dir: /work/main/outputs/paper_default_seed0/map
-  name: tb
-  version: ''
-  log_graph: false
-  default_hp_metric: false
-  prefix: ''
-  sub_dir: null
-  comment: ''
-  purge_step: null
-  max_queue: 10
-  flush_secs: 120
-  filename_suffix: ''
-callbacks:
-  last:
-    _target_: lightning.pytorch.callbacks.ModelCheckpoint
-    dirpath: /work/main/outputs/paper_default_seed0/map/checkpoints
-    filename: last
-    monitor: null
-    verbose: false
-    save_last: null
-    save_top_k: 1
-    save_on_exception: false
-    save_weights_only: false
-    mode: min
-    auto_insert_metric_name: true
-    every_n_train_steps: null
-    train_time_interval: null
-    every_n_epochs: 1
-    save_on_train_epoch_end: null
-    enable_version_counter: false
-  best:
-    _target_: lightning.pytorch.callbacks.ModelCheckpoint
-    dirpath: /work/main/outputs/paper_default_seed0/map/checkpoints
-    filename: best
-    monitor: val/loss
-    verbose: false
-    save_last: null
-    save_top_k: 1
-    save_on_exception: false
-    save_weights_only: false
-    mode: min
-    auto_insert_metric_name: true
-    every_n_train_steps: null
-    train_time_interval: null
-    every_n_epochs: 1
-    save_on_train_epoch_end: null
-    enable_version_counter: false
-  progress_bar:
-    _target_: lightning.pytorch.callbacks.TQDMProgressBar
-    refresh_rate: 10
-    process_position: 0
-    leave: false
-paths:
-  data_dir: data
-  output_dir: /work/main/outputs/paper_default_seed0
-  stage_dir: /work/main/outputs/paper_default_seed0/map
