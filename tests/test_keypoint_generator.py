@@ -39,6 +39,7 @@ def test_only_l_key_teaches_the_score_and_it_never_teaches_a():
     gen.zero_grad()
     gen.own_loss(frames.flatten(0, 1)).backward()
     assert gen.score[0].weight.grad.abs().sum() > 0
+    # exact: A is not in L_key's graph, so its gradient is none (or zeros from zero_grad)
     assert gen.to_motion.weight.grad is None or gen.to_motion.weight.grad.abs().sum() == 0
 
 

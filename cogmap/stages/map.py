@@ -191,8 +191,9 @@ class MapStage(Stage):
             out["key_loss"] = own_loss(obs.flatten(0, 1))
             loss = loss + out["key_loss"]
         method = self.method
-        reckoned = (self.dead_reckoned(obs[:, 1:]) if method.goal_weight or
-                    method.consistency_target in ("from_pair", "vision_from_pair") else None)
+        # (dead reckoning from the pairs, read once for L_cons's teacher and L_goal's target)
+        teaches = method.consistency_weight and method.consistency_target != "walk"
+        reckoned = self.dead_reckoned(obs[:, 1:]) if teaches or method.goal_weight else None
         if method.consistency_weight:
             target = h if method.consistency_target == "walk" else self.teacher(reckoned)
             out["consistency_loss"] = consistency_loss(self.net, f_seq[:, 1:], target)
