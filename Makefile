@@ -4,20 +4,31 @@ PY := $(VENV)/bin/python
 # torch is pinned to the CPU wheel: an unpinned torch pulls a multi-gigabyte CUDA build.
 TORCH ?= torch==2.13.0
 
-$(VENV)/.installed: pyproject.toml
+# make run installs what the package needs; make test adds the tests' own packages (pytest,
+# and the notebook's kernel), in one pip call either way.
+define setup
 	python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet $(TORCH)
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet -e '$(1)'
+endef
+
+$(VENV)/.installed: pyproject.toml
+	$(call setup,.)
 	touch $@
 
-.PHONY: install run test world bench
+$(VENV)/.installed-test: pyproject.toml
+	$(call setup,.[test])
+	touch $(VENV)/.installed $@
+
+.PHONY: install install-test run test world bench
 install: $(VENV)/.installed
+install-test: $(VENV)/.installed-test
 
 run: install
 	$(VENV)/bin/cogmap-pipeline $(ARGS)
 
-test: install
+test: install-test
 	$(VENV)/bin/pytest -q -n auto
 
 world: install
