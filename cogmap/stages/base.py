@@ -10,6 +10,7 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, ListConfig, OmegaConf
 from torch import nn
+from torch.nn.utils import get_total_norm
 
 from cogmap.config.checks import check_choice, check_number
 from cogmap.data.modules import correspondence_places
@@ -164,10 +165,21 @@ class Stage(L.LightningModule):
                 return name
         return None
 
+    def on_train_start(self) -> None:
+        # What can change in training (the parts that train, and every buffer), gathered once:
+        # walking the modules at every step cost more than the check itself.
+        self._changing = [p for p in self.net.parameters() if p.requires_grad] + [
+            b for b in self.net.buffers() if b.is_floating_point()]
+
     def on_train_batch_end(self, outputs, batch, batch_idx) -> None:
         # A loss can stay finite while the weights run off (e.g. a batch-norm buffer): stop at
-        # the step where anything stops being a number, before a checkpoint can keep it.
-        bad = self.non_finite_tensor(trained_only=True)  # every step: only what can change
+        # the step where anything stops being a number, before a checkpoint can keep it. One
+        # fused norm over them is finite unless one of them holds NaN or infinity (or is too
+        # large to square); only then are they looked at one by one, for which.
+        changing = getattr(self, "_changing", None)
+        if changing and torch.isfinite(get_total_norm(changing, foreach=True)):
+            return
+        bad = self.non_finite_tensor(trained_only=True)  # only what can change
         if bad:
             raise FloatingPointError(f"non-finite values in {bad} after step {self.global_step} "
                                      f"(epoch {self.current_epoch})")
