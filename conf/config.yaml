@@ -60,6 +60,9 @@ share_stages_dir: null
 # experiments override it. A stage config names its entry (stage.schedule_key). Each modality's
 # file adds the entry of the stage that learns it (pretrain, extend_<m>, map).
 schedule:
+  # An extend stage of a modality that brings no entry of its own (one's own): the paper's
+  # hearing and touch schedule.
+  extend: {epochs: 300, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.001}
   navigate: {epochs: 100, n_train: "${data.n_nav_train}", steps: "${data.steps}", lr: 0.001}
 
 # How often a step's input is hidden from the shared LSTM, per stage (Sections 3.3, 4.3): the

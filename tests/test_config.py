@@ -55,7 +55,8 @@ def test_the_large_room_config(make_cfg):
 def test_paper_schedule_and_sizes(make_cfg):
     cfg = make_cfg("experiment=paper")
     assert {k: v.epochs for k, v in cfg.schedule.items()} == {
-        "pretrain": 100, "extend_hearing": 300, "extend_touch": 300, "map": 100, "navigate": 100}
+        "pretrain": 100, "extend_hearing": 300, "extend_touch": 300, "map": 100, "navigate": 100,
+        "extend": 300}   # (an extend stage of a modality of one's own)
     assert (cfg.data.n_train, cfg.data.n_val, cfg.data.steps, cfg.data.batch_size) == (1000, 100, 100, 10)
     assert (cfg.data.n_nav_train, cfg.data.n_nav_val) == (1000, 100)
     assert cfg.model.hidden_size == 128 and cfg.model.feature_size == 64

@@ -9,10 +9,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 from hydra.utils import instantiate
 
 from cogmap.analysis.rundir import Run
 from cogmap.commands.pipeline import main as pipeline_main
+from cogmap.commands.train import run_stage
 from cogmap.errors import CogmapError
 from cogmap.runs.checkpoints import read_state_dict
 from tests.conftest import run_command, run_smoke_pipeline
@@ -41,8 +43,6 @@ modalities:
       _target_: cogmap.data.SequenceDataModule
       n_train: ${schedule.${stage.schedule_key}.n_train}
       n_val: ${data.n_val}
-schedule:
-  extend_smell: {epochs: 300, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.003}
 """
 
 
@@ -51,8 +51,7 @@ def smell_config(conf: Path, in_size: int = 2) -> list[str]:
     hearing and touch left out, so that nothing may count on them)."""
     (conf / "modalities").mkdir(parents=True)
     (conf / "modalities" / "smell.yaml").write_text(SMELL.replace("IN_SIZE", str(in_size)))
-    return [f"hydra.searchpath=[file://{conf}]", "modalities=[vision,smell,map]",
-            "schedule.extend_smell.epochs=1"]   # smoke's one epoch (it names the paper's stages)
+    return [f"hydra.searchpath=[file://{conf}]", "modalities=[vision,smell,map]"]
 
 
 @pytest.mark.slow   # a whole pipeline and its report
@@ -61,6 +60,9 @@ def test_new_modality_smell_is_learnt_by_extend_and_reported(tmp_path, data_dir)
     summary = run_smoke_pipeline(run, data_dir, *smell_config(tmp_path / "conf"))
 
     assert list(summary) == ["pretrain", "extend_smell", "map", "navigate"]
+    # no schedule entry of its own: the experiment's extend entry, smoke's one epoch
+    smell_cfg = Run(run).stage_config("extend_smell")
+    assert smell_cfg.stage.schedule_key == "extend" and smell_cfg.stage.epochs == 1
     metrics = json.loads((run / "extend_smell" / "metrics.json").read_text())
     assert math.isfinite(metrics["probe_error"]) and metrics["probe_error"] > 0
     assert metrics == summary["extend_smell"]
@@ -129,3 +131,23 @@ def test_runs_made_before_modalities_were_listed_read_as_the_papers():
     assert "modalities" not in run.config
     assert run.modalities == ["vision", "hearing", "touch", "map"]
     assert run.stages == ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
+
+
+def test_a_modality_added_leaves_the_pretrain_stage_as_it_was(tmp_path, make_cfg):
+    """With and without smell is a controlled comparison: every part of the network is drawn
+    from (seed, its name) alone (cogmap/stages/network.py), so the pretrain stage starts from the
+    same weights, trains on the same batches and masks, and ends bit-identical (one process: the
+    same sums in the same order). Gen^m and Gen^nav, built after the new encoder and decoder,
+    start the same too."""
+    with_smell = smell_config(tmp_path / "conf")
+    runs = {}
+    for name, modalities in (("with", with_smell), ("without", ["modalities=[vision,map]"])):
+        cfg = make_cfg("stage=pretrain", *modalities, stage_dir=tmp_path / name)
+        runs[name] = (run_stage(cfg), read_state_dict(tmp_path / name / "model.pt")[0])
+    (metrics, weights), (metrics_without, weights_without) = runs["with"], runs["without"]
+    assert any(k.startswith("encoders.smell.") for k in weights)
+    shared = [k for k in weights if not k.startswith(("encoders.smell.", "decoders.smell."))]
+    assert sorted(shared) == sorted(weights_without)
+    for key in shared:
+        assert torch.equal(weights[key], weights_without[key]), key
+    assert metrics == metrics_without

@@ -23,6 +23,7 @@ from cogmap.errors import CogmapError
 from cogmap.measures.probe import fit_probe, flat, split_probe
 from cogmap.runs.checkpoints import read_state_dict
 from cogmap.sim import Room, senses
+from cogmap.stages.network import build_network
 from cogmap.stages.prediction import held_out_states
 from cogmap.stages.quiet import EVAL_MODE, RANK_ZERO_LOGGERS, TIP
 from tests.conftest import (TrainedSteps, WeightsAtTrainStart, callback, paper_network,
@@ -596,9 +597,7 @@ def test_joint_pretraining_trains_one_lstm_on_vision_hearing_and_touch(make_cfg,
     arguments = torch.load(tmp_path / "joint" / "checkpoints" / "last.ckpt",
                            weights_only=True)["hyper_parameters"]
     assert type(arguments["encode_all"]) is dict   # Hydra's DictConfig, kept as a plain dict
-    import lightning as L
-    L.seed_everything(0, verbose=False)  # as run_stage does before it builds the network
-    fresh = instantiate(make_cfg("stage=pretrain_joint").model.net).state_dict()
+    fresh = build_network(make_cfg("stage=pretrain_joint").model.net, 0).state_dict()  # as run_stage
     after = weights(tmp_path / "joint" / "model.pt")
     for name in ("lstm", "encoders.vision", "encoders.hearing", "encoders.touch",
                  "decoders.touch"):

@@ -11,8 +11,9 @@ from omegaconf import OmegaConf
 from cogmap.analysis.rundir import Run
 from cogmap.data import SequenceDataModule
 from cogmap.runs.checkpoints import load_into
-from cogmap.runs.trusted import build
+from cogmap.runs.trusted import build, resolved
 from cogmap.sim import senses
+from cogmap.stages.network import build_network
 from cogmap.stages.prediction import held_out_states  # the stages' own definition of h_t
 
 
@@ -22,8 +23,9 @@ def stage_network(run: Run, stage: str, trained: bool = True) -> torch.nn.Module
     cfg = run.stage_config(stage)
     if cfg is None:
         return None
-    torch.manual_seed(run.seed)
-    net = build(cfg.model.net, f"{run.stage_dir(stage)}/config.yaml: model.net")
+    where = f"{run.stage_dir(stage)}/config.yaml: model.net"
+    net = build_network(resolved(cfg.model.net, where), run.seed,
+                        make=lambda node, **parts: build(node, where, **parts))
     if trained:
         load_into(net, run.stage_dir(stage) / "model.pt")
     return net.eval()  # BatchNorm on running statistics, as in the stages' analyses

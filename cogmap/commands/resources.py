@@ -21,6 +21,7 @@ from cogmap.config.modalities import learnt_by
 from cogmap.errors import CogmapError
 from cogmap.runs.io import size_text
 from cogmap.stages.data import stage_datamodule
+from cogmap.stages.network import build_network
 
 # Bytes per parameter: float32 weights and gradients, Adam's two moments, and the copy a
 # checkpoint is serialised into before it is written (cogmap.runs.io).
@@ -130,7 +131,7 @@ def estimate(cfg: DictConfig) -> dict[str, int]:
     per_frame = LSTM_VALUES * cfg.model.hidden_size
     try:
         with torch.device("meta"):
-            net = instantiate(cfg.model.net)
+            net = build_network(cfg.model.net, cfg.seed)
     except Exception:  # a part of one's own that cannot be built without memory: not estimated
         net, sensed = nn.Module(), []
     network = sum(p.numel() for p in net.parameters()) * PARAM_BYTES

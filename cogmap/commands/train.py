@@ -27,6 +27,7 @@ from cogmap.runs.io import save_npz, write_json, write_text
 from cogmap.runs.lock import holding
 from cogmap.stages.data import stage_datamodule
 from cogmap.stages.evaluation import evaluate, evaluate_again
+from cogmap.stages.network import build_network
 from cogmap.stages.process import set_up_process
 
 log = logging.getLogger("cogmap")
@@ -64,7 +65,7 @@ def _run_stage(cfg: DictConfig) -> dict:
 
     room = instantiate(cfg.room)
     data = stage_datamodule(cfg, room)
-    net = instantiate(cfg.model.net)
+    net = build_network(cfg.model.net, cfg.seed)
     if cfg.init_from:
         for part in load_into(net, cfg.init_from, cfg.stage.requires,
                               tuple(cfg.stage.get("fresh") or ())):

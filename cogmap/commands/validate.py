@@ -13,7 +13,7 @@ from cogmap.commands.resources import check_fits
 from cogmap.config import CONF_DIR, GROUPS  # noqa: F401  (GROUPS: for the commands)
 from cogmap.config.modalities import LEARNT_BY, check_shapes, learnt_by  # (and the resolvers)
 from cogmap.config.room import validate_room  # (and the room/fields config node)
-from cogmap.config.schedule import checked as checked_entry  # (and schedule_schema)
+from cogmap.config.schedule import checked as checked_entry, entry_key  # (and schedule_schema)
 from cogmap.config.schema import check_types, find_target, register_schemas
 from cogmap.data.config import checked as checked_data  # (and the data_schema config node)
 from cogmap.errors import CogmapError
@@ -99,7 +99,8 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "seed", lo=0, integer=True)
     # Typed when composed (cogmap/config/schedule.py); the ranges of the run's stages' entries here (an
     # experiment's entry for a modality the run leaves out is never read).
-    for key in dict.fromkeys([cfg.stage.schedule_key, *(k for k, _, _ in cfg.pipeline)]):
+    for key in dict.fromkeys([cfg.stage.schedule_key,
+                              *(entry_key(cfg.schedule, k) for k, _, _ in cfg.pipeline)]):
         checked_entry(cfg.schedule, key)
     _number(cfg, "stage.epochs", lo=0, integer=True)
     for key in ("pretrain", "extend", "map"):  # before the stage keys that read them
@@ -134,9 +135,11 @@ def check_stage_arguments(cfg: DictConfig) -> None:
     from hydra.errors import InstantiationException
     from hydra.utils import instantiate
 
+    from cogmap.stages.network import build_network
+
     with torch.random.fork_rng(devices=[]):
         try:
-            instantiate(cfg.stage.module, net=instantiate(cfg.model.net), seed=cfg.seed)
+            instantiate(cfg.stage.module, net=build_network(cfg.model.net, cfg.seed), seed=cfg.seed)
         except InstantiationException as err:
             if isinstance(err.__cause__, CogmapError):
                 raise err.__cause__ from None

@@ -38,6 +38,20 @@ ConfigStore.instance().store(name="schedule_schema", node={
     "schedule": DictConfig({}, key_type=str, element_type=ScheduleEntry)})
 
 
+def entry_key(schedule: DictConfig, key: str) -> str:
+    """The entry a pipeline step reads: its own (extend_touch), or, for an extend step of a
+    modality that brings none (a modality of one's own), the experiment's `extend` entry, so
+    that its epochs follow the schedule (one under experiment=smoke) unless it sets its own."""
+    if key not in schedule and key.startswith("extend_") and "extend" in schedule:
+        return "extend"
+    return key
+
+
+if not OmegaConf.has_resolver("cogmap_schedule_key"):
+    OmegaConf.register_new_resolver(
+        "cogmap_schedule_key", lambda key, *, _root_: entry_key(_root_.schedule, key))
+
+
 def checked(node: DictConfig, key: str) -> ScheduleEntry:
     """The composed entry schedule.<key> as a ScheduleEntry, its ranges checked: a bad value is
     refused in one line naming the key."""

@@ -90,16 +90,21 @@ def build(node, where: str, **kwargs):
     """hydra.utils.instantiate(node, **kwargs) once check_targets has passed the node (its
     interpolations resolved first, so that none can name a target of its own)."""
     from hydra.utils import instantiate   # (hydra's import is not free)
-    if isinstance(node, (DictConfig, ListConfig)):
-        try:
-            resolved = OmegaConf.to_container(node, resolve=True)
-        except Exception as err:
-            raise CogmapError(f"{where}: its config does not resolve ({type(err).__name__})") \
-                from None
-    else:
-        resolved = node
-    check_targets(resolved, where)
-    return instantiate(resolved, **kwargs)
+    node = resolved(node, where)
+    check_targets(node, where)
+    return instantiate(node, **kwargs)
+
+
+def resolved(node, where: str):
+    """A config node as plain containers, its interpolations resolved: refused in one line if
+    they do not resolve. A plain dict or list is given back as it is."""
+    if not isinstance(node, (DictConfig, ListConfig)):
+        return node
+    try:
+        return OmegaConf.to_container(node, resolve=True)
+    except Exception as err:
+        raise CogmapError(f"{where}: its config does not resolve ({type(err).__name__})") \
+            from None
 
 
 def read_config(path: str | Path) -> DictConfig:

@@ -16,6 +16,7 @@ from cogmap.runs.checkpoints import load_into
 from cogmap.runs.identity import untrained_own_parts
 from cogmap.runs.io import save_npz
 from cogmap.stages.data import stage_datamodule
+from cogmap.stages.network import build_network
 from cogmap.stages.process import set_up_process
 
 log = logging.getLogger("cogmap")
@@ -41,7 +42,7 @@ def evaluate_again(cfg: DictConfig) -> dict:
     log.info("stage %s: finished; evaluating its model.pt again for states.npz", cfg.stage.name)
     set_up_process(cfg)
     data = stage_datamodule(cfg, instantiate(cfg.room))
-    module = instantiate(cfg.stage.module, net=instantiate(cfg.model.net), seed=cfg.seed)
+    module = instantiate(cfg.stage.module, net=build_network(cfg.model.net, cfg.seed), seed=cfg.seed)
     # After the stage's own re-initialisations. A part the stage does not train may have been
     # built otherwise by the run that wrote model.pt (a shared stage): it keeps this model's.
     load_into(module.net, stage_dir / "model.pt", fresh=untrained_own_parts(cfg))

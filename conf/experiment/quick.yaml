@@ -13,6 +13,7 @@ schedule:
   # few epochs; touch can sit on a plateau at lower rates.
   extend_hearing: {epochs: 5, lr: 0.003, lr_schedule: cosine}
   extend_touch: {epochs: 20, lr: 0.01, lr_schedule: cosine}
+  extend: {epochs: 20, lr: 0.01, lr_schedule: cosine}   # a modality of one's own: touch's
   # 25-step walks: a map step costs ~10x a vision step, and with 20 % of its inputs given the
   # LSTM rarely integrates over more. On the LSTM pretrained as above, 4 epochs lay the map on
   # vision's sheet closely enough to navigate as well as more do (from there on the goal error

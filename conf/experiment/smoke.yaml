@@ -5,6 +5,7 @@ schedule:
   pretrain: {epochs: 1}
   extend_hearing: {epochs: 1}
   extend_touch: {epochs: 1}
+  extend: {epochs: 1}
   map: {epochs: 1}
   navigate: {epochs: 1}
 data:

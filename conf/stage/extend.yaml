@@ -8,7 +8,8 @@ stage:
   name: extend
   modalities: ${cogmap_modalities:extend}   # modalities this stage can take (their learnt_by)
   requires: pretrain
-  schedule_key: extend_${modality}   # each extend modality has its own schedule
+  # each extend modality's own entry; a modality that brings none: the experiment's `extend`
+  schedule_key: ${cogmap_schedule_key:extend_${modality}}
   module:
     modality: ${modality}
     trainable: ["encoders.${modality}", "decoders.${modality}"]
