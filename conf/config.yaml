@@ -12,6 +12,7 @@ defaults:
   # its schedule entry) goes over the stage's schema (cogmap/config/schema.py).
   - _self_
   - data_schema   # the types of `data` (cogmap/data/config.py)
+  - walk: random_destination   # data.walk: how the robot moves (conf/walk/; the paper's)
   - method: cogmap      # cogmap's method; method=paper: the paper's exactly (conf/method/)
   - pretraining: sequential   # or joint: the pretrain and extend modalities at once (cogmap-pipeline)
   - ablation: none

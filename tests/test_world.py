@@ -15,6 +15,7 @@ EXPECTED = [
     "fig5a_external_map.png",
     "fig5b_map_sequence.png",
     "fig6_correspondence.png",
+    "walk_models.png",
 ]
 
 

@@ -13,10 +13,12 @@ import torch
 from omegaconf import OmegaConf
 
 from cogmap.api import inputs
+from cogmap.config.walks import shipped_walk
 from cogmap.data import generate
 from cogmap.data.generate import CHUNK
 from cogmap.errors import CogmapError
 from cogmap.models import sample_keep_mask
+from cogmap.runs.trusted import build
 from cogmap.stages.held_out import Gathered
 from cogmap.stages.prediction import predict_batch
 
@@ -25,18 +27,35 @@ if TYPE_CHECKING:
 
 
 def draw_walks(run: LoadedRun, n: int, steps: int | None = None, seed: int = 0,
-               start="uniform") -> tuple[np.ndarray, np.ndarray]:
-    """n random-destination walks (Section 3.3) of `steps` steps (default: the run's
-    data.steps), from `start`: "uniform", "bump" (on a floor bump, as touch walks start) or
-    positions (n, 2). Returns positions (n, steps + 1, 2) and motions (n, steps, 2), float32."""
+               start="uniform", walk=None) -> tuple[np.ndarray, np.ndarray]:
+    """n walks of `steps` steps (default: the run's data.steps), from `start`: "uniform",
+    "bump" (on a floor bump, as touch walks start) or positions (n, 2). walk: how the robot
+    moves, the run's own (data.walk: the paper's random-destination walk unless it trained on
+    another) if None, a shipped walk's name (conf/walk/: "variable_speed", "smooth_turning",
+    "wall_following", "random_destination") or a walk model (cogmap.sim.walk_models).
+    Returns positions (n, steps + 1, 2) and motions (n, steps, 2), float32."""
     for name, value in (("n", n), ("steps", steps), ("seed", seed)):
         if value is not None and (isinstance(value, bool) or not isinstance(value, (int, np.integer))
                                   or value < (0 if name == "seed" else 1)):
             raise CogmapError(f"{name}={value!r}: must be a whole number "
                               f"{'>= 0' if name == 'seed' else '>= 1'}")
     steps = int(steps or run.config.data.steps)
-    walk = generate.walks(run.room, n, steps, np.random.default_rng(seed), start)
-    return walk["positions"], walk["motions"]
+    drawn = generate.walks(run.room, n, steps, np.random.default_rng(seed), start,
+                           walk_model(run, walk))
+    return drawn["positions"], drawn["motions"]
+
+
+def walk_model(run: LoadedRun, walk=None):
+    """The walk model draw_walks takes `walk` for."""
+    if walk is None:
+        node = OmegaConf.select(run.config, "data.walk")
+        return None if node is None else build(node, f"{run.path}: data.walk")
+    if isinstance(walk, str):
+        return shipped_walk(walk)
+    if not callable(walk):
+        raise CogmapError(f"walk={walk!r}: a shipped walk's name or a walk model "
+                          f"(cogmap.sim.walk_models)")
+    return walk
 
 
 def learnt_in(run: LoadedRun, modality: str) -> str | None:

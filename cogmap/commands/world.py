@@ -5,7 +5,8 @@
 Draws the room from above with its landmarks and an example walk, the robot's
 omnidirectional views at a few labelled places, the hearing and touch intensities
 as heatmaps over the room, the location color map, the external map and a
-virtual-walk sequence of external maps, with the helpers of cogmap/analysis/plotting.py.
+virtual-walk sequence of external maps, and example paths of every walk model (conf/walk/),
+with the helpers of cogmap/analysis/plotting.py.
 
 Figures are built with matplotlib.figure.Figure, which renders with Agg and needs no
 display or pyplot state.
@@ -27,6 +28,7 @@ from cogmap.analysis.plotting import (plot_heatmap, plot_location_colors, plot_r
 import cogmap.commands.validate  # noqa: F401  (registers the config nodes conf/config.yaml builds on)
 from cogmap.config import CONF_DIR
 from cogmap.config.room import check_room_file, validate_room
+from cogmap.config.walks import shipped_walk, shipped_walk_names
 from cogmap.errors import CogmapError
 from cogmap.runs.io import save_figure
 from cogmap.runs.owned_files import OwnedFiles
@@ -52,6 +54,28 @@ def figure_room_and_walk(room: Room, rng: np.random.Generator) -> Figure:
     ax_b.set_title("(b) room, corner landmarks, a random-destination walk", fontsize=9)
     plot_room(ax_c, room, sources=True, bumps=True)
     ax_c.set_title("(c) audio sources (stars) and floor bumps (discs)", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def figure_walk_models(room: Room, seed: int) -> Figure:
+    """Example paths of every shipped walk model (conf/walk/, data.walk): three walks of 100
+    steps each, with their mean step length."""
+    names = shipped_walk_names()
+    fig = Figure(figsize=(3.3 * len(names), 3.6))
+    for ax, name in zip(fig.subplots(1, len(names), squeeze=False)[0], names):
+        plot_room(ax, room)
+        try:
+            positions, motions = shipped_walk(name)(room, np.random.default_rng(seed), 3, 100)
+        except CogmapError as err:
+            ax.set_title(f"{name}: not in this room", fontsize=8)
+            ax.text(0, 0, str(err).split(";")[0], ha="center", va="center", wrap=True, fontsize=6)
+            continue
+        for path, color in zip(positions, ("k", "tab:blue", "tab:red")):
+            plot_walk(ax, path, color=color)
+        step = np.linalg.norm(motions, axis=-1)
+        ax.set_title(f"{name}\nsteps {step.mean():.2f} ± {step.std():.2f} units", fontsize=8)
+    fig.suptitle("walk models (walk=<name>): three walks of 100 steps each", fontsize=9)
     fig.tight_layout()
     return fig
 
@@ -151,7 +175,7 @@ def figure_correspondence(room: Room) -> Figure:
 
 FIGURES = ("fig2bc_room.png", "fig2d_vision.png", "fig2e_hearing.png", "fig2f_touch.png",
            "fig4a_location_colors.png", "fig5a_external_map.png", "fig5b_map_sequence.png",
-           "fig6_correspondence.png")
+           "fig6_correspondence.png", "walk_models.png")
 
 
 def seed_number(text: str) -> int:
@@ -176,7 +200,7 @@ def draw_world(room: Room, out_dir: Path, seed: int = 0) -> list[Path]:
     map_a, map_b = figure_external_maps(room, rng)
     figures = [figure_room_and_walk(room, rng), figure_views(room), figure_hearing(room),
                figure_touch(room), figure_location_colors(room), map_a, map_b,
-               figure_correspondence(room)]
+               figure_correspondence(room), figure_walk_models(room, seed)]
     for path, fig in zip(paths, figures):
         save_figure(path, fig, dpi=120)
     owned.commit()

@@ -5,4 +5,4 @@ from pathlib import Path
 CONF_DIR = Path(__file__).resolve().parent.parent.parent / "conf"
 # The config groups a command line may choose an option of (`method=paper`).
 GROUPS = ("stage", "modalities", "method", "pretraining", "ablation", "diagnostic", "experiment",
-          "trainer", "room", "model", "model/motion_generator", "logger", "callbacks", "paths")
+          "trainer", "room", "walk", "model", "model/motion_generator", "logger", "callbacks", "paths")

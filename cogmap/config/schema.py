@@ -39,7 +39,7 @@ GIVEN_WHEN_BUILT = {
     "cogmap.stages.base.Stage": ("net", "seed"),
     "lightning.Trainer": ("logger", "callbacks"),
     "cogmap.data.modules.CogmapDataModule": ("room", "data_dir", "steps", "seed", "batch_size",
-                                             "num_workers", "reference"),
+                                             "num_workers", "reference", "walk"),
     "cogmap.data.joint.JointDataModule": ("parts",),
 }
 # Arguments the code gives when it builds the object unless its node sets them: null in the

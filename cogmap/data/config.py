@@ -5,6 +5,7 @@ node `data_schema` that conf/config.yaml's `data` builds on."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
@@ -24,6 +25,7 @@ class DataConfig:
     batch_size: int = MISSING
     seed: int = MISSING          # the simulated walks
     num_workers: int = MISSING
+    walk: Any = None             # how the robot moves (conf/walk/: a walk model's node)
 
     # The least of each (a class constant, not a field: it has no annotation); the probes fit on
     # one half of the held-out sequences and score on the other, so those need two.

@@ -7,7 +7,8 @@ from typing import Callable
 
 import numpy as np
 
-from cogmap.sim import Room, random_destination_walk
+from cogmap.sim import Room
+from cogmap.sim.walk_models import RandomDestinationWalk, Walk
 
 # Bump this when the generated data would change for the same config, so old caches are not reused.
 GENERATOR_VERSION = 1
@@ -74,12 +75,21 @@ def room_spec(room: Room) -> dict:
     return {"version": GENERATOR_VERSION, "room": fields}
 
 
+def walk_spec(walk: Walk | None) -> dict:
+    """What of the walk model determines the data: nothing for the paper's walk, so that its
+    data keys as it always has."""
+    if walk is None or isinstance(walk, RandomDestinationWalk):
+        return {}
+    return {"walk": walk.spec()}
+
+
 def sequences(room: Room, sense: Sense, n: int, steps: int, rng: np.random.Generator,
-              start: str = "uniform") -> dict[str, np.ndarray]:
-    """n walks of `steps` steps and what `sense` senses along them.
+              start: str = "uniform", walk: Walk | None = None) -> dict[str, np.ndarray]:
+    """n walks of `steps` steps (the walk model `walk`; None: the paper's) and what `sense`
+    senses along them.
 
     Returns obs (n, steps+1, *shape), positions (n, steps+1, 2), motions (n, steps, 2)."""
-    walk = walks(room, n, steps, rng, start)
+    walk = walks(room, n, steps, rng, start, walk)
     positions = walk["positions"]
     obs = None
     for lo in range(0, n, CHUNK):
@@ -94,10 +104,10 @@ def sequences(room: Room, sense: Sense, n: int, steps: int, rng: np.random.Gener
 
 
 def walks(room: Room, n: int, steps: int, rng: np.random.Generator,
-          start: str = "uniform") -> dict[str, np.ndarray]:
+          start: str = "uniform", walk: Walk | None = None) -> dict[str, np.ndarray]:
     """The walks alone: positions (n, steps+1, 2), motions (n, steps, 2), float32. Frames that
     are cheap to draw (the external map) are rendered from these per item instead of stored."""
-    positions, motions = random_destination_walk(room, rng, n, steps, start=start)
+    positions, motions = (walk or RandomDestinationWalk())(room, rng, n, steps, start)
     return {"positions": positions.astype(np.float32), "motions": motions.astype(np.float32)}
 
 

@@ -15,6 +15,7 @@ from cogmap.data import generate
 from cogmap.data.cache import cached
 from cogmap.data.datasets import ArrayDataset, EpochShuffle, RenderedDataset
 from cogmap.sim import Room
+from cogmap.sim.walk_models import RandomDestinationWalk, Walk
 
 
 def grid_places(room: Room, n: int) -> np.ndarray:
@@ -48,13 +49,15 @@ class CogmapDataModule(L.LightningDataModule):
     def __init__(self, room: Room, data_dir: str | Path = "data", n_train: int = 1000,
                  n_val: int = 100, n_test: int = 100, steps: int = 100, seed: int = 0,
                  batch_size: int = 10, num_workers: int = 0,
-                 reference: CogmapDataModule | None = None):
+                 reference: CogmapDataModule | None = None, walk: Walk | None = None):
         """Three splits, each drawn from its own stream: train; val, read by the per-epoch
         monitoring (and so by every choice made on its curves); test, read only by a stage's
         final evaluation, which no choice has seen. reference: held-out walks of another
         modality that the stage's final evaluation reads besides its own (the map's and
-        navigation's vision walks)."""
+        navigation's vision walks). walk: how the robot moves (cogmap/sim/walk_models.py; None:
+        the paper's random-destination walk)."""
         super().__init__()
+        self.walk = walk if walk is not None else RandomDestinationWalk()
         self.reference = reference
         self.room, self.data_dir = room, Path(data_dir)
         self.n = {"train": n_train, "val": n_val, "test": n_test}
@@ -64,8 +67,9 @@ class CogmapDataModule(L.LightningDataModule):
 
     # --- what a split holds -------------------------------------------------------------------
     def spec(self, split: str) -> dict:
-        return {**generate.room_spec(self.room), "name": self.name, "split": split,
-                "n": self.n[split], "steps": self.steps, "seed": self.seed}
+        return {**generate.room_spec(self.room), **generate.walk_spec(self.walk),
+                "name": self.name, "split": split, "n": self.n[split], "steps": self.steps,
+                "seed": self.seed}
 
     def generate(self, split: str) -> dict[str, np.ndarray]:
         raise NotImplementedError
@@ -135,9 +139,10 @@ class SequenceDataModule(CogmapDataModule):
     def generate(self, split: str) -> dict[str, np.ndarray]:
         rng = generate.rng_for(self.seed, self.modality, split)
         if self.render_frames:
-            return generate.walks(self.room, self.n[split], self.steps, rng, start=self.start)
+            return generate.walks(self.room, self.n[split], self.steps, rng, start=self.start,
+                                  walk=self.walk)
         return generate.sequences(self.room, self.sense, self.n[split], self.steps, rng,
-                                  start=self.start)
+                                  start=self.start, walk=self.walk)
 
     def dataset(self, split: str) -> ArrayDataset:
         if self.render_frames:

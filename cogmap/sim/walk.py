@@ -22,7 +22,7 @@ the walk is the same either way.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
@@ -36,12 +36,15 @@ def random_destination_walk(
     n_sequences: int,
     n_steps: int,
     start="uniform",
+    draw_steps: Callable[[np.random.Generator, int], np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Walk n_sequences robots for n_steps steps.
 
     start: 'uniform' (anywhere at least walk_margin from the walls), 'bump' (inside a
     random bump's region, for touch sequences) or an (n_sequences, 2) array of
-    positions inside the room.
+    positions inside the room. draw_steps: each step's length, drawn afresh for every robot at
+    every step, draw_steps(rng, n_sequences) -> (n_sequences,) (None: room.step_length always,
+    the paper's walk, which then draws nothing for it).
 
     Returns positions (n_sequences, n_steps + 1, 2) and motions (n_sequences, n_steps, 2),
     both float32, with motions[:, t] = positions[:, t + 1] - positions[:, t] where no wall
@@ -57,6 +60,8 @@ def random_destination_walk(
     blind = _blind(room, rng, n_sequences, into_walls)
     stuck = np.zeros(n_sequences, dtype=bool)
     for t in range(n_steps):
+        if draw_steps is not None:
+            step = np.asarray(draw_steps(rng, n_sequences), dtype=np.float64)
         offset = destination - pos
         dist = np.linalg.norm(offset, axis=1)
         redraw = (dist <= step) | stuck | (~blind & ~room.in_sight(pos, destination))
@@ -67,9 +72,9 @@ def random_destination_walk(
             blind[redraw] = _blind(room, rng, int(redraw.sum()), into_walls)
             offset = destination - pos
             dist = np.linalg.norm(offset, axis=1)
-            redraw[redraw] = (dist[redraw] <= step) | (
+            redraw[redraw] = (dist[redraw] <= (step if np.ndim(step) == 0 else step[redraw])) | (
                 ~blind[redraw] & ~room.in_sight(pos[redraw], destination[redraw]))
-        commands[:, t] = step * offset / dist[:, None]
+        commands[:, t] = np.reshape(step, (-1, 1)) * offset / dist[:, None]
         if into_walls:
             moved = room.move(pos, commands[:, t]).astype(np.float64)
             stuck = np.linalg.norm(moved - pos, axis=1) < 0.5 * step
@@ -82,7 +87,7 @@ def random_destination_walk(
     # Differences of the stored float32 positions, so the identity above holds exactly.
     motions = np.diff(positions, axis=1)
     if into_walls:
-        stopped = np.linalg.norm(motions - commands, axis=-1) > 1e-4 * step
+        stopped = np.linalg.norm(motions - commands, axis=-1) > 1e-4 * room.step_length
         motions[stopped] = commands[stopped]
     return positions, motions
 

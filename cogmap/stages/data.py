@@ -9,8 +9,10 @@ from omegaconf import DictConfig
 def datamodule(cfg: DictConfig, node: DictConfig, room, steps: int, **given):
     # partial first: the Room object itself cannot be merged into a config
     make = instantiate(node, _partial_=True)
+    walk = instantiate(cfg.data.walk) if cfg.data.get("walk") is not None else None
     return make(room=room, data_dir=cfg.paths.data_dir, steps=steps, seed=cfg.data.seed,
-                batch_size=cfg.data.batch_size, num_workers=cfg.data.num_workers, **given)
+                batch_size=cfg.data.batch_size, num_workers=cfg.data.num_workers, walk=walk,
+                **given)
 
 
 def modality_datamodule(cfg: DictConfig, modality: str, room, steps: int, **given):
