@@ -232,3 +232,26 @@ def test_the_example_notebook_runs_end_to_end(smoke_pipeline, monkeypatch):
     outputs = [o for cell in notebook.cells if cell.cell_type == "code" for o in cell.outputs]
     assert not [o for o in outputs if o.output_type == "error"]
     assert sum("image/png" in o.get("data", {}) for o in outputs) >= 4   # the figures were shown
+
+
+def test_the_map_under_other_walks_and_mask_rates_is_the_probe_on_walk_states(run):
+    from cogmap.config.walks import shipped_walk, shipped_walk_names
+    from cogmap.data import generate
+    table = run.walk_generalisation("touch", n=4, rates=(0.0, 0.99))
+    rows = table["rows"]
+    assert [(r["walk"], r["mask"]) for r in rows] == [
+        (name, rate) for name in shipped_walk_names() for rate in (0.0, 0.99)]
+    assert table["trained_mask"] == run.config.mask.extend and table["steps"] == run.config.data.steps
+    # one row again by hand: the test stream's walks (touch's start on a bump), the probe's error
+    rng = generate.rng_for(run.config.data.seed, "walks:smooth_turning:touch", "test")
+    drawn = generate.walks(run.room, 4, table["steps"], rng, "bump", shipped_walk("smooth_turning"))
+    states = run.walk_states("touch", drawn["positions"], drawn["motions"], mask=0.99, seed=1)
+    error = np.linalg.norm(run.position_probe().read(states["h"]) - states["positions"], axis=-1)
+    row = rows[[(r["walk"], r["mask"]) for r in rows].index(("smooth_turning", 0.99))]
+    # (the table encodes each frame once for every rate, walk_states the kept frames together:
+    # the same features up to the order of the encoder's sums)
+    assert row["error"] == pytest.approx(float(error.mean()), rel=1e-5)
+    assert row["error_last_step"] == pytest.approx(float(error[:, -1].mean()), rel=1e-5)
+    assert row["mean_step"] == pytest.approx(float(np.linalg.norm(drawn["motions"], axis=-1).mean()))
+    steps = np.linalg.norm(run.draw_walks(3, 20, walk="variable_speed")[1], axis=-1)
+    assert steps.std() > 0.1   # a shipped walk by name (the paper's takes unit steps)

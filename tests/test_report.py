@@ -78,6 +78,14 @@ def test_report_lays_the_paper_beside_every_stage(report, smoke_run):
     nav_metrics = json.loads((smoke_run / "navigate" / "metrics.json").read_text())
     assert (f"steers by the vision probe ends {nav_metrics['steered_error_mean']:.2f} ± "
             in text)
+    # the map under every shipped walk and mask rate, for each modality learnt on the LSTM
+    walks = analysis["runs"][0]["walks"]
+    assert list(walks) == ["vision", "hearing", "touch"]
+    assert "### Under other walks and mask rates" in text
+    for modality, found in walks.items():
+        assert f"**{modality}** ({found['n']} walks of {found['steps']} steps each" in text
+        row = next(r for r in found["rows"] if r["walk"] == "wall_following" and r["mask"] == 0)
+        assert f"| wall_following ({row['mean_step']:.2f} a step) | {row['error']:.3f} |" in text
 
 
 def test_figures_are_real_images_linked_from_the_report(report, smoke_run):

@@ -90,6 +90,33 @@ def steps_table(analysis: dict) -> str:
     return table(["steps since input", *curves], rows)
 
 
+def walks_tables(analysis: dict) -> str:
+    """Per modality: the vision probe's error under each walk model and mask rate, and its drift
+    over the walk at the rate the modality was trained with (cogmap/api/generalisation.py)."""
+    parts = []
+    for modality, found in (analysis.get("walks") or {}).items():
+        rows = found["rows"]
+        rates = sorted({r["mask"] for r in rows if "mask" in r})
+        trained = min(rates, key=lambda r: abs(r - found["trained_mask"])) if rates else None
+        lines = []
+        for name in dict.fromkeys(r["walk"] for r in rows):
+            mine = [r for r in rows if r["walk"] == name]
+            if "unavailable" in mine[0]:
+                lines.append([name, *(["—"] * (len(rates) + 1))])
+                continue
+            by_rate = {r["mask"]: r for r in mine}
+            at = by_rate[trained]
+            drift = " → ".join(fmt(at[k]) for k in ("error_step_1", "error_step_10",
+                                                    "error_last_step") if k in at)
+            lines.append([f"{name} ({mine[0]['mean_step']:.2f} a step)",
+                          *(fmt(by_rate[r]["error"]) for r in rates), drift])
+        header = ["walk", *(f"mask {r:g}" for r in rates),
+                  f"drift at mask {trained:g}: step 1 → 10 → {found['steps']}"]
+        parts.append(f"**{modality}** ({found['n']} walks of {found['steps']} steps each; "
+                     f"trained at mask {found['trained_mask']:g})\n\n" + table(header, lines))
+    return "\n\n".join(parts) if parts else "_not run_"
+
+
 GOAL_FROM = {"map": "from the goal map's own state (its frame through Enc^map and the frozen LSTM)",
              "vision": "from the robot's vision at the goal: goal_source=vision, a diagnostic",
              "from_pair": "from the goal map by dead reckoning from the nearest correspondence "

@@ -14,7 +14,8 @@ from torch import nn
 
 from cogmap.analysis.network import stage_network
 from cogmap.analysis.rundir import Run, is_run, is_sweep, sweep_runs
-from cogmap.api import figures, imagination, navigation, places, probe, tuning, walks
+from cogmap.api import (figures, generalisation, imagination, navigation, places, probe,
+                        tuning, walks)
 from cogmap.errors import CogmapError
 from cogmap.runs.trusted import build, read_config, trust_config_dirs
 
@@ -79,6 +80,7 @@ class LoadedRun:
     error_by_distance = navigation.error_by_distance
     imagine = imagination.imagine
     plan = imagination.plan
+    walk_generalisation = generalisation.walk_generalisation
     rate_maps = tuning.rate_maps
     place_fields = tuning.place_fields
     rate_map_figure = tuning.rate_map_figure

@@ -33,6 +33,7 @@ from cogmap.analysis.measures import analyse_run, nav_endpoints  # noqa: E402
 from cogmap.analysis.run_figures import all_figures, lead  # noqa: E402
 from cogmap.analysis.rundir import Run, open_dir  # noqa: E402
 from cogmap.analysis.tensorboard import log_report  # noqa: E402
+from cogmap.analysis.walks import walk_tables  # noqa: E402
 from cogmap.config import CONF_DIR  # noqa: E402
 from cogmap.errors import CogmapError  # noqa: E402
 from cogmap.runs.io import save_figure, write_json, write_text  # noqa: E402
@@ -175,6 +176,12 @@ def render(out: Path, kind: str, runs: list[Run], labels: list[str], analyses: l
         md.modality_table(main_analysis),
         "### Probe error against steps since the last unmasked input",
         md.steps_table(main_analysis),
+        "### Under other walks and mask rates",
+        "The vision probe above reads each modality's states along test walks of every shipped "
+        "walk model (`conf/walk/`; the paper's is random_destination), its input hidden at each "
+        "rate: mean error in room units, and how the error grows along a walk at the rate the "
+        "modality was trained with.",
+        md.walks_tables(main_analysis),
         "### How the map was learnt", md.map_learning_lines(get(main_analysis, "metrics", "map")),
         "### Navigation", md.navigation_lines(main_analysis["navigation"]),
         "#### Against the goal's distance to the nearest correspondence place",
@@ -234,6 +241,7 @@ def _write_report(out: Path, kind: str, runs: list[Run]) -> Path:
     shown_endpoints = {ab: endpoints[runs.index(r)] for ab, r in shown.items()}
     figures = all_figures(shown, shown_analyses, shown_endpoints)
     main = shown[lead(shown)]
+    analyses[runs.index(main)]["walks"] = walk_tables(main)
     for method in methods[1:]:  # every other group's figures too, each of its own runs
         other = shown_runs(runs, labels, method)
         drawn = all_figures(other, {ab: analyses[runs.index(r)] for ab, r in other.items()},
