@@ -4,6 +4,7 @@ import os
 
 import pytest
 import torch
+from hydra.utils import instantiate
 from torch import nn
 
 from cogmap.models import (
@@ -20,6 +21,8 @@ from cogmap.models import (
 )
 from cogmap.models.layers import loop_pad_width, max_pool2x2, upsample_conv3x3
 from cogmap.models.runtime import configure_runtime, release_memory, reuse_freed_memory
+from cogmap.errors import CogmapError
+from cogmap.stages import PredictionStage
 from tests.conftest import paper_network
 
 SHAPES = {"vision": (3, 16, 64), "hearing": (4,), "touch": (16,), "map": (3, 64, 64)}
@@ -378,6 +381,38 @@ def test_keep_mask_extremes_and_bad_probabilities():
     for bad in (-0.1, 1.5, float("nan")):
         with pytest.raises(ValueError):
             sample_keep_mask(4, 10, bad)
+
+
+def test_keep_mask_at_a_rate_per_sequence():
+    rates = torch.tensor([0.0, 1.0, 0.5, 0.0])
+    keep = sample_keep_mask(4, 400, rates, generator=torch.Generator().manual_seed(0))
+    assert keep[0].all() and keep[3].all() and keep[1, 0] and not keep[1, 1:].any()
+    assert abs((~keep[2, 1:]).float().mean().item() - 0.5) < 5 * math.sqrt(0.25 / 399)
+    with pytest.raises(ValueError):
+        sample_keep_mask(2, 10, torch.tensor([0.5, 1.2]))
+
+
+def test_a_prediction_stage_trained_at_several_mask_rates_masks_each_sequence_at_one(make_cfg):
+    """train_masks: each training sequence's rate drawn from the list (here the one rate 0),
+    whatever prob_mask (which validation and the final figures keep) says."""
+    from cogmap.commands.train import stage_datamodule
+    from cogmap.stages.network import build_network
+    cfg = make_cfg("stage=pretrain", "stage.module.train_masks=[0.0]")   # (prob_mask: 0.99)
+    stage = instantiate(cfg.stage.module, net=build_network(cfg.model.net, 0), seed=0)
+    data = stage_datamodule(cfg, instantiate(cfg.room))
+    data.setup()
+    batch = next(iter(data.train_dataloader()))
+    seen, original = {}, stage.net.predict
+
+    def spy(modality, obs, motions, keep, **kwargs):
+        seen["keep"] = keep
+        return original(modality, obs, motions, keep, **kwargs)
+
+    stage.net.predict, stage.log_losses = spy, lambda *args, **kwargs: None
+    stage.training_step(batch, 0)
+    assert seen["keep"].all()   # every training sequence at rate 0: all seen
+    with pytest.raises(CogmapError, match="train_masks"):
+        PredictionStage(stage.net, "vision", ["lstm"], 0.99, 0.001, train_masks=[0.5, 2.0])
 
 
 # --- motion generator and navigation ----------------------------------------------

@@ -88,16 +88,29 @@ def modality_figures(net: nn.Module, modality: str, states: Gathered,
 class PredictionStage(Stage):
     def __init__(self, net: nn.Module, modality: str, trainable: list[str], prob_mask: float,
                  lr: float, reset: list[str] = (), seed: int = 0, encode_all: bool = False,
-                 lr_schedule: str = "constant"):
+                 lr_schedule: str = "constant", train_masks: list[float] | None = None):
+        """train_masks: the rates each training sequence's mask rate is drawn from, uniformly
+        (None: prob_mask for every one, the paper's); validation and the final figures keep
+        prob_mask."""
         super().__init__(net, trainable, lr, reset, seed, lr_schedule)
         check_number("prob_mask", prob_mask, 0, 1)
+        for rate in train_masks or ():
+            check_number("train_masks", rate, 0, 1)
         self.modality = modality
         self.prob_mask = prob_mask
+        self.train_masks = list(train_masks) if train_masks else None
         self.encode_all = encode_all
 
     def training_step(self, batch, batch_idx):
-        out, loss = predict_batch(self.net, self.modality, batch, self.prob_mask,
-                                  self.mask_generator(self.global_step), self.encode_all)
+        generator = self.mask_generator(self.global_step)
+        if self.train_masks:
+            n, steps = batch["motions"].shape[:2]
+            which = torch.randint(len(self.train_masks), (n,), generator=generator)
+            rates = torch.tensor(self.train_masks)[which]
+            batch = {**batch, "keep": sample_keep_mask(n, steps, rates, generator).to(
+                batch["motions"].device)}
+        out, loss = predict_batch(self.net, self.modality, batch, self.prob_mask, generator,
+                                  self.encode_all)
         steps = batch["motions"].shape[1]
         self.log_losses("train", {"loss": loss, "mse": loss / steps}, len(batch["obs"]))
         return loss
