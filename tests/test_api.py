@@ -235,12 +235,12 @@ def test_the_example_notebook_runs_end_to_end(smoke_pipeline, monkeypatch):
 
 
 def test_the_map_under_other_walks_and_mask_rates_is_the_probe_on_walk_states(run):
-    from cogmap.config.walks import shipped_walk, shipped_walk_names
+    from cogmap.config.walks import shipped_walk, single_walk_names
     from cogmap.data import generate
     table = run.walk_generalisation("touch", n=4, rates=(0.0, 0.99))
     rows = table["rows"]
     assert [(r["walk"], r["mask"]) for r in rows] == [
-        (name, rate) for name in shipped_walk_names() for rate in (0.0, 0.99)]
+        (name, rate) for name in single_walk_names() for rate in (0.0, 0.99)]
     assert table["trained_mask"] == run.config.mask.extend and table["steps"] == run.config.data.steps
     # one row again by hand: the test stream's walks (touch's start on a bump), the probe's error
     rng = generate.rng_for(run.config.data.seed, "walks:smooth_turning:touch", "test")

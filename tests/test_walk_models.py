@@ -29,7 +29,7 @@ def step_lengths(motions: np.ndarray) -> np.ndarray:
 def test_every_shipped_walk_stays_in_the_room_and_moves_by_its_motions():
     assert shipped_walk_names()[0] == "random_destination"
     assert set(shipped_walk_names()) == {"random_destination", "variable_speed",
-                                         "smooth_turning", "wall_following"}
+                                         "smooth_turning", "wall_following", "mixed"}
     for name in shipped_walk_names():
         positions, motions = walk(name)
         assert positions.shape == (20, STEPS + 1, 2) and motions.shape == (20, STEPS, 2)
@@ -114,3 +114,18 @@ def test_a_walk_is_chosen_by_config_and_keys_its_own_data(make_cfg):
     paper = stage_datamodule(make_cfg("stage=pretrain"), instantiate(cfg.room))
     assert isinstance(paper.walk, RandomDestinationWalk) and "walk" not in paper.spec("train")
     assert isinstance(instantiate(make_cfg("walk=wall_following").data.walk), WallFollowingWalk)
+
+
+def test_a_mixed_walk_draws_each_walk_by_one_of_its_models():
+    model = shipped_walk("mixed")
+    assert model.walks == ("random_destination", "variable_speed", "smooth_turning",
+                           "wall_following")
+    positions, motions = walk("mixed", n=200)
+    steps = step_lengths(motions)
+    unit = np.isclose(steps, 1.0, atol=1e-4).all(axis=1)            # random_destination's
+    near_wall = (ROOM.half_size - np.abs(positions).max(-1) <= 2.0 + 1e-4).all(axis=1)
+    assert 30 < unit.sum() < 70 and 30 < (near_wall & ~unit).sum() < 80   # about 50 each
+    assert [w["walk"] for w in model.spec()["walks"]] == [
+        "RandomDestinationWalk", "VariableSpeedWalk", "SmoothTurningWalk", "WallFollowingWalk"]
+    with pytest.raises(CogmapError, match="no mixture"):
+        type(model)(walks=("mixed",))

@@ -16,7 +16,7 @@ from omegaconf import OmegaConf
 from cogmap.api.inputs import sensed
 from cogmap.api.probe import PositionProbe, position_probe
 from cogmap.api.walks import keep_mask, mask_rate
-from cogmap.config.walks import shipped_walk, shipped_walk_names
+from cogmap.config.walks import shipped_walk, single_walk_names
 from cogmap.data import generate
 from cogmap.data.generate import CHUNK
 from cogmap.errors import CogmapError
@@ -32,7 +32,8 @@ WALKS = 50                      # walks per walk model and modality, at most
 def walk_generalisation(run: LoadedRun, modality: str = "vision", walks=None, rates=RATES,
                         n: int | None = None, steps: int | None = None,
                         probe: PositionProbe | None = None) -> dict:
-    """For each walk model (names of conf/walk/; None: every shipped one) and mask rate: the
+    """For each walk model (names of conf/walk/; None: every shipped one but their mixture) and
+    mask rate: the
     vision probe's mean error (room units) on the modality's states along n walks (None: as many
     as the run's test split holds, at most WALKS) of `steps` steps (the run's data.steps), and
     its mean error at steps 1 and 10 and the last (the drift).
@@ -45,7 +46,7 @@ def walk_generalisation(run: LoadedRun, modality: str = "vision", walks=None, ra
     start = OmegaConf.select(run.config, f"modalities.{modality}.datamodule.start",
                              default="uniform")
     rows = []
-    for name in shipped_walk_names() if walks is None else list(walks):
+    for name in single_walk_names() if walks is None else list(walks):
         rng = generate.rng_for(run.config.data.seed, f"walks:{name}:{modality}", "test")
         try:
             drawn = generate.walks(run.room, n, steps, rng, start, shipped_walk(name))

@@ -18,6 +18,11 @@ def shipped_walk_names() -> list[str]:
     return sorted(names, key=lambda n: n != "random_destination")
 
 
+def single_walk_names() -> list[str]:
+    """The shipped walk models less the mixture of them (`mixed`)."""
+    return [name for name in shipped_walk_names() if name != "mixed"]
+
+
 def shipped_walk(name: str):
     """The walk model conf/walk/<name>.yaml describes: the class its schema line names, built
     from the file's numbers."""

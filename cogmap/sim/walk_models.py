@@ -8,7 +8,8 @@ conf/walk/<name>.yaml; `cogmap-world --walks` draws example paths of each).
   motion models such as RatInABox draw it) at a speed that varies about a mean, turning away
   from a wall it would otherwise walk into;
 - wall_following: along the room's outer walls at a distance that wanders within a band,
-  reversing now and then (thigmotaxis).
+  reversing now and then (thigmotaxis);
+- mixed: each walk one of the above, at random.
 
 Each is called as walk(room, rng, n, steps, start) -> positions (n, steps + 1, 2) and motions
 (n, steps, 2), float32, motions[:, t] = positions[:, t + 1] - positions[:, t] exactly, and
@@ -177,11 +178,39 @@ def arc_length(points: np.ndarray, inset: float) -> np.ndarray:
                      6 * inset + inset - y)
 
 
+@dataclass(frozen=True)
+class MixedWalk(Walk):
+    """Each walk drawn by one of the shipped walk models named (conf/walk/<name>.yaml, their
+    numbers there), chosen at random for it with equal chances."""
+    walks: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        from cogmap.config.walks import shipped_walk   # (the config reads this module)
+        object.__setattr__(self, "walks", tuple(self.walks))
+        if not self.walks or "mixed" in self.walks:
+            raise CogmapError("data.walk.walks: the names of shipped walk models (conf/walk/), "
+                              "at least one, no mixture")
+        object.__setattr__(self, "_models", tuple(shipped_walk(name) for name in self.walks))
+
+    def spec(self) -> dict:
+        return {"walk": type(self).__name__, "walks": [w.spec() for w in self._models]}
+
+    def __call__(self, room, rng, n, steps, start="uniform"):
+        which = rng.integers(len(self._models), size=n)
+        starts = _start_positions(room, rng, n, start)
+        positions = np.empty((n, steps + 1, 2), np.float32)
+        motions = np.empty((n, steps, 2), np.float32)
+        for i, walk in enumerate(self._models):
+            mine = which == i
+            if mine.any():
+                positions[mine], motions[mine] = walk(room, rng, int(mine.sum()), steps,
+                                                      starts[mine])
+        return positions, motions
+
+
 def _positions_and_motions(path: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     positions = path.astype(np.float32)
     # Differences of the stored float32 positions, so that the identity holds exactly.
     return positions, np.diff(positions, axis=1)
 
 
-WALKS = {"random_destination": RandomDestinationWalk, "variable_speed": VariableSpeedWalk,
-         "smooth_turning": SmoothTurningWalk, "wall_following": WallFollowingWalk}
