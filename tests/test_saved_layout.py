@@ -68,3 +68,35 @@ def test_a_removed_method_option_is_dropped_only_at_the_value_the_code_now_has()
     other["method"]["anchored_walks"] = 0.5
     assert in_todays_layout(other)["method"]["anchored_walks"] == 0.5   # another run
     assert old == saved("map")   # the argument is left as it was
+
+
+def test_a_config_saved_before_walk_models_walked_the_papers_walk(make_cfg, tmp_path):
+    """data.walk did not exist: every run saved before it walked to random destinations; a run
+    of another walk stays another run."""
+    old = saved("map")
+    assert "walk" not in old["data"]
+    assert in_todays_layout(old)["data"]["walk"] == {
+        "_target_": "cogmap.sim.walk_models.RandomDestinationWalk"}
+    path = tmp_path / "config.yaml"
+    path.write_text(OmegaConf.to_yaml(OmegaConf.create(old)))
+    cfg = make_cfg("stage=map", *THEN, "walk=smooth_turning")
+    with pytest.raises(CogmapError, match="data.walk._target_ is 'cogmap.sim.walk_models."
+                                          "RandomDestinationWalk' there"):
+        check_same_run(path, cfg, "stage map", stage_result_keys(cfg), stage_result_free(cfg))
+
+
+def test_a_run_saved_before_the_extend_entry_resumes_and_an_entry_it_reads_still_counts(
+        make_cfg, tmp_path):
+    """A schedule entry no step of the run reads (`extend`, where hearing and touch have their
+    own) changes none of its results; one that a step reads does."""
+    from cogmap.runs.identity import result_config, unread_schedule
+    cfg = make_cfg()
+    assert unread_schedule(cfg) == ("schedule.extend",)
+    old = result_config(cfg)
+    del old["schedule"]["extend"]
+    path = tmp_path / "run_config.yaml"
+    path.write_text(OmegaConf.to_yaml(OmegaConf.create(old)))
+    check_same_run(path, cfg, "run", drop=unread_schedule(cfg))
+    changed = make_cfg("schedule.extend_touch.epochs=2")
+    with pytest.raises(CogmapError, match="schedule.extend_touch.epochs is 1 there and 2 now"):
+        check_same_run(path, changed, "run", drop=unread_schedule(changed))

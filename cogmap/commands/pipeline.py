@@ -25,7 +25,7 @@ from cogmap.commands.shared_stages import run_shared
 from cogmap.commands.train import run_stage
 from cogmap.commands.validate import validate
 from cogmap.errors import CogmapError
-from cogmap.runs.identity import check_same_run, result_config
+from cogmap.runs.identity import check_same_run, result_config, unread_schedule
 from cogmap.runs.io import write_json, write_text
 from cogmap.runs.lock import holding
 from cogmap.runs.machine import record_machine
@@ -86,7 +86,7 @@ def claim_run_dir(run_dir: Path, run_cfg: DictConfig) -> None:
     except OSError as err:
         raise CogmapError(f"cannot write to the run directory {run_dir} ({err.strerror}); "
                           f"choose another with hydra.run.dir=...") from None
-    check_same_run(run_dir / RUN_CONFIG, run_cfg, "run")
+    check_same_run(run_dir / RUN_CONFIG, run_cfg, "run", drop=unread_schedule(run_cfg))
     write_text(run_dir / RUN_CONFIG, OmegaConf.to_yaml(result_config(run_cfg)))
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from cogmap.config.schedule import schema_default
+from cogmap.config.schedule import entry_key, schema_default
 from cogmap.config.schema import arguments, config_value, find_target
 from cogmap.errors import CogmapError
 from cogmap.runs.saved_layout import in_todays_layout
@@ -20,6 +20,14 @@ STAGE_RESULT_KEYS = ("seed", "room", "model", "modality", "modalities", "stage",
 
 def stage_result_keys(cfg: DictConfig) -> tuple[str, ...]:
     return (*STAGE_RESULT_KEYS, f"schedule.{cfg.stage.schedule_key}")
+
+
+def unread_schedule(cfg: DictConfig) -> tuple[str, ...]:
+    """The schedule entries no step of the run's pipeline reads (an experiment's entry for a
+    modality the run leaves out, the `extend` entry where every extend modality has its own):
+    they change none of its results."""
+    read = {entry_key(cfg.schedule, key) for key, _, _ in cfg.pipeline}
+    return tuple(f"schedule.{key}" for key in cfg.schedule if key not in read)
 
 
 # Parts of the network that only the stage training them uses: what they are cannot change

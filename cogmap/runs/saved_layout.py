@@ -19,6 +19,9 @@ RESTATED = {("ablation.corr_weight", 1.0): ("ablation.correspondence", True)}
 # Options removed, each with the value the code now always has.
 REMOVED = {"method.corr_scale": 1.0, "method.anchored_walks": 0.0, "method.map_pair_gain": False,
            "method.consistency_feed_steps": 1, "stage.anchored_walks": 0.0}
+# Keys added since, each with the value that every run saved before it had: how the robot
+# walked (the paper's random-destination walk, all there was).
+ADDED = {"data.walk": {"_target_": "cogmap.sim.walk_models.RandomDestinationWalk"}}
 # The stage modules once took the method's, the ablation's and the probes' keys one by one;
 # they now take those nodes whole (stage.module.method, .ablation, .diagnostic).
 STAGE_NODES = ("method", "ablation", "diagnostic")
@@ -76,6 +79,10 @@ def in_todays_layout(saved: dict) -> dict:
         parent = _parent(saved, key, make=False)
         if parent is not None and parent.get(key.rsplit(".", 1)[-1], "<unset>") == always:
             parent.pop(key.rsplit(".", 1)[-1])
+    for key, then in ADDED.items():
+        parent = _parent(saved, key, make=False)
+        if parent is not None and key.rsplit(".", 1)[-1] not in parent:
+            parent[key.rsplit(".", 1)[-1]] = copy.deepcopy(then)
     _stage_module_nodes(saved)
     return saved
 
