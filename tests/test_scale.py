@@ -59,12 +59,11 @@ def test_ddp_on_two_cpu_processes_trains_a_smoke_stage(tmp_path):
     assert ckpt["global_step"] == 1
 
     # It trained: the trainable parts left their initial weights, the rest kept them. The
-    # initial weights are rebuilt as cogmap-train builds them (seed, then the network).
-    import lightning as L
+    # initial weights are rebuilt as cogmap-train builds them (each part from the seed).
+    from cogmap.stages.network import build_network
 
     cfg = _compose("experiment=smoke", "stage=pretrain")
-    L.seed_everything(cfg.seed, workers=True, verbose=False)
-    initial = instantiate(cfg.model.net).state_dict()
+    initial = build_network(cfg.model.net, cfg.seed).state_dict()
     trained, _ = read_state_dict(run / "model.pt")
     trainable = ("lstm.", "encoders.vision.", "decoders.vision.")
     changed = {k for k in initial if initial[k].is_floating_point()
