@@ -5,12 +5,12 @@ PY := $(VENV)/bin/python
 TORCH ?= torch==2.13.0
 
 # make run installs what the package needs; make test adds the tests' own packages (pytest,
-# and the notebook's kernel). One pip call; --no-compile: Python compiles the modules a run
-# imports as it first imports them, not pip every file of torch (docs/run_time.md).
+# and the notebook's kernel), in one pip call. pip compiles every module as it installs: where
+# PYTHONDONTWRITEBYTECODE is set no process would keep what it compiled (docs/run_time.md).
 define setup
 	python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet --no-compile $(TORCH) -e '$(1)'
+	$(PY) -m pip install --quiet $(TORCH) -e '$(1)'
 endef
 
 $(VENV)/.installed: pyproject.toml
