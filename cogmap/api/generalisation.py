@@ -73,8 +73,9 @@ def walk_generalisation(run: LoadedRun, modality: str = "vision", walks=None, ra
 @torch.no_grad()
 def walk_features(run: LoadedRun, modality: str, positions: np.ndarray) -> torch.Tensor:
     """Enc(x_t) of every frame that walks (N, T + 1, 2) give as inputs, x_0 .. x_(T-1):
-    (N, T, F). Encoded once for every mask rate (in eval mode a frame's features are its own,
-    whichever frames it is encoded with); walk_states' h_t is the LSTM over these, masked."""
+    (N, T, F). Encoded once for every mask rate; in eval mode a frame's features are its own
+    up to the order of the encoder's sums, which the frames beside it in the batch change in the
+    last bits: walk_states' h_t, within those bits, is the LSTM over these, masked."""
     parts = []
     for lo in range(0, len(positions), CHUNK):
         frames = sensed(run, modality, positions[lo:lo + CHUNK, :-1])
