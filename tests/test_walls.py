@@ -122,6 +122,29 @@ def test_a_walk_sent_into_the_walls_is_stopped_by_them_and_feels_its_command(nam
         np.testing.assert_array_equal(walk[1], np.diff(walk[0], axis=1))
 
 
+@pytest.mark.parametrize("name", ["doorway", "pillar"])
+def test_a_short_push_into_a_wall_ends_after_its_steps(name):
+    """room.wall_push_steps: a walk sent into a wall presses against it for at most that many
+    steps in a row before it heads for a new destination (0: until the wall holds it)."""
+    def longest_push(steps):
+        room = dataclasses.replace(ROOMS[name], walk_into_walls=1.0, wall_push_steps=steps)
+        positions, motions = random_destination_walk(room, np.random.default_rng(4), 100, 100)
+        assert_on_the_floor(room, positions)
+        pressed = np.linalg.norm(np.diff(positions, axis=1) - motions, axis=-1) > 1e-4
+        # the command after the last pressed step of a push heads elsewhere
+        turned = np.linalg.norm(motions[:, 1:] - motions[:, :-1], axis=-1) > 1e-3
+        run = np.zeros(len(pressed), int)
+        for t in range(pressed.shape[1] - 1):
+            run = np.where(pressed[:, t], run + 1, 0)
+            if steps:
+                assert turned[run >= steps, t].all()
+        return pressed.mean()
+    # unlimited pushes slide along the walls for many steps; pushes of one step are fewer
+    assert longest_push(0) > 2 * longest_push(1) > 0
+    assert cache_key(generate.room_spec(dataclasses.replace(ROOMS[name], wall_push_steps=0))) \
+        == cache_key(generate.room_spec(ROOMS[name]))
+
+
 def test_gen_m_is_measured_against_how_the_square_moved_not_the_command():
     # the map stage's motion R² compares Gen^m with the square's displacement: in the walks of
     # before exactly the motion input, in walks sent into the walls less where a wall held it
@@ -257,6 +280,8 @@ def test_the_plan_says_whether_the_navigator_went_through_the_wall():
                                       "[[x0, y0], [x1, y1]] segments"),
     ({"inner_walls": [[[1, 1], [1, 1]]]}, "room.inner_walls: [[1, 1], [1, 1]] has no length"),
     ({"walk_into_walls": 1.5}, "room.walk_into_walls=1.5: must be a share between 0 and 1"),
+    ({"wall_push_steps": -1}, "room.wall_push_steps=-1: must be a whole number of steps >= 0 "
+                              "(0: until the wall holds the robot)"),
     ({"obstacles": [[8, 8, 12, 12]]},
      "room.obstacles: [8, 8, 12, 12] reaches outside the room (|x|, |y| <= half_size = 10)"),
     ({"obstacles": [[3, 3, 1, 5]]},

@@ -63,7 +63,7 @@ def rng_for(seed: int, modality: str, split: str) -> np.random.Generator:
 
 
 # Fields whose value here changes no walk of a room that leaves them so.
-OFF = {"walk_into_walls": 0.0}
+OFF = {"walk_into_walls": 0.0, "wall_push_steps": 0}
 
 
 def room_spec(room: Room) -> dict:

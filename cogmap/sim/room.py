@@ -134,6 +134,11 @@ class Room:
     # motion input is the step it commanded (the paper's motor command), so that the LSTM meets
     # motions a wall absorbed. 0: every destination in sight, every motion the displacement.
     walk_into_walls: float = 0.0
+    # ours: how many steps in a row a walk sent into the walls presses against one (a wall took
+    # part of its commanded step) before it gets a new destination; 0: until the wall holds it
+    # to less than half a step. A short push still shows the LSTM a motion a wall absorbed, with
+    # fewer such steps in a row for its place code to lose its way on.
+    wall_push_steps: int = 0
 
     # --- correspondence pairs (Section 4.2.1, Figure 6); unset: the paper's, to scale ---
     correspondence_positions: tuple[Point, ...] | None = None
@@ -197,6 +202,10 @@ class Room:
                 or not 0.0 <= self.walk_into_walls <= 1.0:
             raise CogmapError(f"room.walk_into_walls={self.walk_into_walls!r}: must be a share "
                               f"between 0 and 1")
+        if isinstance(self.wall_push_steps, bool) or not isinstance(self.wall_push_steps, int) \
+                or self.wall_push_steps < 0:
+            raise CogmapError(f"room.wall_push_steps={self.wall_push_steps!r}: must be a whole "
+                              f"number of steps >= 0 (0: until the wall holds the robot)")
         if not self.step_length < h - self.walk_margin:
             # Otherwise a walk could wait forever for a destination more than one step away.
             raise CogmapError(f"room.walk_margin={self.walk_margin:g}: the area inside it must be "

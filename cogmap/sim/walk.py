@@ -15,8 +15,9 @@ beyond it is in sight through it.
 A room may instead send the robot into its walls (`Room.walk_into_walls`, a share of the
 destinations drawn without regard to the inner walls): it heads straight for such a destination,
 a wall stops it and it slides along (`Room.move`), and its motion input is the step it commanded,
-so that a motion a wall absorbed is seen as what it is. Held to less than half a step, it gets a
-new destination. The paper's room has no inner walls: there every destination is in sight and
+so that a motion a wall absorbed is seen as what it is. Held to less than half a step, or after
+`Room.wall_push_steps` steps in a row pressed against a wall (where that is set), it gets a new
+destination. The paper's room has no inner walls: there every destination is in sight and
 the walk is the same either way.
 """
 
@@ -28,6 +29,10 @@ import numpy as np
 
 if TYPE_CHECKING:
     from cogmap.sim.room import Room
+
+# A step a wall took part of: its displacement short of the command by more than this share of
+# a step (well above float32's rounding of positions).
+ABSORBED = 1e-4
 
 
 def random_destination_walk(
@@ -59,6 +64,7 @@ def random_destination_walk(
     destination = room.sample_positions(rng, n_sequences).astype(np.float64)
     blind = _blind(room, rng, n_sequences, into_walls)
     stuck = np.zeros(n_sequences, dtype=bool)
+    pressed = np.zeros(n_sequences, dtype=np.int64)  # steps in a row a wall took part of
     for t in range(n_steps):
         if draw_steps is not None:
             step = np.asarray(draw_steps(rng, n_sequences), dtype=np.float64)
@@ -78,6 +84,11 @@ def random_destination_walk(
         if into_walls:
             moved = room.move(pos, commands[:, t]).astype(np.float64)
             stuck = np.linalg.norm(moved - pos, axis=1) < 0.5 * step
+            if room.wall_push_steps:
+                absorbed = np.linalg.norm(moved - pos - commands[:, t], axis=1) > ABSORBED * step
+                pressed = np.where(absorbed, pressed + 1, 0)
+                stuck |= pressed >= room.wall_push_steps
+                pressed[stuck] = 0
             pos = moved
         else:
             pos = pos + commands[:, t]
@@ -87,7 +98,7 @@ def random_destination_walk(
     # Differences of the stored float32 positions, so the identity above holds exactly.
     motions = np.diff(positions, axis=1)
     if into_walls:
-        stopped = np.linalg.norm(motions - commands, axis=-1) > 1e-4 * room.step_length
+        stopped = np.linalg.norm(motions - commands, axis=-1) > ABSORBED * room.step_length
         motions[stopped] = commands[stopped]
     return positions, motions
 
