@@ -19,6 +19,7 @@ from cogmap.data import generate
 from cogmap.data.cache import cache_key
 from cogmap.errors import CogmapError
 from cogmap.measures.around_walls import around_walls, path_lengths, planned_path, plans
+from cogmap.models import sample_keep_mask
 from cogmap.sim import Room, random_destination_walk
 from cogmap.sim.external_map import map_background, map_pixel_coords
 from cogmap.sim.shortest_path import shortest_path_lengths
@@ -406,3 +407,30 @@ def test_the_pipeline_runs_in_each_room_with_walls(tmp_path, data_dir, name):
     report = (run / "report.md").read_text()
     assert "round the walls" in report and "navigation_around_walls.png" in report
     assert f"| {name} |" in report   # the runs table names the room
+
+
+def test_the_frame_after_a_push_into_a_wall_is_shown_at_the_rate_asked():
+    """stage.module.shown_at_walls: in training, the frame right after a step a wall took part
+    of is shown whatever the mask; every other frame keeps the mask's draw."""
+    from types import SimpleNamespace
+
+    from cogmap.stages.prediction import PredictionStage
+    room = dataclasses.replace(ROOMS["doorway"], walk_into_walls=1.0)
+    positions, motions = random_destination_walk(room, np.random.default_rng(5), 30, 40)
+    batch = {"positions": torch.as_tensor(positions), "motions": torch.as_tensor(motions)}
+    pressed = np.linalg.norm(np.diff(positions, axis=1) - motions, axis=-1) > 1e-4
+    assert pressed[:, :-1].sum() > 20
+
+    def keep(rate):
+        stage = SimpleNamespace(prob_mask=0.99, shown_at_walls=rate)
+        return PredictionStage.shown_after_walls(stage, batch, torch.Generator().manual_seed(0)).numpy()
+
+    masked = torch.Generator().manual_seed(0)
+    drawn = sample_keep_mask(30, 40, 0.99, masked).numpy()
+    np.testing.assert_array_equal(keep(0.0), drawn)
+    after = np.zeros_like(pressed)
+    after[:, 1:] = pressed[:, :-1]
+    np.testing.assert_array_equal(keep(1.0), drawn | after)
+    half = keep(0.5)
+    assert (half >= drawn).all() and 0.3 < (half & ~drawn)[after].mean() < 0.7
+    assert not (half & ~drawn)[~after].any()

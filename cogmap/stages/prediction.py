@@ -9,6 +9,7 @@ from torch import nn
 from cogmap.config.checks import check_number
 from cogmap.measures.probe import split_probe
 from cogmap.models import sample_keep_mask
+from cogmap.sim.walk import ABSORBED
 from cogmap.stages.base import Stage
 from cogmap.stages.held_out import Gathered, gather_memory_inputs, walk_memory
 from cogmap.stages.images import log_comparison
@@ -88,14 +89,20 @@ def modality_figures(net: nn.Module, modality: str, states: Gathered,
 class PredictionStage(Stage):
     def __init__(self, net: nn.Module, modality: str, trainable: list[str], prob_mask: float,
                  lr: float, reset: list[str] = (), seed: int = 0, encode_all: bool = False,
-                 lr_schedule: str = "constant", train_masks: list[float] | None = None):
+                 lr_schedule: str = "constant", train_masks: list[float] | None = None,
+                 shown_at_walls: float = 0.0):
         """train_masks: the rates each training sequence's mask rate is drawn from, uniformly
         (None: prob_mask for every one, the paper's); validation and the final figures keep
-        prob_mask."""
+        prob_mask. shown_at_walls: in training, the share of the frames right after a wall took
+        part of a commanded step (walks sent into the walls, room.walk_into_walls) that are shown
+        whatever the mask: the robot that bumps into a wall looks where it is, so that pressing
+        against walls in the dark need not blur its place code (0: the mask alone)."""
         super().__init__(net, trainable, lr, reset, seed, lr_schedule)
         check_number("prob_mask", prob_mask, 0, 1)
         for rate in train_masks or ():
             check_number("train_masks", rate, 0, 1)
+        check_number("shown_at_walls", shown_at_walls, 0, 1)
+        self.shown_at_walls = shown_at_walls
         self.modality = modality
         self.prob_mask = prob_mask
         self.train_masks = list(train_masks) if train_masks else None
@@ -109,11 +116,27 @@ class PredictionStage(Stage):
             rates = torch.tensor(self.train_masks)[which]
             batch = {**batch, "keep": sample_keep_mask(n, steps, rates, generator).to(
                 batch["motions"].device)}
+        if self.shown_at_walls:
+            batch = {**batch, "keep": self.shown_after_walls(batch, generator)}
         out, loss = predict_batch(self.net, self.modality, batch, self.prob_mask, generator,
                                   self.encode_all)
         steps = batch["motions"].shape[1]
         self.log_losses("train", {"loss": loss, "mse": loss / steps}, len(batch["obs"]))
         return loss
+
+    def shown_after_walls(self, batch: dict, generator: torch.Generator) -> torch.Tensor:
+        """The batch's mask (its own, else drawn at prob_mask) with the frame after each step a
+        wall took part of shown at the rate shown_at_walls: keep (B, T)."""
+        motions = batch["motions"]
+        keep = batch.get("keep")
+        if keep is None:
+            keep = sample_keep_mask(*motions.shape[:2], self.prob_mask, generator).to(motions.device)
+        moved = batch["positions"].diff(dim=1)
+        pressed = (moved - motions).norm(dim=-1) > ABSORBED * motions.norm(dim=-1)
+        shown = torch.rand(pressed.shape, generator=generator).to(pressed.device) < self.shown_at_walls
+        keep = keep.clone()
+        keep[:, 1:] |= (pressed & shown)[:, :-1]
+        return keep
 
     def validation_step(self, batch, batch_idx):
         out, loss = predict_batch(self.net, self.modality, batch, self.prob_mask,
