@@ -27,9 +27,9 @@ import numpy as np
 import torch
 
 import cogmap
-from cogmap.imagined_route import PLACES
+from cogmap.planning.imagined_route import PLACES
 from cogmap.measures.around_walls import controller
-from cogmap.route import walk_straight_along
+from cogmap.planning.route import walk_straight_along
 from cogmap.sim.shortest_path import shortest_path_lengths
 from cogmap.stages.route_trials import RouteTrials
 
@@ -73,7 +73,7 @@ def trials(run, trials_along, which: str) -> dict:
     frames = run.room.external_map(goal)
     routed = [trials_along.trial(a, f) for a, f in zip(start, frames)]
     stage = run.module("navigate")
-    drawing = RouteTrials(stage, run.room, stage.route_clearance, "drawing")
+    drawing = RouteTrials(stage, run.room, stage.room_test.route_clearance, "drawing")
     blocked = ~run.room.in_sight(start, goal)
     shortest = shortest_path_lengths(run.room, start[blocked], goal[blocked])
     bends = np.array([len(t["waypoints"]) - 1 for t in routed])
@@ -115,7 +115,7 @@ if __name__ == "__main__":
     for path in args.runs:
         run = cogmap.load_run(path)
         stage = run.module("navigate")
-        along = RouteTrials(stage, run.room, stage.route_clearance, "imagined", **options)
+        along = RouteTrials(stage, run.room, stage.room_test.route_clearance, "imagined", **options)
         print(path, json.dumps({"options": options, "pairs": args.pairs,
                                 "legs": leg_verdicts(along.imagined, run.room),
                                 "trials": trials(run, along, args.pairs)}, indent=1), flush=True)

@@ -54,16 +54,20 @@ def pushes(run, probe, n: int = 600, seed: int = 11) -> dict:
             "read_to_robot_open": float(to_robot[~meets].mean())}
 
 
-def probe_error_on(run, probe, share: float) -> float:
-    room = dataclasses.replace(run.room, walk_into_walls=share, wall_push_steps=0)
-    pos, motions = random_destination_walk(room, np.random.default_rng(123), 400, 100)
-    walk = run.walk_states("vision", positions=pos, motions=motions, seed=5)
-    return float(np.linalg.norm(probe.read(walk["h"]) - walk["positions"], axis=-1).mean())
+def probe_errors(run, probe) -> dict:
+    """Vision's probe error on 400 walks every destination in sight, and every one drawn
+    regardless of the walls (pushes until the wall holds the robot), at vision's own rate."""
+    errors = {}
+    for name, share in (("in_sight", 0.0), ("into_walls", 1.0)):
+        room = dataclasses.replace(run.room, walk_into_walls=share, wall_push_steps=0)
+        pos, motions = random_destination_walk(room, np.random.default_rng(123), 400, 100)
+        walk = run.walk_states("vision", positions=pos, motions=motions, seed=5)
+        miss = np.linalg.norm(probe.read(walk["h"]) - walk["positions"], axis=-1)
+        errors[f"probe_walks_{name}"] = float(miss.mean())
+    return errors
 
 
 for path in sys.argv[1:]:
     run = cogmap.load_run(path)
     probe = run.position_probe()
-    print(json.dumps({"run": path, **pushes(run, probe),
-                      "probe_walks_in_sight": probe_error_on(run, probe, 0.0),
-                      "probe_walks_into_walls": probe_error_on(run, probe, 1.0)}), flush=True)
+    print(json.dumps({"run": path, **pushes(run, probe), **probe_errors(run, probe)}), flush=True)
