@@ -112,6 +112,16 @@ def test_points_on_the_wall_are_stepping_stones_through_it():
     assert np.abs(waypoints[:, 1]).min() > 4.0            # nowhere near the doorway
 
 
+def test_both_ways_keeps_the_legs_imagined_complete_in_either_direction():
+    """both_ways: a leg is open only where the imagination completes it from each end; a place
+    on the wall's line, whose state the stand-in puts exactly on the line, still joins both sides."""
+    one_way = ImaginedRoutes(PlaceTrials(DOORWAY, True), places="square")
+    both = ImaginedRoutes(PlaceTrials(DOORWAY, True), places="square", both_ways=True)
+    np.testing.assert_array_equal(both.open, one_way.open & one_way.open.T)
+    assert (one_way.open & ~one_way.open.T).any()     # a leg into the wall's point, not out of it
+    assert not (both.open & ~both.open.T).any()
+
+
 def test_an_imagination_that_walks_through_walls_plans_through_the_wall():
     _, waypoints = plan(False, [-6.0, 7.0], [6.0, 7.0])
     legs = np.concatenate([[[-6.0, 7.0]], waypoints])

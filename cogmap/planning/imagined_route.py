@@ -11,7 +11,8 @@ ends, located on the map as the place whose state is nearest, within `tolerance`
 second place. The route is the shortest chain of open legs from the start (the robot's vision)
 to the goal, each leg at most `reach` units long and imagined for `leg_steps` steps, the direct
 leg too: a long imagined walk that presses against a wall for many steps (which no training walk
-did) can drift through it in the imagination. The route's bends that lie within `straighten`
+did) can drift through it in the imagination. `both_ways`: a leg between two places is kept only
+where it is imagined complete in both directions. The route's bends that lie within `straighten`
 units of the line between their neighbours are dropped: fewer legs for Gen^nav to walk.
 
 What it can find depends on what the LSTM learnt of walls. One that only walked where the robot
@@ -40,7 +41,7 @@ class ImaginedRoutes:
 
     def __init__(self, trials, spacing: float = 2.0, reach: float = 4.5,
                  tolerance: float = 1.5, leg_steps: int = 8, straighten: float = 0.5,
-                 places: str = "drawing"):
+                 places: str = "drawing", both_ways: bool = False):
         if places not in PLACES:
             raise CogmapError(f"places={places!r}: one of {', '.join(PLACES)}")
         self.trials, self.stage = trials, trials.stage
@@ -54,6 +55,11 @@ class ImaginedRoutes:
         self.nodes = nodes[drawn_floor_at(room, nodes)] if places == "drawing" else nodes
         self.node_state, self.node_goal = self.map_states(self.nodes)
         self.open = self.node_legs()
+        if both_ways:
+            # a leg between two places only where it is imagined complete either way: a place
+            # on a wall's line, whose map state lies on one side of the wall, then joins that
+            # side alone (imagination from it towards the other side stops at the wall)
+            self.open &= self.open.T
 
     @torch.no_grad()
     def map_states(self, positions: np.ndarray):

@@ -108,10 +108,11 @@ if __name__ == "__main__":
     parser.add_argument("--reach", type=float, default=4.5)
     parser.add_argument("--straighten", type=float, default=0.5)
     parser.add_argument("--places", choices=PLACES, default="drawing")
+    parser.add_argument("--both-ways", action="store_true")
     args = parser.parse_args()
     options = {"tolerance": args.tolerance, "leg_steps": args.leg_steps,
                "spacing": args.spacing, "reach": args.reach, "straighten": args.straighten,
-               "places": args.places}
+               "places": args.places, "both_ways": args.both_ways}
     for path in args.runs:
         run = cogmap.load_run(path)
         stage = run.module("navigate")
