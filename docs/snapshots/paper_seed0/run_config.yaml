@@ -23,6 +23,12 @@ schedule:
     steps: 100
     lr: 0.001
     lr_schedule: constant
+  extend:
+    epochs: 300
+    n_train: 1000
+    steps: 100
+    lr: 0.001
+    lr_schedule: constant
   navigate:
     epochs: 100
     n_train: 1000
@@ -465,6 +471,7 @@ stage:
     reset: []
     encode_all: true
     lr_schedule: constant
+    train_masks: null
   name: pretrain
   modalities:
   - vision
@@ -505,6 +512,8 @@ data:
   batch_size: 10
   seed: 0
   num_workers: 0
+  walk:
+    _target_: cogmap.sim.walk_models.RandomDestinationWalk
 method:
   _target_: cogmap.method.Method
   name: cogmap

@@ -23,6 +23,12 @@ schedule:
     steps: ${data.steps}
     lr: 0.001
     lr_schedule: constant
+  extend:
+    epochs: 300
+    n_train: ${data.n_train}
+    steps: ${data.steps}
+    lr: 0.001
+    lr_schedule: constant
   navigate:
     epochs: 100
     n_train: ${data.n_nav_train}
@@ -302,6 +308,7 @@ stage:
     reset: []
     encode_all: ${modalities.${modality}.encode_all}
     lr_schedule: ${schedule.${stage.schedule_key}.lr_schedule}
+    train_masks: null
   name: pretrain
   modalities: ${cogmap_modalities:pretrain}
   requires: null
@@ -331,6 +338,8 @@ data:
   batch_size: 10
   seed: ${seed}
   num_workers: 0
+  walk:
+    _target_: cogmap.sim.walk_models.RandomDestinationWalk
 method:
   _target_: cogmap.method.Method
   name: cogmap
