@@ -41,7 +41,7 @@ def test_world_draws_a_room_file_and_refuses_an_unknown_one_in_one_line(capsys):
         main(["--room", "nope"])
     assert exit_.value.code == 2
     assert capsys.readouterr().err.strip().splitlines() == [
-        "cogmap: error: --room nope: unknown room; choose one of doorway, large, paper, pillar "
+        "cogmap: error: --room nope: unknown room; choose one of chambers, doorway, large, paper, pillar "
         "(a room of your own: --config-dir DIR)"]
 
 
