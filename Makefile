@@ -4,13 +4,15 @@ PY := $(VENV)/bin/python
 # torch is pinned to the CPU wheel: an unpinned torch pulls a multi-gigabyte CUDA build.
 TORCH ?= torch==2.13.0
 
-# make run installs what the package needs; make test adds the tests' own packages (pytest,
-# and the notebook's kernel), in one pip call. pip compiles every module as it installs: where
-# PYTHONDONTWRITEBYTECODE is set no process would keep what it compiled (docs/run_time.md).
+# make run installs what the package needs; make test adds the tests' own packages, in one pip
+# call. Where PYTHONDONTWRITEBYTECODE is set no process keeps what it compiles, so every module is
+# compiled once here, on every core (pip would compile them one at a time: docs/run_time.md). A
+# file that does not compile under this Python (one of torch's, for 3.12) is skipped, as pip
+# skips it.
 define setup
 	python3 -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet $(TORCH) -e '$(1)'
+	$(PY) -m pip install --quiet --disable-pip-version-check --no-compile $(TORCH) -e '$(1)'
+	$(PY) -m compileall -qq -j 0 $$($(PY) -c 'import sysconfig; print(sysconfig.get_path("purelib"))') cogmap || true
 endef
 
 $(VENV)/.installed: pyproject.toml

@@ -3,7 +3,6 @@ on the same walks, places and pairs (the session's smoke run)."""
 from __future__ import annotations
 
 import json
-import os
 import shutil
 from pathlib import Path
 
@@ -217,21 +216,41 @@ def test_the_reports_figures_of_the_run_and_of_given_trials(run):
     assert len(shown["figure4"].axes) == 1 + 3   # the color map, vision, hearing and touch
 
 
-@pytest.mark.slow
-def test_the_example_notebook_runs_end_to_end(smoke_pipeline, monkeypatch):
-    import nbformat
-    from nbclient import NotebookClient
+def run_notebook(path: Path) -> list[list]:
+    """The notebook's code cells run in order in one namespace, as a Jupyter kernel runs them,
+    in this process: what each cell showed (its last expression's value, if not None, then
+    the pyplot figures it left open, which the inline backend shows and closes). A line magic
+    (`%matplotlib inline`) is the kernel's own: skipped. An error in a cell fails the test."""
+    import ast
+    import matplotlib.pyplot as plt
 
-    root = Path(__file__).resolve().parent.parent
+    notebook = json.loads(path.read_text())
+    assert notebook["nbformat"] == 4 and notebook["cells"]
+    namespace, shown = {"__name__": "__main__"}, []
+    plt.close("all")
+    for number, cell in enumerate(notebook["cells"]):
+        if cell["cell_type"] != "code":
+            continue
+        source = "".join(cell["source"])
+        lines = [line for line in source.splitlines() if not line.lstrip().startswith("%")]
+        tree = ast.parse("\n".join(lines), filename=f"{path.name}, cell {number}")
+        last = tree.body.pop() if tree.body and isinstance(tree.body[-1], ast.Expr) else None
+        exec(compile(tree, f"{path.name}, cell {number}", "exec"), namespace)
+        value = None if last is None else eval(
+            compile(ast.Expression(last.value), f"{path.name}, cell {number}", "eval"), namespace)
+        shown.append(([value] if value is not None else []) +
+                     [plt.figure(n) for n in plt.get_fignums()])
+        plt.close("all")
+    return shown
+
+
+@pytest.mark.slow
+def test_the_example_notebook_runs_end_to_end(smoke_pipeline, monkeypatch, tmp_path):
     monkeypatch.setenv("COGMAP_RUN", str(smoke_pipeline))
-    monkeypatch.setenv("PYTHONPATH", f"{root}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
-    monkeypatch.setenv("OMP_NUM_THREADS", "1")
-    notebook = nbformat.read(root / "examples" / "explore_a_run.ipynb", as_version=4)
-    NotebookClient(notebook, timeout=600, kernel_name="python3",
-                   resources={"metadata": {"path": str(root)}}).execute()
-    outputs = [o for cell in notebook.cells if cell.cell_type == "code" for o in cell.outputs]
-    assert not [o for o in outputs if o.output_type == "error"]
-    assert sum("image/png" in o.get("data", {}) for o in outputs) >= 4   # the figures were shown
+    monkeypatch.chdir(tmp_path)
+    shown = run_notebook(Path(__file__).resolve().parent.parent / "examples" / "explore_a_run.ipynb")
+    figures = [value for cell in shown for value in cell if isinstance(value, Figure)]
+    assert len(figures) >= 4 and all(fig.axes for fig in figures)   # the figures were shown
 
 
 def test_the_map_under_other_walks_and_mask_rates_is_the_probe_on_walk_states(run):
