@@ -108,15 +108,29 @@ def test_a_class_of_the_users_own_config_directory_is_built_once_that_directory_
         cogmap.runs.trusted._user_dirs.clear()
 
 
-def test_cogmaps_own_run_configs_pass(smoke_pipeline):
+def test_cogmaps_own_run_configs_pass_and_read_as_omegaconf_reads_them(smoke_pipeline):
     for path in [smoke_pipeline / "run_config.yaml", *smoke_pipeline.glob("*/config.yaml")]:
         check_targets(read_config(path), str(path))
+        # (read by PyYAML's C parser with OmegaConf's rules: the same config to the last key)
+        assert OmegaConf.to_container(read_config(path)) == \
+            OmegaConf.to_container(OmegaConf.create(path.read_text()))
+
+
+def test_a_run_configs_scalars_read_as_omegaconf_reads_them(tmp_path):
+    path = tmp_path / "run_config.yaml"
+    path.write_text("lr: 1e-3\nday: 2026-12-24\nfar: .inf\nname: null\nflag: yes\n")
+    assert OmegaConf.to_container(read_config(path)) == \
+        OmegaConf.to_container(OmegaConf.create(path.read_text()))
+    assert read_config(path).lr == 0.001 and read_config(path).day == "2026-12-24"
 
 
 @pytest.mark.parametrize("text, why", [
     ("a: &x [1, 2]\nb: *x\n", "anchors or aliases"),
     ("- 1\n- 2\n", "not a mapping"),
     ("a: [1, 2\n", "not valid YAML"),
+    ("a: 1\na: 2\n", "not valid YAML"),          # a key twice, as OmegaConf refuses it
+    ("3\n", "not a mapping"),
+    ("a: !!python/name:os.system\n", "not valid YAML"),
 ])
 def test_a_run_config_is_parsed_within_bounds(tmp_path, text, why):
     path = tmp_path / "run_config.yaml"

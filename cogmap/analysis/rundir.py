@@ -17,12 +17,12 @@ from cogmap.config import CONF_DIR
 from cogmap.data.modules import correspondence_places
 from cogmap.errors import CogmapError
 from cogmap.runs.saved_layout import in_todays_layout
-from cogmap.runs.trusted import build, read_config
+from cogmap.runs.trusted import build, read_config, read_config_data
 from cogmap.sim import Room
 
 def saved_config(path: Path) -> DictConfig:
     """A config a run saved, in today's layout (cogmap/runs/saved_layout.py)."""
-    return OmegaConf.create(in_todays_layout(OmegaConf.to_container(read_config(path))))
+    return OmegaConf.create(in_todays_layout(read_config_data(path)))
 
 
 # The paper's stage directories (summary keys) and modalities, in order: what a run reads as

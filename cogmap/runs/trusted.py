@@ -16,6 +16,8 @@ from pathlib import Path
 
 import yaml
 from omegaconf import DictConfig, ListConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
+from omegaconf._utils import get_yaml_loader   # OmegaConf's own YAML rules (read_config)
 
 from cogmap.config import CONF_DIR
 from cogmap.errors import CogmapError
@@ -107,9 +109,25 @@ def resolved(node, where: str):
             from None
 
 
-def read_config(path: str | Path) -> DictConfig:
-    """A run's YAML config as a DictConfig: refused in one line if it is larger than any run's,
-    uses anchors or aliases, or is not YAML of a mapping."""
+class _ConfigLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+    """PyYAML's C parser where PyYAML has it (several times the pure-Python one's speed: a
+    report reads a dozen configs), with OmegaConf's own loader's rules of what a scalar is
+    (`1e-3` a float, no timestamps) and which tags exist: it makes of a run's YAML exactly what
+    OmegaConf.create makes of it. A key given twice is refused, as OmegaConf refuses it."""
+    yaml_implicit_resolvers = get_yaml_loader().yaml_implicit_resolvers
+    yaml_constructors = get_yaml_loader().yaml_constructors
+
+    def construct_mapping(self, node, deep=False):
+        keys = [k.value for k, _ in node.value if k.tag == yaml.resolver.BaseResolver.DEFAULT_SCALAR_TAG]
+        if len(keys) != len(set(keys)):
+            raise yaml.constructor.ConstructorError(None, None, "found a duplicate key",
+                                                    node.start_mark)
+        return yaml.constructor.SafeConstructor.construct_mapping(self, node, deep=deep)
+
+
+def read_config_data(path: str | Path) -> dict:
+    """A run's YAML config as plain data (a dict): refused in one line if it is larger than any
+    run's, uses anchors or aliases, or is not YAML of a mapping."""
     path = Path(path)
     try:
         size = path.stat().st_size
@@ -120,13 +138,26 @@ def read_config(path: str | Path) -> DictConfig:
     except (OSError, UnicodeDecodeError) as err:
         raise CogmapError(f"{path} cannot be read ({type(err).__name__})") from None
     try:
-        for token in yaml.scan(text):
-            if isinstance(token, (yaml.AliasToken, yaml.AnchorToken)):
+        for event in yaml.parse(text, Loader=_ConfigLoader):
+            if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None) is not None:
                 raise CogmapError(f"{path} uses YAML anchors or aliases, which no run's config "
                                   f"does: not read")
-        config = OmegaConf.create(text)
+        data = yaml.load(text, Loader=_ConfigLoader)
     except yaml.YAMLError as err:
         raise CogmapError(f"{path} is not valid YAML ({type(err).__name__})") from None
-    if not isinstance(config, DictConfig):
+    if data is None:   # an empty file: an empty config, as OmegaConf reads it
+        data = {}
+    if not isinstance(data, dict):
         raise CogmapError(f"{path} is not a config (its YAML is not a mapping)")
-    return config
+    return data
+
+
+def read_config(path: str | Path) -> DictConfig:
+    """A run's YAML config as a DictConfig (read_config_data's, refused as it refuses)."""
+    data = read_config_data(path)
+    try:
+        return OmegaConf.create(data)
+    except (OmegaConfBaseException, AssertionError, TypeError, ValueError) as err:
+        # (a key or value OmegaConf cannot hold)
+        raise CogmapError(f"{path} is not a config OmegaConf can hold ({type(err).__name__})") \
+            from None
