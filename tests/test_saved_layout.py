@@ -19,9 +19,11 @@ SAVED = Path(__file__).parent / "saved_layouts"
 
 
 # The default as the fixtures saved it, in today's options: Gen^m the fixed change-argmax, the
-# goal dead-reckoned from a pair, the frame's own state read one-step, no L_goal.
+# goal dead-reckoned from a pair, the frame's own state read one-step, no L_goal, and the map's
+# 400 goal places (the smoke schedule now reads as many as its test walks).
 THEN = ("method=reckoned_goal", "model/motion_generator=change_argmax", "method.goal_weight=0",
-        "method.goal_feed_steps=1", "method.goal_settle_steps=0", "method.name=cogmap")
+        "method.goal_feed_steps=1", "method.goal_settle_steps=0", "method.name=cogmap",
+        "modalities.map.datamodule.goal_places=400")
 
 
 def saved(stage: str) -> dict:
