@@ -13,7 +13,10 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
+from cogmap.analysis.curves import curves
 from cogmap.analysis.markdown import steering_verdict
+from cogmap.analysis.measures import analyse_run, nav_endpoints
+from cogmap.analysis.rundir import open_dir
 from cogmap.commands.report import main as report_main, write_report
 from tests.conftest import run_command
 
@@ -188,9 +191,10 @@ def test_a_sweep_over_a_method_key_is_drawn_as_a_curve_per_method(smoke_run, tmp
         cfg = OmegaConf.load(sweep / f"{i + 2}_job" / "run_config.yaml")
         cfg.method.corr_grid, cfg.mask.map = None, rate
         OmegaConf.save(cfg, sweep / f"{i + 2}_job" / "run_config.yaml")
-    write_report(sweep)
-    curves = json.loads((sweep / "analysis.json").read_text())["curves"]
-    assert curves["mask.map"]["paper"]["x"] == [0.8, 0.99] and "paper" not in curves["corr_grid"]
+    # (the curves as the report computes them, without drawing the sweep's figures again)
+    _, runs = open_dir(sweep)
+    swept = curves(runs, [analyse_run(run, nav_endpoints(run)) for run in runs])
+    assert swept["mask.map"]["paper"]["x"] == [0.8, 0.99] and "paper" not in swept["corr_grid"]
 
 
 def test_a_sweep_over_rooms_keeps_each_rooms_runs_apart(smoke_run, tmp_path):
