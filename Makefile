@@ -12,7 +12,8 @@ TORCH ?= torch==2.13.0
 define setup
 	python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-compile $(TORCH) -e '$(1)'
-	$(PY) -m compileall -qq -j 0 $$($(PY) -c 'import sysconfig; print(sysconfig.get_path("purelib"))') cogmap || true
+	$(PY) -m compileall -qq -j 0 cogmap \
+	    $$($(PY) -c 'import sysconfig; print(sysconfig.get_path("purelib"))') || true
 endef
 
 $(VENV)/.installed: pyproject.toml

@@ -248,7 +248,8 @@ def run_notebook(path: Path) -> list[list]:
 def test_the_example_notebook_runs_end_to_end(smoke_pipeline, monkeypatch, tmp_path):
     monkeypatch.setenv("COGMAP_RUN", str(smoke_pipeline))
     monkeypatch.chdir(tmp_path)
-    shown = run_notebook(Path(__file__).resolve().parent.parent / "examples" / "explore_a_run.ipynb")
+    notebook = Path(__file__).resolve().parent.parent / "examples" / "explore_a_run.ipynb"
+    shown = run_notebook(notebook)
     figures = [value for cell in shown for value in cell if isinstance(value, Figure)]
     assert len(figures) >= 4 and all(fig.axes for fig in figures)   # the figures were shown
 

@@ -118,7 +118,8 @@ class _ConfigLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
     yaml_constructors = get_yaml_loader().yaml_constructors
 
     def construct_mapping(self, node, deep=False):
-        keys = [k.value for k, _ in node.value if k.tag == yaml.resolver.BaseResolver.DEFAULT_SCALAR_TAG]
+        scalar = yaml.resolver.BaseResolver.DEFAULT_SCALAR_TAG
+        keys = [k.value for k, _ in node.value if k.tag == scalar]
         if len(keys) != len(set(keys)):
             raise yaml.constructor.ConstructorError(None, None, "found a duplicate key",
                                                     node.start_mark)

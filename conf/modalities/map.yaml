@@ -28,7 +28,8 @@ modalities:
       # ours: only the walks are stored; each item's maps are drawn when read (under 1 ms for
       # 101 maps, while the paper-scale data set would hold 1.2 GB as uint8)
       render_frames: true
-      goal_places: ${data.n_test}   # ours: places where the goal error compares map and vision states, as many as the test walks
+      # ours: places where the goal error compares map and vision states, as many as the test walks
+      goal_places: ${data.n_test}
 # Its pipeline stage's schedule entry (the paper's: Section 4.3).
 schedule:
   map: {epochs: 100, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.001}
