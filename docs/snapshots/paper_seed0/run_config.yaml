@@ -149,6 +149,7 @@ room:
   step_length: 1.0
   wall_clearance: 0.001
   walk_into_walls: 0.0
+  wall_push_steps: 0
   correspondence_positions:
   - - 5.0
     - 5.0
@@ -472,6 +473,7 @@ stage:
     encode_all: true
     lr_schedule: constant
     train_masks: null
+    shown_at_walls: 0.0
   name: pretrain
   modalities:
   - vision

@@ -101,6 +101,7 @@ room:
   step_length: 1.0
   wall_clearance: 0.001
   walk_into_walls: 0.0
+  wall_push_steps: 0
   correspondence_positions: ${cogmap_room_layout:correspondence_positions,${room.half_size}}
 model:
   net:
@@ -309,6 +310,7 @@ stage:
     encode_all: ${modalities.${modality}.encode_all}
     lr_schedule: ${schedule.${stage.schedule_key}.lr_schedule}
     train_masks: null
+    shown_at_walls: 0.0
   name: pretrain
   modalities: ${cogmap_modalities:pretrain}
   requires: null

@@ -149,6 +149,7 @@ room:
   step_length: 1.0
   wall_clearance: 0.001
   walk_into_walls: 0.0
+  wall_push_steps: 0
   correspondence_positions:
   - - 5.0
     - 5.0
