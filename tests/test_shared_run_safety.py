@@ -121,6 +121,7 @@ def test_a_run_configs_scalars_read_as_omegaconf_reads_them(tmp_path):
     path.write_text("lr: 1e-3\nday: 2026-12-24\nfar: .inf\nname: null\nflag: yes\n")
     assert OmegaConf.to_container(read_config(path)) == \
         OmegaConf.to_container(OmegaConf.create(path.read_text()))
+    # exact: "1e-3" parsed to the nearest float, as the literal is (no arithmetic to round)
     assert read_config(path).lr == 0.001 and read_config(path).day == "2026-12-24"
 
 

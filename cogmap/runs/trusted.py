@@ -114,8 +114,9 @@ class _ConfigLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
     report reads a dozen configs), with OmegaConf's own loader's rules of what a scalar is
     (`1e-3` a float, no timestamps) and which tags exist: it makes of a run's YAML exactly what
     OmegaConf.create makes of it. A key given twice is refused, as OmegaConf refuses it."""
-    yaml_implicit_resolvers = get_yaml_loader().yaml_implicit_resolvers
-    yaml_constructors = get_yaml_loader().yaml_constructors
+    _omegaconfs = get_yaml_loader()
+    yaml_implicit_resolvers = _omegaconfs.yaml_implicit_resolvers
+    yaml_constructors = _omegaconfs.yaml_constructors
 
     def construct_mapping(self, node, deep=False):
         scalar = yaml.resolver.BaseResolver.DEFAULT_SCALAR_TAG
