@@ -3,6 +3,7 @@ at temporary directories."""
 from __future__ import annotations
 
 import contextlib
+import copy
 import io
 import logging
 import os
@@ -21,7 +22,7 @@ from lightning.pytorch.callbacks import Callback
 from cogmap.commands.pipeline import run_pipeline
 from cogmap.commands.train import stage_datamodule
 from hydra.core.global_hydra import GlobalHydra
-from omegaconf import open_dict
+from omegaconf import DictConfig, open_dict
 
 CONF = str(Path(__file__).resolve().parent.parent / "conf")
 
@@ -55,15 +56,28 @@ def data_dir(tmp_path_factory) -> Path:
     return built_once(tmp_path_factory, "data")
 
 
+_COMPOSED: dict[tuple[str, ...], DictConfig] = {}
+
+
+def composed(*overrides: str) -> DictConfig:
+    """The project's config composed with `overrides`, as a fresh copy. Each set of overrides is
+    composed once per test process: a compose is a function of conf/'s files and the overrides
+    alone (no test edits conf/), and costs about ten times a copy of its result. A compose that
+    fails is not kept, so each call that expects the failure meets it."""
+    if overrides not in _COMPOSED:
+        GlobalHydra.instance().clear()
+        try:
+            with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+                _COMPOSED[overrides] = compose("config", overrides=list(overrides))
+        finally:
+            GlobalHydra.instance().clear()
+    return copy.deepcopy(_COMPOSED[overrides])
+
+
 def smoke_cfg(data_dir: Path, output_dir: Path, *overrides: str, stage_dir: Path | None = None):
     """The config cogmap-train experiment=smoke <overrides> composes, writing under output_dir
     (the stage into stage_dir, default output_dir/run), its data cached in data_dir."""
-    GlobalHydra.instance().clear()
-    try:
-        with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-            cfg = compose("config", overrides=["experiment=smoke", *overrides])
-    finally:
-        GlobalHydra.instance().clear()
+    cfg = composed("experiment=smoke", *overrides)
     with open_dict(cfg):
         cfg.paths.data_dir = str(data_dir)
         cfg.paths.output_dir = str(output_dir)
@@ -94,11 +108,7 @@ def make_cfg(tmp_path, data_dir):
 
 def paper_network(*overrides: str):
     """The paper's network (method=paper) exactly as a run's config builds it."""
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-        cfg = compose("config", overrides=["method=paper", *overrides])
-    GlobalHydra.instance().clear()
-    return instantiate(cfg.model.net)
+    return instantiate(composed("method=paper", *overrides).model.net)
 
 
 def run_smoke_pipeline(run: Path, data_dir: Path, *overrides: str,
