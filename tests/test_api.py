@@ -80,6 +80,10 @@ def test_one_stage_of_a_run_loads_as_the_run_up_to_it(smoke_pipeline, tmp_path):
     # exact: the same weights' copy and the same walks, in this process
     np.testing.assert_array_equal(alone.walk_states("map", n=2)["h"],
                                   upto_map.walk_states("map", n=2)["h"])
+    # a stage trained on its own into a directory named as the stage (cogmap-train
+    # hydra.run.dir=<dir>/map) is that stage alone: the directory above holds no stage before it
+    named = shutil.copytree(copy / "map", tmp_path / "retrained" / "map")
+    assert cogmap.load_run(named).stages == ["map"]
 
 
 def test_states_along_walks_are_the_stages_own(run):

@@ -110,10 +110,13 @@ def finished(path: Path) -> tuple[Run, bool]:
         if key is None:
             raise CogmapError(f"{path}/config.yaml is not a cogmap stage's config (no stage)")
         saved, whole = Run(path, stage_dirs={key: path}), False
+        # a stage of a pipeline run, read with the stages before it; not a stage trained on its
+        # own (cogmap-train init_from=...) into a directory that happens to bear its name
         if path.name == key and is_run(path.parent) and key in Run(path.parent).stages:
             stages = Run(path.parent).stages
-            saved = Run(path.parent, stage_dirs={s: path.parent / s
-                                                 for s in stages[:stages.index(key) + 1]})
+            earlier = stages[:stages.index(key) + 1]
+            if all((path.parent / s / "config.yaml").is_file() for s in earlier):
+                saved = Run(path.parent, stage_dirs={s: path.parent / s for s in earlier})
     elif is_run(path):
         saved, whole = Run(path), True
     elif is_sweep(path):
