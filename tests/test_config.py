@@ -158,6 +158,8 @@ def test_documented_trainer_and_motion_generator_choices_pass_validation(make_cf
     (["mask.map=1.2", "stage=map"], "mask.map=1.2: must be a number in [0, 1]"),
     (["stage=navigate", "method.goal_settle_steps=-3"],
      "method.goal_settle_steps=-3: must be an integer >= 0"),
+    (["stage=navigate", "method.start_feed_steps=0"],
+     "method.start_feed_steps=0: must be an integer >= 1"),
     (["room.half_size=0"], "room.half_size=0: must be a number > 0"),
     (["room=large", "room.corners=[[-10,10],[10,10],[-10,-10],[10,-10]]"],
      "room.corners=[[-10, 10], [10, 10], [-10, -10], [10, -10]]: must be the room's four corners "
@@ -224,14 +226,17 @@ def test_method_paper_is_the_papers_method(make_cfg):
     assert (module.diagnostic.motion_source, module.diagnostic.unit_motion,
             module.method.corr_grid, module.method.corr_batch) == ("gen", False, None, None)
     assert nav_cfg.stage.module.diagnostic.goal_source == "map"
-    assert nav_cfg.stage.module.method.goal_settle_steps == 0  # the one-step goal state of Eq. 5
+    method = nav_cfg.stage.module.method   # the one-step start and goal states of Eq. 5
+    assert (method.goal_feed_steps, method.goal_settle_steps, method.start_feed_steps,
+            method.start_settle_steps) == (1, 0, 1, 0)
 
 
 def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_cfg):
     """method=cogmap, the default, changes Gen^m's form (in every stage: one network across
     stages), adds L_pair, L_cons (toward a teacher read from the pairs), L_goal and L_path,
-    starts the map walks from a pair and reads the goal from the goal map frame's own state,
-    held and run on; it keeps the paper's four pairs and every other value of the paper.
+    starts the map walks from a pair, reads the goal from the goal map frame's own state, held
+    and run on, and navigation's start from the start's vision frame read the same way; it
+    keeps the paper's four pairs and every other value of the paper.
     reckoned_goal is cogmap with the goal dead-reckoned from the nearest pair at the pairs'
     gain instead, on the same map stage."""
     from cogmap.analysis.labels import option_values
@@ -239,7 +244,8 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
     departures = {k for k in mine if mine[k] != paper.get(k, "<unset>")}
     assert departures == {"name", "model/motion_generator", "pair_weight", "consistency_weight",
                           "consistency_target", "path_weight", "walk_start", "goal_feed_steps",
-                          "goal_settle_steps", "goal_weight", "pair_batch", "corr_batch"}
+                          "goal_settle_steps", "goal_weight", "pair_batch", "corr_batch",
+                          "start_feed_steps", "start_settle_steps"}
     reckoned = option_values("method", "reckoned_goal")
     assert {k for k in reckoned if reckoned[k] != mine.get(k)} == {"name", "goal_route",
                                                                    "pair_gain"}

@@ -309,3 +309,49 @@ def test_l_pair_and_the_walks_start_leave_the_map_encoders_batch_norm_statistics
     module.start_state(batch)
     for key, value in encoder.state_dict().items():
         assert torch.equal(value, before[key]), key
+
+
+def test_navigation_starts_from_the_start_frame_held_and_run_on_as_the_method_says(make_cfg):
+    """start_feed_steps and start_settle_steps: the start's vision frame seen that many steps
+    (zero motion, from zeros), then run on without input; at 1 and 0 the one-step state of Eq. 5.
+    The internal simulation starts there (its first state is one step on from it)."""
+    frames = torch.rand(3, 3, 16, 64)
+    starts = {}
+    for feed, settle in ((1, 0), (2, 3)):
+        module, _ = stage_on_smoke_data(make_cfg(
+            "stage=navigate", "method=cogmap", f"method.start_feed_steps={feed}",
+            f"method.start_settle_steps={settle}"))
+        net = module.net.eval()
+        with torch.no_grad():
+            starts[feed] = module.start_state(frames)
+            out = module(frames, torch.rand(3, 3, 64, 64))
+            torch.testing.assert_close(out["start_h"], starts[feed][0])
+            first = net.lstm.step(torch.zeros(3, net.lstm.feature_size), out["motions"][:, 0],
+                                  starts[feed])[0]
+            torch.testing.assert_close(out["h"][:, 0], first)
+            if feed == 1:
+                for a, b in zip(starts[feed], net.state_of("vision", frames)):
+                    torch.testing.assert_close(a, b)
+            else:   # held two steps, then three steps of no input and no motion
+                f = net.encode("vision", frames)
+                state = None
+                for features in (f, f, *[torch.zeros_like(f)] * 3):
+                    _, state = net.lstm.step(features, f.new_zeros(3, 2), state)
+                for a, b in zip(starts[feed], state):
+                    torch.testing.assert_close(a, b)
+    assert (starts[1][0] - starts[2][0]).abs().max() > 1e-3   # (the same network: same seed)
+
+
+def test_training_reads_each_pairs_endpoint_states_computed_once_as_they_are_per_batch(make_cfg):
+    """The training and validation steps read the start and goal states computed once per pair
+    as the stage was set up; they are the states the forward pass computes from the batch's own
+    frames (to float tolerance: a frame's encoding differs in its last bits with the frames
+    encoded beside it)."""
+    module, data = stage_on_smoke_data(make_cfg("stage=navigate", "method=cogmap"))
+    for split, loader in (("train", data.train_dataloader()), ("val", data.val_dataloader())):
+        batch = next(iter(loader))
+        with torch.no_grad():
+            cached = module.simulate_pairs(batch, split)
+            fresh = module(batch["start_vision"], module.goal_input(batch))
+        for key in ("start_h", "goal_h", "h", "motions", "loss"):
+            torch.testing.assert_close(cached[key], fresh[key], rtol=1e-4, atol=1e-5)

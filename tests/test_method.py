@@ -393,6 +393,16 @@ def test_the_map_stage_trains_on_the_map_frames_alone(make_cfg):
     assert not torch.equal(a, b)
 
 
+def fit_step(module: NavigateStage, batch: dict) -> torch.Tensor:
+    """The navigate stage's training step as fit runs it, on a training split that is `batch`
+    alone: its pairs' start and goal states read first (as read_endpoints reads them), then the
+    step, which reads them by index."""
+    items = [{k: v[i] for k, v in batch.items()} for i in range(len(batch["start"]))]
+    (module.train_start_h, module.train_start_c), module.train_goal_h = \
+        module.split_endpoints(items)
+    return module.training_step({**batch, "index": torch.arange(len(items))}, 0)
+
+
 @pytest.mark.parametrize("method", ["paper", "cogmap", "reckoned_goal"])
 def test_navigation_trains_on_the_start_vision_and_the_goal_map_alone(make_cfg, method):
     """The goal (and start) positions of a batch replaced by noise leave L_nav and Gen^nav's
@@ -407,9 +417,9 @@ def test_navigation_trains_on_the_start_vision_and_the_goal_map_alone(make_cfg, 
     noisy = with_noise(batch, ("goal", "start"))
     # (the loss does read the goal: another goal map, another loss)
     other = {**batch, "goal_map": batch["goal_map"].flip(0)}
-    assert not torch.equal(module.training_step(batch, 0), module.training_step(other, 0))
+    assert not torch.equal(fit_step(module, batch), fit_step(module, other))
     (loss, grads), (noisy_loss, noisy_grads) = [
-        loss_and_gradients(module, lambda b=b: module.training_step(b, 0)) for b in (batch, noisy)]
+        loss_and_gradients(module, lambda b=b: fit_step(module, b)) for b in (batch, noisy)]
     # exact: same process, same computation twice; the noise must not enter it at all
     assert torch.equal(loss, noisy_loss) and set(grads) == {"net.navigator.to_motion.weight",
                                                             "net.navigator.to_motion.bias"}

@@ -38,6 +38,8 @@ def test_told_nothing_turns_off_everything_that_reads_the_correspondence_places(
 
 @pytest.mark.parametrize("fields, message", [
     ({"goal_settle_steps": -1}, "^method.goal_settle_steps=-1: must be an integer >= 0$"),
+    ({"start_feed_steps": 0}, "^method.start_feed_steps=0: must be an integer >= 1$"),
+    ({"start_settle_steps": 1.5}, "^method.start_settle_steps=1.5: must be an integer >= 0$"),
     ({"walk_start": "anywhere"}, "^method.walk_start=anywhere: must be one of zero, from_pair$"),
     ({"pair_weight": -2.0}, "^method.pair_weight=-2: must be a number >= 0$"),
 ])

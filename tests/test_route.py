@@ -93,10 +93,13 @@ def test_the_steps_are_shared_in_proportion_to_the_legs():
 
 def test_a_route_trial_executes_its_legs_in_the_room_in_t_nav_steps(make_cfg, monkeypatch):
     # (places read by dead reckoning from a pair: an untrained network's own map states do not
-    # tell the doorway's two halves apart)
+    # tell the doorway's two halves apart; and the start read one-step, as the vision states
+    # that dead reckoning walks from are)
     stage, data = stage_on_smoke_data(make_cfg("stage=navigate", "room=doorway",
                                                "method.goal_route=from_pair",
-                                               "method.goal_settle_steps=0"))
+                                               "method.goal_settle_steps=0",
+                                               "method.start_feed_steps=1",
+                                               "method.start_settle_steps=0"))
     room = data.room
     stage.eval()
 

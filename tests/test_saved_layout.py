@@ -19,10 +19,11 @@ SAVED = Path(__file__).parent / "saved_layouts"
 
 
 # The default as the fixtures saved it, in today's options: Gen^m the fixed change-argmax, the
-# goal dead-reckoned from a pair, the frame's own state read one-step, no L_goal, and the map's
-# 400 goal places (the smoke schedule now reads as many as its test walks).
+# goal dead-reckoned from a pair, the frame's own state and navigation's start read one-step, no
+# L_goal, and the map's 400 goal places (the smoke schedule now reads as many as its test walks).
 THEN = ("method=reckoned_goal", "model/motion_generator=change_argmax", "method.goal_weight=0",
-        "method.goal_feed_steps=1", "method.goal_settle_steps=0", "method.name=cogmap",
+        "method.goal_feed_steps=1", "method.goal_settle_steps=0", "method.start_feed_steps=1",
+        "method.start_settle_steps=0", "method.name=cogmap",
         "modalities.map.datamodule.goal_places=400")
 
 
@@ -43,6 +44,27 @@ def test_a_stage_saved_with_the_methods_keys_flat_is_the_same_stage_now(make_cfg
     then, now = instantiate(old, net=net), instantiate(cfg.stage.module, net=net)
     assert then.hparams == now.hparams and then.method == now.method
     assert "method" not in saved(stage)["stage"]["module"]   # the fixture is the flat layout
+
+
+def test_a_map_stage_saved_before_navigations_start_was_a_method_field_is_the_same_stage(
+        make_cfg, tmp_path):
+    """The start fields are the navigate stage's alone: a map stage saved before they existed
+    resumes under any start; a navigate stage saved then started from the one-step state, and
+    under another start is another stage."""
+    for stage, start, same in [("map", "method.start_feed_steps=2", True),
+                               ("navigate", "method.start_feed_steps=1", True),
+                               ("navigate", "method.start_feed_steps=2", False)]:
+        cfg = make_cfg(f"stage={stage}", *THEN, start)
+        path = tmp_path / f"{stage}.yaml"
+        path.write_text(OmegaConf.to_yaml(OmegaConf.create(saved(stage))))
+        check = lambda: check_same_run(path, cfg, f"stage {stage}", stage_result_keys(cfg),
+                                       stage_result_free(cfg))
+        if same:
+            check()
+        else:
+            with pytest.raises(CogmapError, match="stage.module.method.start_feed_steps is "
+                                                  "'<unset>' there and 2 now"):
+                check()
 
 
 @pytest.mark.parametrize("key, value, message", [

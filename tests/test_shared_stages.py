@@ -57,6 +57,10 @@ def test_stage_key_follows_what_changes_the_stage(make_cfg, tmp_path):
     assert stage_key(base) != stage_key(make_cfg("stage=map", "seed=1"))
     assert stage_key(make_cfg("stage=pretrain")) == stage_key(
         make_cfg("stage=pretrain", "ablation=no_corr"))
+    # navigation's start is read by the navigate stage alone: a sweep over it shares the map stage
+    start = ("method.start_feed_steps=1", "method.start_settle_steps=0")
+    assert stage_key(base) == stage_key(make_cfg("stage=map", *start))
+    assert stage_key(make_cfg("stage=navigate")) != stage_key(make_cfg("stage=navigate", *start))
 
 
 def test_the_first_stage_of_a_sweep_makes_the_shared_directory(make_cfg, tmp_path):

@@ -58,9 +58,9 @@ def untrained_vision_states(run: Run) -> dict[str, np.ndarray] | None:
 @torch.no_grad()
 def navigation_endpoint_states(run: Run) -> dict[str, np.ndarray] | None:
     """h_start = LSTM(Enc^vision(x_start)) and h_goal = LSTM(Enc^map(x_goal)) of each held-out
-    trial, exactly as the navigate stage forms them (unmasked, zero motion, zero state; h_goal
-    then run on for the stage's goal_settle_steps); h_goal from the robot's vision at the goal
-    if the stage ran with goal_source=vision."""
+    trial, exactly as the navigate stage forms them (unmasked, zero motion, zero state, each
+    frame held for the stage's feed steps and run on for its settle steps); h_goal from the
+    robot's vision at the goal if the stage ran with goal_source=vision."""
     states = run.states("navigate")
     net = stage_network(run, "navigate", trained=True)
     if states is None or net is None:
@@ -74,10 +74,13 @@ def navigation_endpoint_states(run: Run) -> dict[str, np.ndarray] | None:
     render = room.vision if source == "vision" else room.external_map
     start_vision = torch.as_tensor(room.vision(states["nav_path"][:, 0]))
     goal_input = torch.as_tensor(render(states["nav_goal"]))
-    # The stage saves its goal states (a goal read from a correspondence place needs the
-    # stage's pairs); a run saved before it did forms them again here.
+    # The stage saves its start and goal states (a goal read from a correspondence place needs
+    # the stage's pairs); a run saved before it did forms them again here.
     h_goal = states["nav_goal_h"] if "nav_goal_h" in states else \
         net.settled_state(source, goal_input, feed, settle).numpy()
-    return {"h_start": net.state_of("vision", start_vision)[0].numpy(),
+    h_start = states["nav_start_h"] if "nav_start_h" in states else net.settled_state(
+        "vision", start_vision, int(method.get("start_feed_steps", 1) or 1),
+        int(method.get("start_settle_steps", 0) or 0)).numpy()
+    return {"h_start": h_start,
             "h_goal": h_goal, "goal_source": source,
             "goal_route": method.get("goal_route", "held")}

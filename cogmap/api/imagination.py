@@ -20,8 +20,9 @@ if TYPE_CHECKING:
 
 def start_state(run: LoadedRun, start) -> tuple[torch.Tensor, torch.Tensor, np.ndarray | None]:
     """(h, c) to start from, and the start's position where it has one: positions (N, 2), the
-    one-step state of the robot's vision there (Eq. 5, as navigation starts); or a state, h
-    (N, H) or (h, c), as `imagine` or `walk_states` returned it."""
+    state of the robot's vision there as the run's navigation starts from it (the navigate
+    stage's start_state; the one-step state of Eq. 5 where the run has no navigate stage); or
+    a state, h (N, H) or (h, c), as `imagine` or `walk_states` returned it."""
     if isinstance(start, (tuple, list)) and len(start) == 2 and np.ndim(start[0]) == 2 and \
             np.shape(start[0])[-1] == run.net.lstm.hidden_size:
         h, c = (torch.as_tensor(np.asarray(s, np.float32)) for s in start)
@@ -30,7 +31,9 @@ def start_state(run: LoadedRun, start) -> tuple[torch.Tensor, torch.Tensor, np.n
         h = torch.as_tensor(np.asarray(start, np.float32))
         return h, torch.zeros_like(h), None   # (c unknown: from zero, as a one-step state's is near)
     where = inputs.places("start", start, run.room)
-    h, c = run.net.state_of("vision", inputs.sensed(run, "vision", where))
+    vision = inputs.sensed(run, "vision", where)
+    h, c = run.module("navigate").start_state(vision) if "navigate" in run.modules else \
+        run.net.state_of("vision", vision)
     return h, c, where
 
 
@@ -72,7 +75,7 @@ def simulated(run: LoadedRun, starts, goals) -> dict:
         raise CogmapError(f"starts and goals: one goal per start, got {len(start)} and {len(goal)}")
     start_vision = inputs.sensed(run, "vision", start)
     out = stage(start_vision, inputs.sensed(run, stage.goal_source, goal))
-    return {**out, "stage": stage, "start": start, "goal": goal, "start_vision": start_vision}
+    return {**out, "stage": stage, "start": start, "goal": goal}
 
 
 @torch.no_grad()
@@ -86,6 +89,6 @@ def plan(run: LoadedRun, starts, goals) -> dict[str, np.ndarray]:
     probe = run.position_probe()
     h, h_goal = out["h"].numpy(), out["goal_h"].numpy()
     return {"motions": out["motions"].numpy(), "h": h, "read": probe.read(h),
-            "h_start": run.net.state_of("vision", out["start_vision"])[0].numpy(),
+            "h_start": out["start_h"].numpy(),
             "h_goal": h_goal, "goal_read": probe.read(h_goal), "start": out["start"],
             "goal": out["goal"]}

@@ -38,12 +38,12 @@ def navigate(run: LoadedRun, starts, goals, along_route: bool = False,
     planned instead by imagined legs between the map's places (cogmap.planning.imagined_route), the
     drawing read only for which of them are floor."""
     out = simulated(run, starts, goals)
-    stage, start, goal, start_vision = out["stage"], out["start"], out["goal"], out["start_vision"]
+    stage, start, goal = out["stage"], out["start"], out["goal"]
     path = execute(run.room, start, out["motions"].numpy())
     routed = along_routes(run, stage, start, goal, planner) if along_route else {}
     return {**routed, "path": path, "error": np.linalg.norm(path[:, -1] - goal, axis=1),
             "motions": out["motions"].numpy(), "h": out["h"].numpy(),
-            "h_start": run.net.state_of("vision", start_vision)[0].numpy(),
+            "h_start": out["start_h"].numpy(),
             "h_goal": out["goal_h"].numpy(), "start": start, "goal": goal,
             "baselines": navigation_baselines(run.room, start, goal, stage.steps)}
 

@@ -20,7 +20,7 @@ from typing import Callable
 from omegaconf import DictConfig, OmegaConf
 
 from cogmap.data.cache import cache_key, locked
-from cogmap.runs.identity import STAGE_RESULT_KEYS
+from cogmap.runs.identity import STAGE_RESULT_KEYS, navigation_only
 
 log = logging.getLogger("cogmap")
 
@@ -32,6 +32,9 @@ def stage_key(cfg: DictConfig) -> str:
     spec = {k: OmegaConf.to_container(cfg[k], resolve=True) if isinstance(cfg[k], DictConfig)
             else cfg[k] for k in KEYED}
     spec["schedule"] = OmegaConf.to_container(cfg.schedule[cfg.stage.schedule_key], resolve=True)
+    method = spec["stage"].get("module", {}).get("method")
+    for key in navigation_only(cfg) if isinstance(method, dict) else ():
+        method.pop(key.rsplit(".", 1)[-1], None)
     if cfg.init_from:
         spec["init_from_sha256"] = hashlib.sha256(Path(cfg.init_from).read_bytes()).hexdigest()
     return f"{cfg.stage.name}-{cache_key(spec)}"

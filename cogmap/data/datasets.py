@@ -25,7 +25,7 @@ class ArrayDataset(Dataset):
         return self.length
 
     def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
-        return {k: torch.from_numpy(from_storage(v[i])) for k, v in self.arrays.items()}
+        return {k: torch.as_tensor(from_storage(v[i])) for k, v in self.arrays.items()}
 
 
 class RenderedDataset(ArrayDataset):

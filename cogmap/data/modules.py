@@ -192,3 +192,9 @@ class NavigationDataModule(CogmapDataModule):
     def generate(self, split: str) -> dict[str, np.ndarray]:
         rng = generate.rng_for(self.seed, self.name, split)
         return generate.navigation_pairs(self.room, self.n[split], rng)
+
+    def dataset(self, split: str) -> ArrayDataset:
+        """The pairs, each with its index in the split: a stage may read what it computed
+        once per pair (the navigate stage's frozen start and goal states) by it."""
+        arrays = self.load(split)
+        return ArrayDataset({**arrays, "index": np.arange(len(arrays["start"]))})

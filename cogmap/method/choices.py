@@ -37,13 +37,17 @@ class Method:
     goal_feed_steps: int = 1          # the frame seen once (Eq. 5's one-step state); n: held n steps
     goal_settle_steps: int = 0        # then run on n steps without input (the paper: none)
     pair_gain: bool = False           # from_pair's motion at the pairs' gain (False: as Gen^m gives it)
+    # --- the start state of navigation (Section 5.1) -----------------------------------------
+    start_feed_steps: int = 1         # the start's vision frame seen once (Eq. 5); n: held n steps
+    start_settle_steps: int = 0       # then run on n steps without input (the paper: none)
 
     def __post_init__(self):
         for key in ("corr_weight", "pair_weight", "consistency_weight", "path_weight",
                     "goal_weight"):
             check_number(key, getattr(self, key), 0, node="method")
         for key, lo in (("corr_grid", 2), ("corr_batch", 1), ("pair_batch", 1), ("goal_batch", 1),
-                        ("goal_feed_steps", 1), ("goal_settle_steps", 0)):
+                        ("goal_feed_steps", 1), ("goal_settle_steps", 0),
+                        ("start_feed_steps", 1), ("start_settle_steps", 0)):
             check_at_least(key, getattr(self, key), lo, node="method")
         check_choice("walk_start", self.walk_start, WALK_STARTS, node="method")
         check_choice("consistency_target", self.consistency_target, CONSISTENCY_TARGETS,

@@ -70,12 +70,18 @@ class CogMap(nn.Module):
         motion, from zeros; steps 1: state_of (Eq. 5)."""
         return self.lstm.held_state(self.encode(modality, x), steps)
 
+    def settled(self, modality: str, x: torch.Tensor, feed_steps: int = 1,
+                settle_steps: int = 0) -> State:
+        """(h, c) after the frames x (N, *shape) were each seen for feed_steps steps (zero
+        motion, from zeros), then run on for settle_steps steps with no input and no motion:
+        how the navigate stage reads its start and its goal; feed 1 and settle 0: state_of
+        (Eq. 5)."""
+        return self.lstm.run_on_state(self.held_state(modality, x, feed_steps), settle_steps)
+
     def settled_state(self, modality: str, x: torch.Tensor, feed_steps: int = 1,
                       settle_steps: int = 0) -> torch.Tensor:
-        """h (N, H) after the frames x (N, *shape) were each seen for feed_steps steps (zero
-        motion, from zeros), then run on for settle_steps steps with no input and no motion:
-        the navigate stage's goal state; feed 1 and settle 0: state_of's h (Eq. 5)."""
-        return self.lstm.run_on(self.held_state(modality, x, feed_steps), settle_steps)
+        """h (N, H) of `settled`: the navigate stage's goal state."""
+        return self.settled(modality, x, feed_steps, settle_steps)[0]
 
     # --- sequence prediction -------------------------------------------------
 

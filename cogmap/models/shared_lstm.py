@@ -46,13 +46,18 @@ class SharedLSTM(nn.Module):
 
     def run_on(self, state: State, steps: int) -> torch.Tensor:
         """h after `steps` more steps from `state` with no input and no motion (B, H); `steps`
-        0: the state's own h. One fused call: the inputs do not depend on the outputs."""
+        0: the state's own h."""
+        return self.run_on_state(state, steps)[0]
+
+    def run_on_state(self, state: State, steps: int) -> State:
+        """(h, c) after `steps` more steps from `state` with no input and no motion; `steps` 0:
+        `state` itself. One fused call: the inputs do not depend on the outputs."""
         if not steps:
-            return state[0]
+            return state
         batch = state[0].shape[0]
-        h, _ = self(state[0].new_zeros(batch, steps, self.feature_size),
-                    state[0].new_zeros(batch, steps, self.motion_size), state)
-        return h[:, -1]
+        _, final = self(state[0].new_zeros(batch, steps, self.feature_size),
+                        state[0].new_zeros(batch, steps, self.motion_size), state)
+        return final
 
     def walk_in_the_dark(self, state: State, motion: torch.Tensor,
                          max_steps: int = 50) -> tuple[State, torch.Tensor]:

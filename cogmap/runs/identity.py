@@ -42,8 +42,20 @@ def untrained_own_parts(cfg: DictConfig) -> tuple[str, ...]:
     return tuple(part for part in OWN_STAGE_PARTS if part not in trained)
 
 
+# The method's fields that only the navigate stage reads: what they are cannot change another
+# stage's result (a map stage is the same whichever start navigation will read from it).
+NAVIGATION_ONLY = ("start_feed_steps", "start_settle_steps")
+
+
+def navigation_only(cfg: DictConfig) -> tuple[str, ...]:
+    """The stage's method fields in NAVIGATION_ONLY, unless the stage is the navigate stage."""
+    if cfg.stage.name == "navigate":
+        return ()
+    return tuple(f"stage.module.method.{field}" for field in NAVIGATION_ONLY)
+
+
 def stage_result_free(cfg: DictConfig) -> tuple[str, ...]:
-    return tuple(f"model.net.{part}" for part in untrained_own_parts(cfg))
+    return (*(f"model.net.{part}" for part in untrained_own_parts(cfg)), *navigation_only(cfg))
 
 
 # What a run's results do not depend on: where it writes, how it logs and shows progress, how
@@ -81,8 +93,11 @@ def result_config(cfg: DictConfig, keep: tuple[str, ...] | None = None,
                 out[key] = "???"
             else:
                 value = node[key]
-                out[key] = OmegaConf.to_container(value, resolve=True) \
-                    if isinstance(value, (DictConfig, ListConfig)) else value
+                if isinstance(value, DictConfig):   # a node interpolated whole (${method})
+                    out[key] = walk(value, path + ".")
+                else:
+                    out[key] = OmegaConf.to_container(value, resolve=True) \
+                        if isinstance(value, ListConfig) else value
         return out
 
     try:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 from torch import nn
+from torch.utils.data import default_collate
 
 from cogmap.config.checks import check_at_least
 from cogmap.measures.navigation import navigation_baselines, standard_error
@@ -55,6 +56,8 @@ class NavigateStage(Stage):
 
     def setup(self, stage: str) -> None:
         self.read_pairs(self.trainer.datamodule.room)
+        if stage == "fit":
+            self.read_endpoints(self.trainer.datamodule)
 
     def read_pairs(self, room) -> None:
         """The correspondence places as vision and map frames (goal_route 'from_pair')."""
@@ -77,11 +80,24 @@ class NavigateStage(Stage):
         """Internal simulation (Eqs. 6, 7 and Figure 10): vision only at step 0, then the
         LSTM runs on masked (zero) features and the generated motions (of Gen^nav, or of
         `navigator` for analysis)."""
-        with torch.no_grad():  # start and goal states come from frozen parts
-            start = self.net.state_of("vision", start_vision)
-            goal = self.goal_state(goal_input)
+        return self.simulate(*self.endpoint_states(start_vision, goal_input), navigator)
+
+    @torch.no_grad()   # start and goal states come from frozen parts
+    def endpoint_states(self, start_vision: torch.Tensor, goal_input: torch.Tensor):
+        """The start state (h, c) and the goal state h_goal of each pair."""
+        return self.start_state(start_vision), self.goal_state(goal_input)
+
+    def simulate(self, start, goal: torch.Tensor, navigator: nn.Module | None = None) -> dict:
+        """The internal simulation from start (h, c) toward goal h_goal, and L_nav."""
         out = self.net.navigate(goal, start, self.steps, navigator)
-        return {**out, "goal_h": goal, "loss": state_loss(out["h"], goal)}
+        return {**out, "start_h": start[0], "goal_h": goal, "loss": state_loss(out["h"], goal)}
+
+    def start_state(self, start_vision: torch.Tensor):
+        """The state (h, c) the internal simulation starts from: the start's vision frames seen
+        start_feed_steps steps (zero motion, from zeros), then run on start_settle_steps steps
+        without input; the paper's is the one-step state (Eq. 5, feed 1, settle 0)."""
+        return self.net.settled("vision", start_vision, self.method.start_feed_steps,
+                                self.method.start_settle_steps)
 
     def goal_state(self, goal_input: torch.Tensor) -> torch.Tensor:
         """h_goal (N, H) from the goal's map frames (or vision frames, goal_source 'vision')."""
@@ -111,13 +127,45 @@ class NavigateStage(Stage):
         'from_pair', the goal read from its map frame)."""
         return self.method.goal_route == "from_pair" and self.goal_source == "map"
 
+    def read_endpoints(self, data) -> None:
+        """Buffers {split}_start_h, {split}_start_c and {split}_goal_h: endpoint_states of
+        every training and validation pair, computed once as the stage is set up to fit. They
+        come from frozen parts (those with batch norm in eval mode), so a pair's are the same at
+        every epoch; the steps read them by the pair's index. (A buffer goes to the device with
+        the module.)"""
+        for split in ("train", "val"):
+            dataset = data.dataset(split)
+            (h, c), goal = self.split_endpoints([dataset[i] for i in range(len(dataset))])
+            for name, value in (("start_h", h), ("start_c", c), ("goal_h", goal)):
+                self.register_buffer(f"{split}_{name}", value, persistent=False)
+
+    def split_endpoints(self, items: list[dict], chunk: int = 250):
+        """endpoint_states of pairs given as a dataset's items, in chunks (the frames of a whole
+        split at once would be a large tensor at the paper's sizes)."""
+        starts, goals = [], []
+        for first in range(0, len(items), chunk):
+            batch = {k: v.to(self.device)
+                     for k, v in default_collate(items[first:first + chunk]).items()}
+            start, goal = self.endpoint_states(batch["start_vision"], self.goal_input(batch))
+            starts.append(start)
+            goals.append(goal)
+        return ((torch.cat([s[0] for s in starts]), torch.cat([s[1] for s in starts])),
+                torch.cat(goals))
+
+    def simulate_pairs(self, batch: dict, split: str) -> dict:
+        """The internal simulation of a training or validation batch, from its pairs' states
+        read as the stage was set up (read_endpoints)."""
+        index = batch["index"].to(self.device)
+        start = (getattr(self, f"{split}_start_h")[index], getattr(self, f"{split}_start_c")[index])
+        return self.simulate(start, getattr(self, f"{split}_goal_h")[index])
+
     def training_step(self, batch, batch_idx):
-        out = self(batch["start_vision"], self.goal_input(batch))
+        out = self.simulate_pairs(batch, "train")
         self.log_losses("train", {"loss": out["loss"]}, len(batch["start"]))
         return out["loss"]
 
     def validation_step(self, batch, batch_idx):
-        out = self(batch["start_vision"], self.goal_input(batch))
+        out = self.simulate_pairs(batch, "val")
         self.log_losses("val", {"loss": out["loss"]}, len(batch["start"]))
         # and the test's own measure, per epoch: the motions executed in the room, the final
         # distance to the goal in room units
@@ -147,7 +195,7 @@ class NavigateStage(Stage):
         """Internal simulation on a batch of pairs: states, motions, starts, goals, L_nav."""
         out = self(batch["start_vision"], self.goal_input(batch), navigator)
         gathered.add(h=out["h"], motions=out["motions"], start=batch["start"], goal=batch["goal"],
-                     goal_h=out["goal_h"])
+                     start_h=out["start_h"], goal_h=out["goal_h"])
         gathered.add_loss(out["loss"], len(batch["start"]))
 
     def steering_by_probe(self, vision: dict[str, np.ndarray]) -> nn.Module:
@@ -161,7 +209,8 @@ class NavigateStage(Stage):
         generated motions (the walls stop it); the error is its final distance to the goal. Then
         L_nav and error in the room of the probe-steered reference controller."""
         room = self.trainer.datamodule.room
-        run = {k: self.trained.cat(k) for k in ("h", "motions", "start", "goal", "goal_h")}
+        run = {k: self.trained.cat(k)
+               for k in ("h", "motions", "start", "goal", "start_h", "goal_h")}
         path = execute(room, run["start"], run["motions"])
         error = np.linalg.norm(path[:, -1] - run["goal"], axis=1)
         probe = split_probe(run["h"], path[:, 1:])
@@ -180,7 +229,8 @@ class NavigateStage(Stage):
             "steered_error_mean": float(steered_error.mean()),
             "steered_error_std": float(steered_error.std())}
         arrays = {"nav_h": run["h"], "nav_path": path, "nav_goal": run["goal"],
-                  "nav_motions": run["motions"], "nav_error": error, "nav_goal_h": run["goal_h"]}
+                  "nav_motions": run["motions"], "nav_error": error, "nav_start_h": run["start_h"],
+                  "nav_goal_h": run["goal_h"]}
         if len(room.inner_segments) and self.goal_source == "map":
             planners = {"route": "drawing",
                         **({"imagined_route": "imagined"} if self.room_test.imagined_route else {})}

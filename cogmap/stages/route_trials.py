@@ -66,7 +66,7 @@ class RouteTrials:
         """One trial from start (2,) to the goal of goal_frame (3, S, S): the executed path
         (T_nav + 1, 2), its motions (T_nav, 2) and the waypoints (K, 2)."""
         stage, room = self.stage, self.room
-        state = stage.net.state_of("vision", self.sensed_vision(start[None]))
+        state = stage.start_state(self.sensed_vision(start[None]))
         located, waypoints = self.route(state, goal_frame)
         path, motions = [np.asarray(start, np.float32)[None]], []
         # the steps shared by the legs as the robot knows them: from where it located itself
@@ -76,7 +76,7 @@ class RouteTrials:
             last = k == len(waypoints) - 1
             frame = goal_frame[None] if last else room.external_map(waypoints[k][None])
             goal = stage.goal_state(torch.as_tensor(frame, device=self.device))
-            state = stage.net.state_of("vision", self.sensed_vision(path[-1]))
+            state = stage.start_state(self.sensed_vision(path[-1]))
             leg = stage.net.navigate(goal, state, steps)["motions"][0].cpu().numpy()
             for motion in leg:
                 path.append(room.move(path[-1], motion[None]))

@@ -60,6 +60,15 @@ goal_batch: 100
 #    motions). A map frame then moves the state as the place's vision would, along vision's
 #    sheet: without it the map frames carry the walks off that sheet, onto an affine copy of it.
 path_weight: 1.0
+# 8. Navigation starts from the start's vision frame read as the goal's map frame is read
+#    (item 5): seen for two steps (zero motion) from the zero state, then run on for five
+#    without input, instead of the one-step state of Eq. 5. The one-step state is fresh from the
+#    zero state: its cell state is not in the regime of the states a walk passes through, and
+#    the frozen LSTM's path integration from it drifts most over the first steps, so that
+#    Gen^nav's motions, executed, end farther from where the imagined state says. Read alike,
+#    start and goal are also compared like with like.
+start_feed_steps: 2
+start_settle_steps: 5
 # On a denser grid of places (method.corr_grid=n), L_pair and the pairs' gain read as many ordered
 # pairs as the four pairs have (12), drawn each step (the gain: one fixed draw), and L_corr 100
 # places a step: a step then costs about what it costs with four pairs.
