@@ -153,8 +153,11 @@ def build_stage(key: str, args, overrides: list[str]):
         module.register_buffer("corr_vision", torch.as_tensor(pairs["vision"]), persistent=False)
         module.register_buffer("corr_map", torch.as_tensor(pairs["map"]), persistent=False)
         module.read_anchors(room)
-    if key == "navigate":  # what NavigateStage.setup takes from the data module
-        module.read_pairs(room)
+    if key == "navigate":  # what NavigateStage.setup takes from the data module: the pairs,
+        module.read_pairs(room)   # and the training pairs' start and goal states (this batch's)
+        batch["index"] = torch.arange(len(batch["start"]))
+        module.keep_endpoints("train", [{k: v[i] for k, v in batch.items()}
+                                        for i in range(len(batch["start"]))])
     frames = args.batch * (module.steps if key == "navigate" else args.steps)
     return module, batch, frames
 

@@ -12,6 +12,7 @@ from matplotlib.figure import Figure
 
 import cogmap
 from cogmap.analysis.network import navigation_endpoint_states
+from cogmap.api.imagination import start_state
 from cogmap.commands.train import stage_datamodule
 from cogmap.errors import CogmapError
 
@@ -117,8 +118,11 @@ def test_walks_drawn_and_masked_at_a_rate(run):
 def test_places_are_the_navigation_trials_start_and_goal_states(run):
     ends = navigation_endpoint_states(run.saved)
     nav = run.saved.states("navigate")
-    np.testing.assert_allclose(run.place_states("vision", nav["nav_path"][:, 0]), ends["h_start"],
-                               atol=1e-6)
+    # a start given as positions is read as the navigate stage reads its start (the default:
+    # held 2 steps, run on 5), not as the one-step place state
+    h, _, _ = start_state(run, nav["nav_path"][:, 0])
+    np.testing.assert_allclose(h.numpy(), ends["h_start"], atol=1e-6)
+    assert np.abs(run.place_states("vision", nav["nav_path"][:, 0]) - ends["h_start"]).max() > 1e-3
     # (the stage read its goal maps from the data cache's uint8 frames; the API renders them:
     # a goal read from a pair, through Gen^m's soft-argmax, moves by up to ~1e-3 with that)
     np.testing.assert_allclose(run.place_states("map", nav["nav_goal"], settled=True),

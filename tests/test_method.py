@@ -398,8 +398,7 @@ def fit_step(module: NavigateStage, batch: dict) -> torch.Tensor:
     alone: its pairs' start and goal states read first (as read_endpoints reads them), then the
     step, which reads them by index."""
     items = [{k: v[i] for k, v in batch.items()} for i in range(len(batch["start"]))]
-    (module.train_start_h, module.train_start_c), module.train_goal_h = \
-        module.split_endpoints(items)
+    module.keep_endpoints("train", items)
     return module.training_step({**batch, "index": torch.arange(len(items))}, 0)
 
 

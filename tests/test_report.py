@@ -14,7 +14,7 @@ import pytest
 from matplotlib.image import imread
 
 from cogmap.analysis.curves import curves
-from cogmap.analysis.markdown import steering_verdict
+from cogmap.analysis.markdown import navigation_lines, steering_verdict
 from cogmap.analysis.measures import analyse_run, nav_endpoints
 from cogmap.analysis.rundir import open_dir
 from cogmap.commands.report import main as report_main, write_report
@@ -220,6 +220,19 @@ def test_a_sweep_over_rooms_keeps_each_rooms_runs_apart(smoke_run, tmp_path):
     for group in groups:
         assert f"## The paper's claims, checked on method {group}" in text
         assert f"method {group} (smoke; 1 seed)" in text
+
+
+def test_the_navigation_section_says_how_the_start_was_read(smoke_run, report):
+    """The report names the start state's reading: the default's frame held and run on; a run
+    saved before the start was a method field (no such keys) read the one-step state."""
+    nav = json.loads((smoke_run / "analysis.json").read_text())["runs"][0]["navigation"]
+    assert (nav["start_feed_steps"], nav["start_settle_steps"]) == (2, 5)   # the default's
+    held = "h_start (the start's vision frame seen 2 steps, then run on 5 steps without input)"
+    assert held in navigation_lines(nav) and held in report.read_text()
+    for key in ("start_feed_steps", "start_settle_steps"):
+        del nav[key]
+    assert "h_start (the start's vision frame seen once, the one-step state of Eq. 5)" in \
+        navigation_lines(nav)
 
 
 def test_steering_verdict_follows_the_numbers():

@@ -129,6 +129,15 @@ def goal_from(nav: dict) -> str:
                      else source]
 
 
+def start_from(nav: dict) -> str:
+    """How the navigate stage read its start (the method's start_feed_steps, start_settle_steps)."""
+    held, settled = nav.get("start_feed_steps", 1), nav.get("start_settle_steps", 0)
+    if (held, settled) == (1, 0):
+        return "the start's vision frame seen once, the one-step state of Eq. 5"
+    return f"the start's vision frame seen {held} steps" + (
+        f", then run on {settled} steps without input" if settled else "")
+
+
 def steering_verdict(nav: dict) -> str:
     """What the probe-steered reference says of the trained Gen^nav (cogmap.measures.steering)."""
     if nav["steered_error_mean"] >= nav["error_mean"]:
@@ -204,7 +213,7 @@ def navigation_lines(nav: dict | None) -> str:
         f"- mean start distance {nav['start_distance_mean']:.2f}; ends closer than it started in "
         f"{nav['share_closer_at_end']:.0%} of trials",
         f"- ‖h_T − h_goal‖ / ‖h_0 − h_goal‖ = {fmt(nav.get('state_distance_ratio'))}",
-        "- vision-fitted probe on the start states h_start: error "
+        f"- vision-fitted probe on the start states h_start ({start_from(nav)}): error "
         f"{fmt(get(nav, 'start_state_readout', 'error'))} (R² {fmt(get(nav, 'start_state_readout', 'r2'))}); "
         f"on the goal states h_goal ({goal_from(nav)}): error {fmt(get(nav, 'goal_state_readout', 'error'))} "
         f"(R² {fmt(get(nav, 'goal_state_readout', 'r2'))})",

@@ -95,6 +95,8 @@ def measure_navigation(run: Run, endpoints: dict | None) -> dict | None:
                                  e.get("h_goal"))}
     out["goal_source"] = e.get("goal_source", "map")
     out["goal_route"] = e.get("goal_route", "held")
+    out["start_feed_steps"] = e.get("start_feed_steps", 1)
+    out["start_settle_steps"] = e.get("start_settle_steps", 0)
     out["baselines"] = navigation.navigation_baselines(
         run.room, s["nav_path"][:, 0], s["nav_goal"], s["nav_path"].shape[1] - 1)
     probe = vision_probe(run)

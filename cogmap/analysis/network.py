@@ -78,9 +78,10 @@ def navigation_endpoint_states(run: Run) -> dict[str, np.ndarray] | None:
     # the stage's pairs); a run saved before it did forms them again here.
     h_goal = states["nav_goal_h"] if "nav_goal_h" in states else \
         net.settled_state(source, goal_input, feed, settle).numpy()
+    start_feed = int(method.get("start_feed_steps", 1) or 1)
+    start_settle = int(method.get("start_settle_steps", 0) or 0)
     h_start = states["nav_start_h"] if "nav_start_h" in states else net.settled_state(
-        "vision", start_vision, int(method.get("start_feed_steps", 1) or 1),
-        int(method.get("start_settle_steps", 0) or 0)).numpy()
-    return {"h_start": h_start,
+        "vision", start_vision, start_feed, start_settle).numpy()
+    return {"h_start": h_start, "start_feed_steps": start_feed, "start_settle_steps": start_settle,
             "h_goal": h_goal, "goal_source": source,
             "goal_route": method.get("goal_route", "held")}

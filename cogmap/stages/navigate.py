@@ -135,9 +135,13 @@ class NavigateStage(Stage):
         the module.)"""
         for split in ("train", "val"):
             dataset = data.dataset(split)
-            (h, c), goal = self.split_endpoints([dataset[i] for i in range(len(dataset))])
-            for name, value in (("start_h", h), ("start_c", c), ("goal_h", goal)):
-                self.register_buffer(f"{split}_{name}", value, persistent=False)
+            self.keep_endpoints(split, [dataset[i] for i in range(len(dataset))])
+
+    def keep_endpoints(self, split: str, items: list[dict]) -> None:
+        """The buffers of read_endpoints for one split, given as its items in index order."""
+        (h, c), goal = self.split_endpoints(items)
+        for name, value in (("start_h", h), ("start_c", c), ("goal_h", goal)):
+            self.register_buffer(f"{split}_{name}", value, persistent=False)
 
     def split_endpoints(self, items: list[dict], chunk: int = 250):
         """endpoint_states of pairs given as a dataset's items, in chunks (the frames of a whole
