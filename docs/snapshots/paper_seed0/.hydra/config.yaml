@@ -284,7 +284,7 @@ modalities:
       phase_upsample: true
     datamodule:
       _target_: cogmap.data.MapDataModule
-      goal_places: 400
+      goal_places: ${data.n_test}
       modality: null
       sense: null
       start: uniform
