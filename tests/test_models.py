@@ -390,11 +390,16 @@ def test_keep_mask_at_a_rate_per_sequence():
     assert abs((~keep[2, 1:]).float().mean().item() - 0.5) < 5 * math.sqrt(0.25 / 399)
     with pytest.raises(ValueError):
         sample_keep_mask(2, 10, torch.tensor([0.5, 1.2]))
+    per_step = torch.tensor([[0.0] * 5 + [1.0] * 5, [1.0] * 5 + [0.0] * 5])   # a rate per step
+    keep = sample_keep_mask(2, 10, per_step)
+    assert keep[0, :5].all() and not keep[0, 5:].any()
+    assert keep[1, 0] and not keep[1, 1:5].any() and keep[1, 5:].all()
 
 
 def test_a_prediction_stage_trained_at_several_mask_rates_masks_each_sequence_at_one(make_cfg):
     """train_masks: each training sequence's rate drawn from the list (here the one rate 0),
-    whatever prob_mask (which validation and the final figures keep) says."""
+    whatever prob_mask (which validation and the final figures keep) says; with mask_block,
+    each block of steps at its own."""
     from cogmap.commands.train import stage_datamodule
     from cogmap.stages.network import build_network
     cfg = make_cfg("stage=pretrain", "stage.module.train_masks=[0.0]")   # (prob_mask: 0.99)
@@ -413,6 +418,18 @@ def test_a_prediction_stage_trained_at_several_mask_rates_masks_each_sequence_at
     assert seen["keep"].all()   # every training sequence at rate 0: all seen
     with pytest.raises(CogmapError, match="train_masks"):
         PredictionStage(stage.net, "vision", ["lstm"], 0.99, 0.001, train_masks=[0.5, 2.0])
+    # mask_block: a rate drawn afresh every block of steps; rates 0 and 1 make each block's
+    # draw visible: a block is all seen or all hidden (step 0 always seen)
+    stage.train_masks, stage.mask_block = [0.0, 1.0], 3
+    many = {key: value.repeat(16, *[1] * (value.dim() - 1)) for key, value in batch.items()}
+    stage.training_step(many, 0)   # 16 copies: enough draws that blocks differ somewhere
+    keep = seen["keep"]
+    blocks = [keep[:, max(lo, 1):lo + 3] for lo in range(0, keep.shape[1], 3)]
+    for block in blocks:
+        assert (block.all(dim=1) | ~block.any(dim=1)).all()   # one rate per block
+    assert (blocks[1].all(dim=1) != blocks[2].all(dim=1)).any()   # per block, not per sequence
+    with pytest.raises(CogmapError, match="mask_block"):
+        PredictionStage(stage.net, "vision", ["lstm"], 0.99, 0.001, mask_block=-1)
 
 
 # --- motion generator and navigation ----------------------------------------------

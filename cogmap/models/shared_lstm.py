@@ -104,13 +104,14 @@ def sample_keep_mask(
 
     Each step's whole feature vector is hidden with probability `prob_mask`,
     except at step 0, which is always given so the LSTM knows where it starts
-    (Sec. 3.1). prob_mask may also be a (batch,) tensor: each sequence's own rate.
+    (Sec. 3.1). prob_mask may also be a (batch,) tensor, each sequence's own rate, or a
+    (batch, steps) one, each step's own.
     """
     rate = torch.as_tensor(prob_mask, dtype=torch.float32)
     if not bool(((rate >= 0.0) & (rate <= 1.0)).all()):  # also rejects NaN
         raise ValueError(f"prob_mask must be in [0, 1], got {prob_mask}")
     if rate.ndim:
-        prob_mask = rate.to(device).unsqueeze(1)
+        prob_mask = rate.to(device).reshape(batch, -1)
     # rand is in [0, 1): prob 0 keeps everything, prob 1 hides everything.
     keep = torch.rand(batch, steps, generator=generator, device=device) >= prob_mask
     keep[:, 0] = True

@@ -90,7 +90,7 @@ class PredictionStage(Stage):
     def __init__(self, net: nn.Module, modality: str, trainable: list[str], prob_mask: float,
                  lr: float, reset: list[str] = (), seed: int = 0, encode_all: bool = False,
                  lr_schedule: str = "constant", train_masks: list[float] | None = None,
-                 shown_at_walls: float = 0.0):
+                 shown_at_walls: float = 0.0, mask_block: int = 0):
         """train_masks: the rates each training sequence's mask rate is drawn from, uniformly
         (None: prob_mask for every one, the paper's); validation and the final figures keep
         prob_mask. shown_at_walls: in training, the share of the frames right after a wall took
@@ -102,6 +102,8 @@ class PredictionStage(Stage):
         for rate in train_masks or ():
             check_number("train_masks", rate, 0, 1)
         check_number("shown_at_walls", shown_at_walls, 0, 1)
+        check_number("mask_block", mask_block, 0)
+        self.mask_block = int(mask_block)
         self.shown_at_walls = shown_at_walls
         self.modality = modality
         self.prob_mask = prob_mask
@@ -112,8 +114,10 @@ class PredictionStage(Stage):
         generator = self.mask_generator(self.global_step)
         if self.train_masks:
             n, steps = batch["motions"].shape[:2]
-            which = torch.randint(len(self.train_masks), (n,), generator=generator)
-            rates = torch.tensor(self.train_masks)[which]
+            block = self.mask_block or steps
+            blocks = -(-steps // block)
+            which = torch.randint(len(self.train_masks), (n, blocks), generator=generator)
+            rates = torch.tensor(self.train_masks)[which].repeat_interleave(block, 1)[:, :steps]
             batch = {**batch, "keep": sample_keep_mask(n, steps, rates, generator).to(
                 batch["motions"].device)}
         if self.shown_at_walls:
