@@ -7,6 +7,7 @@ import torch
 from torch import nn
 
 from cogmap.config.checks import check_number
+from cogmap.errors import CogmapError
 from cogmap.measures.probe import split_probe
 from cogmap.models import sample_keep_mask
 from cogmap.sim.walk import ABSORBED
@@ -86,11 +87,26 @@ def modality_figures(net: nn.Module, modality: str, states: Gathered,
     return metrics, state_arrays(modality, found)
 
 
+def drawn_rates(rates: list[float], n: int, steps: int, mean_block: float,
+                generator: torch.Generator) -> torch.Tensor:
+    """A mask rate for each step of n sequences, (n, 1) or (n, steps): each sequence's own from
+    `rates` (mean_block 0), or each stretch's, a new stretch beginning at each step with the
+    chance 1 / mean_block. The stretches' ends fall at random, not every so many steps, so
+    that the LSTM cannot count its way to the step where it must be on the dark sheet again."""
+    if not mean_block:
+        return torch.tensor(rates)[torch.randint(len(rates), (n,), generator=generator)]
+    begins = torch.rand(n, steps, generator=generator) < 1.0 / mean_block
+    begins[:, 0] = True
+    stretch = begins.long().cumsum(1) - 1
+    which = torch.randint(len(rates), (n, steps), generator=generator)
+    return torch.tensor(rates)[which.gather(1, stretch)]
+
+
 class PredictionStage(Stage):
     def __init__(self, net: nn.Module, modality: str, trainable: list[str], prob_mask: float,
                  lr: float, reset: list[str] = (), seed: int = 0, encode_all: bool = False,
                  lr_schedule: str = "constant", train_masks: list[float] | None = None,
-                 shown_at_walls: float = 0.0, mask_block: int = 0):
+                 shown_at_walls: float = 0.0, mask_block: float = 0):
         """train_masks: the rates each training sequence's mask rate is drawn from, uniformly
         (None: prob_mask for every one, the paper's); validation and the final figures keep
         prob_mask. shown_at_walls: in training, the share of the frames right after a wall took
@@ -103,7 +119,10 @@ class PredictionStage(Stage):
             check_number("train_masks", rate, 0, 1)
         check_number("shown_at_walls", shown_at_walls, 0, 1)
         check_number("mask_block", mask_block, 0)
-        self.mask_block = int(mask_block)
+        if 0 < mask_block < 1:
+            raise CogmapError(f"stage.module.mask_block={mask_block}: 0 (one rate a sequence) "
+                              "or a mean stretch of at least one step")
+        self.mask_block = float(mask_block)
         self.shown_at_walls = shown_at_walls
         self.modality = modality
         self.prob_mask = prob_mask
@@ -114,10 +133,7 @@ class PredictionStage(Stage):
         generator = self.mask_generator(self.global_step)
         if self.train_masks:
             n, steps = batch["motions"].shape[:2]
-            block = self.mask_block or steps
-            blocks = -(-steps // block)
-            which = torch.randint(len(self.train_masks), (n, blocks), generator=generator)
-            rates = torch.tensor(self.train_masks)[which].repeat_interleave(block, 1)[:, :steps]
+            rates = drawn_rates(self.train_masks, n, steps, self.mask_block, generator)
             batch = {**batch, "keep": sample_keep_mask(n, steps, rates, generator).to(
                 batch["motions"].device)}
         if self.shown_at_walls:
