@@ -72,6 +72,11 @@ mask:
   pretrain: 0.99
   extend: 0.99
   map: 0.8
+  # Ours, off by default (the paper's one rate): pretraining at several rates, each stretch of a
+  # training sequence at one of `pretrain_mix`, a stretch `pretrain_stretch` steps long on
+  # average (null: the whole sequence); validation and the figures stay at mask.pretrain.
+  pretrain_mix: null
+  pretrain_stretch: null
 
 # Dataset sizes (Sections 3.3, 4.3, 5.2).
 data:

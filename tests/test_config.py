@@ -156,6 +156,12 @@ def test_documented_trainer_and_motion_generator_choices_pass_validation(make_cf
     (["stage=navigate", "diagnostic.goal_source=touch"],
      "diagnostic.goal_source=touch: must be one of map, vision"),
     (["mask.map=1.2", "stage=map"], "mask.map=1.2: must be a number in [0, 1]"),
+    (["stage=pretrain_joint", "modality=joint", "mask.pretrain_mix=[0.0,0.99]"],
+     "mask.pretrain_mix: the pretrain stage's alone (the joint stage of pretraining=joint "
+     "trains at mask.pretrain)"),
+    (["mask.pretrain_mix=[0.0,1.5]"], "stage.module.train_masks=1.5: must be a number in [0, 1]"),
+    (["mask.pretrain_mix=[0.0,0.99]", "mask.pretrain_stretch=0.5"],
+     "stage.module.mask_stretch=0.5: 0 (one rate a sequence) or a mean stretch of at least one step"),
     (["stage=navigate", "method.goal_settle_steps=-3"],
      "method.goal_settle_steps=-3: must be an integer >= 0"),
     (["stage=navigate", "method.start_feed_steps=0"],

@@ -398,11 +398,11 @@ def test_keep_mask_at_a_rate_per_sequence():
 
 def test_a_prediction_stage_trained_at_several_mask_rates_masks_each_sequence_at_one(make_cfg):
     """train_masks: each training sequence's rate drawn from the list (here the one rate 0),
-    whatever prob_mask (which validation and the final figures keep) says; with mask_block,
+    whatever prob_mask (which validation and the final figures keep) says; with mask_stretch,
     each stretch of steps at its own."""
     from cogmap.commands.train import stage_datamodule
     from cogmap.stages.network import build_network
-    cfg = make_cfg("stage=pretrain", "stage.module.train_masks=[0.0]")   # (prob_mask: 0.99)
+    cfg = make_cfg("stage=pretrain", "mask.pretrain_mix=[0.0]")   # (mask.pretrain: 0.99)
     stage = instantiate(cfg.stage.module, net=build_network(cfg.model.net, 0), seed=0)
     data = stage_datamodule(cfg, instantiate(cfg.room))
     data.setup()
@@ -418,7 +418,7 @@ def test_a_prediction_stage_trained_at_several_mask_rates_masks_each_sequence_at
     assert seen["keep"].all()   # every training sequence at rate 0: all seen
     with pytest.raises(CogmapError, match="train_masks"):
         PredictionStage(stage.net, "vision", ["lstm"], 0.99, 0.001, train_masks=[0.5, 2.0])
-    # mask_block: stretches of a mean length at one rate each, ending at random steps; with
+    # mask_stretch: stretches of a mean length at one rate each, ending at random steps; with
     # the rates 0 and 1 a stretch is all seen or all hidden (step 0 always seen)
     from cogmap.stages.prediction import drawn_rates
     rates = drawn_rates([0.0, 1.0], 400, 100, 10, torch.Generator().manual_seed(0))
@@ -427,15 +427,15 @@ def test_a_prediction_stage_trained_at_several_mask_rates_masks_each_sequence_at
     ends = (rates.diff(dim=1) != 0).float().mean(dim=0)   # not every so many steps: at any step
     assert ends.min().item() > 0.0 and ends.max().item() < 0.15
     assert drawn_rates([0.0, 1.0], 3, 100, 0, torch.Generator()).shape == (3,)   # one a sequence
-    stage.train_masks, stage.mask_block = [0.0, 1.0], 3
+    stage.train_masks, stage.mask_stretch = [0.0, 1.0], 3
     many = {key: value.repeat(16, *[1] * (value.dim() - 1)) for key, value in batch.items()}
     stage.training_step(many, 0)   # 16 copies: enough draws that sequences switch somewhere
     keep = seen["keep"]
     assert (keep[:, 1:].float().diff(dim=1) != 0).any()   # within a sequence, seen and hidden
-    with pytest.raises(CogmapError, match="mask_block"):
-        PredictionStage(stage.net, "vision", ["lstm"], 0.99, 0.001, mask_block=-1)
-    with pytest.raises(CogmapError, match="mask_block"):
-        PredictionStage(stage.net, "vision", ["lstm"], 0.99, 0.001, mask_block=0.5)
+    with pytest.raises(CogmapError, match="mask_stretch"):
+        PredictionStage(stage.net, "vision", ["lstm"], 0.99, 0.001, mask_stretch=-1)
+    with pytest.raises(CogmapError, match="mask_stretch"):
+        PredictionStage(stage.net, "vision", ["lstm"], 0.99, 0.001, mask_stretch=0.5)
 
 
 # --- motion generator and navigation ----------------------------------------------

@@ -87,15 +87,15 @@ def modality_figures(net: nn.Module, modality: str, states: Gathered,
     return metrics, state_arrays(modality, found)
 
 
-def drawn_rates(rates: list[float], n: int, steps: int, mean_block: float,
+def drawn_rates(rates: list[float], n: int, steps: int, mean_stretch: float,
                 generator: torch.Generator) -> torch.Tensor:
-    """A mask rate for each step of n sequences, (n, 1) or (n, steps): each sequence's own from
-    `rates` (mean_block 0), or each stretch's, a new stretch beginning at each step with the
-    chance 1 / mean_block. The stretches' ends fall at random, not every so many steps, so
+    """A mask rate for each of n sequences, (n,), or each of their steps, (n, steps): each sequence's own from
+    `rates` (mean_stretch 0), or each stretch's, a new stretch beginning at each step with the
+    chance 1 / mean_stretch. The stretches' ends fall at random, not every so many steps, so
     that the LSTM cannot count its way to the step where it must be on the dark sheet again."""
-    if not mean_block:
+    if not mean_stretch:
         return torch.tensor(rates)[torch.randint(len(rates), (n,), generator=generator)]
-    begins = torch.rand(n, steps, generator=generator) < 1.0 / mean_block
+    begins = torch.rand(n, steps, generator=generator) < 1.0 / mean_stretch
     begins[:, 0] = True
     stretch = begins.long().cumsum(1) - 1
     which = torch.randint(len(rates), (n, steps), generator=generator)
@@ -106,23 +106,26 @@ class PredictionStage(Stage):
     def __init__(self, net: nn.Module, modality: str, trainable: list[str], prob_mask: float,
                  lr: float, reset: list[str] = (), seed: int = 0, encode_all: bool = False,
                  lr_schedule: str = "constant", train_masks: list[float] | None = None,
-                 shown_at_walls: float = 0.0, mask_block: float = 0):
+                 shown_at_walls: float = 0.0, mask_stretch: float | None = None):
         """train_masks: the rates each training sequence's mask rate is drawn from, uniformly
         (None: prob_mask for every one, the paper's); validation and the final figures keep
         prob_mask. shown_at_walls: in training, the share of the frames right after a wall took
         part of a commanded step (walks sent into the walls, room.walk_into_walls) that are shown
         whatever the mask: the robot that bumps into a wall looks where it is, so that pressing
-        against walls in the dark need not blur its place code (0: the mask alone)."""
+        against walls in the dark need not blur its place code (0: the mask alone).
+        mask_stretch: with train_masks, the mean length of a stretch of a sequence at one rate
+        (None or 0: one rate for the whole sequence), so that states formed while seeing must
+        carry on in the dark and the other way round (drawn_rates)."""
         super().__init__(net, trainable, lr, reset, seed, lr_schedule)
         check_number("prob_mask", prob_mask, 0, 1)
         for rate in train_masks or ():
             check_number("train_masks", rate, 0, 1)
         check_number("shown_at_walls", shown_at_walls, 0, 1)
-        check_number("mask_block", mask_block, 0)
-        if 0 < mask_block < 1:
-            raise CogmapError(f"stage.module.mask_block={mask_block}: 0 (one rate a sequence) "
+        check_number("mask_stretch", mask_stretch, 0)
+        if 0 < (mask_stretch or 0) < 1:
+            raise CogmapError(f"stage.module.mask_stretch={mask_stretch}: 0 (one rate a sequence) "
                               "or a mean stretch of at least one step")
-        self.mask_block = float(mask_block)
+        self.mask_stretch = float(mask_stretch or 0)
         self.shown_at_walls = shown_at_walls
         self.modality = modality
         self.prob_mask = prob_mask
@@ -133,7 +136,7 @@ class PredictionStage(Stage):
         generator = self.mask_generator(self.global_step)
         if self.train_masks:
             n, steps = batch["motions"].shape[:2]
-            rates = drawn_rates(self.train_masks, n, steps, self.mask_block, generator)
+            rates = drawn_rates(self.train_masks, n, steps, self.mask_stretch, generator)
             batch = {**batch, "keep": sample_keep_mask(n, steps, rates, generator).to(
                 batch["motions"].device)}
         if self.shown_at_walls:

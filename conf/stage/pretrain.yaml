@@ -13,4 +13,6 @@ stage:
     modality: ${modality}
     trainable: [lstm, "encoders.${modality}", "decoders.${modality}"]
     prob_mask: ${mask.pretrain}
+    train_masks: ${mask.pretrain_mix}
+    mask_stretch: ${mask.pretrain_stretch}
     encode_all: ${modalities.${modality}.encode_all}   # encode every frame, not only the kept ones (conf/modalities)
