@@ -77,6 +77,9 @@ mask:
   # average (null: the whole sequence); validation and the figures stay at mask.pretrain.
   pretrain_mix: null
   pretrain_stretch: null
+  # Ours, off by default: each pretraining batch predicted under two masks drawn alike, the two
+  # runs' states pulled together with this weight (one code of place whatever was seen).
+  pretrain_align: null
 
 # Dataset sizes (Sections 3.3, 4.3, 5.2).
 data:

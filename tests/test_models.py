@@ -434,6 +434,18 @@ def test_a_prediction_stage_trained_at_several_mask_rates_masks_each_sequence_at
     assert (keep[:, 1:].float().diff(dim=1) != 0).any()   # within a sequence, seen and hidden
     with pytest.raises(CogmapError, match="mask_stretch"):
         PredictionStage(stage.net, "vision", ["lstm"], 0.99, 0.001, mask_stretch=-1)
+    # align_weight: the batch predicted under two masks, their states pulled together
+    logged = {}
+    stage.log_losses = lambda split, losses, n: logged.update(losses)
+    stage.align_weight, stage.train_masks = 0.5, [0.0]   # both runs see everything: one state
+    loss = stage.training_step(many, 0)
+    assert logged["align"].item() < 1e-10 and torch.isclose(loss, logged["mse"] * 10)   # 10 steps
+    stage.train_masks = [0.0, 1.0]                       # seen in one, hidden in the other
+    loss = stage.training_step(many, 0)
+    assert logged["align"].item() > 1e-4
+    assert torch.isclose(loss, logged["mse"] * 10 + 0.5 * logged["align"])
+    with pytest.raises(CogmapError, match="align_weight"):
+        PredictionStage(stage.net, "vision", ["lstm"], 0.99, 0.001, align_weight=-1)
     with pytest.raises(CogmapError, match="mask_stretch"):
         PredictionStage(stage.net, "vision", ["lstm"], 0.99, 0.001, mask_stretch=0.5)
 

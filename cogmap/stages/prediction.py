@@ -106,7 +106,8 @@ class PredictionStage(Stage):
     def __init__(self, net: nn.Module, modality: str, trainable: list[str], prob_mask: float,
                  lr: float, reset: list[str] = (), seed: int = 0, encode_all: bool = False,
                  lr_schedule: str = "constant", train_masks: list[float] | None = None,
-                 shown_at_walls: float = 0.0, mask_stretch: float | None = None):
+                 shown_at_walls: float = 0.0, mask_stretch: float | None = None,
+                 align_weight: float | None = None):
         """train_masks: the rates each training sequence's mask rate is drawn from, uniformly
         (None: prob_mask for every one, the paper's); validation and the final figures keep
         prob_mask. shown_at_walls: in training, the share of the frames right after a wall took
@@ -115,7 +116,11 @@ class PredictionStage(Stage):
         against walls in the dark need not blur its place code (0: the mask alone).
         mask_stretch: with train_masks, the mean length of a stretch of a sequence at one rate
         (None or 0: one rate for the whole sequence), so that states formed while seeing must
-        carry on in the dark and the other way round (drawn_rates)."""
+        carry on in the dark and the other way round (drawn_rates). align_weight: each training
+        batch predicted twice, under two masks drawn alike, and the two runs' states h_t pulled
+        together with this weight (their squared distance, a step's mean): the states a walk
+        passes through, whatever of it was seen, are one code of place, read by one probe
+        (0: one run, the paper's)."""
         super().__init__(net, trainable, lr, reset, seed, lr_schedule)
         check_number("prob_mask", prob_mask, 0, 1)
         for rate in train_masks or ():
@@ -126,6 +131,8 @@ class PredictionStage(Stage):
             raise CogmapError(f"stage.module.mask_stretch={mask_stretch}: 0 (one rate a sequence) "
                               "or a mean stretch of at least one step")
         self.mask_stretch = float(mask_stretch or 0)
+        check_number("align_weight", align_weight, 0)
+        self.align_weight = float(align_weight or 0)
         self.shown_at_walls = shown_at_walls
         self.modality = modality
         self.prob_mask = prob_mask
@@ -134,6 +141,22 @@ class PredictionStage(Stage):
 
     def training_step(self, batch, batch_idx):
         generator = self.mask_generator(self.global_step)
+        out, loss = self.masked_prediction(batch, generator)
+        steps = batch["motions"].shape[1]
+        logged = {"loss": loss, "mse": loss / steps}
+        if self.align_weight:
+            # the same walks under a second mask: one state whatever was seen
+            other, other_loss = self.masked_prediction(batch, generator)
+            align = (out["h"] - other["h"]).pow(2).sum(-1).mean()
+            logged.update(align=align, mse=(loss + other_loss) / (2 * steps))
+            loss = (loss + other_loss) / 2 + self.align_weight * align
+            logged["loss"] = loss
+        self.log_losses("train", logged, len(batch["obs"]))
+        return loss
+
+    def masked_prediction(self, batch: dict, generator: torch.Generator):
+        """predict_batch under a training mask: drawn at the rates train_masks gives each
+        stretch (else at prob_mask), frames after a push into a wall shown as shown_at_walls says."""
         if self.train_masks:
             n, steps = batch["motions"].shape[:2]
             rates = drawn_rates(self.train_masks, n, steps, self.mask_stretch, generator)
@@ -141,11 +164,8 @@ class PredictionStage(Stage):
                 batch["motions"].device)}
         if self.shown_at_walls:
             batch = {**batch, "keep": self.shown_after_walls(batch, generator)}
-        out, loss = predict_batch(self.net, self.modality, batch, self.prob_mask, generator,
-                                  self.encode_all)
-        steps = batch["motions"].shape[1]
-        self.log_losses("train", {"loss": loss, "mse": loss / steps}, len(batch["obs"]))
-        return loss
+        return predict_batch(self.net, self.modality, batch, self.prob_mask, generator,
+                             self.encode_all)
 
     def shown_after_walls(self, batch: dict, generator: torch.Generator) -> torch.Tensor:
         """The batch's mask (its own, else drawn at prob_mask) with the frame after each step a

@@ -15,4 +15,5 @@ stage:
     prob_mask: ${mask.pretrain}
     train_masks: ${mask.pretrain_mix}
     mask_stretch: ${mask.pretrain_stretch}
+    align_weight: ${mask.pretrain_align}
     encode_all: ${modalities.${modality}.encode_all}   # encode every frame, not only the kept ones (conf/modalities)
