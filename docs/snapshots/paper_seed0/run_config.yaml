@@ -534,6 +534,8 @@ method:
   goal_feed_steps: 2
   goal_settle_steps: 5
   pair_gain: false
+  start_feed_steps: 1
+  start_settle_steps: 0
 pretraining:
   name: sequential
 ablation:

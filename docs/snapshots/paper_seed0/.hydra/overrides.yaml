@@ -1,3 +1,5 @@
 - experiment=paper
 - seed=0
 - threads=1
+- method.start_feed_steps=1
+- method.start_settle_steps=0
