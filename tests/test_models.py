@@ -422,6 +422,8 @@ def test_a_prediction_stage_trained_at_several_mask_rates_masks_each_sequence_at
     # the rates 0 and 1 a stretch is all seen or all hidden (step 0 always seen)
     from cogmap.stages.prediction import drawn_rates
     rates = drawn_rates([0.0, 1.0], 400, 100, 10, torch.Generator().manual_seed(0))
+    # (rates are picked from the list, not computed: a step's change is exactly 0 or +-1, and
+    # `!= 0` below compares no sum whose order a CPU could change)
     changes = (rates.diff(dim=1) != 0).float().mean().item()
     assert abs(changes - 0.1 * 0.5) < 0.01   # a new stretch every 10 steps, half of them new rates
     ends = (rates.diff(dim=1) != 0).float().mean(dim=0)   # not every so many steps: at any step
