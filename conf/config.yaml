@@ -72,14 +72,6 @@ mask:
   pretrain: 0.99
   extend: 0.99
   map: 0.8
-  # Ours, off by default (the paper's one rate): pretraining at several rates, each stretch of a
-  # training sequence at one of `pretrain_mix`, a stretch `pretrain_stretch` steps long on
-  # average (null: the whole sequence); validation and the figures stay at mask.pretrain.
-  pretrain_mix: null
-  pretrain_stretch: null
-  # Ours, off by default: each pretraining batch predicted under two masks drawn alike, the two
-  # runs' states pulled together with this weight (one code of place whatever was seen).
-  pretrain_align: null
 
 # Dataset sizes (Sections 3.3, 4.3, 5.2).
 data:

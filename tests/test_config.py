@@ -156,11 +156,11 @@ def test_documented_trainer_and_motion_generator_choices_pass_validation(make_cf
     (["stage=navigate", "diagnostic.goal_source=touch"],
      "diagnostic.goal_source=touch: must be one of map, vision"),
     (["mask.map=1.2", "stage=map"], "mask.map=1.2: must be a number in [0, 1]"),
-    (["stage=pretrain_joint", "modality=joint", "mask.pretrain_mix=[0.0,0.99]"],
-     "mask.pretrain_mix: the pretrain stage's alone (the joint stage of pretraining=joint "
+    (["stage=pretrain_joint", "modality=joint", "method.train_masks=[0.0,0.99]"],
+     "method.train_masks: the pretrain stage's alone (the joint stage of pretraining=joint "
      "trains at mask.pretrain)"),
-    (["mask.pretrain_mix=[0.0,1.5]"], "stage.module.train_masks=1.5: must be a number in [0, 1]"),
-    (["mask.pretrain_mix=[0.0,0.99]", "mask.pretrain_stretch=0.5"],
+    (["method.train_masks=[0.0,1.5]"], "method.train_masks=1.5: must be a number in [0, 1]"),
+    (["method.train_masks=[0.0,0.99]", "method.mask_stretch=0.5"],
      "stage.module.mask_stretch=0.5: 0 (one rate a sequence) or a mean stretch of at least one step"),
     (["stage=navigate", "method.goal_settle_steps=-3"],
      "method.goal_settle_steps=-3: must be an integer >= 0"),
@@ -278,6 +278,27 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
     assert make_cfg("stage=navigate", "method=paper").stage.module.method.goal_settle_steps == 0
     dense = make_cfg("stage=map", "method=dense_pairs").stage.module.method
     assert (dense.corr_grid, dense.corr_batch) == (20, 100)   # 400 places, 100 a step
+
+
+def test_method_walks_and_masks_is_cogmap_pretrained_on_every_walk_and_several_mask_rates(make_cfg):
+    """walks_and_masks departs from cogmap in the walks (every shipped walk model, in every stage)
+    and in the pretrain stage's masks alone: rates in stretches, two maskings pulled together;
+    the extend and map stages keep their one rate."""
+    from cogmap.analysis.labels import option_values
+    mine, cogmap = option_values("method", "walks_and_masks"), option_values("method", "cogmap")
+    assert {k for k in mine if mine[k] != cogmap.get(k, "<unset>")} == \
+        {"name", "walk", "train_masks", "mask_stretch", "align_weight"}   # (walk: its option)
+    pretrain = make_cfg("stage=pretrain", "method=walks_and_masks")
+    assert pretrain.data.walk._target_ == "cogmap.sim.walk_models.MixedWalk"
+    assert make_cfg("stage=map", "method=walks_and_masks").data.walk == pretrain.data.walk
+    module = pretrain.stage.module
+    assert list(module.train_masks) == [0.0, 0.5, 0.9, 0.99] and module.prob_mask == 0.99
+    assert module.mask_stretch > 1 and module.align_weight > 0
+    extend = make_cfg("stage=extend", "method=walks_and_masks").stage.module
+    assert extend.train_masks is None and extend.align_weight is None and extend.prob_mask == 0.99
+    # a walk given on the command line is the run's, over the method's
+    assert make_cfg("method=walks_and_masks", "walk=random_destination").data.walk._target_ == \
+        "cogmap.sim.walk_models.RandomDestinationWalk"
 
 
 @pytest.mark.slow   # every method on every schedule
@@ -521,7 +542,7 @@ def test_cli_error_raised_inside_a_stage_constructor_is_one_line(tmp_path):
     ("ablation=nope", "ablation=nope: unknown ablation; choose one of no_corr, none, random_lstm"),
     ("diagnostic=magic", "diagnostic=magic: unknown diagnostic; choose one of none, "
      "vision_goal, walk_motion"),
-    ("method=magic", "method=magic: unknown method; choose one of cogmap, dense_pairs, paper, reckoned_goal"),
+    ("method=magic", "method=magic: unknown method; choose one of cogmap, dense_pairs, paper, reckoned_goal, walks_and_masks"),
     ("experiment=targets", "experiment=targets: unknown experiment; choose one of ablations, "
      "paper, quick, smoke"),
 ])

@@ -402,7 +402,7 @@ def test_a_prediction_stage_trained_at_several_mask_rates_masks_each_sequence_at
     each stretch of steps at its own."""
     from cogmap.commands.train import stage_datamodule
     from cogmap.stages.network import build_network
-    cfg = make_cfg("stage=pretrain", "mask.pretrain_mix=[0.0]")   # (mask.pretrain: 0.99)
+    cfg = make_cfg("stage=pretrain", "method.train_masks=[0.0]")   # (mask.pretrain: 0.99)
     stage = instantiate(cfg.stage.module, net=build_network(cfg.model.net, 0), seed=0)
     data = stage_datamodule(cfg, instantiate(cfg.room))
     data.setup()

@@ -124,3 +124,29 @@ def test_a_run_saved_before_the_extend_entry_resumes_and_an_entry_it_reads_still
     changed = make_cfg("schedule.extend_touch.epochs=2")
     with pytest.raises(CogmapError, match="schedule.extend_touch.epochs is 1 there and 2 now"):
         check_same_run(path, changed, "run", drop=unread_schedule(changed))
+
+
+def test_a_run_saved_with_the_pretraining_masks_as_mask_keys_is_the_same_run_now(make_cfg,
+                                                                                 tmp_path):
+    """The pretrain stage's rates, stretches and pull were root keys (mask.pretrain_mix,
+    mask.pretrain_stretch, mask.pretrain_align); a run saved so reads them as the method's."""
+    from cogmap.runs.identity import result_config, unread_schedule
+
+    def saved_then(cfg, mix, stretch, align) -> Path:
+        old = result_config(cfg)
+        for field in ("train_masks", "mask_stretch", "align_weight"):
+            del old["method"][field]
+        old["mask"].update(pretrain_mix=mix, pretrain_stretch=stretch, pretrain_align=align)
+        path = tmp_path / "run_config.yaml"
+        path.write_text(OmegaConf.to_yaml(OmegaConf.create(old)))
+        return path
+
+    default = make_cfg()
+    check_same_run(saved_then(default, None, None, None), default, "run",
+                   drop=unread_schedule(default))
+    mixed = make_cfg("method.train_masks=[0.0,0.99]", "method.mask_stretch=25",
+                     "method.align_weight=0.1")
+    path = saved_then(mixed, [0.0, 0.99], 25, 0.1)
+    check_same_run(path, mixed, "run", drop=unread_schedule(mixed))
+    with pytest.raises(CogmapError, match=r"train_masks is \[0.0, 0.99\] there and None now"):
+        check_same_run(path, default, "run", drop=unread_schedule(default))

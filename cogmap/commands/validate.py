@@ -17,6 +17,7 @@ from cogmap.config.schedule import checked as checked_entry, entry_key  # (and s
 from cogmap.config.schema import check_types, find_target, register_schemas
 from cogmap.data.config import checked as checked_data  # (and the data_schema config node)
 from cogmap.errors import CogmapError
+from cogmap.method import Method, as_dataclass
 
 # Job directories of a sweep are named after the overrides that the sweep varies; with many
 # overrides that name passes the file system's 255 bytes. Long names keep their start and get a
@@ -105,9 +106,9 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "stage.epochs", lo=0, integer=True)
     for key in ("pretrain", "extend", "map"):  # before the stage keys that read them
         _number(cfg, f"mask.{key}", 0, 1)
-    if _get(cfg, "mask.pretrain_mix") and (cfg.pretraining.name == "joint"
-                                           or cfg.stage.name == "pretrain_joint"):
-        raise CogmapError("mask.pretrain_mix: the pretrain stage's alone (the joint stage of "
+    if _get(cfg, "method.train_masks") and (cfg.pretraining.name == "joint"
+                                            or cfg.stage.name == "pretrain_joint"):
+        raise CogmapError("method.train_masks: the pretrain stage's alone (the joint stage of "
                           "pretraining=joint trains at mask.pretrain)")
     _module_class(cfg, "model.net.motion_generator._target_")
     _boolean(cfg, "ablation.correspondence")
@@ -126,6 +127,8 @@ def validate(cfg: DictConfig) -> None:
     for key in ("method", "ablation", "diagnostic", "stage", "model", "modalities", "logger",
                 "callbacks"):
         check_types(cfg, key)
+    # the method's ranges, before the stages that read its fields (the pretrain stage its masks)
+    as_dataclass(Method, cfg.method, "method")
     validate_trainer(cfg)
     check_fits(cfg)   # before anything is built for real: a network may not fit the memory
     check_stage_arguments(cfg)

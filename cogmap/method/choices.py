@@ -1,9 +1,10 @@
 """The method as one typed object: every choice of the paper that a method may change, at the
 paper's value. `conf/method/paper.yaml` is this dataclass as it stands; every other method file
 builds on it and sets only the fields it changes, each with its reason, so that the file *is* the
-method's difference from the paper. The map and navigate stages take the `method` node whole;
-an unknown or mistyped field is refused as Hydra composes (cogmap/config/schema.py). Gen^m, the one
-choice that is a network part, is the method file's entry in the model's defaults list."""
+method's difference from the paper. The map and navigate stages take the `method` node whole,
+the pretrain stage its masks' fields; an unknown or mistyped field is refused as Hydra composes
+(cogmap/config/schema.py). Gen^m, the one choice that is a network part, is the method file's
+entry in the model's defaults list."""
 from __future__ import annotations
 
 import dataclasses
@@ -19,6 +20,10 @@ GOAL_ROUTES = ("held", "from_pair")
 @dataclass
 class Method:
     name: str = "paper"
+    # --- the pretrain stage's masks (Section 3.3: one rate, mask.pretrain) -------------------
+    train_masks: list[float] | None = None  # rates: each stretch of a sequence at one of them
+    mask_stretch: float | None = None       # a stretch's mean steps (None: the whole sequence)
+    align_weight: float | None = None       # two maskings' states pulled together (None: one)
     # --- the correspondence loss L_corr (Eq. 5) -------------------------------------------------
     corr_grid: int | None = None      # the paper's 4 pairs (Section 4.2.1); n: an n x n grid
     corr_batch: int | None = None     # every pair at every step; k: k drawn each step
@@ -42,7 +47,9 @@ class Method:
     start_settle_steps: int = 0       # then run on n steps without input (the paper: none)
 
     def __post_init__(self):
-        for key in ("corr_weight", "pair_weight", "consistency_weight", "path_weight",
+        for rate in self.train_masks or ():
+            check_number("train_masks", rate, 0, 1, node="method")
+        for key in ("mask_stretch", "align_weight", "corr_weight", "pair_weight", "consistency_weight", "path_weight",
                     "goal_weight"):
             check_number(key, getattr(self, key), 0, node="method")
         for key, lo in (("corr_grid", 2), ("corr_batch", 1), ("pair_batch", 1), ("goal_batch", 1),

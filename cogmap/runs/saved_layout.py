@@ -9,8 +9,11 @@ import copy
 
 # Keys a config saved with an earlier layout may hold where the config now keeps them
 # elsewhere: such a run is compared with the value at its place now (a method named its Gen^m's
-# class; the model's Gen^m option now gives it, as model.net.motion_generator._target_).
-MOVED = {"method.motion_generator": "model.net.motion_generator._target_"}
+# class; the model's Gen^m option now gives it, as model.net.motion_generator._target_; the
+# pretraining's rates, stretches and pull were root mask keys).
+MOVED = {"method.motion_generator": "model.net.motion_generator._target_",
+         "mask.pretrain_mix": "method.train_masks", "mask.pretrain_stretch": "method.mask_stretch",
+         "mask.pretrain_align": "method.align_weight"}
 # Saved keys whose value the config now states with another key: (key, value) -> (key, value).
 # The full model's ablation weighted L_corr 1, which is what telling the map stage the places
 # means now; the no_corr runs of before kept the other uses of the places, so they stay another

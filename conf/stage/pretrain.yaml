@@ -13,7 +13,8 @@ stage:
     modality: ${modality}
     trainable: [lstm, "encoders.${modality}", "decoders.${modality}"]
     prob_mask: ${mask.pretrain}
-    train_masks: ${mask.pretrain_mix}
-    mask_stretch: ${mask.pretrain_stretch}
-    align_weight: ${mask.pretrain_align}
+    # several rates in stretches, two maskings pulled together: the method's (conf/method/)
+    train_masks: ${method.train_masks}
+    mask_stretch: ${method.mask_stretch}
+    align_weight: ${method.align_weight}
     encode_all: ${modalities.${modality}.encode_all}   # encode every frame, not only the kept ones (conf/modalities)
