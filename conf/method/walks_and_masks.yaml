@@ -21,4 +21,4 @@ mask_stretch: 25
 #    together: whatever of a walk was seen, it passes through one code of place, so that one
 #    probe reads it. Without it the states seen every frame lie on a sheet of their own, which a
 #    probe of their own reads well and vision's probe does not.
-align_weight: 0.1
+align_weight: 1.0
