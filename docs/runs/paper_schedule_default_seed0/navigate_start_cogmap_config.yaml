@@ -461,10 +461,13 @@ modalities:
     learnt_by: map
 stage:
   module:
-    _target_: cogmap.stages.MapStage
+    _target_: cogmap.stages.NavigateStage
     method:
       _target_: cogmap.method.Method
       name: cogmap
+      train_masks: null
+      mask_stretch: null
+      align_weight: null
       corr_grid: null
       corr_batch: 100
       corr_weight: 1.0
@@ -480,16 +483,19 @@ stage:
       goal_feed_steps: 2
       goal_settle_steps: 5
       pair_gain: false
-      start_feed_steps: 1
-      start_settle_steps: 0
+      start_feed_steps: 2
+      start_settle_steps: 5
     trainable:
-    - encoders.map
-    - decoders.map
-    - motion_generator
-    prob_mask: 0.8
+    - navigator
+    steps: 30
     lr: 0.001
     lr_schedule: constant
-    reference_prob_mask: 0.99
+    room_test:
+      reference_prob_mask: 0.99
+      steering_gain: 1.0
+      route_clearance: 1.0
+      imagined_route: true
+      _target_: cogmap.stages.RoomTest
     ablation:
       _target_: cogmap.method.Ablation
       name: none
@@ -502,6 +508,11 @@ stage:
       unit_motion: false
       map_diagnostics: false
       goal_source: map
+  datamodule:
+    _target_: cogmap.data.NavigationDataModule
+    n_train: 1000
+    n_val: 100
+    n_test: 1000
   reference:
     _target_: cogmap.data.SequenceDataModule
     modality: vision
@@ -513,17 +524,13 @@ stage:
     n_train: 1000
     n_val: 100
     n_test: 400
-  name: map
+  name: navigate
   modalities:
-  - map
-  requires: pretrain
-  schedule_key: map
-  fresh:
-  - encoders.map
-  - decoders.map
-  - motion_generator
+  - navigation
+  requires: map
+  schedule_key: navigate
   epochs: 100
-modality: map
+modality: navigation
 seed: 0
 pipeline:
 - - pretrain
@@ -542,7 +549,7 @@ pipeline:
   - navigate
   - navigation
 schedule_name: paper
-init_from: /work/main/outputs/paper_seed0/extend_touch/model.pt
+init_from: outputs/paper_seed0/map/model.pt
 ckpt_path: null
 threads: 1
 report: true
@@ -567,6 +574,9 @@ data:
 method:
   _target_: cogmap.method.Method
   name: cogmap
+  train_masks: null
+  mask_stretch: null
+  align_weight: null
   corr_grid: null
   corr_batch: 100
   corr_weight: 1.0
@@ -582,8 +592,8 @@ method:
   goal_feed_steps: 2
   goal_settle_steps: 5
   pair_gain: false
-  start_feed_steps: 1
-  start_settle_steps: 0
+  start_feed_steps: 2
+  start_settle_steps: 5
 pretraining:
   name: sequential
 ablation:
@@ -642,7 +652,7 @@ trainer:
   model_registry: null
 logger:
   _target_: lightning.pytorch.loggers.TensorBoardLogger
-  save_dir: /work/main/outputs/paper_seed0/map
+  save_dir: /work/main/outputs/paper_seed0/navigate_start_cogmap
   name: tb
   version: ''
   log_graph: false
@@ -657,7 +667,7 @@ logger:
 callbacks:
   last:
     _target_: lightning.pytorch.callbacks.ModelCheckpoint
-    dirpath: /work/main/outputs/paper_seed0/map/checkpoints
+    dirpath: /work/main/outputs/paper_seed0/navigate_start_cogmap/checkpoints
     filename: last
     monitor: null
     verbose: false
@@ -674,7 +684,7 @@ callbacks:
     enable_version_counter: false
   best:
     _target_: lightning.pytorch.callbacks.ModelCheckpoint
-    dirpath: /work/main/outputs/paper_seed0/map/checkpoints
+    dirpath: /work/main/outputs/paper_seed0/navigate_start_cogmap/checkpoints
     filename: best
     monitor: val/loss
     verbose: false
@@ -701,5 +711,5 @@ callbacks:
     log_weight_decay: false
 paths:
   data_dir: data
-  output_dir: /work/main/outputs/paper_seed0
-  stage_dir: /work/main/outputs/paper_seed0/map
+  output_dir: /work/main/outputs/paper_seed0/navigate_start_cogmap
+  stage_dir: /work/main/outputs/paper_seed0/navigate_start_cogmap

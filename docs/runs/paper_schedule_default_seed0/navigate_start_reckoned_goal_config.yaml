@@ -1,38 +1,38 @@
 schedule:
   pretrain:
     epochs: 100
-    n_train: ${data.n_train}
-    steps: ${data.steps}
+    n_train: 1000
+    steps: 100
     lr: 0.001
     lr_schedule: constant
   extend_hearing:
     epochs: 300
-    n_train: ${data.n_train}
-    steps: ${data.steps}
+    n_train: 1000
+    steps: 100
     lr: 0.001
     lr_schedule: constant
   extend_touch:
     epochs: 300
-    n_train: ${data.n_train}
-    steps: ${data.steps}
+    n_train: 1000
+    steps: 100
     lr: 0.001
     lr_schedule: constant
   map:
     epochs: 100
-    n_train: ${data.n_train}
-    steps: ${data.steps}
+    n_train: 1000
+    steps: 100
     lr: 0.001
     lr_schedule: constant
   extend:
     epochs: 300
-    n_train: ${data.n_train}
-    steps: ${data.steps}
+    n_train: 1000
+    steps: 100
     lr: 0.001
     lr_schedule: constant
   navigate:
     epochs: 100
-    n_train: ${data.n_nav_train}
-    steps: ${data.steps}
+    n_train: 1000
+    steps: 100
     lr: 0.001
     lr_schedule: constant
 room:
@@ -51,7 +51,15 @@ room:
   supersample: 4
   corner_width: 3.0
   wall_shading: 0.4
-  corners: ${cogmap_room_layout:corners,${room.half_size}}
+  corners:
+  - - -10.0
+    - 10.0
+  - - 10.0
+    - 10.0
+  - - -10.0
+    - -10.0
+  - - 10.0
+    - -10.0
   corner_colors:
   - - 1.0
     - 0.0
@@ -77,9 +85,49 @@ room:
   - 0.55
   - 0.75
   - 0.95
-  sound_sources: ${cogmap_room_layout:sound_sources,${room.half_size}}
+  sound_sources:
+  - - 10.0
+    - 10.0
+  - - 10.0
+    - -10.0
+  - - -10.0
+    - 10.0
+  - - -10.0
+    - -10.0
   sound_decay: 10.0
-  bumps: ${cogmap_room_layout:bumps,${room.half_size}}
+  bumps:
+  - - 9.0
+    - 9.0
+  - - 7.0
+    - 9.0
+  - - 9.0
+    - 7.0
+  - - 7.0
+    - 7.0
+  - - -9.0
+    - 9.0
+  - - -7.0
+    - 9.0
+  - - -9.0
+    - 7.0
+  - - -7.0
+    - 7.0
+  - - -9.0
+    - -9.0
+  - - -7.0
+    - -9.0
+  - - -9.0
+    - -7.0
+  - - -7.0
+    - -7.0
+  - - 9.0
+    - -9.0
+  - - 7.0
+    - -9.0
+  - - 9.0
+    - -7.0
+  - - 7.0
+    - -7.0
   bump_radius: 3.0
   map_size: 64
   map_border_px: 3
@@ -102,23 +150,138 @@ room:
   wall_clearance: 0.001
   walk_into_walls: 0.0
   wall_push_steps: 0
-  correspondence_positions: ${cogmap_room_layout:correspondence_positions,${room.half_size}}
+  correspondence_positions:
+  - - 5.0
+    - 5.0
+  - - 5.0
+    - -5.0
+  - - -5.0
+    - 5.0
+  - - -5.0
+    - -5.0
 model:
   net:
     _target_: cogmap.models.CogMap
     lstm:
       _target_: cogmap.models.SharedLSTM
-      feature_size: ${model.feature_size}
-      motion_size: ${model.motion_size}
-      hidden_size: ${model.hidden_size}
-    encoders: ${cogmap_each:encoder}
-    decoders: ${cogmap_each:decoder}
+      feature_size: 64
+      motion_size: 2
+      hidden_size: 128
+    encoders:
+      vision:
+        _target_: cogmap.models.ConvEncoder
+        in_shape:
+        - 3
+        - 16
+        - 64
+        channels:
+        - 16
+        - 32
+        - 64
+        fc:
+        - 64
+        - 64
+        loop: true
+        channels_last: true
+        relu_after_pool: true
+        compact_pool: true
+        centre_input: false
+      hearing:
+        _target_: cogmap.models.MLPEncoder
+        in_size: 4
+        hidden:
+        - 64
+        - 64
+        - 64
+      touch:
+        _target_: cogmap.models.MLPEncoder
+        in_size: 16
+        hidden:
+        - 64
+        - 64
+        - 64
+      map:
+        _target_: cogmap.models.ConvEncoder
+        in_shape:
+        - 3
+        - 64
+        - 64
+        channels:
+        - 16
+        - 32
+        - 64
+        - 64
+        fc:
+        - 64
+        - 64
+        loop: false
+        channels_last: true
+        relu_after_pool: true
+        compact_pool: true
+        centre_input: false
+    decoders:
+      vision:
+        _target_: cogmap.models.ConvDecoder
+        out_shape:
+        - 3
+        - 16
+        - 64
+        fc:
+        - 64
+        - 64
+        channels:
+        - 32
+        - 16
+        - 16
+        - 3
+        loop: true
+        in_size: 128
+        start_channels: 64
+        channels_last: true
+        phase_upsample: true
+      hearing:
+        _target_: cogmap.models.MLPDecoder
+        out_size: 4
+        hidden:
+        - 64
+        - 64
+        in_size: 128
+      touch:
+        _target_: cogmap.models.MLPDecoder
+        out_size: 16
+        hidden:
+        - 64
+        - 64
+        in_size: 128
+      map:
+        _target_: cogmap.models.ConvDecoder
+        out_shape:
+        - 3
+        - 64
+        - 64
+        fc:
+        - 64
+        - 64
+        channels:
+        - 64
+        - 32
+        - 16
+        - 16
+        - 3
+        loop: false
+        in_size: 128
+        start_channels: 64
+        channels_last: true
+        phase_upsample: true
     motion_generator:
       _target_: cogmap.models.KeypointMotionGenerator
-      feature_size: ${model.feature_size}
-      hidden_size: ${model.hidden_size}
-      motion_size: ${model.motion_size}
-      frame_shape: ${oc.select:modalities.map.encoder.in_shape,[3,64,64]}
+      feature_size: 64
+      hidden_size: 128
+      motion_size: 2
+      frame_shape:
+      - 3
+      - 64
+      - 64
       channels: 8
       momentum: 0.1
       lr_scale: 30.0
@@ -126,8 +289,8 @@ model:
       frames_per_step: 100
     navigator:
       _target_: cogmap.models.NavigationModule
-      hidden_size: ${model.hidden_size}
-      motion_size: ${model.motion_size}
+      hidden_size: 128
+      motion_size: 2
   feature_size: 64
   hidden_size: 128
   motion_size: 2
@@ -145,7 +308,7 @@ modalities:
       - 64
       fc:
       - 64
-      - ${model.feature_size}
+      - 64
       loop: true
       channels_last: true
       relu_after_pool: true
@@ -166,7 +329,7 @@ modalities:
       - 16
       - 3
       loop: true
-      in_size: ${model.hidden_size}
+      in_size: 128
       start_channels: 64
       channels_last: true
       phase_upsample: true
@@ -176,9 +339,9 @@ modalities:
       sense: null
       start: uniform
       render_frames: false
-      n_train: ${schedule.${stage.schedule_key}.n_train}
-      n_val: ${data.n_val}
-      n_test: ${data.n_test}
+      n_train: 1000
+      n_val: 100
+      n_test: 400
     sense:
       _target_: cogmap.sim.senses.vision
       _partial_: true
@@ -191,23 +354,23 @@ modalities:
       hidden:
       - 64
       - 64
-      - ${model.feature_size}
+      - 64
     decoder:
       _target_: cogmap.models.MLPDecoder
       out_size: 4
       hidden:
       - 64
       - 64
-      in_size: ${model.hidden_size}
+      in_size: 128
     datamodule:
       _target_: cogmap.data.SequenceDataModule
       modality: null
       sense: null
       start: uniform
       render_frames: false
-      n_train: ${schedule.${stage.schedule_key}.n_train}
-      n_val: ${data.n_val}
-      n_test: ${data.n_test}
+      n_train: 1000
+      n_val: 100
+      n_test: 400
     sense:
       _target_: cogmap.sim.senses.hearing
       _partial_: true
@@ -220,23 +383,23 @@ modalities:
       hidden:
       - 64
       - 64
-      - ${model.feature_size}
+      - 64
     decoder:
       _target_: cogmap.models.MLPDecoder
       out_size: 16
       hidden:
       - 64
       - 64
-      in_size: ${model.hidden_size}
+      in_size: 128
     datamodule:
       _target_: cogmap.data.SequenceDataModule
       modality: null
       sense: null
       start: bump
       render_frames: false
-      n_train: ${schedule.${stage.schedule_key}.n_train}
-      n_val: ${data.n_val}
-      n_test: ${data.n_test}
+      n_train: 1000
+      n_val: 100
+      n_test: 400
     sense:
       _target_: cogmap.sim.senses.touch
       _partial_: true
@@ -256,7 +419,7 @@ modalities:
       - 64
       fc:
       - 64
-      - ${model.feature_size}
+      - 64
       loop: false
       channels_last: true
       relu_after_pool: true
@@ -278,49 +441,115 @@ modalities:
       - 16
       - 3
       loop: false
-      in_size: ${model.hidden_size}
+      in_size: 128
       start_channels: 64
       channels_last: true
       phase_upsample: true
     datamodule:
       _target_: cogmap.data.MapDataModule
-      goal_places: ${data.n_test}
+      goal_places: 400
       modality: null
       sense: null
       start: uniform
       render_frames: true
-      n_train: ${schedule.${stage.schedule_key}.n_train}
-      n_val: ${data.n_val}
-      n_test: ${data.n_test}
+      n_train: 1000
+      n_val: 100
+      n_test: 400
     sense:
       _target_: cogmap.sim.senses.external_map
       _partial_: true
     learnt_by: map
 stage:
   module:
-    _target_: cogmap.stages.PredictionStage
-    modality: ${modality}
+    _target_: cogmap.stages.NavigateStage
+    method:
+      _target_: cogmap.method.Method
+      name: reckoned_goal
+      train_masks: null
+      mask_stretch: null
+      align_weight: null
+      corr_grid: null
+      corr_batch: 100
+      corr_weight: 1.0
+      walk_start: from_pair
+      pair_weight: 10.0
+      pair_batch: 12
+      consistency_weight: 30.0
+      consistency_target: vision_from_pair
+      path_weight: 1.0
+      goal_weight: 30.0
+      goal_batch: 100
+      goal_route: from_pair
+      goal_feed_steps: 2
+      goal_settle_steps: 5
+      pair_gain: true
+      start_feed_steps: 2
+      start_settle_steps: 5
     trainable:
-    - lstm
-    - encoders.${modality}
-    - decoders.${modality}
-    prob_mask: ${mask.pretrain}
-    lr: ${schedule.${stage.schedule_key}.lr}
-    reset: []
-    encode_all: ${modalities.${modality}.encode_all}
-    lr_schedule: ${schedule.${stage.schedule_key}.lr_schedule}
-    train_masks: null
-    shown_at_walls: 0.0
-  name: pretrain
-  modalities: ${cogmap_modalities:pretrain}
-  requires: null
-  schedule_key: pretrain
-  epochs: ${schedule.${stage.schedule_key}.epochs}
-modality: vision
+    - navigator
+    steps: 30
+    lr: 0.001
+    lr_schedule: constant
+    room_test:
+      reference_prob_mask: 0.99
+      steering_gain: 1.0
+      route_clearance: 1.0
+      imagined_route: true
+      _target_: cogmap.stages.RoomTest
+    ablation:
+      _target_: cogmap.method.Ablation
+      name: none
+      correspondence: true
+      reset_lstm: false
+    diagnostic:
+      _target_: cogmap.method.Diagnostic
+      name: none
+      motion_source: gen
+      unit_motion: false
+      map_diagnostics: false
+      goal_source: map
+  datamodule:
+    _target_: cogmap.data.NavigationDataModule
+    n_train: 1000
+    n_val: 100
+    n_test: 1000
+  reference:
+    _target_: cogmap.data.SequenceDataModule
+    modality: vision
+    sense:
+      _target_: cogmap.sim.senses.vision
+      _partial_: true
+    start: uniform
+    render_frames: false
+    n_train: 1000
+    n_val: 100
+    n_test: 400
+  name: navigate
+  modalities:
+  - navigation
+  requires: map
+  schedule_key: navigate
+  epochs: 100
+modality: navigation
 seed: 0
-pipeline: ${cogmap_pipeline:${pretraining.name}}
+pipeline:
+- - pretrain
+  - pretrain
+  - vision
+- - extend_hearing
+  - extend
+  - hearing
+- - extend_touch
+  - extend
+  - touch
+- - map
+  - map
+  - map
+- - navigate
+  - navigate
+  - navigation
 schedule_name: paper
-init_from: null
+init_from: outputs/paper_seed0/map/model.pt
 ckpt_path: null
 threads: 1
 report: true
@@ -338,13 +567,16 @@ data:
   n_nav_val: 100
   n_nav_test: 1000
   batch_size: 10
-  seed: ${seed}
+  seed: 0
   num_workers: 0
   walk:
     _target_: cogmap.sim.walk_models.RandomDestinationWalk
 method:
   _target_: cogmap.method.Method
-  name: cogmap
+  name: reckoned_goal
+  train_masks: null
+  mask_stretch: null
+  align_weight: null
   corr_grid: null
   corr_batch: 100
   corr_weight: 1.0
@@ -356,12 +588,12 @@ method:
   path_weight: 1.0
   goal_weight: 30.0
   goal_batch: 100
-  goal_route: held
+  goal_route: from_pair
   goal_feed_steps: 2
   goal_settle_steps: 5
-  pair_gain: false
-  start_feed_steps: 1
-  start_settle_steps: 0
+  pair_gain: true
+  start_feed_steps: 2
+  start_settle_steps: 5
 pretraining:
   name: sequential
 ablation:
@@ -384,7 +616,7 @@ trainer:
   num_nodes: 1
   precision: 32-true
   fast_dev_run: false
-  max_epochs: ${stage.epochs}
+  max_epochs: 100
   min_epochs: null
   max_steps: -1
   min_steps: null
@@ -420,7 +652,7 @@ trainer:
   model_registry: null
 logger:
   _target_: lightning.pytorch.loggers.TensorBoardLogger
-  save_dir: ${paths.stage_dir}
+  save_dir: /work/main/outputs/paper_seed0/navigate_start_reckoned_goal
   name: tb
   version: ''
   log_graph: false
@@ -435,7 +667,7 @@ logger:
 callbacks:
   last:
     _target_: lightning.pytorch.callbacks.ModelCheckpoint
-    dirpath: ${paths.stage_dir}/checkpoints
+    dirpath: /work/main/outputs/paper_seed0/navigate_start_reckoned_goal/checkpoints
     filename: last
     monitor: null
     verbose: false
@@ -452,7 +684,7 @@ callbacks:
     enable_version_counter: false
   best:
     _target_: lightning.pytorch.callbacks.ModelCheckpoint
-    dirpath: ${paths.stage_dir}/checkpoints
+    dirpath: /work/main/outputs/paper_seed0/navigate_start_reckoned_goal/checkpoints
     filename: best
     monitor: val/loss
     verbose: false
@@ -478,6 +710,6 @@ callbacks:
     log_momentum: false
     log_weight_decay: false
 paths:
-  data_dir: ${oc.env:COGMAP_DATA_DIR,data}
-  output_dir: ${hydra:runtime.output_dir}
-  stage_dir: ${paths.output_dir}
+  data_dir: data
+  output_dir: /work/main/outputs/paper_seed0/navigate_start_reckoned_goal
+  stage_dir: /work/main/outputs/paper_seed0/navigate_start_reckoned_goal

@@ -1,71 +1,47 @@
-seed: 0
-modality: vision
-pipeline:
-- - pretrain
-  - pretrain
-  - vision
-- - extend_hearing
-  - extend
-  - hearing
-- - extend_touch
-  - extend
-  - touch
-- - map
-  - map
-  - map
-- - navigate
-  - navigate
-  - navigation
-schedule_name: paper
-init_from: null
-ckpt_path: null
-threads: 1
-report: true
-share_stages_dir: null
 schedule:
-  navigate:
-    epochs: 100
-    n_train: 1000
-    steps: 100
-    lr: 0.001
   pretrain:
     epochs: 100
     n_train: 1000
     steps: 100
     lr: 0.001
+    lr_schedule: constant
   extend_hearing:
     epochs: 300
     n_train: 1000
     steps: 100
     lr: 0.001
+    lr_schedule: constant
   extend_touch:
     epochs: 300
     n_train: 1000
     steps: 100
     lr: 0.001
+    lr_schedule: constant
   map:
     epochs: 100
     n_train: 1000
     steps: 100
     lr: 0.001
-mask:
-  pretrain: 0.99
-  extend: 0.99
-  map: 0.8
-data:
-  n_train: 1000
-  n_val: 100
-  n_test: 400
-  steps: 100
-  n_nav_train: 1000
-  n_nav_val: 100
-  n_nav_test: 1000
-  batch_size: 10
-  seed: 0
-  num_workers: 0
+    lr_schedule: constant
+  extend:
+    epochs: 300
+    n_train: 1000
+    steps: 100
+    lr: 0.001
+    lr_schedule: constant
+  navigate:
+    epochs: 100
+    n_train: 1000
+    steps: 100
+    lr: 0.001
+    lr_schedule: constant
 room:
   _target_: cogmap.sim.Room
   half_size: 10.0
+  inner_walls: []
+  inner_wall_colors: []
+  obstacles: []
+  obstacle_colors: []
   image_height: 16
   image_width: 64
   camera_height: 1.0
@@ -172,6 +148,8 @@ room:
   walk_margin: 1.0
   step_length: 1.0
   wall_clearance: 0.001
+  walk_into_walls: 0.0
+  wall_push_steps: 0
   correspondence_positions:
   - - 5.0
     - 5.0
@@ -182,9 +160,6 @@ room:
   - - -5.0
     - -5.0
 model:
-  feature_size: 64
-  hidden_size: 128
-  motion_size: 2
   net:
     _target_: cogmap.models.CogMap
     lstm:
@@ -207,6 +182,10 @@ model:
         - 64
         - 64
         loop: true
+        channels_last: true
+        relu_after_pool: true
+        compact_pool: true
+        centre_input: false
       hearing:
         _target_: cogmap.models.MLPEncoder
         in_size: 4
@@ -236,6 +215,10 @@ model:
         - 64
         - 64
         loop: false
+        channels_last: true
+        relu_after_pool: true
+        compact_pool: true
+        centre_input: false
     decoders:
       vision:
         _target_: cogmap.models.ConvDecoder
@@ -251,9 +234,11 @@ model:
         - 16
         - 16
         - 3
-        start_channels: 64
         loop: true
         in_size: 128
+        start_channels: 64
+        channels_last: true
+        phase_upsample: true
       hearing:
         _target_: cogmap.models.MLPDecoder
         out_size: 4
@@ -283,25 +268,34 @@ model:
         - 16
         - 16
         - 3
-        start_channels: 64
         loop: false
         in_size: 128
+        start_channels: 64
+        channels_last: true
+        phase_upsample: true
     motion_generator:
-      _target_: cogmap.models.MotionGenerator
+      _target_: cogmap.models.KeypointMotionGenerator
       feature_size: 64
       hidden_size: 128
       motion_size: 2
+      frame_shape:
+      - 3
+      - 64
+      - 64
+      channels: 8
+      momentum: 0.1
+      lr_scale: 30.0
+      stamp_size: 7
+      frames_per_step: 100
     navigator:
       _target_: cogmap.models.NavigationModule
       hidden_size: 128
       motion_size: 2
+  feature_size: 64
+  hidden_size: 128
+  motion_size: 2
 modalities:
   vision:
-    sense:
-      _target_: cogmap.sim.senses.vision
-      _partial_: true
-    learnt_by: pretrain
-    encode_all: true
     encoder:
       _target_: cogmap.models.ConvEncoder
       in_shape:
@@ -316,6 +310,10 @@ modalities:
       - 64
       - 64
       loop: true
+      channels_last: true
+      relu_after_pool: true
+      compact_pool: true
+      centre_input: false
     decoder:
       _target_: cogmap.models.ConvDecoder
       out_shape:
@@ -330,20 +328,26 @@ modalities:
       - 16
       - 16
       - 3
-      start_channels: 64
       loop: true
       in_size: 128
+      start_channels: 64
+      channels_last: true
+      phase_upsample: true
     datamodule:
       _target_: cogmap.data.SequenceDataModule
+      modality: null
+      sense: null
+      start: uniform
+      render_frames: false
       n_train: 1000
       n_val: 100
       n_test: 400
-  hearing:
     sense:
-      _target_: cogmap.sim.senses.hearing
+      _target_: cogmap.sim.senses.vision
       _partial_: true
-    learnt_by: extend
+    learnt_by: pretrain
     encode_all: true
+  hearing:
     encoder:
       _target_: cogmap.models.MLPEncoder
       in_size: 4
@@ -360,15 +364,19 @@ modalities:
       in_size: 128
     datamodule:
       _target_: cogmap.data.SequenceDataModule
+      modality: null
+      sense: null
+      start: uniform
+      render_frames: false
       n_train: 1000
       n_val: 100
       n_test: 400
-  touch:
     sense:
-      _target_: cogmap.sim.senses.touch
+      _target_: cogmap.sim.senses.hearing
       _partial_: true
     learnt_by: extend
     encode_all: true
+  touch:
     encoder:
       _target_: cogmap.models.MLPEncoder
       in_size: 16
@@ -385,15 +393,19 @@ modalities:
       in_size: 128
     datamodule:
       _target_: cogmap.data.SequenceDataModule
+      modality: null
+      sense: null
       start: bump
+      render_frames: false
       n_train: 1000
       n_val: 100
       n_test: 400
-  map:
     sense:
-      _target_: cogmap.sim.senses.external_map
+      _target_: cogmap.sim.senses.touch
       _partial_: true
-    learnt_by: map
+    learnt_by: extend
+    encode_all: true
+  map:
     encoder:
       _target_: cogmap.models.ConvEncoder
       in_shape:
@@ -409,6 +421,10 @@ modalities:
       - 64
       - 64
       loop: false
+      channels_last: true
+      relu_after_pool: true
+      compact_pool: true
+      centre_input: false
     decoder:
       _target_: cogmap.models.ConvDecoder
       out_shape:
@@ -424,22 +440,26 @@ modalities:
       - 16
       - 16
       - 3
-      start_channels: 64
       loop: false
       in_size: 128
+      start_channels: 64
+      channels_last: true
+      phase_upsample: true
     datamodule:
       _target_: cogmap.data.MapDataModule
+      goal_places: 400
+      modality: null
+      sense: null
+      start: uniform
+      render_frames: true
       n_train: 1000
       n_val: 100
       n_test: 400
-      render_frames: true
+    sense:
+      _target_: cogmap.sim.senses.external_map
+      _partial_: true
+    learnt_by: map
 stage:
-  name: pretrain
-  modalities:
-  - vision
-  requires: null
-  schedule_key: pretrain
-  epochs: 100
   module:
     _target_: cogmap.stages.PredictionStage
     modality: vision
@@ -448,69 +468,125 @@ stage:
     - encoders.vision
     - decoders.vision
     prob_mask: 0.99
-    encode_all: true
     lr: 0.001
+    reset: []
+    encode_all: true
     lr_schedule: constant
+    train_masks: null
+    shown_at_walls: 0.0
+    mask_stretch: null
+    align_weight: null
+  name: pretrain
+  modalities:
+  - vision
+  requires: null
+  schedule_key: pretrain
+  epochs: 100
+modality: vision
+seed: 0
+pipeline:
+- - pretrain
+  - pretrain
+  - vision
+- - extend_hearing
+  - extend
+  - hearing
+- - extend_touch
+  - extend
+  - touch
+- - map
+  - map
+  - map
+- - navigate
+  - navigate
+  - navigation
+schedule_name: paper
+mask:
+  pretrain: 0.99
+  extend: 0.99
+  map: 0.8
+  pretrain_mix: null
+  pretrain_stretch: null
+  pretrain_align: null
+data:
+  n_train: 1000
+  n_val: 100
+  n_test: 400
+  steps: 100
+  n_nav_train: 1000
+  n_nav_val: 100
+  n_nav_test: 1000
+  batch_size: 10
+  seed: 0
+  num_workers: 0
+  walk:
+    _target_: cogmap.sim.walk_models.RandomDestinationWalk
 method:
-  name: paper
-  motion_generator: cogmap.models.MotionGenerator
+  _target_: cogmap.method.Method
+  name: cogmap
   corr_grid: null
-  corr_batch: null
-  goal_settle_steps: 0
+  corr_batch: 100
+  corr_weight: 1.0
+  walk_start: from_pair
+  pair_weight: 10.0
+  pair_batch: 12
+  consistency_weight: 30.0
+  consistency_target: vision_from_pair
+  path_weight: 1.0
+  goal_weight: 30.0
+  goal_batch: 100
+  goal_route: held
+  goal_feed_steps: 2
+  goal_settle_steps: 5
+  pair_gain: false
+  start_feed_steps: 1
+  start_settle_steps: 0
 pretraining:
   name: sequential
 ablation:
+  _target_: cogmap.method.Ablation
   name: none
-  corr_weight: 1.0
+  correspondence: true
   reset_lstm: false
 diagnostic:
+  _target_: cogmap.method.Diagnostic
   name: none
   motion_source: gen
   unit_motion: false
-  map_diagnostics: false
   goal_source: map
 trainer:
   _target_: lightning.Trainer
-  accelerator: cpu
-  devices: 1
   precision: 32-true
+  fast_dev_run: false
   max_epochs: 100
-  deterministic: true
-  log_every_n_steps: 10
-  check_val_every_n_epoch: 1
+  min_epochs: null
+  max_steps: -1
+  min_steps: null
+  max_time: null
+  limit_train_batches: null
   limit_val_batches: null
+  limit_test_batches: null
+  limit_predict_batches: null
+  overfit_batches: 0.0
+  val_check_interval: null
+  check_val_every_n_epoch: 1
   num_sanity_val_steps: 0
+  log_every_n_steps: 10
+  enable_checkpointing: null
+  enable_progress_bar: null
   enable_model_summary: false
-  plugins:
-  - _target_: cogmap.checkpoint_io.AtomicCheckpointIO
-logger:
-  _target_: lightning.pytorch.loggers.TensorBoardLogger
-  save_dir: /work/main/outputs/paper_seed0/pretrain
-  name: tb
-  version: ''
-  default_hp_metric: false
-callbacks:
-  last:
-    _target_: lightning.pytorch.callbacks.ModelCheckpoint
-    dirpath: /work/main/outputs/paper_seed0/pretrain/checkpoints
-    filename: last
-    monitor: null
-    save_top_k: 1
-    every_n_epochs: 1
-    enable_version_counter: false
-  best:
-    _target_: lightning.pytorch.callbacks.ModelCheckpoint
-    dirpath: /work/main/outputs/paper_seed0/pretrain/checkpoints
-    filename: best
-    monitor: val/loss
-    mode: min
-    save_top_k: 1
-    every_n_epochs: 1
-    enable_version_counter: false
-  progress_bar:
-    _target_: lightning.pytorch.callbacks.TQDMProgressBar
-    refresh_rate: 10
-paths:
-  data_dir: data
-  output_dir: /work/main/outputs/paper_seed0
-  stage_dir: /work/main/outputs/paper_seed0/pretrain
+  accumulate_grad_batches: 1
+  gradient_clip_val: null
+  gradient_clip_algorithm: null
+  deterministic: true
+  benchmark: null
+  inference_mode: true
+  use_distributed_sampler: true
+  profiler: null
+  detect_anomaly: false
+  barebones: false
+  sync_batchnorm: false
+  reload_dataloaders_every_n_epochs: 0
+  default_root_dir: null
+  enable_autolog_hparams: true
+  model_registry: null

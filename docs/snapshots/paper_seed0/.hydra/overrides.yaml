@@ -1,5 +1,0 @@
-- experiment=paper
-- seed=0
-- threads=1
-- method.start_feed_steps=1
-- method.start_settle_steps=0
