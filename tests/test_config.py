@@ -414,6 +414,7 @@ def test_the_schedule_entries_are_typed_when_composed_and_refused_in_one_line(ma
         "schedule.map.lr_schedule", "<unset>", "cosine")
 
 
+@pytest.mark.slow   # a score of compositions, each checked whole
 def test_the_stage_network_and_trainer_nodes_are_typed_by_their_classes_when_composed(
         make_cfg, tmp_path):
     """The nodes a config file types by its class (`/schema@<node>: <class>`, cogmap/config/schema.py)
@@ -590,6 +591,7 @@ def test_long_sweep_job_names_are_shortened_but_distinct():
     assert short_dirname(a).startswith("x=1,x=1")
 
 
+@pytest.mark.slow   # many compositions, each labelled
 def test_a_run_is_labelled_with_its_method_any_key_changed_by_hand_and_any_probe(
         make_cfg, tmp_path, monkeypatch):
     """Reports compare runs method by method: a method key set by hand, or a probe, shows in the

@@ -79,6 +79,7 @@ def fill_the_disk_at(monkeypatch, name: str, call: int) -> None:
     monkeypatch.setattr(cogmap.runs.io, "_write_all", write)
 
 
+@pytest.mark.slow   # trains a stage twice (the quick loop keeps the other one-line faults)
 def test_a_full_disk_while_checkpointing_is_one_line_and_the_run_resumes(tmp_path, data_dir,
                                                                          monkeypatch):
     args = [*train_args(tmp_path / "run", data_dir), "schedule.pretrain.epochs=3"]
@@ -102,6 +103,7 @@ def test_a_full_disk_while_checkpointing_is_one_line_and_the_run_resumes(tmp_pat
         (tmp_path / "clean" / "metrics.json").read_text())
 
 
+@pytest.mark.slow   # trains a stage, interrupted, then resumes it
 def test_ctrl_c_during_a_stage_says_how_to_resume(tmp_path, data_dir, monkeypatch):
     from cogmap.stages.base import Stage
     real = Stage.on_train_batch_end

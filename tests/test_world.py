@@ -19,6 +19,7 @@ EXPECTED = [
 ]
 
 
+@pytest.mark.slow   # draws every figure of the world (the quick loop draws a room of its own)
 def test_world_writes_nontrivial_pngs(tmp_path, capsys):
     main(["--out", str(tmp_path / "world")])
     printed = capsys.readouterr().out.split()
