@@ -291,7 +291,7 @@ def test_method_walks_and_masks_is_cogmap_pretrained_on_every_walk_and_several_m
     pretrain = make_cfg("stage=pretrain", "method=walks_and_masks")
     assert pretrain.data.walk._target_ == "cogmap.sim.walk_models.MixedWalk"
     assert make_cfg("stage=map", "method=walks_and_masks").data.walk == pretrain.data.walk
-    module = pretrain.stage.module
+    module = pretrain.stage.module   # (config values as written, nothing computed: exact)
     assert list(module.train_masks) == [0.0, 0.5, 0.9, 0.99] and module.prob_mask == 0.99
     assert module.mask_stretch > 1 and module.align_weight > 0
     extend = make_cfg("stage=extend", "method=walks_and_masks").stage.module

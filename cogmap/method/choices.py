@@ -49,8 +49,8 @@ class Method:
     def __post_init__(self):
         for rate in self.train_masks or ():
             check_number("train_masks", rate, 0, 1, node="method")
-        for key in ("mask_stretch", "align_weight", "corr_weight", "pair_weight", "consistency_weight", "path_weight",
-                    "goal_weight"):
+        for key in ("mask_stretch", "align_weight", "corr_weight", "pair_weight",
+                    "consistency_weight", "path_weight", "goal_weight"):
             check_number(key, getattr(self, key), 0, node="method")
         for key, lo in (("corr_grid", 2), ("corr_batch", 1), ("pair_batch", 1), ("goal_batch", 1),
                         ("goal_feed_steps", 1), ("goal_settle_steps", 0),
