@@ -129,3 +129,17 @@ def test_a_mixed_walk_draws_each_walk_by_one_of_its_models():
         "RandomDestinationWalk", "VariableSpeedWalk", "SmoothTurningWalk", "WallFollowingWalk"]
     with pytest.raises(CogmapError, match="no mixture"):
         type(model)(walks=("mixed",))
+
+
+def test_a_mixed_walk_in_a_walled_room_leaves_out_the_models_that_cannot_walk_it():
+    walled = Room(inner_walls=[[[0.0, -10.0], [0.0, -2.0]]])
+    model = shipped_walk("mixed")
+    assert model.refusal(ROOM) is None and model.refusal(walled) is None
+    positions, motions = walk("mixed", n=200, room=walled)
+    # no walk keeps to the band along the outer walls that wall_following keeps to
+    to_wall = walled.half_size - np.abs(positions).max(axis=-1)
+    assert not (to_wall.max(axis=1) <= 2.0 + 1e-4).any()
+    assert np.array_equal(motions, np.diff(positions, axis=1))
+    only = type(model)(walks=("wall_following",))
+    with pytest.raises(CogmapError, match="none of wall_following can walk this room"):
+        only(walled, np.random.default_rng(0), 2, 5)

@@ -36,6 +36,10 @@ class Walk:
     def spec(self) -> dict:
         return {"walk": type(self).__name__, **dataclasses.asdict(self)}
 
+    def refusal(self, room: Room) -> str | None:
+        """Why this walk model cannot walk `room` (None: it can)."""
+        return None
+
     def __call__(self, room: Room, rng: np.random.Generator, n: int, steps: int,
                  start="uniform") -> tuple[np.ndarray, np.ndarray]:
         raise NotImplementedError
@@ -131,10 +135,15 @@ class WallFollowingWalk(Walk):
     step: float = 1.0       # along the walls, a step
     reverse: float = 0.02   # the chance a step turns back
 
-    def __call__(self, room, rng, n, steps, start="uniform"):
+    def refusal(self, room):
         if len(room.inner_segments):
-            raise CogmapError("walk=wall_following follows the outer walls of a room without "
-                              "inner walls or obstacles; this room has some")
+            return ("walk=wall_following follows the outer walls of a room without inner walls "
+                    "or obstacles; this room has some")
+        return None
+
+    def __call__(self, room, rng, n, steps, start="uniform"):
+        if self.refusal(room):
+            raise CogmapError(self.refusal(room))
         inset = room.half_size - self.distance   # the path: a square this far from the centre
         if not 0 <= self.band < min(self.distance - room.wall_clearance, inset):
             raise CogmapError(f"data.walk: distance={self.distance:g}, band={self.band:g}: the "
@@ -181,7 +190,8 @@ def arc_length(points: np.ndarray, inset: float) -> np.ndarray:
 @dataclass(frozen=True)
 class MixedWalk(Walk):
     """Each walk drawn by one of the shipped walk models named (conf/walk/<name>.yaml, their
-    numbers there), chosen at random for it with equal chances."""
+    numbers there), chosen at random for it with equal chances among those that can walk the
+    room (in a walled room, every one but wall_following)."""
     walks: tuple[str, ...] = ()
 
     def __post_init__(self):
@@ -195,12 +205,20 @@ class MixedWalk(Walk):
     def spec(self) -> dict:
         return {"walk": type(self).__name__, "walks": [w.spec() for w in self._models]}
 
+    def refusal(self, room):
+        if all(walk.refusal(room) for walk in self._models):
+            return f"data.walk.walks: none of {', '.join(self.walks)} can walk this room"
+        return None
+
     def __call__(self, room, rng, n, steps, start="uniform"):
-        which = rng.integers(len(self._models), size=n)
+        if self.refusal(room):
+            raise CogmapError(self.refusal(room))
+        models = [walk for walk in self._models if not walk.refusal(room)]
+        which = rng.integers(len(models), size=n)
         starts = _start_positions(room, rng, n, start)
         positions = np.empty((n, steps + 1, 2), np.float32)
         motions = np.empty((n, steps, 2), np.float32)
-        for i, walk in enumerate(self._models):
+        for i, walk in enumerate(models):
             mine = which == i
             if mine.any():
                 positions[mine], motions[mine] = walk(room, rng, int(mine.sum()), steps,
