@@ -193,6 +193,7 @@ GROUPS_ON_DISK = sorted(str(d.relative_to(CONF)) for d in Path(CONF).rglob("*") 
                         and any(d.glob("*.yaml")))
 
 
+@pytest.mark.slow   # about 50 configs composed and validated: the quick loop composes the default's
 @pytest.mark.parametrize("group", GROUPS_ON_DISK)
 def test_every_file_of_every_config_group_composes_and_validates(make_cfg, group):
     """Each option a user can name (every file of the group), on the default stage, is valid
@@ -369,6 +370,7 @@ def assert_refused_in_one_line(tmp_path, override: str, message: str) -> None:
         f"cogmap: error: {message}"]
 
 
+@pytest.mark.slow   # each refusal through the command line's whole start
 def test_the_data_node_is_typed_when_composed_and_refused_in_one_line(make_cfg, tmp_path):
     """`data` builds on its schema (cogmap/data/config.py): OmegaConf refuses a value of the
     wrong type as Hydra composes, and the command line says so in one line before that."""
@@ -386,6 +388,7 @@ def test_the_data_node_is_typed_when_composed_and_refused_in_one_line(make_cfg, 
     assert not (tmp_path / "run" / "checkpoints").exists()
 
 
+@pytest.mark.slow   # each refusal through the command line's whole start
 def test_the_schedule_entries_are_typed_when_composed_and_refused_in_one_line(make_cfg, tmp_path):
     """Each `schedule` entry builds on ScheduleEntry (cogmap/config/schedule.py): a value of the wrong
     type is refused as Hydra composes, a bad range when the config is checked, each in one line;

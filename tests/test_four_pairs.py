@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 
 import numpy as np
+import pytest
 import torch
 
 from cogmap.method.pairs import pair_arrival_error, pair_arrival_errors, pair_gain, state_from_pair
@@ -270,6 +271,7 @@ def test_the_pair_gain_is_where_walks_between_the_pairs_arrive_best_and_the_goal
         torch.testing.assert_close(pair_arrival_errors(net, "map", vision, maps, 2 * gains), errors)
 
 
+@pytest.mark.slow   # a dense grid's map stage built and stepped
 def test_on_a_dense_grid_l_pair_walks_the_steps_draw_of_pairs_and_the_gain_one_fixed_draw(
         make_cfg):
     """pair_batch k: L_pair at each step walks k ordered pairs of places drawn from (seed,
