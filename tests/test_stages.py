@@ -605,6 +605,39 @@ def test_joint_pretraining_trains_one_lstm_on_vision_hearing_and_touch(make_cfg,
     assert_same(part(fresh, "encoders.map"), part(after, "encoders.map"))
 
 
+def test_joint_pretraining_masks_every_modality_as_the_method_masks_vision(make_cfg,
+                                                                          monkeypatch):
+    """The joint stage takes the method's training masks for every modality: the rates in
+    stretches (here the one rate 0: every frame seen) and two maskings pulled together, each
+    modality's loss the two maskings' mean plus the pull."""
+    from cogmap.stages import joint
+    cfg = make_cfg("stage=pretrain_joint", "method.train_masks=[0.0]", "method.align_weight=0.5")
+    stage = instantiate(cfg.stage.module, net=build_network(cfg.model.net, 0), seed=0)
+    data = stage_datamodule(cfg, instantiate(cfg.room))
+    data.setup()
+    batch = next(iter(data.train_dataloader()))[0]   # (batch, its index, the loader's)
+    seen, pulls, predict, pull = [], [], stage.net.predict, joint.state_pull
+    stage.net.predict = lambda m, obs, motions, keep, **kw: seen.append((m, keep)) or predict(
+        m, obs, motions, keep, **kw)
+    monkeypatch.setattr(joint, "state_pull", lambda h, other: pulls.append(pull(h, other))
+                        or pulls[-1])
+    losses = stage.training_losses(batch, torch.Generator().manual_seed(0))
+    assert [m for m, _ in seen] == [m for m in stage.modalities for _ in range(2)]
+    assert all(keep.all() for _, keep in seen)   # rate 0: every frame of every modality seen
+    # both maskings see everything: the same computation twice in this process, no pull
+    assert [p.item() for p in pulls] == [0.0] * 3
+    stage.align_weight = 0.0
+    alone = stage.training_losses(batch, torch.Generator().manual_seed(0))
+    assert all(torch.equal(losses[m], alone[m]) for m in stage.modalities)
+    stage.train_masks, stage.mask_stretch, stage.align_weight = [0.0, 1.0], 3.0, 0.5
+    seen.clear(), pulls.clear()
+    stage.training_losses(batch, torch.Generator().manual_seed(0))
+    assert any(not keep.all() and keep[:, 1:].any() for _, keep in seen)   # seen and hidden
+    assert len(pulls) == 3 and min(p.item() for p in pulls) > 1e-6
+    with pytest.raises(CogmapError, match="align_weight"):
+        joint.JointPredictionStage(stage.net, ["vision"], ["lstm"], 0.99, 0.001, align_weight=-1)
+
+
 @pytest.mark.slow
 def test_pipeline_with_joint_pretraining_reports_every_modality(tmp_path, data_dir):
     """pretraining=joint: the joint stage replaces pretrain and both extend stages; the map

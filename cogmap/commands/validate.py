@@ -106,10 +106,6 @@ def validate(cfg: DictConfig) -> None:
     _number(cfg, "stage.epochs", lo=0, integer=True)
     for key in ("pretrain", "extend", "map"):  # before the stage keys that read them
         _number(cfg, f"mask.{key}", 0, 1)
-    if _get(cfg, "method.train_masks") and (cfg.pretraining.name == "joint"
-                                            or cfg.stage.name == "pretrain_joint"):
-        raise CogmapError("method.train_masks: the pretrain stage's alone (the joint stage of "
-                          "pretraining=joint trains at mask.pretrain)")
     _module_class(cfg, "model.net.motion_generator._target_")
     _boolean(cfg, "ablation.correspondence")
     checked_data(cfg.data)   # typed when composed (cogmap/data/config.py); its ranges here

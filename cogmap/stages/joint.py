@@ -1,6 +1,8 @@
 """Footnote 1 of Section 3.3: vision, hearing and touch learnt *simultaneously* by one shared
 LSTM, instead of vision first and the others on the frozen LSTM. Each step's loss is the sum of
-the modalities' prediction losses (Eq. 4), each on a batch of its own walks."""
+the modalities' prediction losses (Eq. 4), each on a batch of its own walks, each masked in
+training as the pretrain stage masks vision (one rate, or the method's rates in stretches with
+two maskings pulled together)."""
 from __future__ import annotations
 
 import torch
@@ -10,13 +12,17 @@ from cogmap.config.checks import check_number
 from cogmap.errors import CogmapError
 from cogmap.stages.base import Stage
 from cogmap.stages.held_out import Gathered, gather_memory_inputs
-from cogmap.stages.prediction import gather_states, modality_figures, predict_batch
+from cogmap.stages.prediction import (gather_states, modality_figures, predict_batch, state_pull,
+                                      training_keep)
 
 
 class JointPredictionStage(Stage):
     def __init__(self, net: nn.Module, modalities: list[str], trainable: list[str],
                  prob_mask: float, lr: float, encode_all: dict[str, bool] | None = None,
-                 seed: int = 0, lr_schedule: str = "constant"):
+                 seed: int = 0, lr_schedule: str = "constant",
+                 train_masks: list[float] | None = None, mask_stretch: float | None = None,
+                 align_weight: float | None = None):
+        """train_masks, mask_stretch, align_weight: as PredictionStage's, for every modality."""
         # the shared LSTM (as `trainable` says) and each modality's encoder and decoder
         own = [f"{part}.{m}" for m in modalities for part in ("encoders", "decoders")]
         super().__init__(net, [*trainable, *(p for p in own if p not in trainable)], lr,
@@ -25,6 +31,13 @@ class JointPredictionStage(Stage):
         self.modalities = list(modalities)
         self.prob_mask = prob_mask
         self.encode_all = dict(encode_all or {})
+        for rate in train_masks or ():
+            check_number("train_masks", rate, 0, 1)
+        check_number("mask_stretch", mask_stretch, 0)
+        check_number("align_weight", align_weight, 0)
+        self.train_masks = list(train_masks) if train_masks else None
+        self.mask_stretch = float(mask_stretch or 0)
+        self.align_weight = float(align_weight or 0)
 
     def losses(self, batch: dict, generator: torch.Generator) -> tuple[dict, dict]:
         """Each modality's output and loss, the masks drawn in the modalities' order."""
@@ -34,8 +47,25 @@ class JointPredictionStage(Stage):
                                                self.encode_all.get(m, False))
         return outs, losses
 
+    def training_losses(self, batch: dict, generator: torch.Generator) -> dict:
+        """Each modality's training loss: under its training mask, and with align_weight the
+        mean of two maskings' losses plus their states' pull."""
+        losses = {}
+        for m in self.modalities:
+            out, losses[m] = self.masked_prediction(m, batch[m], generator)
+            if self.align_weight:   # a second masking, drawn alike
+                other, other_loss = self.masked_prediction(m, batch[m], generator)
+                losses[m] = (losses[m] + other_loss) / 2 + \
+                    self.align_weight * state_pull(out["h"], other["h"])
+        return losses
+
+    def masked_prediction(self, modality: str, batch: dict, generator: torch.Generator):
+        return predict_batch(self.net, modality,
+                             training_keep(batch, self.train_masks, self.mask_stretch, generator),
+                             self.prob_mask, generator, self.encode_all.get(modality, False))
+
     def training_step(self, batch, batch_idx):
-        _, losses = self.losses(batch, self.mask_generator(self.global_step))
+        losses = self.training_losses(batch, self.mask_generator(self.global_step))
         loss = sum(losses.values())
         self.log_losses("train", {"loss": loss, **{f"loss_{m}": v for m, v in losses.items()}},
                         len(batch[self.modalities[0]]["obs"]))

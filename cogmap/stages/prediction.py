@@ -102,6 +102,23 @@ def drawn_rates(rates: list[float], n: int, steps: int, mean_stretch: float,
     return torch.tensor(rates)[which.gather(1, stretch)]
 
 
+def training_keep(batch: dict, rates: list[float], mean_stretch: float,
+                  generator: torch.Generator) -> dict:
+    """The batch with a training mask `keep` (B, T) drawn at the rates drawn_rates gives each
+    stretch (rates None: the batch as it is, masked at the stage's prob_mask when predicted)."""
+    if not rates:
+        return batch
+    n, steps = batch["motions"].shape[:2]
+    keep = sample_keep_mask(n, steps, drawn_rates(rates, n, steps, mean_stretch, generator),
+                            generator)
+    return {**batch, "keep": keep.to(batch["motions"].device)}
+
+
+def state_pull(h: torch.Tensor, other: torch.Tensor) -> torch.Tensor:
+    """Two runs' states h_t (B, T, H) of the same walks: their squared distance, a step's mean."""
+    return (h - other).pow(2).sum(-1).mean()
+
+
 class PredictionStage(Stage):
     def __init__(self, net: nn.Module, modality: str, trainable: list[str], prob_mask: float,
                  lr: float, reset: list[str] = (), seed: int = 0, encode_all: bool = False,
@@ -147,7 +164,7 @@ class PredictionStage(Stage):
         if self.align_weight:
             # the same walks under a second mask: one state whatever was seen
             other, other_loss = self.masked_prediction(batch, generator)
-            align = (out["h"] - other["h"]).pow(2).sum(-1).mean()
+            align = state_pull(out["h"], other["h"])
             logged.update(align=align, mse=(loss + other_loss) / (2 * steps))
             loss = (loss + other_loss) / 2 + self.align_weight * align
             logged["loss"] = loss
@@ -157,11 +174,7 @@ class PredictionStage(Stage):
     def masked_prediction(self, batch: dict, generator: torch.Generator):
         """predict_batch under a training mask: drawn at the rates train_masks gives each
         stretch (else at prob_mask), frames after a push into a wall shown as shown_at_walls says."""
-        if self.train_masks:
-            n, steps = batch["motions"].shape[:2]
-            rates = drawn_rates(self.train_masks, n, steps, self.mask_stretch, generator)
-            batch = {**batch, "keep": sample_keep_mask(n, steps, rates, generator).to(
-                batch["motions"].device)}
+        batch = training_keep(batch, self.train_masks, self.mask_stretch, generator)
         if self.shown_at_walls:
             batch = {**batch, "keep": self.shown_after_walls(batch, generator)}
         return predict_batch(self.net, self.modality, batch, self.prob_mask, generator,

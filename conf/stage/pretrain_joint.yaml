@@ -20,4 +20,8 @@ stage:
     modalities: ${stage.parts}
     trainable: [lstm]   # and each of its modalities' encoder and decoder
     prob_mask: ${mask.pretrain}
+    # several rates in stretches, two maskings pulled together: the method's (conf/method/)
+    train_masks: ${method.train_masks}
+    mask_stretch: ${method.mask_stretch}
+    align_weight: ${method.align_weight}
     encode_all: ${cogmap_each:encode_all,pretrain,extend}   # as each modality's file sets it (and says why)
