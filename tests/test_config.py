@@ -156,9 +156,6 @@ def test_documented_trainer_and_motion_generator_choices_pass_validation(make_cf
     (["stage=navigate", "diagnostic.goal_source=touch"],
      "diagnostic.goal_source=touch: must be one of map, vision"),
     (["mask.map=1.2", "stage=map"], "mask.map=1.2: must be a number in [0, 1]"),
-    (["stage=pretrain_joint", "modality=joint", "method.train_masks=[0.0,0.99]"],
-     "method.train_masks: the pretrain stage's alone (the joint stage of pretraining=joint "
-     "trains at mask.pretrain)"),
     (["method.train_masks=[0.0,1.5]"], "method.train_masks=1.5: must be a number in [0, 1]"),
     (["method.train_masks=[0.0,0.99]", "method.mask_stretch=0.5"],
      "stage.module.mask_stretch=0.5: 0 (one rate a sequence) or a mean stretch of at least one step"),
@@ -243,6 +240,8 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
     stages), adds L_pair, L_cons (toward a teacher read from the pairs), L_goal and L_path,
     starts the map walks from a pair, reads the goal from the goal map frame's own state, held
     and run on, and navigation's start from the start's vision frame read the same way; it
+    walks by every shipped walk model (in every stage) and pretrains at several mask rates in
+    stretches, two maskings pulled together (the extend and map stages keep their one rate); it
     keeps the paper's four pairs and every other value of the paper.
     reckoned_goal is cogmap with the goal dead-reckoned from the nearest pair at the pairs'
     gain instead, on the same map stage."""
@@ -252,7 +251,8 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
     assert departures == {"name", "model/motion_generator", "pair_weight", "consistency_weight",
                           "consistency_target", "path_weight", "walk_start", "goal_feed_steps",
                           "goal_settle_steps", "goal_weight", "pair_batch", "corr_batch",
-                          "start_feed_steps", "start_settle_steps"}
+                          "start_feed_steps", "start_settle_steps", "walk", "train_masks",
+                          "mask_stretch", "align_weight"}   # (walk: its option)
     reckoned = option_values("method", "reckoned_goal")
     assert {k for k in reckoned if reckoned[k] != mine.get(k)} == {"name", "goal_route",
                                                                    "pair_gain"}
@@ -263,14 +263,19 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
         assert default.method.name == "cogmap"
         assert default.model.net.motion_generator._target_ == \
             "cogmap.models.KeypointMotionGenerator"
-        assert default.schedule == theirs_cfg.schedule and default.data == theirs_cfg.data
+        assert default.schedule == theirs_cfg.schedule
+        assert default.data.walk._target_ == "cogmap.sim.walk_models.MixedWalk"
+        assert theirs_cfg.data.walk._target_ == "cogmap.sim.walk_models.RandomDestinationWalk"
+        assert {**default.data, "walk": None} == {**theirs_cfg.data, "walk": None}
         ours = OmegaConf.to_container(default.stage.module, resolve=True)
         theirs = OmegaConf.to_container(theirs_cfg.stage.module, resolve=True)
         # the map and navigate stages take the method whole (its fields' differences: above)
         changed = {k for k in ours if ours[k] != theirs[k]}
-        assert changed == ({"method"} if stage in ("map", "navigate") else set())
-        if changed:
-            fields = {k: v for k, v in option_values("method", "cogmap").items() if "/" not in k}
+        assert changed == {"map": {"method"}, "navigate": {"method"}, "extend": set(),
+                           "pretrain": {"train_masks", "mask_stretch", "align_weight"}}[stage]
+        if stage in ("map", "navigate"):
+            fields = {k: v for k, v in option_values("method", "cogmap").items()
+                      if "/" not in k and k != "walk"}   # (the defaults list's entries)
             assert ours["method"] == {**fields, "_target_": "cogmap.method.Method"}
     assert make_cfg("stage=map").stage.module.method.corr_grid is None   # the paper's four pairs
     assert make_cfg("stage=navigate").stage.module.method.goal_route == "held"
@@ -281,24 +286,17 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
     assert (dense.corr_grid, dense.corr_batch) == (20, 100)   # 400 places, 100 a step
 
 
-def test_method_walks_and_masks_is_cogmap_pretrained_on_every_walk_and_several_mask_rates(make_cfg):
-    """walks_and_masks departs from cogmap in the walks (every shipped walk model, in every stage)
-    and in the pretrain stage's masks alone: rates in stretches, two maskings pulled together;
-    the extend and map stages keep their one rate."""
-    from cogmap.analysis.labels import option_values
-    mine, cogmap = option_values("method", "walks_and_masks"), option_values("method", "cogmap")
-    assert {k for k in mine if mine[k] != cogmap.get(k, "<unset>")} == \
-        {"name", "walk", "train_masks", "mask_stretch", "align_weight"}   # (walk: its option)
-    pretrain = make_cfg("stage=pretrain", "method=walks_and_masks")
-    assert pretrain.data.walk._target_ == "cogmap.sim.walk_models.MixedWalk"
-    assert make_cfg("stage=map", "method=walks_and_masks").data.walk == pretrain.data.walk
-    module = pretrain.stage.module   # (config values as written, nothing computed: exact)
+def test_the_default_pretrains_at_several_mask_rates_and_validates_at_its_one(make_cfg):
+    """The pretrain stage's training masks are the default method's (rates in stretches, two
+    maskings pulled together); validation, the figures and the extend stage keep mask.pretrain;
+    a walk given on the command line is the run's, over the method's."""
+    module = make_cfg("stage=pretrain").stage.module   # (config values as written: exact)
     assert list(module.train_masks) == [0.0, 0.5, 0.9, 0.99] and module.prob_mask == 0.99
     assert module.mask_stretch > 1 and module.align_weight > 0
-    extend = make_cfg("stage=extend", "method=walks_and_masks").stage.module
+    extend = make_cfg("stage=extend").stage.module
     assert extend.train_masks is None and extend.align_weight is None and extend.prob_mask == 0.99
-    # a walk given on the command line is the run's, over the method's
-    assert make_cfg("method=walks_and_masks", "walk=random_destination").data.walk._target_ == \
+    assert make_cfg("stage=map").data.walk == make_cfg("stage=pretrain").data.walk
+    assert make_cfg("walk=random_destination").data.walk._target_ == \
         "cogmap.sim.walk_models.RandomDestinationWalk"
 
 
@@ -546,7 +544,7 @@ def test_cli_error_raised_inside_a_stage_constructor_is_one_line(tmp_path):
     ("ablation=nope", "ablation=nope: unknown ablation; choose one of no_corr, none, random_lstm"),
     ("diagnostic=magic", "diagnostic=magic: unknown diagnostic; choose one of none, "
      "vision_goal, walk_motion"),
-    ("method=magic", "method=magic: unknown method; choose one of cogmap, dense_pairs, paper, reckoned_goal, walks_and_masks"),
+    ("method=magic", "method=magic: unknown method; choose one of cogmap, dense_pairs, paper, reckoned_goal"),
     ("experiment=targets", "experiment=targets: unknown experiment; choose one of ablations, "
      "paper, quick, smoke"),
 ])

@@ -18,10 +18,15 @@ from cogmap.runs.saved_layout import in_todays_layout
 SAVED = Path(__file__).parent / "saved_layouts"
 
 
-# The default as the fixtures saved it, in today's options: Gen^m the fixed change-argmax, the
-# goal dead-reckoned from a pair, the frame's own state and navigation's start read one-step, no
-# L_goal, and the map's 400 goal places (the smoke schedule now reads as many as its test walks).
-THEN = ("method=reckoned_goal", "model/motion_generator=change_argmax", "method.goal_weight=0",
+# The paper's walks and pretraining, which the default kept until it pretrained on every walk
+# model at several mask rates.
+PAPER_PRETRAINING = ("walk=random_destination", "method.train_masks=null",
+                     "method.mask_stretch=null", "method.align_weight=null")
+# The default as the fixtures saved it, in today's options: the paper's pretraining, Gen^m the
+# fixed change-argmax, the goal dead-reckoned from a pair, the frame's own state and
+# navigation's start read one-step, no L_goal, and the map's 400 goal places (the smoke schedule
+# now reads as many as its test walks).
+THEN = (*PAPER_PRETRAINING, "method=reckoned_goal", "model/motion_generator=change_argmax", "method.goal_weight=0",
         "method.goal_feed_steps=1", "method.goal_settle_steps=0", "method.start_feed_steps=1",
         "method.start_settle_steps=0", "method.name=cogmap",
         "modalities.map.datamodule.goal_places=400")
@@ -129,24 +134,31 @@ def test_a_run_saved_before_the_extend_entry_resumes_and_an_entry_it_reads_still
 def test_a_run_saved_with_the_pretraining_masks_as_mask_keys_is_the_same_run_now(make_cfg,
                                                                                  tmp_path):
     """The pretrain stage's rates, stretches and pull were root keys (mask.pretrain_mix,
-    mask.pretrain_stretch, mask.pretrain_align); a run saved so reads them as the method's."""
+    mask.pretrain_stretch, mask.pretrain_align); a run saved so reads them as the method's,
+    in the run's method and in the copy of it that a stage taking the method whole saved."""
     from cogmap.runs.identity import result_config, unread_schedule
 
     def saved_then(cfg, mix, stretch, align) -> Path:
         old = result_config(cfg)
         for field in ("train_masks", "mask_stretch", "align_weight"):
             del old["method"][field]
+            old["stage"]["module"].get("method", {}).pop(field, None)   # (a stage's copy too)
         old["mask"].update(pretrain_mix=mix, pretrain_stretch=stretch, pretrain_align=align)
         path = tmp_path / "run_config.yaml"
         path.write_text(OmegaConf.to_yaml(OmegaConf.create(old)))
         return path
 
-    default = make_cfg()
+    default = make_cfg(*PAPER_PRETRAINING)
     check_same_run(saved_then(default, None, None, None), default, "run",
                    drop=unread_schedule(default))
-    mixed = make_cfg("method.train_masks=[0.0,0.99]", "method.mask_stretch=25",
-                     "method.align_weight=0.1")
+    mixed = make_cfg(*PAPER_PRETRAINING, "method.train_masks=[0.0,0.99]",
+                     "method.mask_stretch=25", "method.align_weight=0.1")
     path = saved_then(mixed, [0.0, 0.99], 25, 0.1)
     check_same_run(path, mixed, "run", drop=unread_schedule(mixed))
     with pytest.raises(CogmapError, match=r"train_masks is \[0.0, 0.99\] there and None now"):
         check_same_run(path, default, "run", drop=unread_schedule(default))
+    # a stage that takes the method whole (the map stage) saved its copy without the fields
+    mixed_map = make_cfg("stage=map", "method.train_masks=[0.0,0.99]",
+                         "method.mask_stretch=25", "method.align_weight=0.1")
+    assert "train_masks" in mixed_map.stage.module.method
+    check_same_run(saved_then(mixed_map, [0.0, 0.99], 25, 0.1), mixed_map, "stage")

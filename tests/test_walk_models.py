@@ -111,7 +111,8 @@ def test_a_walk_is_chosen_by_config_and_keys_its_own_data(make_cfg):
     assert isinstance(model, SmoothTurningWalk) and model.turn_sd == 0.3
     data = stage_datamodule(cfg, instantiate(cfg.room))
     assert data.walk == model and data.spec("train")["walk"] == model.spec()
-    paper = stage_datamodule(make_cfg("stage=pretrain"), instantiate(cfg.room))
+    # the paper's walk keys its data as before walk models were options
+    paper = stage_datamodule(make_cfg("stage=pretrain", "method=paper"), instantiate(cfg.room))
     assert isinstance(paper.walk, RandomDestinationWalk) and "walk" not in paper.spec("train")
     assert isinstance(instantiate(make_cfg("walk=wall_following").data.walk), WallFollowingWalk)
 

@@ -57,6 +57,15 @@ def _parent(saved: dict, path: str, make: bool):
     return node if isinstance(node, dict) else None
 
 
+def _node(saved: dict, path: str) -> dict | None:
+    node = saved
+    for key in path.split("."):
+        if not isinstance(node, dict) or key not in node:
+            return None
+        node = node[key]
+    return node if isinstance(node, dict) else None
+
+
 def _pop(saved: dict, path: str, default="<unset>"):
     parent = _parent(saved, path, make=False)
     leaf = path.rsplit(".", 1)[-1]
@@ -71,6 +80,9 @@ def in_todays_layout(saved: dict) -> dict:
         value = _pop(saved, was)
         if value != "<unset>" and (parent := _parent(saved, now, make=True)) is not None:
             parent.setdefault(now.rsplit(".", 1)[-1], value)
+            if now.startswith("method.") and (module_method := _node(saved, "stage.module.method")):
+                # a stage that takes the method whole saved it before the field was the method's
+                module_method.setdefault(now.rsplit(".", 1)[-1], value)
     for (was, value), (now, stated) in RESTATED.items():
         parent = _parent(saved, was, make=False)
         if parent is None or parent.get(was.rsplit(".", 1)[-1], "<unset>") != value:

@@ -6,8 +6,9 @@ schedule_name: quick
 schedule:
   # The map stage needs a well-pretrained LSTM (its sheet of place is what the map is fitted
   # to). At 3x the paper's lr the place code forms in a few epochs; decaying the lr to 0 then
-  # lets it settle as the paper's 100 epochs at a constant lr do, in an eighth of the epochs.
-  pretrain: {epochs: 12, lr: 0.003, lr_schedule: cosine}
+  # lets it settle as the paper's 100 epochs at a constant lr do, in a sixth of the epochs: 16,
+  # in which the default's walks and mask rates (conf/method/cogmap.yaml) settle on one sheet.
+  pretrain: {epochs: 16, lr: 0.003, lr_schedule: cosine}
   # The new encoders and decoders alone train, on a frozen LSTM: a higher lr is stable, and
   # decayed to 0 it settles in half the epochs that a constant one needs. Hearing is learnt in a
   # few epochs; touch can sit on a plateau at lower rates.

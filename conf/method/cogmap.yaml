@@ -1,9 +1,10 @@
 # cogmap's method: map reading from the paper's four correspondence pairs. The paper's method
 # with the departures below, none of which reads a position or a true motion (Gen^m sees map
 # frames only; the four pairs are the only place where map and vision are told to agree). Each
-# is a key of this file (the first, Gen^m, an entry of its defaults list); set it back to the
+# is a key of this file (Gen^m and the walks, entries of its defaults list); set it back to the
 # paper's value (conf/method/paper.yaml; model/motion_generator=recurrent) to see what it does.
-# The figures behind each are in docs/findings.md ("Map reading from four pairs").
+# The figures behind each are in docs/findings.md ("Map reading from four pairs"; items 9-11: "The
+# map under other walks and mask rates").
 defaults:
   - paper
   # 1. Gen^m reads how the map moved, in the map's own coordinates: m_t = A (c(x_{t+1}) - c(x_t)),
@@ -18,6 +19,10 @@ defaults:
   #    the same c from a fixed score, the squared change itself.)
   #    (Gen^m's option, conf/model/motion_generator/; the group's entry named from the root)
   - override /model/motion_generator@_global_.model.motion_generator: keypoint
+  # 9. Every walk drawn by one of the shipped walk models at random (conf/walk/mixed.yaml), in
+  #    every stage: the LSTM learns turning, speeds and the walls' edges, not one kind of walk
+  #    (walk=random_destination: the paper's walks).
+  - override /walk@_global_.walk: mixed
   - _self_
 name: cogmap
 # 2. L_pair: Gen^m's motion between two pair places, integrated by the frozen LSTM from the
@@ -75,3 +80,17 @@ start_settle_steps: 5
 pair_batch: 12
 corr_batch: 100
 # The paper's four pairs (corr_grid: null, from paper.yaml), at the paper's L_corr weight.
+# 10. Vision is pretrained with each stretch of a sequence at one of these rates, a stretch 25
+#    steps long on average and ending at random steps: states formed while seeing must carry on
+#    in the dark, and the other way round, at no step the LSTM could count to. The paper's one
+#    rate forms the map in the dark only: seen every frame, its walks read far off vision's
+#    probe. Validation, the figures and the later stages keep mask.pretrain.
+train_masks: [0.0, 0.5, 0.9, 0.99]
+mask_stretch: 25
+# 11. Each pretraining batch is predicted under two masks drawn alike and their states h_t pulled
+#    together: whatever of a walk was seen, it passes through one code of place, so that one
+#    probe reads it. Without it the states seen every frame lie on a sheet of their own, which a
+#    probe of their own reads well and vision's probe does not. (Items 9-11 back to the paper's:
+#    walk=random_destination method.train_masks=null method.mask_stretch=null
+#    method.align_weight=null.)
+align_weight: 1.0
