@@ -186,6 +186,19 @@ def fast_loss(module, batch: dict) -> torch.Tensor:
     return module.training_step(batch, 0)
 
 
+def fast_masked_loss(module, batch: dict) -> torch.Tensor:
+    """naive_loss's loss through CogMap.predict (the fast path): the same mask, one prediction
+    (the stage's own training step may mask at several rates and predict twice)."""
+    from cogmap.models import sample_keep_mask
+    from cogmap.stages.losses import prediction_loss
+
+    obs, motions = batch["obs"], batch["motions"]
+    keep = sample_keep_mask(motions.shape[0], motions.shape[1], module.prob_mask,
+                            generator=module.mask_generator(0))
+    out = module.net.predict(module.modality, obs, motions, keep)
+    return prediction_loss(out["pred"], obs[:, 1:])
+
+
 def make_step(module, batch: dict, loss_fn=fast_loss):
     if getattr(module, "lr_schedule", "constant") != "constant":
         # an lr schedule reads the stage's length from its trainer; the scheduler is not timed.
@@ -237,14 +250,15 @@ def measure_stage(key: str, args, overrides: list[str]) -> dict:
 def naive_reference(module, batch: dict, frames: int, args) -> dict:
     """Time the naive pretrain step against the fast one, round-robin (so that load from other
     processes slows both alike and the ratio stays honest on a shared machine), each on its own
-    copy of the module; then compare their losses for the same weights."""
+    copy of the module and both at prob_mask with one prediction; then compare their losses for
+    the same weights."""
     import copy
 
     fast = copy.deepcopy(module)
     naive = copy.deepcopy(module)
     set_conv_flags(naive.net, **{k: not v for k, v in CONV_FLAGS.items()})
     with quiet():
-        medians = interleaved({"fast": make_step(fast, batch), "naive":
+        medians = interleaved({"fast": make_step(fast, batch, fast_masked_loss), "naive":
                                make_step(naive, batch, naive_loss)},
                               max(1, args.warmup // 2), max(3, args.repeats // 2))
     naive_s, fast_s = medians["naive"], medians["fast"]
@@ -254,7 +268,7 @@ def naive_reference(module, batch: dict, frames: int, args) -> dict:
     naive.load_state_dict(module.state_dict())
     naive.eval()
     with torch.no_grad(), quiet():
-        loss_fast = float(module.training_step(batch, 0))
+        loss_fast = float(fast_masked_loss(module, batch))
         loss_naive = float(naive_loss(naive, batch))
     module.train()
     return {"naive_frames_per_s": round(frames / naive_s, 1), "naive_step_s": round(naive_s, 4),

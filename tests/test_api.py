@@ -121,7 +121,9 @@ def test_places_are_the_navigation_trials_start_and_goal_states(run):
     # a start given as positions is read as the navigate stage reads its start (the default:
     # held 2 steps, run on 5), not as the one-step place state
     h, _, _ = start_state(run, nav["nav_path"][:, 0])
-    np.testing.assert_allclose(h.numpy(), ends["h_start"], atol=1e-6)
+    # (the same function; a frame's encoding differs in its last bits with the frames encoded
+    # beside it, and seven LSTM steps carry that to about 1e-6)
+    np.testing.assert_allclose(h.numpy(), ends["h_start"], atol=1e-5)
     assert np.abs(run.place_states("vision", nav["nav_path"][:, 0]) - ends["h_start"]).max() > 1e-3
     # (the stage read its goal maps from the data cache's uint8 frames; the API renders them:
     # a goal read from a pair, through Gen^m's soft-argmax, moves by up to ~1e-3 with that)

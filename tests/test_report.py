@@ -14,7 +14,7 @@ import pytest
 from matplotlib.image import imread
 
 from cogmap.analysis.curves import curves
-from cogmap.analysis.markdown import navigation_lines, steering_verdict
+from cogmap.analysis.markdown import fmt, navigation_lines, steering_verdict
 from cogmap.analysis.measures import analyse_run, nav_endpoints
 from cogmap.analysis.rundir import open_dir
 from cogmap.commands.report import main as report_main, write_report
@@ -68,10 +68,12 @@ def test_report_lays_the_paper_beside_every_stage(report, smoke_run):
         assert f"![rate_maps_{modality}](figures/rate_maps_{modality}.png)" in text
         assert (smoke_run / "figures" / f"rate_maps_{modality}.png").stat().st_size > 10_000
     map_metrics = json.loads((smoke_run / "map" / "metrics.json").read_text())
-    assert f"as the walk's displacements: R² {map_metrics['motion_r2']:.3f}" in text
-    assert f"from the walk's displacement: R² {map_metrics['motion_gradient_r2']:.3f}" in text
+    assert f"as the walk's displacements: R² {fmt(map_metrics['motion_r2'])}" in text
+    assert f"from the walk's displacement: R² {fmt(map_metrics['motion_gradient_r2'])}" in text
     assert f"map states {map_metrics['state_memory']:.3f}, vision states" in text
-    assert f"positions: R² {map_metrics['vision_readout_affine_r2']:.3f}, error" in text
+    # (as the report writes a number: three decimals, three digits from 100 on; a smoke R² can
+    # be far below zero)
+    assert f"positions: R² {fmt(map_metrics['vision_readout_affine_r2'])}, error" in text
     assert (f"vision probe error {map_metrics['vision_at_map_mask_cross_error']:.3f} units"
             in text)
     assert ("on the goal states h_goal (from the goal map's own state (its frame through "

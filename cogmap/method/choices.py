@@ -47,6 +47,8 @@ class Method:
     start_settle_steps: int = 0       # then run on n steps without input (the paper: none)
 
     def __post_init__(self):
+        if self.train_masks is not None:   # a plain list (Hydra hands a ListConfig over)
+            self.train_masks = [float(rate) for rate in self.train_masks]
         for rate in self.train_masks or ():
             check_number("train_masks", rate, 0, 1, node="method")
         for key in ("mask_stretch", "align_weight", "corr_weight", "pair_weight",
