@@ -142,8 +142,8 @@ class WallFollowingWalk(Walk):
         return None
 
     def __call__(self, room, rng, n, steps, start="uniform"):
-        if self.refusal(room):
-            raise CogmapError(self.refusal(room))
+        if why := self.refusal(room):
+            raise CogmapError(why)
         inset = room.half_size - self.distance   # the path: a square this far from the centre
         if not 0 <= self.band < min(self.distance - room.wall_clearance, inset):
             raise CogmapError(f"data.walk: distance={self.distance:g}, band={self.band:g}: the "
@@ -211,9 +211,9 @@ class MixedWalk(Walk):
         return None
 
     def __call__(self, room, rng, n, steps, start="uniform"):
-        if self.refusal(room):
-            raise CogmapError(self.refusal(room))
         models = [walk for walk in self._models if not walk.refusal(room)]
+        if not models:
+            raise CogmapError(self.refusal(room))
         which = rng.integers(len(models), size=n)
         starts = _start_positions(room, rng, n, start)
         positions = np.empty((n, steps + 1, 2), np.float32)

@@ -12,8 +12,8 @@ from cogmap.config.checks import check_number
 from cogmap.errors import CogmapError
 from cogmap.stages.base import Stage
 from cogmap.stages.held_out import Gathered, gather_memory_inputs
-from cogmap.stages.prediction import (gather_states, modality_figures, predict_batch, state_pull,
-                                      training_keep)
+from cogmap.stages.prediction import (checked_training_masks, gather_states, modality_figures,
+                                      predict_batch, state_pull, training_keep)
 
 
 class JointPredictionStage(Stage):
@@ -31,13 +31,8 @@ class JointPredictionStage(Stage):
         self.modalities = list(modalities)
         self.prob_mask = prob_mask
         self.encode_all = dict(encode_all or {})
-        for rate in train_masks or ():
-            check_number("train_masks", rate, 0, 1)
-        check_number("mask_stretch", mask_stretch, 0)
-        check_number("align_weight", align_weight, 0)
-        self.train_masks = list(train_masks) if train_masks else None
-        self.mask_stretch = float(mask_stretch or 0)
-        self.align_weight = float(align_weight or 0)
+        self.train_masks, self.mask_stretch, self.align_weight = checked_training_masks(
+            train_masks, mask_stretch, align_weight)
 
     def losses(self, batch: dict, generator: torch.Generator) -> tuple[dict, dict]:
         """Each modality's output and loss, the masks drawn in the modalities' order."""

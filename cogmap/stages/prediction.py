@@ -114,6 +114,21 @@ def training_keep(batch: dict, rates: list[float], mean_stretch: float,
     return {**batch, "keep": keep.to(batch["motions"].device)}
 
 
+def checked_training_masks(train_masks: list[float] | None, mask_stretch: float | None,
+                           align_weight: float | None) -> tuple[list[float] | None, float, float]:
+    """A prediction stage's training masks, range-checked: (the rates or None, the mean stretch
+    (0: one rate a sequence), the pull's weight (0: none))."""
+    for rate in train_masks or ():
+        check_number("train_masks", rate, 0, 1)
+    check_number("mask_stretch", mask_stretch, 0)
+    if 0 < (mask_stretch or 0) < 1:
+        raise CogmapError(f"stage.module.mask_stretch={mask_stretch}: 0 (one rate a sequence) "
+                          "or a mean stretch of at least one step")
+    check_number("align_weight", align_weight, 0)
+    return (list(train_masks) if train_masks else None, float(mask_stretch or 0),
+            float(align_weight or 0))
+
+
 def state_pull(h: torch.Tensor, other: torch.Tensor) -> torch.Tensor:
     """Two runs' states h_t (B, T, H) of the same walks: their squared distance, a step's mean."""
     return (h - other).pow(2).sum(-1).mean()
@@ -140,20 +155,12 @@ class PredictionStage(Stage):
         (0: one run, the paper's)."""
         super().__init__(net, trainable, lr, reset, seed, lr_schedule)
         check_number("prob_mask", prob_mask, 0, 1)
-        for rate in train_masks or ():
-            check_number("train_masks", rate, 0, 1)
         check_number("shown_at_walls", shown_at_walls, 0, 1)
-        check_number("mask_stretch", mask_stretch, 0)
-        if 0 < (mask_stretch or 0) < 1:
-            raise CogmapError(f"stage.module.mask_stretch={mask_stretch}: 0 (one rate a sequence) "
-                              "or a mean stretch of at least one step")
-        self.mask_stretch = float(mask_stretch or 0)
-        check_number("align_weight", align_weight, 0)
-        self.align_weight = float(align_weight or 0)
+        self.train_masks, self.mask_stretch, self.align_weight = checked_training_masks(
+            train_masks, mask_stretch, align_weight)
         self.shown_at_walls = shown_at_walls
         self.modality = modality
         self.prob_mask = prob_mask
-        self.train_masks = list(train_masks) if train_masks else None
         self.encode_all = encode_all
 
     def training_step(self, batch, batch_idx):
