@@ -1,33 +1,54 @@
-"""The route planned by imagined legs (cogmap.planning.imagined_route), with a stand-in for the trained
-network whose state is the place itself: an imagination that knows the walls finds the way
-through the doorway, one that does not plans the straight line."""
+"""The route planned by internal simulation (cogmap.planning.imagined_route), with a stand-in for
+the trained network whose state is the place itself: an imagination that knows the walls finds the
+way through the doorway and round the pillar, every point of the grid a place, one that does not
+plans the straight line."""
 import numpy as np
 import pytest
 import torch
 
+import cogmap.planning.imagined_route as imagined_route
 from cogmap.commands.world import load_room
 from cogmap.errors import CogmapError
-from cogmap.planning.imagined_route import ImaginedRoutes, pulled_straight, shortest_chain
-from cogmap.planning.route import square_centre, walk_straight_along
+from cogmap.planning.imagined_route import ImaginedRoutes
+from cogmap.planning.route import leg_steps, square_centre
 
-DOORWAY = load_room("doorway")
+DOORWAY, PILLAR = load_room("doorway"), load_room("pillar")
+
+
+def toward(goal: np.ndarray, at: np.ndarray) -> np.ndarray:
+    """The stand-in Gen^nav's motion: straight for the goal, at most a unit long."""
+    off = goal - at
+    return off / np.maximum(1.0, np.linalg.norm(off, axis=-1, keepdims=True))
+
+
+def walked(room, start, waypoints, total: int = 30) -> np.ndarray:
+    """The route walked in the room by the stand-in's Gen^nav, leg by leg, T_nav shared among the
+    legs as the navigate stage shares it: the path's last point."""
+    at = np.asarray(start, np.float64)[None]
+    for waypoint, steps in zip(waypoints, leg_steps(start, waypoints, total)):
+        for _ in range(steps):
+            at = room.move(at, toward(waypoint[None], at))
+    return at[0]
 
 
 class PlaceImagination:
     """Internal simulation whose state h is the place (x, y): Gen^nav heads straight for the
-    goal state, at most a unit per axis a step, and the imagined robot moves through walls or,
+    goal state, at most a unit a step (`toward`), and the imagined robot moves through walls or,
     knowing them, is stopped by them as the robot is."""
 
     def __init__(self, room, knows_walls: bool):
         self.room, self.knows_walls = room, knows_walls
+        self.legs = 0
 
     def navigate(self, goal_h, start, steps):
+        self.legs += len(goal_h)
         h, hs = start[0].double().numpy(), []
         for _ in range(steps):
-            motion = np.clip(goal_h.double().numpy() - h, -1.0, 1.0)
+            motion = toward(goal_h.double().numpy(), h)
             h = self.room.move(h, motion) if self.knows_walls else h + motion
             hs.append(np.asarray(h, np.float64))
-        return {"h": torch.as_tensor(np.stack(hs, 1))}
+        h = torch.as_tensor(np.stack(hs, 1))
+        return {"h": h, "state": (h[:, -1], torch.zeros_like(h[:, -1]))}
 
 
 class PlaceStage:
@@ -48,6 +69,7 @@ class PlaceStage:
 
 
 class PlaceTrials:
+    """RouteTrials' part the planner uses: its stage, room and locate (the place is the state)."""
     device = "cpu"
 
     def __init__(self, room, knows_walls: bool):
@@ -57,98 +79,101 @@ class PlaceTrials:
         return np.asarray(h, np.float64)
 
 
-def plan(knows_walls: bool, start, goal, places: str = "drawing"):
-    routes = ImaginedRoutes(PlaceTrials(DOORWAY, knows_walls), places=places)
+def plan(knows_walls: bool, start, goal, places: str = "grid", room=DOORWAY, spacing=2.5):
+    """The stand-in's route; its places every 2.5 units, so that none is a wall's end (a leg
+    that only grazes one is walked or stopped by float rounding)."""
+    routes = ImaginedRoutes(PlaceTrials(room, knows_walls), places=places, spacing=spacing)
     start, goal = np.asarray(start, np.float64), np.asarray(goal, np.float64)
     state = (torch.as_tensor(start[None]), torch.zeros(1, 2))
-    return routes, routes.plan(state, start, DOORWAY.external_map(goal[None])[0], goal)
+    goal_h = torch.as_tensor(goal[None])
+    return routes, routes.plan(state, start, goal_h)
+
+
+def legs_of(start, waypoints):
+    legs = np.concatenate([[start], waypoints])
+    return legs[:-1], legs[1:]
+
+
+def crossing_heights(start, waypoints) -> np.ndarray:
+    """Where the route's legs cross the doorway room's wall line x = 0: their y there."""
+    a, b = legs_of(start, waypoints)
+    cross = (a[:, 0] < 0) != (b[:, 0] < 0)
+    t = a[cross, 0] / (a[cross, 0] - b[cross, 0])
+    return a[cross, 1] + t * (b[cross, 1] - a[cross, 1])
 
 
 def test_an_imagination_that_knows_the_walls_plans_through_the_doorway():
+    """Every point of the grid is a place, those on the wall's line too: a walk stopped at the
+    wall arrives at one, and the next walk, imagined on from the state it stopped in, is stopped
+    again, so the route goes through the doorway and not through the wall."""
     routes, waypoints = plan(True, [-6.0, 7.0], [6.0, 7.0])
+    assert len(routes.nodes) == 49                        # every 2.5 units from -7.5 to 7.5
+    assert ((routes.nodes[:, 0] == 0) & (np.abs(routes.nodes[:, 1]) >= 2)).sum() == 6
     assert len(waypoints) >= 2
-    np.testing.assert_allclose(waypoints[-1], [6.0, 7.0], atol=0.05)
-    assert np.abs(waypoints[:, 1]).min() < 2.0           # a bend by the doorway
-    # walked straight from bend to bend in T_nav steps, the route reaches the goal
-    path = walk_straight_along(DOORWAY, np.array([-6.0, 7.0]), waypoints, 30)
-    assert np.linalg.norm(path[-1] - [6.0, 7.0]) < 1.0
-    # the places' legs: those through the wall imagined short of their end, the rest open
-    a, b = np.nonzero(np.linalg.norm(routes.nodes[:, None] - routes.nodes[None], axis=-1) <= 4.5)
-    keep = a != b
-    in_sight = DOORWAY.in_sight(routes.nodes[a[keep]], routes.nodes[b[keep]])
-    opened = routes.open[a[keep], b[keep]]
-    ends = routes.nodes[a[keep]], routes.nodes[b[keep]]
-    crossing = ends[0][:, 0] * ends[1][:, 0] < 0
-    by_the_wall = crossing & (np.abs(ends[0][:, 1]) >= 4) & (np.abs(ends[1][:, 1]) >= 4)
-    assert by_the_wall.sum() > 10 and not opened[by_the_wall].any()
-    assert opened[in_sight & ~crossing].all()
+    np.testing.assert_allclose(waypoints[-1], [6.0, 7.0], atol=1e-9)
+    assert np.abs(crossing_heights([-6.0, 7.0], waypoints)).max() <= 2.5   # at the doorway
+    # walked from bend to bend in T_nav steps, the route reaches the goal
+    assert np.linalg.norm(walked(DOORWAY, [-6.0, 7.0], waypoints) - [6.0, 7.0]) < 1.0
 
 
-def test_the_places_are_the_grid_points_the_drawing_shows_as_floor(monkeypatch):
-    """The planner's places are read off the map's drawing, the room's own geometry not asked:
-    the points the doorway's wall covers are left out, the doorway's kept; 'square' keeps every
-    point of the grid."""
-    def no_room_geometry(*_):
-        raise AssertionError("the planner asked the room where its walls are")
-    monkeypatch.setattr(type(DOORWAY), "clear", no_room_geometry)
-    drawn = ImaginedRoutes(PlaceTrials(DOORWAY, True)).nodes
-    square = ImaginedRoutes(PlaceTrials(DOORWAY, True), places="square").nodes
-    assert len(square) == 81                      # every 2 units from -8 to 8
-    on_the_wall = square[(square[:, 0] == 0) & (np.abs(square[:, 1]) >= 2)]
-    assert len(on_the_wall) == 8
-    drawn_set = {tuple(p) for p in drawn}
-    assert drawn_set == {tuple(p) for p in square} - {tuple(p) for p in on_the_wall}
-    assert (0.0, 0.0) in drawn_set                # the doorway
+def test_round_the_pillar_no_route_stands_inside_it():
+    """The places inside the pillar are on the grid; no imagined walk arrives at them, so which
+    places are floor is found by imagination and the route goes round."""
+    routes, waypoints = plan(True, [-6.0, 0.5], [6.0, -0.5], room=PILLAR)
+    inside = (np.abs(routes.nodes) < 3).all(axis=1)
+    assert inside.sum() == 9                           # every 2.5 units from -2.5 to 2.5
+    assert len(waypoints) >= 2
+    assert not (np.abs(waypoints[:-1]) < 3 - 1e-6).all(axis=1).any()
+    assert np.linalg.norm(walked(PILLAR, [-6.0, 0.5], waypoints) - [6.0, -0.5]) < 1.0
+
+
+def test_the_planner_reads_neither_the_drawing_nor_the_rooms_walls(monkeypatch):
+    """places='grid': the route is found with the room's geometry and the drawing's reader out
+    of reach (the stand-in network reads the square for itself); 'drawing' leaves out the
+    points the drawn wall covers, and another name is refused."""
+    def no_reading(*_, **__):
+        raise AssertionError("the planner read the room's walls or the drawing")
+    monkeypatch.setattr(type(DOORWAY), "clear", no_reading)
+    monkeypatch.setattr(imagined_route, "drawn_floor_at", no_reading)
+    _, waypoints = plan(True, [-6.0, 7.0], [6.0, 7.0])
+    assert np.abs(crossing_heights([-6.0, 7.0], waypoints)).max() <= 2.5
+    monkeypatch.undo()
+    drawn = ImaginedRoutes(PlaceTrials(DOORWAY, True), places="drawing").nodes
+    assert len(drawn) == 73 and not ((drawn[:, 0] == 0) & (np.abs(drawn[:, 1]) >= 2)).any()
     with pytest.raises(CogmapError, match="places='map'"):
         ImaginedRoutes(PlaceTrials(DOORWAY, True), places="map")
 
 
-def test_points_on_the_wall_are_stepping_stones_through_it():
-    """With places on the wall's line too, even an imagination that knows the walls plans
-    through the wall: a walk stopped at the wall ends at a place, and from there it steps on."""
-    _, waypoints = plan(True, [-6.0, 7.0], [6.0, 7.0], places="square")
-    legs = np.concatenate([[[-6.0, 7.0]], waypoints])
-    assert not DOORWAY.in_sight(legs[:-1], legs[1:]).all()
-    assert np.abs(waypoints[:, 1]).min() > 4.0            # nowhere near the doorway
-
-
-def test_both_ways_keeps_the_legs_imagined_complete_in_either_direction():
-    """both_ways: a leg is open only where the imagination completes it from each end; a place
-    on the wall's line, whose state the stand-in puts exactly on the line, still joins both sides."""
-    one_way = ImaginedRoutes(PlaceTrials(DOORWAY, True), places="square")
-    both = ImaginedRoutes(PlaceTrials(DOORWAY, True), places="square", both_ways=True)
-    np.testing.assert_array_equal(both.open, one_way.open & one_way.open.T)
-    assert (one_way.open & ~one_way.open.T).any()     # a leg into the wall's point, not out of it
-    assert not (both.open & ~both.open.T).any()
-
-
 def test_an_imagination_that_walks_through_walls_plans_through_the_wall():
     _, waypoints = plan(False, [-6.0, 7.0], [6.0, 7.0])
-    legs = np.concatenate([[[-6.0, 7.0]], waypoints])
-    assert not DOORWAY.in_sight(legs[:-1], legs[1:]).all()
-    assert np.abs(waypoints[:, 1]).min() > 4.0            # nowhere near the doorway
+    assert np.abs(crossing_heights([-6.0, 7.0], waypoints)).min() > 4.0   # nowhere near the doorway
 
 
 def test_a_goal_in_sight_is_reached_along_the_straight_line():
     _, waypoints = plan(True, [-6.0, 7.0], [-6.0, -7.0])
-    np.testing.assert_allclose(waypoints, [[-6.0, -7.0]], atol=0.05)   # bends pulled straight
+    # legs of at most `reach` by the places nearest the line, walked to the goal
+    assert np.abs(waypoints[:, 0] + 6.0).max() <= 1.25
+    assert np.linalg.norm(walked(DOORWAY, [-6.0, 7.0], waypoints) - [-6.0, -7.0]) < 1.0
     _, waypoints = plan(True, [-6.0, 7.0], [-5.0, 4.0])
-    np.testing.assert_allclose(waypoints, [[-5.0, 4.0]], atol=0.05)    # one leg
+    np.testing.assert_allclose(waypoints, [[-5.0, 4.0]], atol=1e-9)    # one leg
 
 
-def test_a_chain_is_pulled_straight_where_its_bends_lie_near_the_line():
-    chain = np.array([[0.0, 0.0], [2.0, 0.3], [4.0, -0.2], [6.0, 0.0], [6.0, 4.0]])
-    np.testing.assert_allclose(pulled_straight(chain, 0.5), chain[[0, 3, 4]])
-    np.testing.assert_allclose(pulled_straight(chain, 0.0), chain)
+def test_a_goal_no_imagined_walk_arrives_at_leaves_the_goal_alone():
+    """A goal walled off in the imagination (inside the pillar) is no chain's end: the route is
+    the goal itself, and the search stops without imagining every leg many times over."""
+    routes, waypoints = plan(True, [-6.0, 7.0], [0.0, 0.0], room=PILLAR)
+    np.testing.assert_allclose(waypoints, [[0.0, 0.0]])
+    assert routes.stage.net.legs < 10 * len(routes.nodes) ** 2
 
 
-def test_the_shortest_chain_takes_the_short_way_and_says_when_there_is_none():
-    points = np.array([[0.0, 0.0], [1.0, 1.0], [1.0, -3.0], [2.0, 0.0], [0.0, 0.0]])
-    legs = np.zeros((5, 5), bool)
-    legs[0, [1, 2]] = legs[1, 3] = legs[2, 3] = True
-    assert shortest_chain(points, legs, 0, 3) == [0, 1, 3]
-    legs[0, 4] = legs[4, 3] = True      # a leg of no length (a start on a place) is a leg
-    assert shortest_chain(points, legs, 0, 3) == [0, 4, 3]
-    legs[:] = False
-    legs[0, 1] = legs[2, 3] = True
-    assert shortest_chain(points, legs, 0, 3) is None
+def test_legs_from_the_places_map_states_step_through_the_wall_on_its_line():
+    """legs_from='place': each leg starts from its place's map state, which says nothing of the
+    side of the wall the last leg ended on; a point on the wall's line is then a stepping stone,
+    and even an imagination that knows the walls plans through the wall."""
+    routes = ImaginedRoutes(PlaceTrials(DOORWAY, True), spacing=2.5, legs_from="place")
+    start = np.array([-6.0, 7.0])
+    waypoints = routes.plan((torch.as_tensor(start[None]), torch.zeros(1, 2)), start,
+                            torch.as_tensor([[6.0, 7.0]]))
+    assert np.abs(crossing_heights(start, waypoints)).min() > 4.0
+    with pytest.raises(CogmapError, match="legs_from='dream'"):
+        ImaginedRoutes(PlaceTrials(DOORWAY, True), legs_from="dream")

@@ -161,16 +161,27 @@ def baseline_line(baselines: dict) -> str:
 AROUND_WALLS_NAMES = {"navigation": "Gen^nav (this run)",
                       "route": "Gen^nav along the route read off the map",
                       "straight_route": "straight along the same route",
-                      "imagined_route": "Gen^nav along the route planned by imagined legs",
+                      "imagined_route": "Gen^nav along the route planned by internal simulation",
                       "straight_imagined_route": "straight along the imagined route",
                       "straight_line": "straight to the goal",
                       "to_centre": "walk to the room's centre", "stand_still": "stand still"}
 
 
+def every_pair_lines(every: dict) -> str:
+    """Every test pair, per controller (measures.around_walls.every_pair): the figure of a
+    navigator that decides for itself where the way is straight."""
+    rows = [[AROUND_WALLS_NAMES.get(name, name),
+             f"{c['error_mean']:.2f} ± {fmt(c['error_sem'])}", f"{c['within_1_5']:.0%}",
+             f"{c['spl']:.2f}"] for name, c in every["controllers"].items()]
+    return (f"- in this room with walls, on all {every['n']} test pairs (± standard error):\n\n"
+            + table(["controller", "final error", "within 1.5", "SPL"], rows) + "\n")
+
+
 def around_walls_lines(walls: dict) -> str:
     """The test pairs whose straight line meets a wall, per controller (measures.around_walls)."""
-    head = (f"- round the walls: {walls['n']} test pairs ({walls['share_of_pairs']:.0%}) whose "
-            f"straight line meets a wall")
+    head = (every_pair_lines(walls["all_pairs"]) if "all_pairs" in walls else "") + (
+        f"- round the walls: {walls['n']} test pairs ({walls['share_of_pairs']:.0%}) whose "
+        f"straight line meets a wall")
     if not walls["n"]:
         return head
     rows = [[AROUND_WALLS_NAMES.get(name, name), f"{c['error_mean']:.2f} ± {c['error_std']:.2f}",
@@ -327,6 +338,8 @@ RESULT_ROWS = [
     ("goal error: the map frame's own state", ("metrics", "map", "goal_error")),
     ("goal error: dead reckoning from a pair", ("metrics", "map", "goal_error_from_pair")),
     ("**navigation** (paper: 2.2 ± 0.9)", ("navigation", "error_mean")),
+    ("navigation planned by internal simulation, round the walls (all pairs)",
+     ("navigation", "around_walls", "all_pairs", "controllers", "imagined_route", "error_mean")),
     ("baseline: stand still", ("navigation", "baselines", "baseline_stand_still_error_mean")),
     ("baseline: walk to the room's centre", ("navigation", "baselines", "baseline_to_centre_error_mean")),
     ("baseline: straight to the goal (perfect map reader)",
@@ -352,7 +365,8 @@ def results_table(methods: list[tuple[str, list[dict], list[str]]]) -> str:
     modalities = modalities_of([a for _, runs, _ in methods for a in runs])
     rows = [[label, *(mean_std([v for a in runs if (v := get(a, *keys)) is not None])
                       for _, runs, _ in methods)] for label, keys in result_rows(modalities)]
-    return table(header, rows)
+    # (a row no run has, such as the way round the walls in a room without them, is left out)
+    return table(header, [row for row in rows if set(row[1:]) != {"—"}])
 
 
 def aggregate_table(by_ablation: dict[str, list[dict]]) -> str:

@@ -205,8 +205,8 @@ def around_walls(run: Run, trials: int = 5) -> tuple[Figure | None, str]:
             "simulated states read as positions by vision's probe); (d) Gen^nav's motions "
             "walked with nothing in the way. A plan in (c, d) through the wall is a navigator "
             "that does not know the wall. (e) Gen^nav leg by leg along the route read off the "
-            "map's drawing, (f) along the route planned by imagined legs between the map's "
-            f"places (where the run has them). Run {run.name}, seed {run.seed}.")
+            "map's drawing, (f) along the route planned by internal simulation, chains of "
+            f"imagined legs between the map's places (where the run has them). Run {run.name}, seed {run.seed}.")
 
 
 def error_by_corr_distance(run: Run | None, analysis: dict) -> tuple[Figure | None, str]:

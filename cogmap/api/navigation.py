@@ -35,8 +35,9 @@ def navigate(run: LoadedRun, starts, goals, along_route: bool = False,
     the map's drawing, leg by leg (cogmap.stages.route_trials): route_path (N, T_nav + 1, 2),
     route_error (N,) and waypoints, each pair's (K, 2), the goal last (where the map shows the
     goal in sight, the goal alone: the one-leg trial again). planner 'imagined': the route
-    planned instead by imagined legs between the map's places (cogmap.planning.imagined_route), the
-    drawing read only for which of them are floor."""
+    planned instead by internal simulation, chains of imagined legs between the map's places
+    (cogmap.planning.imagined_route), the drawing not read; its last waypoint is where the
+    network locates the goal."""
     out = simulated(run, starts, goals)
     stage, start, goal = out["stage"], out["start"], out["goal"]
     path = execute(run.room, start, out["motions"].numpy())

@@ -39,12 +39,14 @@ def around_walls(room, path: np.ndarray, goal: np.ndarray, motions: np.ndarray |
     waypoints (N, K, 2, NaN-padded))} (the route read off the map, "route"; the route planned
     by imagined legs, "imagined_route"), also Gen^nav along each and a perfect reader of the
     same route, "straight_<name>" (straight to each waypoint in turn,
-    cogmap.planning.route.walk_straight_along)."""
+    cogmap.planning.route.walk_straight_along). `all_pairs`: the same measures on every pair
+    (every_pair)."""
     if not len(room.inner_segments):
         return None
     start, goal = path[:, 0].astype(np.float64), np.asarray(goal, np.float64)
     blocked = ~room.in_sight(start, goal)
-    out = {"n": int(blocked.sum()), "share_of_pairs": float(blocked.mean())}
+    out = {"n": int(blocked.sum()), "share_of_pairs": float(blocked.mean()),
+           "all_pairs": every_pair(room, path, goal, routes)}
     if not blocked.any():
         return out
     start, goal = start[blocked], goal[blocked]
@@ -65,6 +67,19 @@ def around_walls(room, path: np.ndarray, goal: np.ndarray, motions: np.ndarray |
     if motions is not None and imagined is not None:
         out["plans"] = plans(room, path[blocked], motions[blocked], imagined[blocked], goal)
     return out
+
+
+def every_pair(room, path: np.ndarray, goal: np.ndarray,
+               routes: dict[str, tuple[np.ndarray, np.ndarray]] | None) -> dict:
+    """The controllers on every test pair, those in sight of their goal too: Gen^nav alone, along
+    each route, and walking straight to the goal; what a navigator that decides for itself
+    where the way is straight must be judged on."""
+    start = path[:, 0].astype(np.float64)
+    shortest = shortest_path_lengths(room, start, goal)
+    paths = {"navigation": path, **{name: routed for name, (routed, _) in (routes or {}).items()},
+             "straight_line": baseline_paths(room, start, goal, path.shape[1] - 1)["straight_line"]}
+    return {"n": len(goal), "controllers": {name: controller(p, goal, shortest)
+                                            for name, p in paths.items()}}
 
 
 def planned_path(room, start: np.ndarray, motions: np.ndarray) -> np.ndarray:

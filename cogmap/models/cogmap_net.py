@@ -234,7 +234,8 @@ class CogMap(nn.Module):
         m_t = Gen^nav(h_goal - h_t) and the LSTM moves with it. No sensation
         reaches the LSTM during the simulation, so its feature input is zero,
         as for a masked step. Returns dict(h (B, steps, H) = h_1 .. h_T,
-        motions (B, steps, M) = m_0 .. m_{T-1}). `navigator` (default: Gen^nav) lets
+        motions (B, steps, M) = m_0 .. m_{T-1}, state = (h_T, c_T), from which a simulation
+        can go on). `navigator` (default: Gen^nav) lets
         analysis run another controller through the same simulation.
         """
         navigator = self.navigator if navigator is None else navigator
@@ -246,5 +247,5 @@ class CogMap(nn.Module):
             h, state = self.lstm.step(no_feature, motion, state)
             hs.append(h)
             motions.append(motion)
-        return dict(h=torch.stack(hs, dim=1), motions=torch.stack(motions, dim=1))
+        return dict(h=torch.stack(hs, dim=1), motions=torch.stack(motions, dim=1), state=state)
 

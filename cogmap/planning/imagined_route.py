@@ -1,52 +1,65 @@
-"""A route round the walls planned by internal simulation: the robot imagines walking between
-places of the map and keeps the legs that its imagination completes.
+"""A route round the walls planned by internal simulation alone: from the robot's own state the
+shared LSTM imagines walking to a place of the map, then on from where that imagined walk ended,
+and the route is the shortest chain of imagined walks that arrive.
 
-The map's route (cogmap.planning.route) is read off the drawing by a hand-written reader of its walls.
-Here the drawing gives only places: the points of a grid every `spacing` units where it shows
-floor (`places="drawing"`; `"square"`: every point of the grid, the drawing not read at all),
-each with the state its map frame evokes (the goal state of the navigate stage). Whether a leg
-between two of them is open is asked of the shared LSTM: from the first place's state Gen^nav
-walks towards the second's in internal simulation, and the leg is open where the imagined walk
-ends, located on the map as the place whose state is nearest, within `tolerance` units of the
-second place. The route is the shortest chain of open legs from the start (the robot's vision)
-to the goal, each leg at most `reach` units long and imagined for `leg_steps` steps, the direct
-leg too: a long imagined walk that presses against a wall for many steps (which no training walk
-did) can drift through it in the imagination. `both_ways`: a leg between two places is kept only
-where it is imagined complete in both directions. The route's bends that lie within `straighten`
-units of the line between their neighbours are dropped: fewer legs for Gen^nav to walk.
+The places are the points of a grid every `spacing` units over the whole room, each known by the
+state its map frame evokes (the navigate stage's goal state). Which of them are floor is not read
+off the drawing: a place inside a wall or an obstacle is one that no imagined walk arrives at, so
+the search never stands on it. A leg of at most `reach` units is imagined from the state where the
+last one ended (from the robot's vision for the first): Gen^nav walks `leg_steps` steps in
+internal simulation towards the next place's state, and the leg arrives where its end state,
+located on the map as the place whose map state is nearest (RouteTrials.locate), lies within
+`tolerance` units of that place. The goal is located the same way, from the goal's own state.
 
-What it can find depends on what the LSTM learnt of walls. One that only walked where the robot
-could go integrates a motion through a wall as through open floor, imagines most legs through
-it open and plans through it; one whose walks pressed into the walls (room.walk_into_walls)
-imagines the robot stopped at the wall, a leg through it left short of its end, and plans round
-it (docs/findings.md, "A route planned by imagined legs"). The places matter too: points on the
-wall's line, where the drawing is not read, are legs' ends that a walk stopped at the wall
-reaches, and the imagination then steps on through the wall from them.
+Chaining the imagined states, rather than starting each leg from a place's map state, is what
+keeps the route on the floor: a walk stopped at a wall ends at the wall, on its near side, and the
+next walk starts from that state, where an imagination that knows the walls stops it again.
+Started from a place's map state instead, a point on a wall's line would be a stepping stone
+through the wall (docs/findings.md, "What the imagined route takes from the drawing").
+
+The search is Bellman-Ford's in waves, every leg of a wave imagined in one batch: each place keeps
+the shortest imagined chain that has arrived at it and the state it arrived in, and a place whose
+chain got shorter is walked on from again. A leg is imagined only where it could shorten the best
+chain to the goal found so far (its length plus the straight line on to the goal). The chain is
+then shortened where imagination walks past a bend (ImaginedRoutes.shortcut): fewer legs for
+Gen^nav to walk, each of them imagined.
+
+What it finds depends on what the LSTM learnt of walls: one whose walks never pressed into a wall
+integrates a motion through it as through open floor and plans through it; one whose walks did
+(room.walk_into_walls) imagines the robot stopped at the wall and plans round it.
 """
 from __future__ import annotations
 
 import numpy as np
 import torch
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from cogmap.errors import CogmapError
 from cogmap.planning.route import drawn_floor_at
 
-PLACES = ("drawing", "square")
+PLACES = ("grid", "drawing")
+LEGS_FROM = ("arrival", "place")
+START = -1      # the chain's first link: the robot's own state
 
 
 class ImaginedRoutes:
-    """Routes planned by imagined legs, for a RouteTrials (its stage, room and map places)."""
+    """Routes planned by imagined legs, for a RouteTrials (its stage, room and locate).
+    places 'grid': every point of the grid, which are floor found by imagination; 'drawing': only
+    those the map's drawing shows as floor (a comparison: the drawing read). legs_from
+    'arrival': each leg imagined from the state the last one ended in; 'place': from the state
+    its place's map frame evokes, fresh at every bend (no drift of the dark steps before it, and
+    nothing of which side of a wall the last leg ended on)."""
 
     def __init__(self, trials, spacing: float = 2.0, reach: float = 4.5,
-                 tolerance: float = 1.5, leg_steps: int = 8, straighten: float = 0.5,
-                 places: str = "drawing", both_ways: bool = False):
+                 tolerance: float = 1.5, leg_steps: int = 8, places: str = "grid",
+                 legs_from: str = "arrival", batch: int = 4096):
         if places not in PLACES:
             raise CogmapError(f"places={places!r}: one of {', '.join(PLACES)}")
+        if legs_from not in LEGS_FROM:
+            raise CogmapError(f"legs_from={legs_from!r}: one of {', '.join(LEGS_FROM)}")
+        self.from_place = legs_from == "place"
         self.trials, self.stage = trials, trials.stage
         self.reach, self.tolerance, self.leg_steps = reach, tolerance, leg_steps
-        self.straighten = straighten
+        self.batch = batch
         room = trials.room
         # a grid through the room's centre, where walls and doorways are commonly drawn
         half = (room.half_size - room.walk_margin) // spacing * spacing
@@ -54,104 +67,104 @@ class ImaginedRoutes:
         nodes = np.stack(np.meshgrid(grid, grid), -1).reshape(-1, 2)
         self.nodes = nodes[drawn_floor_at(room, nodes)] if places == "drawing" else nodes
         self.node_state, self.node_goal = self.map_states(self.nodes)
-        self.open = self.node_legs()
-        if both_ways:
-            # a leg between two places only where it is imagined complete either way: a place
-            # on a wall's line, whose map state lies on one side of the wall, then joins that
-            # side alone (imagination from it towards the other side stops at the wall)
-            self.open &= self.open.T
 
     @torch.no_grad()
     def map_states(self, positions: np.ndarray):
-        """The state (h, c) each place's map frame evokes, from which a leg is imagined, and
-        the goal state h the navigate stage compares with."""
+        """The state (h, c) each place's map frame evokes, and the goal state h (N, H) it
+        settles to: what a leg from the place starts from (legs_from 'place') and what a leg to
+        it walks towards."""
         frames = torch.as_tensor(self.trials.room.external_map(positions), device=self.trials.device)
         states = [self.stage.place_state(f) for f in frames.split(256)]
         state = (torch.cat([s[0] for s in states]), torch.cat([s[1] for s in states]))
         return state, self.stage.settle(state)
 
     @torch.no_grad()
-    def imagine(self, start, goal_h: torch.Tensor, steps: int) -> np.ndarray:
-        """Where on the map Gen^nav's imagined walks from states `start` (h, c) towards goal
-        states (N, H) end after `steps` steps: (N, 2)."""
-        end = self.stage.net.navigate(goal_h, start, steps)["h"][:, -1]
-        return self.trials.locate(end)
-
-    def arrives(self, start, goal_h: torch.Tensor, goal: np.ndarray, steps: int) -> np.ndarray:
-        """Whether each imagined walk ends within tolerance of its goal place (N, 2): (N,)."""
-        if not len(goal):
-            return np.zeros(0, bool)
-        return np.linalg.norm(self.imagine(start, goal_h, steps) - goal, axis=1) <= self.tolerance
-
-    def node_legs(self) -> np.ndarray:
-        """open[i, j]: the leg from place i to place j (at most reach long) imagined complete."""
-        n = len(self.nodes)
-        distance = np.linalg.norm(self.nodes[:, None] - self.nodes[None], axis=-1)
-        i, j = np.nonzero((distance > 0) & (distance <= self.reach))
-        open_ = np.zeros((n, n), bool)
-        for chunk in np.array_split(np.arange(len(i)), max(1, len(i) // 4096)):
-            a, b = i[chunk], j[chunk]
-            start = (self.node_state[0][a], self.node_state[1][a])
-            open_[a, b] = self.arrives(start, self.node_goal[b], self.nodes[b], self.leg_steps)
-        return open_
+    def imagine(self, start, goal_h: torch.Tensor):
+        """Gen^nav's imagined walks of leg_steps steps from states `start` (h, c) towards goal
+        states (N, H): where on the map each ends (N, 2), and its end state (h, c)."""
+        ends, states = [], ([], [])
+        for first in range(0, len(goal_h), self.batch):
+            part = slice(first, first + self.batch)
+            out = self.stage.net.navigate(goal_h[part], (start[0][part], start[1][part]),
+                                          self.leg_steps)
+            ends.append(self.trials.locate(out["state"][0]))
+            states[0].append(out["state"][0])
+            states[1].append(out["state"][1])
+        return np.concatenate(ends), (torch.cat(states[0]), torch.cat(states[1]))
 
     @torch.no_grad()
-    def plan(self, start_state, start: np.ndarray, goal_frame: np.ndarray,
-             goal: np.ndarray) -> np.ndarray:
-        """The waypoints (K, 2) from the start's state (h, c) (1, H), located at `start` (2,), to
-        the goal that goal_frame (3, S, S) marks at `goal` (2,), the goal last: just the goal
-        where the goal is one open leg away or no chain of open legs reaches it."""
-        goal_h = self.stage.goal_state(torch.as_tensor(goal_frame[None], device=self.trials.device))
-        goal = np.asarray(goal, np.float64)
-        n = len(self.nodes)
-        near_start = np.flatnonzero(np.linalg.norm(self.nodes - start, axis=1) <= self.reach)
-        near_goal = np.flatnonzero(np.linalg.norm(self.nodes - goal, axis=1) <= self.reach)
-        from_start = self.arrives(
-            tuple(s.expand(len(near_start), -1) for s in start_state),
-            self.node_goal[near_start], self.nodes[near_start], self.leg_steps)
-        to_goal = self.arrives(
-            (self.node_state[0][near_goal], self.node_state[1][near_goal]),
-            goal_h.expand(len(near_goal), -1), np.broadcast_to(goal, (len(near_goal), 2)),
-            self.leg_steps)
-        # the graph: the places 0 .. n-1, the start n, the goal n + 1
-        points = np.concatenate([self.nodes, start[None], goal[None]])
-        legs = np.zeros((n + 2, n + 2), bool)
-        legs[:n, :n] = self.open
-        legs[n, near_start[from_start]] = True
-        legs[near_goal[to_goal], n + 1] = True
-        legs[n, n + 1] = np.linalg.norm(goal - start) <= self.reach and self.arrives(
-            start_state, goal_h, goal[None], self.leg_steps)[0]
-        path = shortest_chain(points, legs, n, n + 1)
-        if path is None:
+    def plan(self, start_state, start: np.ndarray, goal_h: torch.Tensor) -> np.ndarray:
+        """The waypoints (K, 2) from the robot's state (h, c) (1, H), located at `start` (2,), to
+        the goal whose goal state is goal_h (1, H), the goal last (located from its state): just
+        the goal where it is one leg away or no chain of imagined legs arrives at it."""
+        goal = self.trials.locate(goal_h)[0].astype(np.float64)
+        points = np.concatenate([self.nodes, goal[None]])    # the places, then the goal
+        targets = torch.cat([self.node_goal, goal_h])
+        to_goal = np.linalg.norm(points - goal, axis=1)
+        g = len(points) - 1
+        length = np.full(len(points), np.inf)
+        before = np.full(len(points), START - 1)
+        h, c = (start_state[0].new_zeros(len(points), start_state[0].shape[1]) for _ in "hc")
+        # the wave: chains that end at these places (START: the robot) in these states
+        ids, at, walked = np.array([START]), np.asarray(start, np.float64)[None], np.zeros(1)
+        state = start_state
+        while len(ids):
+            legs = np.linalg.norm(at[:, None] - points[None], axis=-1)       # (wave, places)
+            worth = ((legs <= self.reach) & (ids[:, None] != np.arange(len(points)))
+                     & (walked[:, None] + legs < length[None])
+                     & (walked[:, None] + legs + to_goal[None] < length[g]))
+            a, b = np.nonzero(worth)
+            if not len(a):
+                break
+            index = torch.as_tensor(a, device=h.device)
+            ends, (end_h, end_c) = self.imagine((state[0][index], state[1][index]),
+                                                targets[torch.as_tensor(b, device=h.device)])
+            arrived = np.linalg.norm(ends - points[b], axis=1) <= self.tolerance
+            a, b, end_h, end_c = a[arrived], b[arrived], end_h[arrived], end_c[arrived]
+            total = walked[a] + legs[a, b]
+            # per place, the shortest chain of this wave that arrives, if shorter than its own
+            order = np.lexsort((total, b))
+            first = order[np.unique(b[order], return_index=True)[1]]
+            first = first[total[first] < length[b[first]]]
+            chosen = b[first]
+            length[chosen], before[chosen] = total[first], ids[a[first]]
+            keep = torch.as_tensor(first, device=h.device)
+            if self.from_place:
+                on = torch.as_tensor(chosen[chosen != g], device=h.device)
+                h[on], c[on] = self.node_state[0][on], self.node_state[1][on]
+            else:
+                h[chosen], c[chosen] = end_h[keep], end_c[keep]
+            walk_on = chosen != g
+            ids, at, walked = chosen[walk_on], points[chosen[walk_on]], length[chosen[walk_on]]
+            index = torch.as_tensor(ids, device=h.device)
+            state = (h[index], c[index])
+        if not np.isfinite(length[g]):
             return goal[None]
-        return pulled_straight(points[path], self.straighten)[1:]
+        chain = [g]
+        while before[chain[-1]] != START:
+            chain.append(int(before[chain[-1]]))
+        chain = chain[::-1]
+        return self.shortcut(start_state, start, points[chain], targets[chain], (h[chain], c[chain]))
 
-
-def pulled_straight(chain: np.ndarray, within: float) -> np.ndarray:
-    """The chain's points (K, 2) less each bend that lies within `within` units of the straight
-    line between its neighbours as they are kept: fewer legs, each still near open ones."""
-    kept = [chain[0]]
-    for k in range(1, len(chain) - 1):
-        a, b, c = kept[-1], chain[k], chain[k + 1]
-        line = c - a
-        off = abs(line[0] * (b - a)[1] - line[1] * (b - a)[0]) / max(np.linalg.norm(line), 1e-12)
-        if off > within:
-            kept.append(b)
-    return np.stack([*kept, chain[-1]])
-
-
-def shortest_chain(points: np.ndarray, legs: np.ndarray, source: int, target: int) -> list | None:
-    """The shortest chain of legs from source to target, legs[a, b] (M, M) saying which legs
-    there are, each as long as the straight line between its points (M, 2): the points'
-    indices, source first; None where none connects them."""
-    a, b = np.nonzero(legs)
-    # (a leg of no length would be no leg to csgraph: each gets a hair more)
-    length = np.linalg.norm(points[a] - points[b], axis=1) + 1e-9
-    graph = csr_matrix((length, (a, b)), shape=legs.shape)
-    distance, before = dijkstra(graph, indices=source, return_predecessors=True)
-    if not np.isfinite(distance[target]):
-        return None
-    path = [target]
-    while path[-1] != source:
-        path.append(int(before[path[-1]]))
-    return path[::-1]
+    def shortcut(self, start_state, start: np.ndarray, chain: np.ndarray,
+                 targets: torch.Tensor, chained) -> np.ndarray:
+        """The chain's places (K, 2), the goal last, with the bends that imagination walks past:
+        from the robot's state, the furthest place of the chain within reach that a leg imagined
+        from there arrives at, then on from the state that leg ended in (legs_from 'place': from
+        that place's state; `chained`: the chain's states (h, c), place by place). Fewer legs for
+        Gen^nav to walk, each one imagined. (A longer imagined walk, pressed against a wall for
+        many steps as no training walk was, can drift through it: a shortcut is one leg.)"""
+        kept, at, state = [], np.asarray(start, np.float64), start_state
+        k = -1
+        while k < len(chain) - 1:
+            later = np.arange(k + 1, len(chain))
+            later = later[(later == k + 1) | (np.linalg.norm(chain[later] - at, axis=1) <= self.reach)]
+            ends, (end_h, end_c) = self.imagine(tuple(s.expand(len(later), -1) for s in state),
+                                                targets[torch.as_tensor(later, device=targets.device)])
+            arrived = np.flatnonzero(np.linalg.norm(ends - chain[later], axis=1) <= self.tolerance)
+            pick = arrived.max() if len(arrived) else 0
+            k, at = int(later[pick]), chain[later[pick]]
+            state = (chained[0][k:k + 1], chained[1][k:k + 1]) if self.from_place else \
+                (end_h[pick:pick + 1], end_c[pick:pick + 1])
+            kept.append(at)
+        return np.stack(kept)

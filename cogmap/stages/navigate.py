@@ -253,8 +253,9 @@ class NavigateStage(Stage):
         """The test pairs navigated along a route (RouteTrials): path (N, T + 1, 2), the path
         of Gen^nav's legs, and waypoints (N, K, 2), each pair's padded with NaN. The route read
         off the map's drawing (planner 'drawing') only where a pair's straight line meets a
-        wall, elsewhere the one-leg trial; the route planned by imagined legs ('imagined') on
-        every pair, the planner telling for itself where the way is straight."""
+        wall, elsewhere the one-leg trial (a comparison that reads the true positions); the route
+        planned by internal simulation ('imagined') on every pair, the planner telling for
+        itself where the way is straight."""
         trials = RouteTrials(self, room, self.room_test.route_clearance, planner)
         routed, waypoints = path.copy(), [goal[i:i + 1] for i in range(len(goal))]
         every = np.ones(len(goal), bool) if planner == "imagined" else \

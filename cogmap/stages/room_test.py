@@ -16,7 +16,8 @@ class RoomTest:
     # in a room with inner walls: the route read off the map's drawing, this many units clear of
     # the walls it draws (cogmap.planning.route) ...
     route_clearance: float = 1.0
-    # ... and a route planned by imagined legs between the map's places (cogmap.planning.imagined_route)
+    # ... and a route planned by internal simulation, chains of imagined legs between the map's
+    # places (cogmap.planning.imagined_route)
     imagined_route: bool = True
 
     def __post_init__(self):

@@ -1,6 +1,7 @@
 """Navigation along a route, leg by leg with the trained Gen^nav: the test of a room with inner
-walls beside the paper's one-leg trial. The route is read off the map's drawing (cogmap.planning.route)
-or planned by imagined legs between the map's places (cogmap.planning.imagined_route).
+walls beside the paper's one-leg trial. The route is read off the map's drawing (cogmap.planning.route,
+a hand-written reader set beside the method) or planned by internal simulation, by chains of
+imagined legs between the map's places (cogmap.planning.imagined_route).
 
 Each trial has the paper's T_nav steps in all, shared among its legs in proportion to their
 lengths from where the robot located itself. A leg starts from the robot's vision where the last one left it (the robot looks
@@ -14,7 +15,7 @@ import numpy as np
 import torch
 
 from cogmap.planning.imagined_route import ImaginedRoutes
-from cogmap.planning.route import drawn_floor_at, leg_steps, map_route, square_centre
+from cogmap.planning.route import leg_steps, map_route, square_centre
 
 LOCATE_SPACING = 0.5   # room units between the map's places that a start is compared with
 
@@ -25,8 +26,8 @@ class RouteTrials:
 
     def __init__(self, stage, room, clearance: float, planner: str = "drawing", **imagined):
         """planner 'drawing': the route read off the map's drawing (cogmap.planning.route); 'imagined':
-        planned by imagined legs between the map's places (cogmap.planning.imagined_route; `imagined`:
-        ImaginedRoutes' options)."""
+        planned by internal simulation alone, chains of imagined legs between the map's places
+        (cogmap.planning.imagined_route; `imagined`: ImaginedRoutes' options)."""
         self.stage, self.room, self.clearance = stage, room, clearance
         self.device = next(stage.net.parameters()).device
         self.places, self.place_states = self.map_places()
@@ -34,13 +35,12 @@ class RouteTrials:
 
     @torch.no_grad()
     def map_places(self) -> tuple[np.ndarray, torch.Tensor]:
-        """Places every LOCATE_SPACING units where the map's drawing shows floor and the goal
-        state that the map with its square at each evokes: what a start state is matched
-        against."""
+        """Places every LOCATE_SPACING units over the whole room, the drawing not read, and the
+        goal state that the map with its square at each evokes: what a state is matched against
+        to say where on the map it is."""
         reach = self.room.half_size - self.room.walk_margin
         grid = np.arange(-reach, reach + 1e-9, LOCATE_SPACING)
         places = np.stack(np.meshgrid(grid, grid), -1).reshape(-1, 2)
-        places = places[drawn_floor_at(self.room, places)]
         return places, self.goal_states(places)
 
     def goal_states(self, positions: np.ndarray) -> torch.Tensor:
@@ -56,9 +56,10 @@ class RouteTrials:
         """Where the start's state (h, c) (1, H) is on the map (2,), and the waypoints (K, 2)
         from there to the goal its map frame marks."""
         start = self.locate(start_state[0])[0]
-        goal = square_centre(self.room, goal_frame)
         if self.imagined is not None:
-            return start, self.imagined.plan(start_state, start, goal_frame, goal)
+            goal_h = self.stage.goal_state(torch.as_tensor(goal_frame[None], device=self.device))
+            return start, self.imagined.plan(start_state, start, goal_h)
+        goal = square_centre(self.room, goal_frame)
         return start, map_route(self.room, goal_frame, start, goal, self.clearance)
 
     @torch.no_grad()

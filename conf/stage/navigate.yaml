@@ -25,7 +25,7 @@ stage:
     steps: 30                   # T_nav (Section 5.2)
     # Ours, beside Gen^nav in the test: a reference Gen^nav that steers by the vision probe
     # (fitted on the held-out vision walks below, masked as in pretraining); in a room with inner
-    # walls, the route read off the map's drawing and the route planned by imagined legs.
+    # walls, the route read off the map's drawing and the route planned by internal simulation.
     room_test:
       reference_prob_mask: ${mask.pretrain}
       steering_gain: 1.0
