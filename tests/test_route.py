@@ -107,9 +107,10 @@ def test_a_route_trial_executes_its_legs_in_the_room_in_t_nav_steps(make_cfg, mo
         raise AssertionError("the trials asked the room where its walls are")
     monkeypatch.setattr(Room, "clear", no_room_geometry)
     trials = RouteTrials(stage, room, clearance=1.0)
-    # the places a start is located at are where the drawing shows floor: the doorway, no wall
-    assert np.linalg.norm(trials.places, axis=1).min() < 0.5
-    assert np.abs(trials.places[np.abs(trials.places[:, 1]) > 2.5, 0]).min() >= 0.5
+    # the places a state is located at are every half unit of the room, the drawing not read:
+    # the wall's line among them
+    assert len(trials.places) == 37 ** 2
+    assert (np.abs(trials.places[np.abs(trials.places[:, 1]) > 2.5, 0]) == 0).any()
     # a start is located at one of the map's places
     with torch.no_grad():
         h = stage.net.state_of("vision", trials.sensed_vision(np.array([[-5.0, 5.0]])))[0]
