@@ -100,8 +100,23 @@ class ImaginedRoutes:
         goal = self.trials.locate(goal_h)[0].astype(np.float64)
         points = np.concatenate([self.nodes, goal[None]])    # the places, then the goal
         targets = torch.cat([self.node_goal, goal_h])
-        to_goal = np.linalg.norm(points - goal, axis=1)
         g = len(points) - 1
+        length, before, (h, c) = self.search(start_state, start, points, targets)
+        if not np.isfinite(length[g]):
+            return goal[None]
+        chain = [g]
+        while before[chain[-1]] != START:
+            chain.append(int(before[chain[-1]]))
+        chain = chain[::-1]
+        return self.shortcut(start_state, start, points[chain], targets[chain], (h[chain], c[chain]))
+
+    def search(self, start_state, start: np.ndarray, points: np.ndarray, targets: torch.Tensor):
+        """The shortest chains of imagined legs from the robot to each of `points` (M, 2), the
+        goal last, whose goal states are `targets` (M, H): each point's chain length (M,) (inf:
+        none arrives), the point before it (START: the robot) and the state (h, c) (M, H) the
+        chain arrived in (legs_from 'place': the point's map state)."""
+        g = len(points) - 1
+        to_goal = np.linalg.norm(points - points[g], axis=1)
         length = np.full(len(points), np.inf)
         before = np.full(len(points), START - 1)
         h, c = (start_state[0].new_zeros(len(points), start_state[0].shape[1]) for _ in "hc")
@@ -109,7 +124,7 @@ class ImaginedRoutes:
         ids, at, walked = np.array([START]), np.asarray(start, np.float64)[None], np.zeros(1)
         state = start_state
         while len(ids):
-            legs = np.linalg.norm(at[:, None] - points[None], axis=-1)       # (wave, places)
+            legs = np.linalg.norm(at[:, None] - points[None], axis=-1)       # (wave, points)
             worth = ((legs <= self.reach) & (ids[:, None] != np.arange(len(points)))
                      & (walked[:, None] + legs < length[None])
                      & (walked[:, None] + legs + to_goal[None] < length[g]))
@@ -122,29 +137,23 @@ class ImaginedRoutes:
             arrived = np.linalg.norm(ends - points[b], axis=1) <= self.tolerance
             a, b, end_h, end_c = a[arrived], b[arrived], end_h[arrived], end_c[arrived]
             total = walked[a] + legs[a, b]
-            # per place, the shortest chain of this wave that arrives, if shorter than its own
+            # per point, the shortest chain of this wave that arrives, if shorter than its own
             order = np.lexsort((total, b))
             first = order[np.unique(b[order], return_index=True)[1]]
             first = first[total[first] < length[b[first]]]
             chosen = b[first]
             length[chosen], before[chosen] = total[first], ids[a[first]]
-            keep = torch.as_tensor(first, device=h.device)
             if self.from_place:
                 on = torch.as_tensor(chosen[chosen != g], device=h.device)
                 h[on], c[on] = self.node_state[0][on], self.node_state[1][on]
             else:
+                keep = torch.as_tensor(first, device=h.device)
                 h[chosen], c[chosen] = end_h[keep], end_c[keep]
             walk_on = chosen != g
             ids, at, walked = chosen[walk_on], points[chosen[walk_on]], length[chosen[walk_on]]
             index = torch.as_tensor(ids, device=h.device)
             state = (h[index], c[index])
-        if not np.isfinite(length[g]):
-            return goal[None]
-        chain = [g]
-        while before[chain[-1]] != START:
-            chain.append(int(before[chain[-1]]))
-        chain = chain[::-1]
-        return self.shortcut(start_state, start, points[chain], targets[chain], (h[chain], c[chain]))
+        return length, before, (h, c)
 
     def shortcut(self, start_state, start: np.ndarray, chain: np.ndarray,
                  targets: torch.Tensor, chained) -> np.ndarray:
