@@ -107,6 +107,7 @@ def test_an_imagination_that_knows_the_walls_plans_through_the_doorway():
     wall arrives at one, and the next walk, imagined on from the state it stopped in, is stopped
     again, so the route goes through the doorway and not through the wall."""
     routes, waypoints = plan(True, [-6.0, 7.0], [6.0, 7.0])
+    # (the grid's points are multiples of 2.5, exact in floating point: compared exactly)
     assert len(routes.nodes) == 49                        # every 2.5 units from -7.5 to 7.5
     assert ((routes.nodes[:, 0] == 0) & (np.abs(routes.nodes[:, 1]) >= 2)).sum() == 6
     assert len(waypoints) >= 2
@@ -138,6 +139,7 @@ def test_the_planner_reads_neither_the_drawing_nor_the_rooms_walls(monkeypatch):
     _, waypoints = plan(True, [-6.0, 7.0], [6.0, 7.0])
     assert np.abs(crossing_heights([-6.0, 7.0], waypoints)).max() <= 2.5
     monkeypatch.undo()
+    # (the default grid's points are multiples of 2, exact in floating point: compared exactly)
     drawn = ImaginedRoutes(PlaceTrials(DOORWAY, True), places="drawing").nodes
     assert len(drawn) == 73 and not ((drawn[:, 0] == 0) & (np.abs(drawn[:, 1]) >= 2)).any()
     with pytest.raises(CogmapError, match="places='map'"):

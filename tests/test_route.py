@@ -108,7 +108,7 @@ def test_a_route_trial_executes_its_legs_in_the_room_in_t_nav_steps(make_cfg, mo
     monkeypatch.setattr(Room, "clear", no_room_geometry)
     trials = RouteTrials(stage, room, clearance=1.0)
     # the places a state is located at are every half unit of the room, the drawing not read:
-    # the wall's line among them
+    # the wall's line among them (multiples of 0.5, exact in floating point: compared exactly)
     assert len(trials.places) == 37 ** 2
     assert (np.abs(trials.places[np.abs(trials.places[:, 1]) > 2.5, 0]) == 0).any()
     # a start is located at one of the map's places
