@@ -65,6 +65,9 @@ schedule:
   # hearing and touch schedule.
   extend: {epochs: 300, n_train: "${data.n_train}", steps: "${data.steps}", lr: 0.001}
   navigate: {epochs: 100, n_train: "${data.n_nav_train}", steps: "${data.steps}", lr: 0.001}
+  # Ours (a room with walls): the outcome of a motion, on walks pressed into the walls. Half-length
+  # walks: the dark stretches a mask of 0.9 leaves are about ten steps.
+  walls: {epochs: 12, n_train: 2000, steps: 50, lr: 0.003, lr_schedule: cosine}
 
 # How often a step's input is hidden from the shared LSTM, per stage (Sections 3.3, 4.3): the
 # map stage's footnote says learning fails at 0.99 there (cogmap-pipeline -m mask.map=0.8,0.99).
@@ -72,6 +75,7 @@ mask:
   pretrain: 0.99
   extend: 0.99
   map: 0.8
+  walls: 0.9   # ours: the outcome of a motion is what the dark steps need
 
 # Dataset sizes (Sections 3.3, 4.3, 5.2).
 data:

@@ -56,7 +56,8 @@ def test_paper_schedule_and_sizes(make_cfg):
     cfg = make_cfg("experiment=paper")
     assert {k: v.epochs for k, v in cfg.schedule.items()} == {
         "pretrain": 100, "extend_hearing": 300, "extend_touch": 300, "map": 100, "navigate": 100,
-        "extend": 300}   # (an extend stage of a modality of one's own)
+        "extend": 300,   # (an extend stage of a modality of one's own)
+        "walls": 12}     # (ours: the walls stage, in a room with walls)
     assert (cfg.data.n_train, cfg.data.n_val, cfg.data.steps, cfg.data.batch_size) == (1000, 100, 100, 10)
     assert (cfg.data.n_nav_train, cfg.data.n_nav_val) == (1000, 100)
     assert cfg.model.hidden_size == 128 and cfg.model.feature_size == 64
@@ -242,7 +243,8 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
     and run on, and navigation's start from the start's vision frame read the same way; it
     walks by every shipped walk model (in every stage) and pretrains at several mask rates in
     stretches, two maskings pulled together (the extend and map stages keep their one rate); it
-    keeps the paper's four pairs and every other value of the paper.
+    keeps the paper's four pairs and every other value of the paper; in a room with walls it
+    teaches the outcome of a motion in a walls stage.
     reckoned_goal is cogmap with the goal dead-reckoned from the nearest pair at the pairs'
     gain instead, on the same map stage."""
     from cogmap.analysis.labels import option_values
@@ -252,7 +254,7 @@ def test_method_cogmap_is_the_default_and_departs_only_where_its_file_says(make_
                           "consistency_target", "path_weight", "walk_start", "goal_feed_steps",
                           "goal_settle_steps", "goal_weight", "pair_batch", "corr_batch",
                           "start_feed_steps", "start_settle_steps", "walk", "train_masks",
-                          "mask_stretch", "align_weight"}   # (walk: its option)
+                          "mask_stretch", "align_weight", "learn_walls"}   # (walk: its option)
     reckoned = option_values("method", "reckoned_goal")
     assert {k for k in reckoned if reckoned[k] != mine.get(k)} == {"name", "goal_route",
                                                                    "pair_gain"}
@@ -540,7 +542,7 @@ def test_cli_error_raised_inside_a_stage_constructor_is_one_line(tmp_path):
     ("modalities=[vision,smell]", "modalities=[vision,smell]: unknown modalities smell; choose from "
      "hearing, map, touch, vision"),
     ("stage=fly", "stage=fly: unknown stage; choose one of extend, map, navigate, pretrain, "
-     "pretrain_joint"),
+     "pretrain_joint, walls"),
     ("ablation=nope", "ablation=nope: unknown ablation; choose one of no_corr, none, random_lstm"),
     ("diagnostic=magic", "diagnostic=magic: unknown diagnostic; choose one of none, "
      "vision_goal, walk_motion"),

@@ -691,6 +691,10 @@ def test_the_config_builds_the_papers_network(net):
     omegaconf = pytest.importorskip("omegaconf")
     built = hydra_utils.instantiate(omegaconf.OmegaConf.create(CONFIG))
     assert isinstance(built, CogMap)
-    expected = {k: v.shape for k, v in net.state_dict().items()}
+    # (and ours beside it: the outcome of a motion, which only a walls stage teaches and an
+    # untaught network never calls)
+    ours = {k: v for k, v in net.state_dict().items() if not k.startswith("outcome.")}
+    assert {k for k in net.state_dict() if k not in ours} and not net.knows_walls
+    expected = {k: v.shape for k, v in ours.items()}
     assert {k: v.shape for k, v in built.state_dict().items()} == expected
-    built.load_state_dict(net.state_dict())
+    built.load_state_dict(ours)

@@ -47,6 +47,8 @@ def test_a_stage_saved_with_the_methods_keys_flat_is_the_same_stage_now(make_cfg
     old = in_todays_layout(saved(stage))["stage"]["module"]
     net = instantiate(cfg.model.net)
     then, now = instantiate(old, net=net), instantiate(cfg.stage.module, net=net)
+    # (learn_walls, newer than the fixture, says only whether a pipeline has a walls stage)
+    then.method.learn_walls = then.hparams["method"]["learn_walls"] = now.method.learn_walls
     assert then.hparams == now.hparams and then.method == now.method
     assert "method" not in saved(stage)["stage"]["module"]   # the fixture is the flat layout
 
@@ -117,10 +119,12 @@ def test_a_config_saved_before_walk_models_walked_the_papers_walk(make_cfg, tmp_
 def test_a_run_saved_before_the_extend_entry_resumes_and_an_entry_it_reads_still_counts(
         make_cfg, tmp_path):
     """A schedule entry no step of the run reads (`extend`, where hearing and touch have their
-    own) changes none of its results; one that a step reads does."""
+    own; `walls`, in a room without walls) changes none of its results; one that a step reads
+    does."""
     from cogmap.runs.identity import result_config, unread_schedule
     cfg = make_cfg()
-    assert unread_schedule(cfg) == ("schedule.extend",)
+    assert unread_schedule(cfg) == ("schedule.extend", "schedule.walls")
+    assert "schedule.walls" not in unread_schedule(make_cfg("room=doorway"))
     old = result_config(cfg)
     del old["schedule"]["extend"]
     path = tmp_path / "run_config.yaml"

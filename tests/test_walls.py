@@ -371,7 +371,14 @@ def test_the_papers_room_generates_exactly_the_data_it_always_has():
 def test_the_pipeline_runs_in_each_room_with_walls(tmp_path, data_dir, name):
     run = tmp_path / name
     summary = run_smoke_pipeline(run, data_dir, f"room={name}")
-    assert list(summary) == ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
+    assert list(summary) == ["pretrain", "extend_hearing", "extend_touch", "map", "walls",
+                             "navigate"]
+    # the walls stage taught the outcome of a motion, which no stage before it called
+    for stage, taught in (("map", False), ("walls", True), ("navigate", True)):
+        state = torch.load(run / stage / "model.pt", weights_only=True)["state_dict"]
+        assert bool(state["outcome.taught"]) is taught, stage
+    assert summary["walls"]["push_pushes"] > 0
+    assert summary["walls"]["push_at_wall"] != summary["walls"]["untaught_push_at_wall"]
     room = ROOMS[name]
     for stage, modality in (("pretrain", "vision"), ("map", "map")):
         assert_on_the_floor(room, np.load(run / stage / "states.npz")[f"{modality}_positions"])
@@ -417,6 +424,7 @@ def test_the_pipeline_runs_in_each_room_with_walls(tmp_path, data_dir, name):
     assert f"on all {every['n']} test pairs" in report
     assert "navigation planned by internal simulation, round the walls (all pairs)" in report
     assert f"| {name} |" in report   # the runs table names the room
+    assert "the walls stage: after 4 steps seen and 12 pushed into a wall" in report
 
 
 def test_the_frame_after_a_push_into_a_wall_is_shown_at_the_rate_asked():

@@ -208,6 +208,18 @@ def around_walls_lines(walls: dict) -> str:
                      "path / shortest (reached)", "SPL"], rows) + "\n" + plan_line)
 
 
+def pushes_line(pushes: dict) -> str:
+    """What the walls stage taught: the state after pushes into a wall in the dark."""
+    taught, untaught = pushes["taught"], pushes["untaught"]
+    return (f"- the walls stage: after 4 steps seen and 12 pushed into a wall in the dark "
+            f"({taught['pushes']} robots), a position probe of the stage's test walks reads the "
+            f"state **{taught['at_wall']:.2f}** units from the robot and {taught['through_wall']:.2f} "
+            f"from the point through the wall ({taught['robot_to_through_wall']:.2f} from the "
+            f"robot); with the outcome untaught {untaught['at_wall']:.2f} and "
+            f"{untaught['through_wall']:.2f}. On open floor the same dark steps end "
+            f"{taught['open']:.2f} units off ({untaught['open']:.2f} untaught)")
+
+
 def navigation_lines(nav: dict | None) -> str:
     if nav is None:
         return "_not run_"
@@ -220,6 +232,7 @@ def navigation_lines(nav: dict | None) -> str:
         f"n = {nav['n']} test pairs); paper: 2.2 ± 0.9",
         f"- within 1 / 2 / 3 units: {nav['within_1']:.0%} / {nav['within_2']:.0%} / {nav['within_3']:.0%}",
         *([baseline_line(nav["baselines"])] if nav.get("baselines") else []),
+        *([pushes_line(nav["pushes"])] if nav.get("pushes") else []),
         *([around_walls_lines(nav["around_walls"])] if nav.get("around_walls") else []),
         f"- mean start distance {nav['start_distance_mean']:.2f}; ends closer than it started in "
         f"{nav['share_closer_at_end']:.0%} of trials",

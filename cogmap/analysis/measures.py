@@ -106,6 +106,11 @@ def measure_navigation(run: Run, endpoints: dict | None) -> dict | None:
                          imagined_positions(run, probe), routes)
     if walls is not None:  # a room with inner walls or obstacles
         out["around_walls"] = walls
+    taught = run.metrics("walls") if "walls" in run.stages else None
+    if taught:   # the walls stage's pushes into a wall in the dark (cogmap.measures.pushes)
+        out["pushes"] = {when: {k: taught[f"{prefix}push_{k}"] for k in
+                                ("pushes", "at_wall", "through_wall", "robot_to_through_wall", "open")}
+                         for when, prefix in (("taught", ""), ("untaught", "untaught_"))}
     stage = run.metrics("navigate") or {}
     out.update({k: stage[k] for k in STEERING_KEYS if k in stage})
     if endpoints and probe is not None:

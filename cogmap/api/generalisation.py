@@ -58,7 +58,7 @@ def walk_generalisation(run: LoadedRun, modality: str = "vision", walks=None, ra
         motions = torch.as_tensor(drawn["motions"])
         for i, rate in enumerate(rates):
             keep = keep_mask(run, modality, float(rate), tuple(motions.shape[:2]), seed=i)
-            h, _ = run.net.lstm(features * keep.unsqueeze(-1).to(features.dtype), motions)
+            h, _ = run.net.walk_lstm(features * keep.unsqueeze(-1).to(features.dtype), motions)
             error = np.linalg.norm(probe.read(h.numpy()) - drawn["positions"][:, 1:], axis=-1)
             by_step = error.mean(axis=0)
             rows.append({"walk": name, "mask": float(rate), "mean_step": step,

@@ -5,7 +5,8 @@ resolvers, and the pipeline's steps that follow from them.
     ${cogmap_each:encoder}             {modality: its encoder}, every modality (model.net)
     ${cogmap_each:sense,pretrain,extend}  the same over those learnt by pretrain or extend
     ${cogmap_modalities:extend}        the names of those learnt by extend (a stage's modalities)
-    ${cogmap_pipeline:sequential}      the pipeline's steps (`pipeline`)
+    ${cogmap_pipeline:sequential}      the pipeline's steps (`pipeline`; a walls stage where the
+                                       method learns walls and the room has some)
 """
 from __future__ import annotations
 
@@ -35,24 +36,36 @@ def each_modality(field: str, *stages: str, _root_: DictConfig) -> DictConfig:
                              for m in learnt_by(_root_.modalities, *stages)})
 
 
-def pipeline_steps(modalities: DictConfig, pretraining: str) -> list[list[str]]:
+def pipeline_steps(modalities: DictConfig, pretraining: str,
+                   walls: bool = False) -> list[list[str]]:
     """[summary key, stage, modality] of each pipeline step, in order: the pretrain modality,
-    each extend modality (in list order), the map, navigation; joint pretraining learns the
-    pretrain and extend modalities in one stage instead."""
+    each extend modality (in list order), the map, with `walls` the walls stage (the pretrain
+    modality's), navigation; joint pretraining learns the pretrain and extend modalities in one
+    stage instead."""
     if pretraining == "joint":
         steps = [["pretrain", "pretrain_joint", "joint"]]
     else:
         steps = [["pretrain", "pretrain", m] for m in learnt_by(modalities, "pretrain")]
         steps += [[f"extend_{m}", "extend", m] for m in learnt_by(modalities, "extend")]
     steps += [["map", "map", m] for m in learnt_by(modalities, "map")]
+    if walls:
+        steps += [["walls", "walls", learnt_by(modalities, "pretrain")[0]]]
     return [*steps, ["navigate", "navigate", "navigation"]]
+
+
+def learns_walls(root: DictConfig) -> bool:
+    """Whether the run has a walls stage: a method that learns walls, in a room that has some
+    besides its outer ones."""
+    room = root.room
+    return bool(OmegaConf.select(root, "method.learn_walls", default=False)) and bool(
+        room.get("inner_walls") or room.get("obstacles"))
 
 
 for _name, _resolver in {
         "cogmap_each": each_modality,
         "cogmap_modalities": lambda *stages, _root_: learnt_by(_root_.modalities, *stages),
-        "cogmap_pipeline": lambda pretraining, *, _root_: pipeline_steps(_root_.modalities,
-                                                                         pretraining)}.items():
+        "cogmap_pipeline": lambda pretraining, *, _root_: pipeline_steps(
+            _root_.modalities, pretraining, learns_walls(_root_))}.items():
     if not OmegaConf.has_resolver(_name):
         OmegaConf.register_new_resolver(_name, _resolver)
 

@@ -45,6 +45,8 @@ class Method:
     # --- the start state of navigation (Section 5.1) -----------------------------------------
     start_feed_steps: int = 1         # the start's vision frame seen once (Eq. 5); n: held n steps
     start_settle_steps: int = 0       # then run on n steps without input (the paper: none)
+    # --- walls (a room with inner walls or obstacles; the paper's room has none) ---------------
+    learn_walls: bool = False         # the walls stage teaches the network's MotionOutcome
 
     def __post_init__(self):
         if self.train_masks is not None:   # a plain list (Hydra hands a ListConfig over)

@@ -8,6 +8,7 @@ from .keypoint_generator import KeypointMotionGenerator
 from .layers import LoopPadConv2d, conv3x3
 from .mlp import MLPDecoder, MLPEncoder
 from .motion_generator import MotionGenerator
+from .motion_outcome import MotionOutcome
 from .navigation import NavigationModule
 from .shared_lstm import SharedLSTM, sample_keep_mask
 from .soft_argmax_generator import SoftArgmaxMotionGenerator
@@ -26,6 +27,7 @@ __all__ = [
     "MLPEncoder",
     "MLPDecoder",
     "MotionGenerator",
+    "MotionOutcome",
     "NavigationModule",
     "SharedLSTM",
     "SoftArgmaxMotionGenerator",

@@ -1,7 +1,8 @@
 """CogMap: the whole network of every stage, so one state dict carries over.
 
 Per modality s an encoder Enc^s and a decoder Dec^s around the shared LSTM,
-plus the motion generator Gen^m (map stage) and navigation module Gen^nav.
+plus the motion generator Gen^m (map stage), the navigation module Gen^nav and, in a room with
+walls, the outcome of a commanded motion (MotionOutcome, taught by the walls stage).
 Prediction (Eqs. 1-3), with t = 0 .. T-1 here:
 
     f_t = Enc(x_t),  (h_t, c_t) = LSTM(Mask(f_t), m_t, h_{t-1}, c_{t-1}),  x̂_{t+1} = Dec(h_t).
@@ -12,6 +13,7 @@ import torch
 from torch import nn
 
 from .motion_generator import MotionGenerator
+from .motion_outcome import MotionOutcome
 from .navigation import NavigationModule
 from .shared_lstm import SharedLSTM, State
 
@@ -42,6 +44,7 @@ class CogMap(nn.Module):
         decoders: Mapping[str, nn.Module],
         motion_generator: MotionGenerator,
         navigator: NavigationModule,
+        outcome: MotionOutcome | None = None,
     ):
         super().__init__()
         self.lstm = lstm
@@ -50,6 +53,28 @@ class CogMap(nn.Module):
         self.decoders = nn.ModuleDict({str(k): v for k, v in decoders.items()})
         self.motion_generator = motion_generator
         self.navigator = navigator
+        self.outcome = outcome
+
+    @property
+    def knows_walls(self) -> bool:
+        """Whether each commanded motion reaches the LSTM through a taught MotionOutcome (a
+        network of shapes alone, on the meta device, is taken as untaught)."""
+        return self.outcome is not None and not self.outcome.taught.is_meta \
+            and bool(self.outcome.taught)
+
+    def walk_lstm(self, features: torch.Tensor, motions: torch.Tensor,
+                  state: State | None = None) -> tuple[torch.Tensor, State]:
+        """The shared LSTM over features (B, T, F) and commanded motions (B, T, M): h (B, T, H)
+        and the final state. Fused over the sequence, or, where the network knows the walls,
+        one step at a time, each motion the outcome's from the state before it."""
+        if not self.knows_walls:
+            return self.lstm(features, motions, state)
+        h = features.new_zeros(len(features), self.lstm.hidden_size) if state is None else state[0]
+        hs = []
+        for t in range(features.shape[1]):
+            h, state = self.lstm.step(features[:, t], self.outcome(h, motions[:, t]), state)
+            hs.append(h)
+        return torch.stack(hs, dim=1), state
 
     # --- single frames -------------------------------------------------------
 
@@ -113,8 +138,9 @@ class CogMap(nn.Module):
         Returns dict(pred (B, T, *shape) of x_1 .. x_T, h (B, T, H),
         features (B, T, F) as given, state (h_T, c_T)).
         """
-        # The LSTM's inputs never depend on its outputs here: one fused call.
-        h, final_state = self.lstm(features, motions, state)
+        # The LSTM's inputs never depend on its outputs here: one fused call (unless the
+        # outcome of each motion depends on the state it starts from).
+        h, final_state = self.walk_lstm(features, motions, state)
         pred = self.decode(modality, h.flatten(0, 1))
         return dict(pred=pred.unflatten(0, h.shape[:2]), h=h, features=features, state=final_state)
 
@@ -233,7 +259,8 @@ class CogMap(nn.Module):
         From start = (h, c) (e.g. state_of('vision', x_start)) Gen^nav picks
         m_t = Gen^nav(h_goal - h_t) and the LSTM moves with it. No sensation
         reaches the LSTM during the simulation, so its feature input is zero,
-        as for a masked step. Returns dict(h (B, steps, H) = h_1 .. h_T,
+        as for a masked step; where the network knows the walls, each motion moves it as the
+        outcome expects (a motion into a wall, stopped). Returns dict(h (B, steps, H) = h_1 .. h_T,
         motions (B, steps, M) = m_0 .. m_{T-1}, state = (h_T, c_T), from which a simulation
         can go on). `navigator` (default: Gen^nav) lets
         analysis run another controller through the same simulation.
@@ -244,7 +271,8 @@ class CogMap(nn.Module):
         hs, motions = [], []
         for _ in range(steps):
             motion = navigator(h_goal, h)
-            h, state = self.lstm.step(no_feature, motion, state)
+            moved = self.outcome(h, motion) if self.knows_walls else motion
+            h, state = self.lstm.step(no_feature, moved, state)
             hs.append(h)
             motions.append(motion)
         return dict(h=torch.stack(hs, dim=1), motions=torch.stack(motions, dim=1), state=state)

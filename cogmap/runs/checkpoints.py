@@ -13,6 +13,9 @@ from cogmap.runs.io import save_torch
 
 FORMAT = "cogmap-model-2"   # -2: the network's config beside the weights
 FORMATS = ("cogmap-model-1", FORMAT)
+# Parts a network may have that a checkpoint written before them lacks: absent from it, they keep
+# their initialisation (an untaught MotionOutcome, which the network does not call).
+LATER_PARTS = ("outcome",)
 
 
 def save_model(net: nn.Module, path: str | Path, stage: str,
@@ -72,9 +75,11 @@ def load_into(net: nn.Module, path: str | Path, requires: str | None = None,
     keeps its own initialisation instead. Returns the parts started that way."""
     state, _ = read_state_dict(path, requires)
     own = net.state_dict()
+    absent = [part for part in LATER_PARTS
+              if not any(_in_parts(k, [part]) for k in state)]
     started_fresh = [part for part in fresh if not _part_fits(part, state, own)]
     state = {k: v for k, v in state.items() if not _in_parts(k, started_fresh)}
-    own_loaded = {k: v for k, v in own.items() if not _in_parts(k, started_fresh)}
+    own_loaded = {k: v for k, v in own.items() if not _in_parts(k, [*started_fresh, *absent])}
     missing = sorted(set(own_loaded) - set(state))
     unexpected = sorted(set(state) - set(own_loaded))
     if missing or unexpected:
@@ -88,7 +93,7 @@ def load_into(net: nn.Module, path: str | Path, requires: str | None = None,
                 f"init_from={path} does not fit the model: '{name}' is {tuple(tensor.shape)} "
                 f"in the checkpoint but {tuple(own[name].shape)} here (is model.* the same, "
                 f"e.g. model.hidden_size?)")
-    net.load_state_dict(state, strict=not started_fresh)
+    net.load_state_dict(state, strict=not (started_fresh or absent))
     return started_fresh
 
 

@@ -30,9 +30,11 @@ def unread_schedule(cfg: DictConfig) -> tuple[str, ...]:
     return tuple(f"schedule.{key}" for key in cfg.schedule if key not in read)
 
 
-# Parts of the network that only the stage training them uses: what they are cannot change
-# another stage's result (a pretrained LSTM is the same whichever Gen^m the map stage will use).
-OWN_STAGE_PARTS = ("motion_generator", "navigator")
+# Parts of the network that only the stage training them uses, or that start from it: what they
+# are cannot change another stage's result (a pretrained LSTM is the same whichever Gen^m the map
+# stage will use; the outcome of a motion is not called before the walls stage teaches it, and a
+# later stage's is what that stage's weights hold, refused where they do not fit).
+OWN_STAGE_PARTS = ("motion_generator", "navigator", "outcome")
 
 
 def untrained_own_parts(cfg: DictConfig) -> tuple[str, ...]:
@@ -61,8 +63,10 @@ def stage_result_free(cfg: DictConfig) -> tuple[str, ...]:
 # What a run's results do not depend on: where it writes, how it logs and shows progress, how
 # many threads and which devices compute it, how checkpoints are written, where its starting
 # weights lie, whether the map stage also measures how its motions were learnt (more figures,
-# the same results), and whether the pipeline ends with the report.
+# the same results), whether the pipeline ends with the report, and whether the method learns
+# walls (which says only whether the pipeline has a walls stage: its `pipeline` says that).
 RESULT_FREE = ("paths", "hydra", "logger", "callbacks", "threads", "share_stages_dir", "report",
+               "method.learn_walls", "stage.module.method.learn_walls",
                "init_from", "ckpt_path", "trainer.accelerator", "trainer.devices",
                "trainer.strategy", "trainer.num_nodes", "trainer.plugins",
                "diagnostic.map_diagnostics", "stage.module.diagnostic.map_diagnostics")

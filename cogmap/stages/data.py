@@ -2,6 +2,8 @@
 over the run's room."""
 from __future__ import annotations
 
+import dataclasses
+
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
@@ -26,8 +28,11 @@ def stage_datamodule(cfg: DictConfig, room):
     """The stage's data: its own where it has some (stage.datamodule: the navigation pairs; the
     joint stage's walks, one data module of each of its modalities, stage.parts), else its
     modality's; with the held-out vision walks of stage.reference, where the stage has one, for
-    its final evaluation."""
+    its final evaluation; walks sent into the walls as stage.walk_into_walls says, where the
+    stage sets it."""
     steps = cfg.schedule[cfg.stage.schedule_key].steps
+    if cfg.stage.get("walk_into_walls") is not None:   # the walls stage's walks press into walls
+        room = dataclasses.replace(room, walk_into_walls=float(cfg.stage.walk_into_walls))
     given = {}
     if "reference" in cfg.stage:
         given["reference"] = datamodule(cfg, cfg.stage.reference, room, cfg.data.steps)

@@ -59,7 +59,7 @@ def path_loss(net: nn.Module, h: torch.Tensor, motions: torch.Tensor, start) -> 
     as a place's vision would, along vision's sheet, not off it. It reads no position and no
     true motion."""
     with torch.no_grad():
-        dark, _ = net.lstm(h.new_zeros(*h.shape[:2], net.lstm.feature_size), motions, start)
+        dark, _ = net.walk_lstm(h.new_zeros(*h.shape[:2], net.lstm.feature_size), motions, start)
     return state_loss(h, dark)
 
 

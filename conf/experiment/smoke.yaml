@@ -8,6 +8,7 @@ schedule:
   extend: {epochs: 1}
   map: {epochs: 1}
   navigate: {epochs: 1}
+  walls: {epochs: 1, n_train: 4, steps: 10}
 data:
   n_train: 4
   n_val: 4

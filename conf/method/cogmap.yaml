@@ -94,3 +94,9 @@ mask_stretch: 25
 #    walk=random_destination method.train_masks=null method.mask_stretch=null
 #    method.align_weight=null.)
 align_weight: 1.0
+# 12. In a room with inner walls or obstacles, the walls stage (after the map stage) teaches the
+#    network's outcome of a commanded motion what the walls leave of it, from vision's prediction
+#    along walks pressed into the walls, the LSTM frozen: imagination then stops at a wall, and
+#    the code of place stays as sharp as the walks in sight left it (conf/stage/walls.yaml).
+#    Without it (method.learn_walls=false) imagination passes through walls.
+learn_walls: true

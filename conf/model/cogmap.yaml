@@ -4,6 +4,7 @@ defaults:   # the nodes typed by their classes' constructors (cogmap/config/sche
   - /schema@net: cogmap.models.CogMap
   - /schema@net.lstm: cogmap.models.SharedLSTM
   - /schema@net.navigator: cogmap.models.NavigationModule
+  - /schema@net.outcome: cogmap.models.MotionOutcome
   # Gen^m, one file each (conf/model/motion_generator/): the paper's; a method chooses its own
   # (conf/method/), model/motion_generator=<name> any.
   - motion_generator: recurrent
@@ -27,3 +28,10 @@ net:
   navigator:          # Section 5.2: one linear layer of the motion's size, tanh
     hidden_size: ${model.hidden_size}
     motion_size: ${model.motion_size}
+  # Ours: what the walls leave of a commanded motion, from the state it starts from. Only the
+  # walls stage teaches it (a method with learn_walls, in a room with inner walls or obstacles);
+  # untaught, the network never calls it.
+  outcome:
+    hidden_size: ${model.hidden_size}
+    motion_size: ${model.motion_size}
+    width: 128
