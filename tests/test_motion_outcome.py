@@ -125,3 +125,34 @@ def test_the_pipeline_has_a_walls_stage_where_the_method_learns_walls_in_a_walle
     assert ("walls" in steps) is walls
     if walls:
         assert steps[steps.index("walls") - 1:] == ["map", "walls", "navigate"]
+
+
+class Seeing:
+    """A stand-in network whose state is where the robot is (it always knows), or, with
+    `integrate`, where the commanded motions lead from the first frame (it never knows walls)."""
+
+    def __init__(self, integrate: bool):
+        self.integrate = integrate
+
+    def parameters(self):
+        return iter([torch.zeros(1)])
+
+    def predict(self, modality, obs, motions, keep):
+        if self.integrate:
+            return {"h": obs[:, :1] + motions.cumsum(1)}
+        return {"h": obs[:, 1:motions.shape[1] + 1]}
+
+
+@pytest.mark.parametrize("integrate", [False, True])
+def test_pushes_in_the_dark_read_the_state_against_the_robot_and_the_point_through(integrate):
+    from cogmap.measures.pushes import pushes_in_the_dark
+    from cogmap.sim import Room
+    room = Room(inner_walls=(((0.0, -10.0), (0.0, 10.0)),))
+    pushed = pushes_in_the_dark(Seeing(integrate), room, lambda p: p, lambda h: h, n=200)
+    assert pushed["pushes"] > 20 and pushed["robot_to_through_wall"] > 1.0
+    if integrate:   # imagination through the wall: at the point through, far from the robot
+        assert pushed["through_wall"] < 1e-4
+        assert pushed["at_wall"] == pytest.approx(pushed["robot_to_through_wall"], rel=1e-4)
+    else:           # a state that knows the wall: at the robot
+        assert pushed["at_wall"] < 1e-6 and pushed["open"] < 1e-6
+        assert pushed["through_wall"] == pytest.approx(pushed["robot_to_through_wall"], rel=1e-4)
