@@ -75,8 +75,8 @@ def load_into(net: nn.Module, path: str | Path, requires: str | None = None,
     keeps its own initialisation instead. Returns the parts started that way."""
     state, _ = read_state_dict(path, requires)
     own = net.state_dict()
-    absent = [part for part in LATER_PARTS
-              if not any(_in_parts(k, [part]) for k in state)]
+    absent = [part for part in LATER_PARTS if any(_in_parts(k, [part]) for k in own)
+              and not any(_in_parts(k, [part]) for k in state)]
     started_fresh = [part for part in fresh if not _part_fits(part, state, own)]
     state = {k: v for k, v in state.items() if not _in_parts(k, started_fresh)}
     own_loaded = {k: v for k, v in own.items() if not _in_parts(k, [*started_fresh, *absent])}
