@@ -64,6 +64,22 @@ def test_motion_stops_at_the_walls_and_never_crosses_one(name):
     assert np.dot(moved - start, along) == pytest.approx(0.5, abs=1e-3)
 
 
+def test_a_robot_sliding_along_an_obstacle_slides_round_its_corner():
+    """Pressed down-left against the pillar's top face, the robot slides along it to the corner
+    and on, down its left face: no corner holds it. (From the corner itself, every motion with
+    a part to the left gets it round.)"""
+    room, at = ROOMS["pillar"], np.array([[-2.0, 3.5]])
+    path = [at]
+    for _ in range(8):
+        path.append(room.move(path[-1], [[-0.5, -1.0]]))
+    path = np.concatenate(path)
+    assert_on_the_floor(room, path[None])
+    assert path[-1, 0] < -3.0 and path[-1, 1] < 0.0          # past the corner, down the left face
+    corner = np.array([[-3.0 + room.wall_clearance, 3.0 + room.wall_clearance]])
+    for motion in ([-0.5, -1.0], [-1.0, -0.2], [-1.0, 0.0]):
+        assert room.move(corner, [motion])[0, 0] < -3.0 - 0.4
+
+
 @pytest.mark.parametrize("name", ROOMS)
 def test_walks_never_pass_through_a_wall_and_still_cover_the_room(name):
     room = ROOMS[name]
@@ -102,9 +118,16 @@ def test_a_walk_sent_into_the_walls_is_stopped_by_them_and_feels_its_command(nam
     stopped = np.linalg.norm(moved - motions, axis=-1) > 1e-4
     assert 0.05 < stopped.mean() < 0.4
     # ... and it did exactly where the commanded step meets a wall, the robot moving no further
-    # than a step (the command less the part into the wall: `Room.move`).
+    # than a step (the command less the part into the wall: `Room.move`). A sight line counts
+    # as blocked within wall_clearance of a wall's end; the robot sliding along a face, that far
+    # off it, passes the next face's end: such a step, and only such, is blocked but not stopped.
     starts = positions[:, :-1]
-    np.testing.assert_array_equal(stopped, ~into.in_sight(starts.reshape(-1, 2), (starts + motions).reshape(-1, 2)).reshape(stopped.shape))
+    meets = ~into.in_sight(starts.reshape(-1, 2), (starts + motions).reshape(-1, 2)).reshape(stopped.shape)
+    assert not (stopped & ~meets).any()
+    ends = np.asarray(room.inner_segments).reshape(-1, 2)
+    passed = starts[meets & ~stopped]
+    assert len(passed) <= 0.01 * meets.sum()
+    assert all(np.linalg.norm(ends - p, axis=1).min() < 2 * room.wall_clearance for p in passed)
     shortened = np.linalg.norm(moved[stopped], axis=-1)
     assert shortened.max() <= room.step_length + 1e-5
     # A robot a wall holds to less than half a step heads somewhere else next: no walk stays
@@ -226,9 +249,12 @@ def test_a_navigation_trials_path_respects_the_walls(name):
     measured = around_walls(room, path, goal)
     for walker in measured["controllers"]:
         assert measured["controllers"][walker]["spl"] <= 1.0
-    # the straight-line controller walks into the wall in the way, and does not get through it
+    # the straight-line controller walks into the wall in the way: the doorway's wall holds it
+    # (most pairs end far off); round the pillar it slides along a face and round the corner,
+    # and still ends more than 2 units off on average
     straight = measured["controllers"]["straight_line"]
-    assert measured["n"] > 50 and straight["error_mean"] > 2.0 and straight["within_1_5"] < 0.6
+    assert measured["n"] > 50 and straight["error_mean"] > 2.0
+    assert straight["within_1_5"] < {"doorway": 0.6, "pillar": 0.8}[name]
 
 
 def test_the_shortest_path_walks_round_the_walls():

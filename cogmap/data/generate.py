@@ -12,6 +12,9 @@ from cogmap.sim.walk_models import RandomDestinationWalk, Walk
 
 # Bump this when the generated data would change for the same config, so old caches are not reused.
 GENERATOR_VERSION = 1
+# The same for how the robot moves round an obstacle's corners: only a room with obstacles keys it,
+# so the data of every other room keep their keys.
+OBSTACLE_MOTION_VERSION = 2
 # Sequences rendered at once: bounds the float32 frames held before they are quantised.
 CHUNK = 50
 SPLITS = {"train": 0, "val": 1, "test": 2}
@@ -72,7 +75,8 @@ def room_spec(room: Room) -> dict:
     data as the square room always has."""
     fields = {k: v for k, v in dataclasses.asdict(room).items()
               if v != () and not (k in OFF and v == OFF[k])}
-    return {"version": GENERATOR_VERSION, "room": fields}
+    versions = {"obstacle_motion": OBSTACLE_MOTION_VERSION} if room.obstacles else {}
+    return {"version": GENERATOR_VERSION, **versions, "room": fields}
 
 
 def walk_spec(walk: Walk | None) -> dict:

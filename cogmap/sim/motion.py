@@ -27,7 +27,11 @@ def move(room: Room, pos, motion) -> np.ndarray:
     reach = room.half_size - room.wall_clearance
     if not len(room.inner_segments):
         return np.clip(target, -reach, reach).astype(np.float32)
-    segments = lengthened(room.inner_segments, room.wall_clearance)  # (see lengthened)
+    # Lengthened (see lengthened) by less than the clearance a stop keeps: a robot sliding along
+    # one face of an obstacle, wall_clearance off it, then passes the corner of the next face
+    # and slides round it. Lengthened by the clearance itself, the next face's end is exactly
+    # on the sliding line, and the robot is caught in the corner for good.
+    segments = lengthened(room.inner_segments, room.wall_clearance / 2)
     for _ in range(SLIDES):
         target = np.clip(target, -reach, reach)
         fraction, index = first_wall(pos, target, segments)
