@@ -16,9 +16,11 @@ DOORWAY, PILLAR = load_room("doorway"), load_room("pillar")
 
 
 def toward(goal: np.ndarray, at: np.ndarray) -> np.ndarray:
-    """The stand-in Gen^nav's motion: straight for the goal, at most a unit long."""
+    """The stand-in Gen^nav's motion: straight for the goal, at most 0.95 units long (not a unit: a
+    step from a place of the grid would end on the pillar's face exactly, where float rounding
+    decides whether the next step is stopped)."""
     off = goal - at
-    return off / np.maximum(1.0, np.linalg.norm(off, axis=-1, keepdims=True))
+    return off / np.maximum(1.0, np.linalg.norm(off, axis=-1, keepdims=True) / 0.95)
 
 
 def walked(room, start, waypoints, total: int = 30) -> np.ndarray:
@@ -42,13 +44,18 @@ class PlaceImagination:
 
     def navigate(self, goal_h, start, steps):
         self.legs += len(goal_h)
-        h, hs = start[0].double().numpy(), []
+        h, hs, motions, moves = start[0].double().numpy(), [], [], []
         for _ in range(steps):
             motion = toward(goal_h.double().numpy(), h)
-            h = self.room.move(h, motion) if self.knows_walls else h + motion
+            moved = self.room.move(h, motion) - h if self.knows_walls else motion
+            h = h + moved
             hs.append(np.asarray(h, np.float64))
+            motions.append(motion)
+            moves.append(moved)
         h = torch.as_tensor(np.stack(hs, 1))
-        return {"h": h, "state": (h[:, -1], torch.zeros_like(h[:, -1]))}
+        return {"h": h, "motions": torch.as_tensor(np.stack(motions, 1)),
+                "moved": torch.as_tensor(np.stack(moves, 1)),
+                "state": (h[:, -1], torch.zeros_like(h[:, -1]))}
 
 
 class PlaceStage:
@@ -79,10 +86,12 @@ class PlaceTrials:
         return np.asarray(h, np.float64)
 
 
-def plan(knows_walls: bool, start, goal, places: str = "grid", room=DOORWAY, spacing=2.5):
+def plan(knows_walls: bool, start, goal, places: str = "grid", room=DOORWAY, spacing=2.5,
+         **options):
     """The stand-in's route; its places every 2.5 units, so that none is a wall's end (a leg
     that only grazes one is walked or stopped by float rounding)."""
-    routes = ImaginedRoutes(PlaceTrials(room, knows_walls), places=places, spacing=spacing)
+    routes = ImaginedRoutes(PlaceTrials(room, knows_walls), places=places, spacing=spacing,
+                            **options)
     start, goal = np.asarray(start, np.float64), np.asarray(goal, np.float64)
     state = (torch.as_tensor(start[None]), torch.zeros(1, 2))
     goal_h = torch.as_tensor(goal[None])
@@ -115,6 +124,21 @@ def test_an_imagination_that_knows_the_walls_plans_through_the_doorway():
     assert np.abs(crossing_heights([-6.0, 7.0], waypoints)).max() <= 2.5   # at the doorway
     # walked from bend to bend in T_nav steps, the route reaches the goal
     assert np.linalg.norm(walked(DOORWAY, [-6.0, 7.0], waypoints) - [6.0, 7.0]) < 1.0
+
+
+def test_a_leg_the_walls_stopped_has_not_arrived_however_near_it_ends():
+    """With a tolerance wide enough that a walk stopped on the near side of the wall is located
+    "at" the place just behind it, only the share of the motion the walls stopped tells that it
+    did not get there: counted, the route goes through the doorway; ignored, through the wall."""
+    start, goal = [-2.0, 7.0], [2.0, 7.0]
+    _, through = plan(True, start, goal, tolerance=2.5, absorbed=np.inf)
+    np.testing.assert_allclose(through, [goal])               # one leg, through the wall
+    routes, round_it = plan(True, start, goal, tolerance=2.5)
+    assert routes.absorbed < 1.0 and len(round_it) > 1
+    # down the wall to the doorway (|y| < 2) and up again: walked, it reaches the goal
+    assert np.abs(round_it[:, 1]).min() < 2.0
+    assert np.linalg.norm(walked(DOORWAY, start, round_it) - goal) < 1.0
+    assert np.linalg.norm(walked(DOORWAY, start, through) - goal) > 1.5
 
 
 def test_round_the_pillar_no_route_stands_inside_it():

@@ -261,19 +261,22 @@ class CogMap(nn.Module):
         reaches the LSTM during the simulation, so its feature input is zero,
         as for a masked step; where the network knows the walls, each motion moves it as the
         outcome expects (a motion into a wall, stopped). Returns dict(h (B, steps, H) = h_1 .. h_T,
-        motions (B, steps, M) = m_0 .. m_{T-1}, state = (h_T, c_T), from which a simulation
-        can go on). `navigator` (default: Gen^nav) lets
+        motions (B, steps, M) = m_0 .. m_{T-1}, moved (B, steps, M): the motions the LSTM
+        integrated, what the outcome left of them (the motions themselves where it does not know
+        the walls), state = (h_T, c_T), from which a simulation can go on). `navigator` (default: Gen^nav) lets
         analysis run another controller through the same simulation.
         """
         navigator = self.navigator if navigator is None else navigator
         h, state = start[0], start
         no_feature = h.new_zeros(h.shape[0], self.lstm.feature_size)
-        hs, motions = [], []
+        hs, motions, moves = [], [], []
         for _ in range(steps):
             motion = navigator(h_goal, h)
             moved = self.outcome(h, motion) if self.knows_walls else motion
             h, state = self.lstm.step(no_feature, moved, state)
             hs.append(h)
             motions.append(motion)
-        return dict(h=torch.stack(hs, dim=1), motions=torch.stack(motions, dim=1), state=state)
+            moves.append(moved)
+        return dict(h=torch.stack(hs, dim=1), motions=torch.stack(motions, dim=1),
+                    moved=torch.stack(moves, dim=1), state=state)
 

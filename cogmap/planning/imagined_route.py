@@ -9,7 +9,10 @@ the search never stands on it. A leg of at most `reach` units is imagined from t
 last one ended (from the robot's vision for the first): Gen^nav walks `leg_steps` steps in
 internal simulation towards the next place's state, and the leg arrives where its end state,
 located on the map as the place whose map state is nearest (RouteTrials.locate), lies within
-`tolerance` units of that place. The goal is located the same way, from the goal's own state.
+`tolerance` units of that place, and, where the network knows the walls (its learnt outcome of a
+motion), the walls stopped no more than a share `absorbed` of the leg's commanded motion: a leg
+stopped at a wall short of a place just behind it has not arrived there, however near its end
+is located. The goal is located the same way, from the goal's own state.
 
 Chaining the imagined states, rather than starting each leg from a place's map state, is what
 keeps the route on the floor: a walk stopped at a wall ends at the wall, on its near side, and the
@@ -21,12 +24,17 @@ The search is Bellman-Ford's in waves, every leg of a wave imagined in one batch
 the shortest imagined chain that has arrived at it and the state it arrived in, and a place whose
 chain got shorter is walked on from again. A leg is imagined only where it could shorten the best
 chain to the goal found so far (its length plus the straight line on to the goal). The chain is
-then shortened where imagination walks past a bend (ImaginedRoutes.shortcut): fewer legs for
-Gen^nav to walk, each of them imagined.
+then shortened where imagination walks past a bend (ImaginedRoutes.shortcut), by legs of up to
+`shortcut_reach` units imagined in proportionally more steps: fewer legs for Gen^nav to walk, each
+of them imagined and none of them stopped by a wall. Every leg Gen^nav walks costs it the error
+of a walk in the dark; the grid's zig-zag of short legs through a doorway misses it more often
+than one long leg on each side (docs/findings.md, "The walls' stop as the floor test").
 
-What it finds depends on what the LSTM learnt of walls: one whose walks never pressed into a wall
-integrates a motion through it as through open floor and plans through it; one whose walks did
-(room.walk_into_walls) imagines the robot stopped at the wall and plans round it.
+What it finds depends on what the network learnt of walls: one that never met a wall integrates
+a motion through it as through open floor and plans through it; one whose LSTM's walks pressed
+into the walls (room.walk_into_walls) imagines the robot stopped at a wall; one whose outcome of a
+motion was taught on such walks (the walls stage) also knows how much of each motion the walls
+stopped, and plans round them.
 """
 from __future__ import annotations
 
@@ -50,8 +58,8 @@ class ImaginedRoutes:
     nothing of which side of a wall the last leg ended on)."""
 
     def __init__(self, trials, spacing: float = 2.0, reach: float = 4.5,
-                 tolerance: float = 1.5, leg_steps: int = 8, places: str = "grid",
-                 legs_from: str = "arrival", batch: int = 4096):
+                 tolerance: float = 1.0, leg_steps: int = 8, absorbed: float = 0.03,
+                 shortcut_reach: float = 20.0, places: str = "grid", legs_from: str = "arrival", batch: int = 4096):
         if places not in PLACES:
             raise CogmapError(f"places={places!r}: one of {', '.join(PLACES)}")
         if legs_from not in LEGS_FROM:
@@ -59,6 +67,10 @@ class ImaginedRoutes:
         self.from_place = legs_from == "place"
         self.trials, self.stage = trials, trials.stage
         self.reach, self.tolerance, self.leg_steps = reach, tolerance, leg_steps
+        self.absorbed = absorbed
+        # a shortcut's legs may be longer than the search's, in proportionally more steps
+        self.shortcut_reach = shortcut_reach
+        self.shortcut_steps = int(np.ceil(leg_steps * max(shortcut_reach, reach) / reach))
         self.batch = batch
         room = trials.room
         # a grid through the room's centre, where walls and doorways are commonly drawn
@@ -79,18 +91,28 @@ class ImaginedRoutes:
         return state, self.stage.settle(state)
 
     @torch.no_grad()
-    def imagine(self, start, goal_h: torch.Tensor):
-        """Gen^nav's imagined walks of leg_steps steps from states `start` (h, c) towards goal
-        states (N, H): where on the map each ends (N, 2), and its end state (h, c)."""
-        ends, states = [], ([], [])
+    def imagine(self, start, goal_h: torch.Tensor, steps: int | None = None):
+        """Gen^nav's imagined walks of `steps` (default leg_steps) steps from states `start`
+        (h, c) towards goal states (N, H): where on the map each ends (N, 2), the share of its commanded motion the
+        walls stopped as the network expects them (N,) (0 where it does not know the walls) and
+        its end state (h, c)."""
+        ends, stopped, states = [], [], ([], [])
         for first in range(0, len(goal_h), self.batch):
             part = slice(first, first + self.batch)
             out = self.stage.net.navigate(goal_h[part], (start[0][part], start[1][part]),
-                                          self.leg_steps)
+                                          steps or self.leg_steps)
             ends.append(self.trials.locate(out["state"][0]))
+            lost = (out["motions"] - out["moved"]).norm(dim=-1).sum(1)
+            stopped.append((lost / out["motions"].norm(dim=-1).sum(1).clamp_min(1e-12)).cpu().numpy())
             states[0].append(out["state"][0])
             states[1].append(out["state"][1])
-        return np.concatenate(ends), (torch.cat(states[0]), torch.cat(states[1]))
+        return np.concatenate(ends), np.concatenate(stopped), (torch.cat(states[0]),
+                                                                torch.cat(states[1]))
+
+    def arrived(self, ends: np.ndarray, stopped: np.ndarray, places: np.ndarray) -> np.ndarray:
+        """Which imagined legs arrived at their places (N, 2): ended within tolerance of the
+        place and not stopped by a wall on the way."""
+        return (np.linalg.norm(ends - places, axis=1) <= self.tolerance) & (stopped <= self.absorbed)
 
     @torch.no_grad()
     def plan(self, start_state, start: np.ndarray, goal_h: torch.Tensor) -> np.ndarray:
@@ -132,9 +154,9 @@ class ImaginedRoutes:
             if not len(a):
                 break
             index = torch.as_tensor(a, device=h.device)
-            ends, (end_h, end_c) = self.imagine((state[0][index], state[1][index]),
-                                                targets[torch.as_tensor(b, device=h.device)])
-            arrived = np.linalg.norm(ends - points[b], axis=1) <= self.tolerance
+            ends, stopped, (end_h, end_c) = self.imagine(
+                (state[0][index], state[1][index]), targets[torch.as_tensor(b, device=h.device)])
+            arrived = self.arrived(ends, stopped, points[b])
             a, b, end_h, end_c = a[arrived], b[arrived], end_h[arrived], end_c[arrived]
             total = walked[a] + legs[a, b]
             # per point, the shortest chain of this wave that arrives, if shorter than its own
@@ -158,19 +180,21 @@ class ImaginedRoutes:
     def shortcut(self, start_state, start: np.ndarray, chain: np.ndarray,
                  targets: torch.Tensor, chained) -> np.ndarray:
         """The chain's places (K, 2), the goal last, with the bends that imagination walks past:
-        from the robot's state, the furthest place of the chain within reach that a leg imagined
-        from there arrives at, then on from the state that leg ended in (legs_from 'place': from
-        that place's state; `chained`: the chain's states (h, c), place by place). Fewer legs for
-        Gen^nav to walk, each one imagined. (A longer imagined walk, pressed against a wall for
-        many steps as no training walk was, can drift through it: a shortcut is one leg.)"""
+        from the robot's state, the furthest place of the chain within shortcut_reach that a leg
+        imagined from there (in shortcut_steps steps) arrives at, then on from the state that leg
+        ended in (legs_from 'place': from that place's state; `chained`: the chain's states
+        (h, c), place by place). Fewer legs for Gen^nav to walk, each one imagined; a leg the
+        walls stopped does not arrive, so none cuts a corner the network knows."""
         kept, at, state = [], np.asarray(start, np.float64), start_state
         k = -1
         while k < len(chain) - 1:
             later = np.arange(k + 1, len(chain))
-            later = later[(later == k + 1) | (np.linalg.norm(chain[later] - at, axis=1) <= self.reach)]
-            ends, (end_h, end_c) = self.imagine(tuple(s.expand(len(later), -1) for s in state),
-                                                targets[torch.as_tensor(later, device=targets.device)])
-            arrived = np.flatnonzero(np.linalg.norm(ends - chain[later], axis=1) <= self.tolerance)
+            later = later[(later == k + 1) |
+                          (np.linalg.norm(chain[later] - at, axis=1) <= self.shortcut_reach)]
+            ends, stopped, (end_h, end_c) = self.imagine(
+                tuple(s.expand(len(later), -1) for s in state),
+                targets[torch.as_tensor(later, device=targets.device)], self.shortcut_steps)
+            arrived = np.flatnonzero(self.arrived(ends, stopped, chain[later]))
             pick = arrived.max() if len(arrived) else 0
             k, at = int(later[pick]), chain[later[pick]]
             state = (chained[0][k:k + 1], chained[1][k:k + 1]) if self.from_place else \
