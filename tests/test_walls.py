@@ -451,6 +451,7 @@ def test_the_pipeline_runs_in_each_room_with_walls(tmp_path, data_dir, name):
     assert "navigation planned by internal simulation, round the walls (all pairs)" in report
     assert f"| {name} |" in report   # the runs table names the room
     assert "the walls stage: after 4 steps seen and 12 pushed into a wall" in report
+    assert "a place is floor where imagination arrives" in report
 
 
 def test_the_frame_after_a_push_into_a_wall_is_shown_at_the_rate_asked():

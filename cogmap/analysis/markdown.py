@@ -167,6 +167,15 @@ AROUND_WALLS_NAMES = {"navigation": "Gen^nav (this run)",
                       "to_centre": "walk to the room's centre", "stand_still": "stand still"}
 
 
+IMAGINED_ROUTE_LINE = (
+    "\nThe route planned by internal simulation reads nothing off the drawing: Gen^nav's legs "
+    "are imagined between places of a grid over the whole room, each from the state where the last "
+    "one ended; a leg arrives where its end state is located at its place and the network's "
+    "outcome of a motion stopped almost none of it, so a place is floor where imagination "
+    "arrives; the chain is then cut short by the longest legs that arrive "
+    "(cogmap/planning/imagined_route.py).\n")
+
+
 def every_pair_lines(every: dict) -> str:
     """Every test pair, per controller (measures.around_walls.every_pair): the figure of a
     navigator that decides for itself where the way is straight."""
@@ -196,6 +205,8 @@ def around_walls_lines(walls: dict) -> str:
         f"imagined (the simulated states read by vision's probe) passes through one in "
         f"{plan['imagined_through_wall']:.0%} and ends {plan['imagined_error_mean']:.2f} from "
         f"the goal; the walls stopped {plan['stopped_share']:.0%} of the executed steps.\n")
+    if "imagined_route" in walls["controllers"]:
+        plan_line += IMAGINED_ROUTE_LINE
     shortest = walls.get("shortest_path_mean")
     unreachable = walls.get("unreachable", 0)
     shortest = ("no goal can be reached round the walls" if shortest is None else
