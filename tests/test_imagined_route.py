@@ -203,3 +203,13 @@ def test_legs_from_the_places_map_states_step_through_the_wall_on_its_line():
     assert np.abs(crossing_heights(start, waypoints)).min() > 4.0
     with pytest.raises(CogmapError, match="legs_from='dream'"):
         ImaginedRoutes(PlaceTrials(DOORWAY, True), legs_from="dream")
+
+
+@pytest.mark.parametrize("option, message", [
+    ({"tolerance": 0.0}, "tolerance=0.0: must be a positive number"),
+    ({"shortcut_reach": float("nan")}, "shortcut_reach=nan: must be a positive number"),
+    ({"absorbed": -0.1}, "absorbed=-0.1: a share of the motion"),
+])
+def test_a_planner_option_out_of_range_is_refused_in_one_line(option, message):
+    with pytest.raises(CogmapError, match=message):
+        ImaginedRoutes(PlaceTrials(DOORWAY, True), **option)

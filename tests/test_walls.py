@@ -434,6 +434,16 @@ def test_the_pipeline_runs_in_each_room_with_walls(tmp_path, data_dir, name):
     with pytest.raises(CogmapError, match="planner='dream'"):
         loaded.navigate(nav["nav_path"][:1, 0], nav["nav_goal"][:1], along_route=True,
                         planner="dream")
+    # the imagined planner's options from the API: another set plans; a name it lacks, or
+    # options for the drawing's route, are refused in one line
+    two = (nav["nav_path"][blocked, 0][:2], nav["nav_goal"][blocked][:2])
+    other = loaded.navigate(*two, along_route=True, planner="imagined",
+                            planner_options={"absorbed": float("inf"), "shortcut_reach": 4.5})
+    assert other["route_path"].shape == imagined["route_path"][:2].shape
+    with pytest.raises(CogmapError, match="no option reech"):
+        loaded.navigate(*two, along_route=True, planner="imagined", planner_options={"reech": 3})
+    with pytest.raises(CogmapError, match="only the imagined planner takes options"):
+        loaded.navigate(*two, along_route=True, planner_options={"tolerance": 1.0})
     analysis = json.loads((run / "analysis.json").read_text())
     walls = analysis["runs"][0]["navigation"]["around_walls"]
     assert walls["n"] > 0 and set(walls["controllers"]) == {

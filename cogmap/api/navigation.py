@@ -4,6 +4,7 @@ vision to the goal's map (its vision, with diagnostic=vision_goal), then execute
 the room (the walls stop it)."""
 from __future__ import annotations
 
+import inspect
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -13,6 +14,7 @@ from cogmap.api.imagination import simulated
 from cogmap.errors import CogmapError
 from cogmap.measures.navigation import error_by_distance as error_by_distance_of
 from cogmap.measures.navigation import navigation_baselines, nearest_distance
+from cogmap.planning.imagined_route import ImaginedRoutes
 from cogmap.stages.navigate import execute
 from cogmap.stages.route_trials import RouteTrials
 
@@ -24,7 +26,7 @@ if TYPE_CHECKING:
 
 @torch.no_grad()
 def navigate(run: LoadedRun, starts, goals, along_route: bool = False,
-             planner: str = "drawing") -> dict:
+             planner: str = "drawing", planner_options: dict | None = None) -> dict:
     """Trials from starts (N, 2) to goals (N, 2), in room units.
 
     Returns path (N, T_nav + 1, 2), the robot's positions in the room; error (N,), its final
@@ -37,11 +39,13 @@ def navigate(run: LoadedRun, starts, goals, along_route: bool = False,
     goal in sight, the goal alone: the one-leg trial again). planner 'imagined': the route
     planned instead by internal simulation, chains of imagined legs between the map's places
     (cogmap.planning.imagined_route), the drawing not read; its last waypoint is where the
-    network locates the goal."""
+    network locates the goal. planner_options: the imagined planner's own (ImaginedRoutes':
+    spacing, reach, tolerance, absorbed, shortcut_reach, ...), to try another than the default."""
     out = simulated(run, starts, goals)
     stage, start, goal = out["stage"], out["start"], out["goal"]
     path = execute(run.room, start, out["motions"].numpy())
-    routed = along_routes(run, stage, start, goal, planner) if along_route else {}
+    routed = along_routes(run, stage, start, goal, planner, planner_options or {}) \
+        if along_route else {}
     return {**routed, "path": path, "error": np.linalg.norm(path[:, -1] - goal, axis=1),
             "motions": out["motions"].numpy(), "h": out["h"].numpy(),
             "h_start": out["start_h"].numpy(),
@@ -50,13 +54,21 @@ def navigate(run: LoadedRun, starts, goals, along_route: bool = False,
 
 
 def along_routes(run: LoadedRun, stage, start: np.ndarray, goal: np.ndarray,
-                 planner: str) -> dict:
+                 planner: str, options: dict) -> dict:
     if planner not in PLANNERS:
         raise CogmapError(f"planner={planner!r}: must be one of {', '.join(PLANNERS)}")
+    if options and planner != "imagined":
+        raise CogmapError("planner_options: only the imagined planner takes options "
+                          f"(planner={planner!r})")
     if stage.goal_source != "map":
         raise CogmapError("along_route: the route is read off the map, and this run's goals are "
                           f"its {stage.goal_source} (diagnostic=vision_goal)")
-    trials = RouteTrials(stage, run.room, stage.room_test.route_clearance, planner)
+    known = set(inspect.signature(ImaginedRoutes).parameters) - {"trials"}
+    unknown = sorted(set(options) - known)
+    if unknown:
+        raise CogmapError(f"planner_options: no option {', '.join(unknown)} "
+                          f"(the imagined planner has {', '.join(sorted(known))})")
+    trials = RouteTrials(stage, run.room, stage.room_test.route_clearance, planner, **options)
     routed = [trials.trial(a, f) for a, f in zip(start, run.room.external_map(goal))]
     path = np.stack([t["path"] for t in routed])
     return {"route_path": path, "route_error": np.linalg.norm(path[:, -1] - goal, axis=1),

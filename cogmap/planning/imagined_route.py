@@ -59,7 +59,14 @@ class ImaginedRoutes:
 
     def __init__(self, trials, spacing: float = 2.0, reach: float = 4.5,
                  tolerance: float = 1.0, leg_steps: int = 8, absorbed: float = 0.03,
-                 shortcut_reach: float = 20.0, places: str = "grid", legs_from: str = "arrival", batch: int = 4096):
+                 shortcut_reach: float = 20.0, places: str = "grid",
+                 legs_from: str = "arrival", batch: int = 4096):
+        for name, value in (("spacing", spacing), ("reach", reach), ("tolerance", tolerance),
+                            ("shortcut_reach", shortcut_reach)):
+            if not (np.isfinite(value) and value > 0):
+                raise CogmapError(f"{name}={value!r}: must be a positive number of room units")
+        if not absorbed >= 0:   # (inf: the walls' stop not tested)
+            raise CogmapError(f"absorbed={absorbed!r}: a share of the motion, at least 0")
         if places not in PLACES:
             raise CogmapError(f"places={places!r}: one of {', '.join(PLACES)}")
         if legs_from not in LEGS_FROM:
