@@ -269,14 +269,17 @@ class CogMap(nn.Module):
         navigator = self.navigator if navigator is None else navigator
         h, state = start[0], start
         no_feature = h.new_zeros(h.shape[0], self.lstm.feature_size)
+        knows_walls = self.knows_walls
         hs, motions, moves = [], [], []
         for _ in range(steps):
             motion = navigator(h_goal, h)
-            moved = self.outcome(h, motion) if self.knows_walls else motion
+            moved = self.outcome(h, motion) if knows_walls else motion
             h, state = self.lstm.step(no_feature, moved, state)
             hs.append(h)
             motions.append(motion)
             moves.append(moved)
-        return dict(h=torch.stack(hs, dim=1), motions=torch.stack(motions, dim=1),
-                    moved=torch.stack(moves, dim=1), state=state)
+        motions = torch.stack(motions, dim=1)
+        # untaught, the motions integrated are the commanded ones: the same tensor, not a copy
+        moved = torch.stack(moves, dim=1) if knows_walls else motions
+        return dict(h=torch.stack(hs, dim=1), motions=motions, moved=moved, state=state)
 
