@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import functools
 import io
 import logging
 import os
 import subprocess
 import sys
+from collections.abc import Mapping
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -72,6 +74,34 @@ def composed(*overrides: str) -> DictConfig:
         finally:
             GlobalHydra.instance().clear()
     return copy.deepcopy(_COMPOSED[overrides])
+
+
+class ShippedRooms(Mapping):
+    """Shipped rooms by name (conf/room/<name>.yaml), each built as a run builds it when a test
+    first reads it, once per test process: a room is composed from the whole config (half a
+    second), and a module that built its rooms as it is imported made every pytest worker pay
+    for them while collecting, whichever tests it then ran. Rooms are frozen dataclasses, so
+    tests can share them."""
+
+    def __init__(self, *names: str):
+        self.names = names
+
+    def __getitem__(self, name: str):
+        if name not in self.names:
+            raise KeyError(name)
+        return _shipped_room(name)
+
+    def __iter__(self):
+        return iter(self.names)
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+
+@functools.cache
+def _shipped_room(name: str):
+    from cogmap.commands.world import load_room
+    return load_room(name)
 
 
 def smoke_cfg(data_dir: Path, output_dir: Path, *overrides: str, stage_dir: Path | None = None):

@@ -7,12 +7,12 @@ import pytest
 import torch
 
 import cogmap.planning.imagined_route as imagined_route
-from cogmap.commands.world import load_room
 from cogmap.errors import CogmapError
 from cogmap.planning.imagined_route import ImaginedRoutes
 from cogmap.planning.route import leg_steps, square_centre
+from tests.conftest import ShippedRooms
 
-DOORWAY, PILLAR = load_room("doorway"), load_room("pillar")
+ROOMS = ShippedRooms("doorway", "pillar")
 
 
 def toward(goal: np.ndarray, at: np.ndarray) -> np.ndarray:
@@ -86,11 +86,11 @@ class PlaceTrials:
         return np.asarray(h, np.float64)
 
 
-def plan(knows_walls: bool, start, goal, places: str = "grid", room=DOORWAY, spacing=2.5,
+def plan(knows_walls: bool, start, goal, places: str = "grid", room: str = "doorway", spacing=2.5,
          **options):
     """The stand-in's route; its places every 2.5 units, so that none is a wall's end (a leg
     that only grazes one is walked or stopped by float rounding)."""
-    routes = ImaginedRoutes(PlaceTrials(room, knows_walls), places=places, spacing=spacing,
+    routes = ImaginedRoutes(PlaceTrials(ROOMS[room], knows_walls), places=places, spacing=spacing,
                             **options)
     start, goal = np.asarray(start, np.float64), np.asarray(goal, np.float64)
     state = (torch.as_tensor(start[None]), torch.zeros(1, 2))
@@ -123,7 +123,7 @@ def test_an_imagination_that_knows_the_walls_plans_through_the_doorway():
     np.testing.assert_allclose(waypoints[-1], [6.0, 7.0], atol=1e-9)
     assert np.abs(crossing_heights([-6.0, 7.0], waypoints)).max() <= 2.5   # at the doorway
     # walked from bend to bend in T_nav steps, the route reaches the goal
-    assert np.linalg.norm(walked(DOORWAY, [-6.0, 7.0], waypoints) - [6.0, 7.0]) < 1.0
+    assert np.linalg.norm(walked(ROOMS["doorway"], [-6.0, 7.0], waypoints) - [6.0, 7.0]) < 1.0
 
 
 def test_a_leg_the_walls_stopped_has_not_arrived_however_near_it_ends():
@@ -137,19 +137,19 @@ def test_a_leg_the_walls_stopped_has_not_arrived_however_near_it_ends():
     assert routes.absorbed < 1.0 and len(round_it) > 1
     # down the wall to the doorway (|y| < 2) and up again: walked, it reaches the goal
     assert np.abs(round_it[:, 1]).min() < 2.0
-    assert np.linalg.norm(walked(DOORWAY, start, round_it) - goal) < 1.0
-    assert np.linalg.norm(walked(DOORWAY, start, through) - goal) > 1.5
+    assert np.linalg.norm(walked(ROOMS["doorway"], start, round_it) - goal) < 1.0
+    assert np.linalg.norm(walked(ROOMS["doorway"], start, through) - goal) > 1.5
 
 
 def test_round_the_pillar_no_route_stands_inside_it():
     """The places inside the pillar are on the grid; no imagined walk arrives at them, so which
     places are floor is found by imagination and the route goes round."""
-    routes, waypoints = plan(True, [-6.0, 0.5], [6.0, -0.5], room=PILLAR)
+    routes, waypoints = plan(True, [-6.0, 0.5], [6.0, -0.5], room="pillar")
     inside = (np.abs(routes.nodes) < 3).all(axis=1)
     assert inside.sum() == 9                           # every 2.5 units from -2.5 to 2.5
     assert len(waypoints) >= 2
     assert not (np.abs(waypoints[:-1]) < 3 - 1e-6).all(axis=1).any()
-    assert np.linalg.norm(walked(PILLAR, [-6.0, 0.5], waypoints) - [6.0, -0.5]) < 1.0
+    assert np.linalg.norm(walked(ROOMS["pillar"], [-6.0, 0.5], waypoints) - [6.0, -0.5]) < 1.0
 
 
 def test_the_planner_reads_neither_the_drawing_nor_the_rooms_walls(monkeypatch):
@@ -158,16 +158,16 @@ def test_the_planner_reads_neither_the_drawing_nor_the_rooms_walls(monkeypatch):
     points the drawn wall covers, and another name is refused."""
     def no_reading(*_, **__):
         raise AssertionError("the planner read the room's walls or the drawing")
-    monkeypatch.setattr(type(DOORWAY), "clear", no_reading)
+    monkeypatch.setattr(type(ROOMS["doorway"]), "clear", no_reading)
     monkeypatch.setattr(imagined_route, "drawn_floor_at", no_reading)
     _, waypoints = plan(True, [-6.0, 7.0], [6.0, 7.0])
     assert np.abs(crossing_heights([-6.0, 7.0], waypoints)).max() <= 2.5
     monkeypatch.undo()
     # (the default grid's points are multiples of 2, exact in floating point: compared exactly)
-    drawn = ImaginedRoutes(PlaceTrials(DOORWAY, True), places="drawing").nodes
+    drawn = ImaginedRoutes(PlaceTrials(ROOMS["doorway"], True), places="drawing").nodes
     assert len(drawn) == 73 and not ((drawn[:, 0] == 0) & (np.abs(drawn[:, 1]) >= 2)).any()
     with pytest.raises(CogmapError, match="places='map'"):
-        ImaginedRoutes(PlaceTrials(DOORWAY, True), places="map")
+        ImaginedRoutes(PlaceTrials(ROOMS["doorway"], True), places="map")
 
 
 def test_an_imagination_that_walks_through_walls_plans_through_the_wall():
@@ -179,7 +179,7 @@ def test_a_goal_in_sight_is_reached_along_the_straight_line():
     _, waypoints = plan(True, [-6.0, 7.0], [-6.0, -7.0])
     # legs of at most `reach` by the places nearest the line, walked to the goal
     assert np.abs(waypoints[:, 0] + 6.0).max() <= 1.25
-    assert np.linalg.norm(walked(DOORWAY, [-6.0, 7.0], waypoints) - [-6.0, -7.0]) < 1.0
+    assert np.linalg.norm(walked(ROOMS["doorway"], [-6.0, 7.0], waypoints) - [-6.0, -7.0]) < 1.0
     _, waypoints = plan(True, [-6.0, 7.0], [-5.0, 4.0])
     np.testing.assert_allclose(waypoints, [[-5.0, 4.0]], atol=1e-9)    # one leg
 
@@ -187,7 +187,7 @@ def test_a_goal_in_sight_is_reached_along_the_straight_line():
 def test_a_goal_no_imagined_walk_arrives_at_leaves_the_goal_alone():
     """A goal walled off in the imagination (inside the pillar) is no chain's end: the route is
     the goal itself, and the search stops without imagining every leg many times over."""
-    routes, waypoints = plan(True, [-6.0, 7.0], [0.0, 0.0], room=PILLAR)
+    routes, waypoints = plan(True, [-6.0, 7.0], [0.0, 0.0], room="pillar")
     np.testing.assert_allclose(waypoints, [[0.0, 0.0]])
     assert routes.stage.net.legs < 10 * len(routes.nodes) ** 2
 
@@ -196,13 +196,13 @@ def test_legs_from_the_places_map_states_step_through_the_wall_on_its_line():
     """legs_from='place': each leg starts from its place's map state, which says nothing of the
     side of the wall the last leg ended on; a point on the wall's line is then a stepping stone,
     and even an imagination that knows the walls plans through the wall."""
-    routes = ImaginedRoutes(PlaceTrials(DOORWAY, True), spacing=2.5, legs_from="place")
+    routes = ImaginedRoutes(PlaceTrials(ROOMS["doorway"], True), spacing=2.5, legs_from="place")
     start = np.array([-6.0, 7.0])
     waypoints = routes.plan((torch.as_tensor(start[None]), torch.zeros(1, 2)), start,
                             torch.as_tensor([[6.0, 7.0]]))
     assert np.abs(crossing_heights(start, waypoints)).min() > 4.0
     with pytest.raises(CogmapError, match="legs_from='dream'"):
-        ImaginedRoutes(PlaceTrials(DOORWAY, True), legs_from="dream")
+        ImaginedRoutes(PlaceTrials(ROOMS["doorway"], True), legs_from="dream")
 
 
 @pytest.mark.parametrize("option, message", [
@@ -212,4 +212,4 @@ def test_legs_from_the_places_map_states_step_through_the_wall_on_its_line():
 ])
 def test_a_planner_option_out_of_range_is_refused_in_one_line(option, message):
     with pytest.raises(CogmapError, match=message):
-        ImaginedRoutes(PlaceTrials(DOORWAY, True), **option)
+        ImaginedRoutes(PlaceTrials(ROOMS["doorway"], True), **option)

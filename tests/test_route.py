@@ -4,16 +4,15 @@ import numpy as np
 import pytest
 import torch
 
-from cogmap.commands.world import load_room
 from cogmap.planning.route import (clear_pixels, floor_pixels, leg_steps, map_route, square_centre,
                           to_pixel, walk_straight_along)
 from cogmap.sim.room import Room
 from cogmap.sim.shortest_path import shortest_path_lengths
 from cogmap.stages.route_trials import RouteTrials
-from tests.conftest import stage_on_smoke_data
+from tests.conftest import ShippedRooms, stage_on_smoke_data
 from tests.test_walls import assert_on_the_floor
 
-ROOMS = {name: load_room(name) for name in ("doorway", "pillar")}
+ROOMS = ShippedRooms("doorway", "pillar")
 
 
 def route_length(start, waypoints) -> float:

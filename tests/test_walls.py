@@ -14,7 +14,6 @@ import torch
 
 from cogmap.analysis.labels import room_label, with_rooms
 from cogmap.api import load_run
-from cogmap.commands.world import load_room
 from cogmap.data import generate
 from cogmap.data.cache import cache_key
 from cogmap.errors import CogmapError
@@ -26,9 +25,9 @@ from cogmap.sim.shortest_path import shortest_path_lengths
 from cogmap.sim.walls import blocked, distance_to_walls, inside_rectangles
 from cogmap.stages.map_diagnostics import square_moves
 from cogmap.stages.navigate import execute
-from tests.conftest import run_smoke_pipeline
+from tests.conftest import ShippedRooms, run_smoke_pipeline
 
-ROOMS = {name: load_room(name) for name in ("doorway", "pillar")}
+ROOMS = ShippedRooms("doorway", "pillar")
 
 
 def crossings(room: Room, path: np.ndarray) -> int:
