@@ -21,8 +21,13 @@ from tests.conftest import TrainedSteps, callback, run_command
 ROOT = Path(__file__).resolve().parent.parent
 
 
+# Epochs of the interrupted stage: enough that a kill as the first checkpoint appears lands
+# mid-stage (each epoch is a fraction of a second), few enough that the stage, run twice, is short.
+EPOCHS = 10
+
+
 def train_args(run: Path, data: Path) -> list[str]:
-    return ["experiment=smoke", "threads=1", "schedule.pretrain.epochs=25", "data.n_train=8",
+    return ["experiment=smoke", "threads=1", f"schedule.pretrain.epochs={EPOCHS}", "data.n_train=8",
             f"paths.data_dir={data}", f"hydra.run.dir={run}"]
 
 
@@ -44,7 +49,7 @@ def test_sigkill_mid_stage_then_resume_matches_uninterrupted(tmp_path, data_dir)
     proc.wait()
     assert last.exists() and not (killed / "metrics.json").exists(), "not killed mid-stage"
     epoch_at_kill = torch.load(last, weights_only=False)["epoch"]
-    assert epoch_at_kill < 24
+    assert epoch_at_kill < EPOCHS - 1
 
     # the same command again (in this process: the kill was what needed a process of its own)
     TrainedSteps.steps = []
@@ -53,14 +58,14 @@ def test_sigkill_mid_stage_then_resume_matches_uninterrupted(tmp_path, data_dir)
     assert resumed.returncode == 0, resumed.stderr[-2000:]
     assert "resuming stage pretrain" in (killed / "train.log").read_text()
     # resumed, not restarted: the epochs after the kept checkpoint's alone trained
-    per_epoch = torch.load(last, weights_only=False)["global_step"] // 25
+    per_epoch = torch.load(last, weights_only=False)["global_step"] // EPOCHS
     assert TrainedSteps.of("PredictionStage") == list(range((epoch_at_kill + 1) * per_epoch,
-                                                            25 * per_epoch))
+                                                            EPOCHS * per_epoch))
     assert run_command(train_main, *train_args(clean, data_dir), cwd=tmp_path).returncode == 0
     a = json.loads((killed / "metrics.json").read_text())
     b = json.loads((clean / "metrics.json").read_text())
     assert a == b
-    assert torch.load(last, weights_only=False)["epoch"] == 24
+    assert torch.load(last, weights_only=False)["epoch"] == EPOCHS - 1
 
 
 def fill_the_disk_at(monkeypatch, name: str, call: int) -> None:

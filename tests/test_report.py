@@ -17,7 +17,7 @@ from cogmap.analysis.curves import curves
 from cogmap.analysis.markdown import fmt, navigation_lines, steering_verdict
 from cogmap.analysis.measures import analyse_run, nav_endpoints
 from cogmap.analysis.rundir import open_dir
-from cogmap.commands.report import main as report_main, write_report
+from cogmap.commands.report import group_labels, main as report_main, methods_of, write_report
 from tests.conftest import run_command
 
 STAGES = ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
@@ -212,10 +212,11 @@ def test_a_sweep_over_rooms_keeps_each_rooms_runs_apart(smoke_run, tmp_path):
         cfg.room.inner_walls = walls
         cfg.room.inner_wall_colors = [[0.8, 0.2, 0.8], [0.0, 0.8, 0.8]][:len(walls)]
         OmegaConf.save(cfg, job / "run_config.yaml")
-        text = write_report(sweep).read_text()
-        analysis = json.loads((sweep / "analysis.json").read_text())
-        if i == 0:   # one room's runs alone: one group, named by its method only
-            (method,) = analysis["methods"]
+        if i == 0:   # one room's runs alone: one group, named by its method only (as the report
+            # groups them, without drawing its figures twice)
+            (method,) = methods_of(group_labels(open_dir(sweep)[1]))
+    text = write_report(sweep).read_text()
+    analysis = json.loads((sweep / "analysis.json").read_text())
     groups = [f"{method} in paper", f"{method} in doorway"]
     assert analysis["methods"] == groups
     assert {row["method"] for row in analysis["claims"]} == set(groups)

@@ -77,24 +77,22 @@ def test_an_interrupted_stage_resumes_where_it_stopped(kind, starts, data_dir, t
 
 @pytest.mark.slow
 def test_an_interrupted_pipeline_skips_its_finished_stages_and_resumes_the_interrupted_one(
-        smoke_pipeline, shared_stages, data_dir, tmp_path):
+        data_dir, tmp_path):
     """A pipeline cut in its map stage's second epoch, started again on its directory: the
     finished stages train nothing, the map stage trains its second epoch only and ends as an
-    uninterrupted map stage of the same config, and navigation then trains in full. (The stages
-    before the map are the session pipeline's, shared.)"""
-    args = ("schedule.map.epochs=2", "report=false")
+    uninterrupted map stage of the same config, and navigation then trains in full. (Vision and
+    the map alone: resuming is the same for every stage.)"""
+    args = ("schedule.map.epochs=2", "report=false", "modalities=[vision,map]")
     run = tmp_path / "run"
     with pytest.raises(Cut):
         run_smoke_pipeline(run, data_dir, *args, *callback("cut", CutAtEpoch, epoch=1,
-                                                            stage="MapStage"), share=shared_stages)
+                                                            stage="MapStage"))
     assert (run / "map" / "checkpoints" / "last.ckpt").is_file()
     assert not (run / "map" / "metrics.json").exists() and not (run / "navigate").exists()
-    assert (run / "extend_touch" / "shared_from.txt").is_file()
 
     TrainedSteps.steps = []
-    summary = run_smoke_pipeline(run, data_dir, *args, *callback("steps", TrainedSteps),
-                                 share=shared_stages)
-    assert list(summary) == ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
+    summary = run_smoke_pipeline(run, data_dir, *args, *callback("steps", TrainedSteps))
+    assert list(summary) == ["pretrain", "map", "navigate"]
     assert {stage for stage, _ in TrainedSteps.steps} == {"MapStage", "NavigateStage"}
     navigate = TrainedSteps.of("NavigateStage")
     per_epoch = len(TrainedSteps.of("MapStage"))

@@ -35,7 +35,9 @@ class CountSteps(Callback):
         CountSteps.steps.append((type(pl_module).__name__, trainer.global_step))
 
 
-ARGS = ("schedule.map.epochs=2", "report=false")
+# vision and the map alone: what a snapshot carries is the same for every stage, and two more
+# stages would lengthen each of the three pipelines by half
+ARGS = ("schedule.map.epochs=2", "report=false", "modalities=[vision,map]")
 CUT = f"+callbacks.cut._target_={__name__}.CutAtMapEpoch"
 
 

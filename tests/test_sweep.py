@@ -16,13 +16,14 @@ ROOT = Path(__file__).resolve().parent.parent
 def test_multirun_gives_each_job_a_directory_and_ends_with_the_sweep_report(tmp_path, data_dir):
     sweep = tmp_path / "sweep"
     # Hydra's basic launcher runs the jobs one after another in this process
-    # (report=false: each job leaves its report to the sweep's)
+    # (report=false: each job leaves its report to the sweep's; vision and the map alone: the
+    # sweep's plumbing is the same for every modality, and hearing and touch would double a job)
     result = run_command(pipeline_main, "-m", "experiment=smoke", "seed=0,1", "threads=1",
-                         "report=false", f"paths.data_dir={data_dir}",
+                         "report=false", "modalities=[vision,map]", f"paths.data_dir={data_dir}",
                          f"hydra.sweep.dir={sweep}", cwd=tmp_path)
     assert result.returncode == 0, result.stderr[-3000:]
     jobs = sorted(p.name for p in sweep.iterdir() if (p / "summary.json").exists())
-    assert jobs == ["0_experiment=smoke,seed=0", "1_experiment=smoke,seed=1"]
+    assert jobs == [f"{i}_experiment=smoke,modalities=[vision,map],seed={i}" for i in (0, 1)]
     report = (sweep / "report.md").read_text()
     assert "2 runs, seeds 0, 1" in report and "2.2 ± 0.9" in report
     for job in jobs:
