@@ -65,8 +65,9 @@ def test_machine_yardsticks_run(tmp_path):
 
 @pytest.mark.slow
 def test_pipeline_benchmark_runs(tmp_path):
+    # (vision and the map alone: an override passed through, and a row for each stage run)
     rows = bench("pipeline.py", "--experiment", "smoke", "--threads", "1", "--fresh-data",
-                 cwd=tmp_path)
+                 "modalities=[vision,map]", cwd=tmp_path)
     total = rows[-1]
-    assert total["stage"] == "total" and total["returncode"] == 0 and total["stages_done"] == 5
-    assert [r["stage"] for r in rows[:2]] == ["startup", "pretrain"]
+    assert total["stage"] == "total" and total["returncode"] == 0 and total["stages_done"] == 3
+    assert [r["stage"] for r in rows[:-2]] == ["startup", "pretrain", "map", "navigate", "report"]

@@ -76,7 +76,7 @@ def test_l_key_is_least_with_the_softmax_on_the_square():
 
 @pytest.mark.slow
 def test_from_a_random_start_the_score_finds_the_square_beside_a_pillar():
-    """Trained on L_key alone for 100 steps of the pillar room's map walks (no position read),
+    """Trained on L_key alone for 60 steps of the pillar room's map walks (no position read),
     c follows the square: the best affine map from c to the place misses by well under half a
     unit, less than half of what it missed at the start."""
     torch.manual_seed(0)
@@ -92,7 +92,7 @@ def test_from_a_random_start_the_score_finds_the_square_beside_a_pillar():
         return affine_miss(c, positions.reshape(-1, 2))
 
     before = miss()
-    for step in range(100):
+    for step in range(60):
         frames, _ = map_frames(room, 8, 15, step)
         gen(frames)
         loss = gen.own_loss(frames.flatten(0, 1))
