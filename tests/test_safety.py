@@ -370,15 +370,21 @@ def test_a_second_job_in_a_busy_stage_directory_is_refused(make_cfg, tmp_path):
     assert (stage_dir / "metrics.json").exists()
 
 
+# A pipeline refuses these as it plans its stages, as it would with every modality: vision and
+# the map alone, so that it plans three stages, not five.
+PLANNED = ("modalities=[vision,map]",)
+
+
 def test_a_second_pipeline_in_a_busy_run_directory_is_refused(tmp_path, data_dir):
     run = tmp_path / "run"
     with holding(run):
         with pytest.raises(CogmapError, match="another cogmap job is running"):
-            run_smoke_pipeline(run, data_dir)
+            run_smoke_pipeline(run, data_dir, *PLANNED)
     assert not (run / "run_config.yaml").exists() and not (run / "pretrain").exists()
 
 
 # --- every user mistake is refused before any work, in one line -----------------------------------
+
 
 @pytest.mark.parametrize("override, key", [
     ("schedule.navigate.epochs=-1", "schedule.navigate.epochs"),   # the last stage's
@@ -393,7 +399,7 @@ def test_a_second_pipeline_in_a_busy_run_directory_is_refused(tmp_path, data_dir
 def test_pipeline_refuses_a_bad_value_before_the_first_stage(tmp_path, data_dir, override, key):
     run = tmp_path / "run"
     with pytest.raises(CogmapError, match=key.replace(".", r"\.")):
-        run_smoke_pipeline(run, data_dir, override)
+        run_smoke_pipeline(run, data_dir, override, *PLANNED)
     assert not (run / "pretrain").exists()
 
 
@@ -409,7 +415,7 @@ def test_nan_and_infinity_are_refused_through_the_entry_point(tmp_path, data_dir
 def test_an_override_one_stage_cannot_take_is_refused_before_any_work(tmp_path, data_dir):
     run = tmp_path / "run"
     with pytest.raises(CogmapError, match="stage=navigate: Could not override"):
-        run_smoke_pipeline(run, data_dir, "stage.module.prob_mask=0.5")
+        run_smoke_pipeline(run, data_dir, "stage.module.prob_mask=0.5", *PLANNED)
     assert not (run / "pretrain").exists()
 
 
