@@ -391,13 +391,19 @@ def test_the_papers_room_generates_exactly_the_data_it_always_has():
         np.testing.assert_allclose(images[name], (mean, std), atol=0.01, err_msg=name)
 
 
+# The doorway's pipeline with every modality; the pillar's with vision and the map alone: what
+# differs between the rooms is the walls stage and navigation round them, and hearing and touch
+# learn in a room with walls in the doorway's.
+PIPELINE_MODALITIES = {"doorway": [], "pillar": ["modalities=[vision,map]"]}
+
+
 @pytest.mark.slow  # a whole smoke pipeline per room: 30-60 s each on two cores
 @pytest.mark.parametrize("name", ROOMS)
 def test_the_pipeline_runs_in_each_room_with_walls(tmp_path, data_dir, name):
     run = tmp_path / name
-    summary = run_smoke_pipeline(run, data_dir, f"room={name}")
-    assert list(summary) == ["pretrain", "extend_hearing", "extend_touch", "map", "walls",
-                             "navigate"]
+    summary = run_smoke_pipeline(run, data_dir, f"room={name}", *PIPELINE_MODALITIES[name])
+    extend = ["extend_hearing", "extend_touch"] if name == "doorway" else []
+    assert list(summary) == ["pretrain", *extend, "map", "walls", "navigate"]
     # the walls stage taught the outcome of a motion, which no stage before it called
     for stage, taught in (("map", False), ("walls", True), ("navigate", True)):
         state = torch.load(run / stage / "model.pt", weights_only=True)["state_dict"]
