@@ -82,9 +82,11 @@ def test_the_sensors_and_the_walk_follow_the_rooms_size():
 
 @pytest.mark.slow  # a whole smoke pipeline: 30-60 s on two cores
 def test_the_pipeline_runs_in_the_large_room(tmp_path, data_dir):
+    # (vision and the map alone: hearing and touch in the large room are
+    # test_the_sensors_and_the_walk_follow_the_rooms_size's)
     run = tmp_path / "large"
-    summary = run_smoke_pipeline(run, data_dir, "room=large")
-    assert list(summary) == ["pretrain", "extend_hearing", "extend_touch", "map", "navigate"]
+    summary = run_smoke_pipeline(run, data_dir, "room=large", "modalities=[vision,map]")
+    assert list(summary) == ["pretrain", "map", "navigate"]
     assert (run / "report.md").is_file()
     saved = (run / "navigate" / "config.yaml").read_text()
     assert "half_size: 15.0" in saved
